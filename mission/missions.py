@@ -1,7 +1,7 @@
 """Flyable missions from a plan: every UAV's route expanded into take-off, transits, sweeps and return.
 
 Stage 3 of ``polygon -> cells -> sweeps -> route -> items``, local metres and altitudes above home. The
-items are exactly what the exporters write and the simulator flies (see ``/work/interfaces.md``):
+items are exactly what the exporters write and the simulator flies (:mod:`mission.items`):
 NAV_TAKEOFF at home to ``H_i``; DO_CHANGE_SPEED ``Vmax_i``; per region a NAV_WAYPOINT to its entry
 (``"transit"``), DO_CHANGE_SPEED ``V_ij``, the sweep waypoints (``"sweep"`` ends a line, ``"turn"`` ends a
 cross-leg), DO_CHANGE_SPEED back to ``Vmax_i``; finally NAV_RETURN_TO_LAUNCH. A UAV with a ``turnaround``
@@ -85,19 +85,20 @@ class UAVMission:
     scan_distance_m: float
 
 
-def build_missions(scenario: Scenario, plan: Plan, *,
-                   sweep_angle: float | Mapping[str, float] | None = None) -> tuple[UAVMission, ...]:
+def build_missions(scenario: Scenario, plan: Plan, *, sweep_angle: float | Mapping[str, float] | None = None,
+                   lines_for: Mapping[str, tuple[float, np.ndarray]] | None = None) -> tuple[UAVMission, ...]:
     """One :class:`UAVMission` per UAV, in scenario order, flying ``plan``'s routes.
 
     ``sweep_angle`` (degrees counter-clockwise from east) fixes every region's sweep direction, or, as a
     mapping of region id to degrees, those of the regions it names (how ``export`` replays a saved plan);
     otherwise a
     region's own ``sweep_angle`` is used if the scenario gives one, else the direction that covers it fastest
-    for its UAV (:class:`mission.sweeps.CoverageTime` at ``V_ij``).
+    for its UAV (:class:`mission.sweeps.CoverageTime` at ``V_ij``). ``lines_for`` gives regions whose
+    pattern was chosen with the route (see :func:`uav_mission`).
     """
     if len(plan.routes) != len(scenario.uavs):
         raise ValueError(f"plan has {len(plan.routes)} routes for {len(scenario.uavs)} UAVs")
-    return tuple(uav_mission(scenario, uav, route, sweep_angle=sweep_angle)
+    return tuple(uav_mission(scenario, uav, route, sweep_angle=sweep_angle, lines_for=lines_for)
                  for uav, route in zip(scenario.uavs, plan.routes))
 
 
@@ -111,52 +112,70 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     return best_sweeps(region.polygon, uav.scan_width, CoverageTime(region.scan_speed[uav.id]))
 
 
-def uav_mission(scenario: Scenario, uav: UAV, route, *,
-                sweep_angle: float | Mapping[str, float] | None = None) -> UAVMission:
-    """The mission of ``uav`` flying the regions ``route`` (0-based indices into ``scenario.regions``)."""
+def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Mapping[str, float] | None = None,
+                lines_for: Mapping[str, tuple[float, np.ndarray]] | None = None) -> UAVMission:
+    """The mission of ``uav`` flying the regions ``route`` (0-based indices into ``scenario.regions``).
+
+    ``lines_for`` maps region ids to ``(sweep angle deg, lines [k, 2, 2] in flying order)`` chosen elsewhere
+    (the flight-time costs choose each region's pattern with the route); other regions are flown in the
+    order :func:`mission.sweeps.flying_order` picks between the previous and the next region.
+    """
     home = (float(scenario.base[0]), float(scenario.base[1]))
     if len(route) == 0:
         return UAVMission(uav=uav, home=home, items=(), passes=(), flight_distance_m=0.0, scan_distance_m=0.0)
     z = uav.altitude
-    trigger = uav.trigger_spacing
     items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), _speed(uav.max_speed, home, z)]
     passes, here = [], home
     for s, j in enumerate(route):
         region = scenario.regions[j]
-        speed = region.scan_speed[uav.id]
-        following = scenario.regions[route[s + 1]].center if s + 1 < len(route) else home
-        sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
-        lines = flying_order(sweeps, here, following)
-        entry, exit_ = _point(lines[0, 0]), _point(lines[-1, 1])
-        ahead = uav.turnaround * _directions(lines)  # [k, 2] run-in / run-out vector of every line, m
-        approach = _point(lines[0, 0] - ahead[0])
-        items.append(MissionItem(Command.NAV_WAYPOINT, *approach, z, kind="transit", region=region.id))
-        items.append(_speed(speed, approach, z, region.id))
-        if trigger:
-            items.append(_trigger(trigger, approach, z, region.id))
-        for k, (start, end) in enumerate(lines):
-            legs = [lines[k - 1, 1] + ahead[k - 1], start - ahead[k]] if k and uav.turnaround else []
-            if k or uav.turnaround:
-                legs.append(start)
-            for point in legs:
-                items.append(MissionItem(Command.NAV_WAYPOINT, *_point(point), z, kind="turn", region=region.id))
-            items.append(MissionItem(Command.NAV_WAYPOINT, *_point(end), z, kind="sweep", region=region.id))
-        leave = exit_
-        if uav.turnaround:
-            leave = _point(lines[-1, 1] + ahead[-1])
-            items.append(MissionItem(Command.NAV_WAYPOINT, *leave, z, kind="turn", region=region.id))
-        if trigger:
-            items.append(_trigger(0.0, leave, z, region.id))
-        items.append(_speed(uav.max_speed, leave, z, region.id))
-        passes.append(RegionPass(region=region.id, angle_deg=float(sweeps.angle_deg), entry=entry,
-                                 exit=exit_, sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0],
-                                                                                 axis=1).sum()),
-                                 turns=len(lines) - 1, lines=lines, scan_speed=float(speed)))
-        here = leave
+        if lines_for is not None and region.id in lines_for:
+            angle, lines = lines_for[region.id]
+        else:
+            following = scenario.regions[route[s + 1]].center if s + 1 < len(route) else home
+            sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
+            angle, lines = float(sweeps.angle_deg), flying_order(sweeps, here, following)
+        flown, here = pass_items(region, uav, lines)
+        items += flown
+        passes.append(RegionPass(region=region.id, angle_deg=float(angle), entry=_point(lines[0, 0]),
+                                 exit=_point(lines[-1, 1]),
+                                 sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
+                                 turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id])))
     items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan)
+
+
+def pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[MissionItem], tuple[float, float]]:
+    """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), and the point it leaves
+    from (the last line's end, or its run-out with a turnaround), local m.
+
+    A NAV_WAYPOINT to the entry (``"transit"``; the first run-in point with a turnaround), DO_CHANGE_SPEED
+    ``V_ij`` (and the camera trigger), the sweep and turn waypoints, then the trigger off and
+    DO_CHANGE_SPEED back to ``Vmax_i``.
+    """
+    z, speed, trigger = uav.altitude, region.scan_speed[uav.id], uav.trigger_spacing
+    ahead = uav.turnaround * _directions(lines)  # [k, 2] run-in / run-out vector of every line, m
+    approach = _point(lines[0, 0] - ahead[0])
+    items = [MissionItem(Command.NAV_WAYPOINT, *approach, z, kind="transit", region=region.id),
+             _speed(speed, approach, z, region.id)]
+    if trigger:
+        items.append(_trigger(trigger, approach, z, region.id))
+    for k, (start, end) in enumerate(lines):
+        legs = [lines[k - 1, 1] + ahead[k - 1], start - ahead[k]] if k and uav.turnaround else []
+        if k or uav.turnaround:
+            legs.append(start)
+        for point in legs:
+            items.append(MissionItem(Command.NAV_WAYPOINT, *_point(point), z, kind="turn", region=region.id))
+        items.append(MissionItem(Command.NAV_WAYPOINT, *_point(end), z, kind="sweep", region=region.id))
+    leave = _point(lines[-1, 1])
+    if uav.turnaround:
+        leave = _point(lines[-1, 1] + ahead[-1])
+        items.append(MissionItem(Command.NAV_WAYPOINT, *leave, z, kind="turn", region=region.id))
+    if trigger:
+        items.append(_trigger(0.0, leave, z, region.id))
+    items.append(_speed(uav.max_speed, leave, z, region.id))
+    return items, leave
 
 
 def path_distances(items, home: tuple[float, float]) -> tuple[float, float]:

@@ -199,6 +199,23 @@ def fly(items: Sequence[MissionItem], airframe: Airframe | None = None, *, max_s
         spacing of the track samples, s.
     """
     airframe = airframe if airframe is not None else Airframe()
+    legs, reached_by, landed = _build_legs(items, airframe, max_speed, home)
+    return _evaluate(items, legs, leg_timing(legs), reached_by, landed, uav, sample_dt)
+
+
+def chain_timing(items: Sequence[MissionItem], airframe: Airframe | None = None, *, max_speed: float,
+                 home: tuple[float, float] = (0.0, 0.0)) -> tuple[Timing, np.ndarray]:
+    """The leg timing of ``items`` without sampling a track (what :func:`fly` computes first).
+
+    Returns the :class:`Timing` of the legs and ``[len(items)]`` the index of the leg whose end reaches each
+    item (-1: reached at the start, -2: after the mission ended).
+    """
+    legs, reached_by, _ = _build_legs(items, airframe if airframe is not None else Airframe(), max_speed, home)
+    return leg_timing(legs), reached_by
+
+
+def _build_legs(items, airframe: Airframe, max_speed: float, home) -> tuple[_Legs, np.ndarray, bool]:
+    """The legs of ``items``, the leg reaching each item, and whether the mission ends on the ground."""
     if not max_speed > 0:
         raise ValueError(f"max_speed must be > 0, got {max_speed}")
     legs = _Legs(airframe, float(max_speed), home)
@@ -243,10 +260,59 @@ def fly(items: Sequence[MissionItem], airframe: Airframe | None = None, *, max_s
             ended = True
         reached_by[index] = len(legs) - 1 if item.is_nav else last
         last = reached_by[index]
-    return _evaluate(items, legs, reached_by, ended and airborne, uav, sample_dt)
+    return legs, reached_by, ended and airborne
 
 
-def _evaluate(items, legs: _Legs, reached_by: np.ndarray, landed: bool, uav: str, sample_dt: float) -> Flight:
+@dataclass(frozen=True)
+class Timing:
+    """When each of ``K`` legs is flown, s since the take-off command; every array ``[K]``.
+
+    ``duration`` includes the jerk smoothing; ``lost`` is the time lost against flying the leg's length at
+    its speed limit (what a corner blend can win back); ``blend`` is how long leg ``k`` overlaps leg
+    ``k - 1`` (0 for the first); ``reach`` is when the leg's end waypoint counts as reached (the middle of
+    the blend into the next leg).
+    """
+
+    profiles: profile.Profiles
+    duration: np.ndarray
+    lost: np.ndarray
+    blend: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    reach: np.ndarray
+
+
+def leg_timing(legs: _Legs) -> Timing:
+    """Profiles, corner blends and start/end/reach times of a chain of legs (closed form)."""
+    origin, target = np.array(legs.origin).reshape(-1, 3), np.array(legs.target).reshape(-1, 3)
+    length = np.linalg.norm(target - origin, axis=1)
+    speed, accel, jerk_time = (np.array(v, float) for v in (legs.speed, legs.accel, legs.jerk_time))
+    wait, first_speed = np.array(legs.wait, float), np.array(legs.first_speed, float)
+    profiles = profile.leg_profiles(length, speed, accel, jerk_time, first_speed=first_speed,
+                                    switch=np.full(len(length), legs.airframe.speed_change_lag), wait=wait)
+    duration = profiles.duration
+    lost = np.where(np.isfinite(wait), 0.0, duration - length / np.fmax(speed, first_speed))
+    blend = corner_blends(np.array(legs.blend_in, float), duration, lost)
+    start = np.concatenate([[0.0], np.cumsum(duration[:-1] - blend[1:])])
+    end = start + duration
+    following = np.append(blend[1:], 0.0)
+    reach = np.where(following > 0, end - following / 2, end)
+    return Timing(profiles=profiles, duration=duration, lost=lost, blend=blend, start=start, end=end, reach=reach)
+
+
+def corner_blends(blend_in: np.ndarray, duration: np.ndarray, lost: np.ndarray) -> np.ndarray:
+    """``[K]`` overlap of every leg with the one before, s: the asked-for ``blend_in``, at most half of either
+    leg and the mean time the two legs lose to accelerating and braking; 0 for the first leg."""
+    blend = np.array(blend_in, float)
+    if len(blend) == 0:
+        return blend
+    blend[1:] = np.minimum.reduce([blend[1:], duration[:-1] / 2, duration[1:] / 2, (lost[:-1] + lost[1:]) / 2])
+    blend[0] = 0.0
+    return np.maximum(blend, 0.0)
+
+
+def _evaluate(items, legs: _Legs, timing: Timing, reached_by: np.ndarray, landed: bool, uav: str,
+              sample_dt: float) -> Flight:
     if len(legs) == 0:
         track = Track(*(np.array([v]) for v in (0.0, legs.home[0], legs.home[1], 0.0, 0.0)),
                       state=np.array(["landing"]), region=np.array([""]))
@@ -257,21 +323,7 @@ def _evaluate(items, legs: _Legs, reached_by: np.ndarray, landed: bool, uav: str
     delta = target - origin
     length = np.linalg.norm(delta, axis=1)
     unit = delta / np.where(length > 0, length, 1.0)[:, None]
-    speed, accel, jerk_time = (np.array(v, float) for v in (legs.speed, legs.accel, legs.jerk_time))
-    wait, first_speed = np.array(legs.wait, float), np.array(legs.first_speed, float)
-    is_wait = np.isfinite(wait)
-    profiles = profile.leg_profiles(length, speed, accel, jerk_time, first_speed=first_speed,
-                                    switch=np.full(len(length), legs.airframe.speed_change_lag), wait=wait)
-    duration = profiles.duration
-    lost = np.where(is_wait, 0.0, duration - length / np.fmax(speed, first_speed))
-    blend = np.array(legs.blend_in, float)
-    blend[1:] = np.minimum.reduce([blend[1:], duration[:-1] / 2, duration[1:] / 2, (lost[:-1] + lost[1:]) / 2])
-    blend[0] = 0.0
-    blend = np.maximum(blend, 0.0)
-    start = np.concatenate([[0.0], np.cumsum(duration[:-1] - blend[1:])])
-    end = start + duration
-    following = np.append(blend[1:], 0.0)
-    reach = np.where(following > 0, end - following / 2, end)
+    profiles, blend, start, end, reach = timing.profiles, timing.blend, timing.start, timing.end, timing.reach
 
     item_times = np.full(len(items), math.nan)
     ok = reached_by >= -1
