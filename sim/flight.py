@@ -158,16 +158,12 @@ class _Legs:
 
     def _wind_cap(self, horizontal: np.ndarray) -> float:
         """Highest ground speed along ``horizontal`` with airspeed <= max_speed in the wind, m/s."""
-        wind = np.asarray(self.airframe.wind)
-        norm = float(np.linalg.norm(horizontal))
-        if not wind.any() or norm == 0:
-            return math.inf
-        u = horizontal / norm
-        along = float(u @ wind)
-        across2 = float(wind @ wind) - along ** 2
-        if across2 >= self.max_speed ** 2 or along + math.sqrt(self.max_speed ** 2 - across2) <= 0:
-            raise ValueError(f"wind {tuple(wind)} m/s is too strong for a UAV of max_speed {self.max_speed:g} m/s")
-        return along + math.sqrt(self.max_speed ** 2 - across2)
+        cap = float(ground_speed_cap(horizontal, self.airframe.wind, self.max_speed))
+        if not cap > 0:
+            wind = tuple(float(v) for v in self.airframe.wind)
+            raise ValueError(f"wind {wind} m/s is too strong for a UAV of max_speed {self.max_speed:g} m/s")
+        return cap
+
 
     def land(self) -> None:
         """Descend at the descent rate to LAND_ALT_LOW, then at the land speed; wait until disarmed."""
@@ -177,6 +173,23 @@ class _Legs:
         blend = a.land_speed / a.vertical_accel + a.jerk_times()[1] if len(self) and self.state[-1] == "landing" else 0
         self.vertical(0.0, "landing", a.land_speed, blend_in=blend)
         self.hold(a.disarm_delay, "landing")
+
+
+def ground_speed_cap(horizontal, wind, max_speed: float) -> np.ndarray:
+    """Highest ground speed m/s along directions ``horizontal`` ``[..., 2]`` with the airspeed within
+    ``max_speed`` in a constant ``wind`` (east, north) m/s; ``inf`` without wind or for a zero direction,
+    ``<= 0`` (or NaN) where the wind is too strong to make way."""
+    horizontal = np.asarray(horizontal, float)
+    wind = np.asarray(wind, float)
+    norm = np.linalg.norm(horizontal, axis=-1)
+    if not wind.any():
+        return np.full(norm.shape, np.inf)
+    unit = horizontal / np.where(norm > 0, norm, 1.0)[..., None]
+    along = unit @ wind
+    across2 = float(wind @ wind) - along ** 2
+    with np.errstate(invalid="ignore"):
+        cap = along + np.sqrt(max_speed ** 2 - across2)
+    return np.where(norm > 0, np.where(across2 < max_speed ** 2, cap, np.nan), np.inf)
 
 
 def fly(items: Sequence[MissionItem], airframe: Airframe | None = None, *, max_speed: float,
@@ -306,9 +319,18 @@ def corner_blends(blend_in: np.ndarray, duration: np.ndarray, lost: np.ndarray) 
     blend = np.array(blend_in, float)
     if len(blend) == 0:
         return blend
-    blend[1:] = np.minimum.reduce([blend[1:], duration[:-1] / 2, duration[1:] / 2, (lost[:-1] + lost[1:]) / 2])
+    blend[1:] = junction_blend(blend[1:], duration[:-1], lost[:-1], duration[1:], lost[1:])
     blend[0] = 0.0
-    return np.maximum(blend, 0.0)
+    return blend
+
+
+def junction_blend(blend_in, duration_before, lost_before, duration_after, lost_after) -> np.ndarray:
+    """How long two consecutive legs overlap at their corner, s (arrays broadcast): ``blend_in`` (the corner
+    blend asked for, 0 for a full stop), at most half of either leg and the mean time they lose to
+    accelerating and braking."""
+    return np.maximum(np.minimum.reduce(np.broadcast_arrays(
+        np.asarray(blend_in, float), np.asarray(duration_before, float) / 2, np.asarray(duration_after, float) / 2,
+        (np.asarray(lost_before, float) + np.asarray(lost_after, float)) / 2)), 0.0)
 
 
 def _evaluate(items, legs: _Legs, timing: Timing, reached_by: np.ndarray, landed: bool, uav: str,
