@@ -16,11 +16,11 @@ import numpy as np
 from mission.errors import MissionError
 from mission.generate import scenario_yaml
 from mission.export import FIRMWARE, mission_files, replay_plan, write_files
-from mission.missions import build_missions
-from mission.output import add_missions, plan_document, staged_directory, write_json
+from mission.output import staged_directory, write_json
+from mission.pipeline import COSTS, OBJECTIVES, plan_mission
 from mission.report import plan_table, sim_table
 from mission.scenario import Scenario, load_scenario, parse_sim_options
-from planner import PLANNERS, solve
+from planner import PLANNERS
 from planner.instances import InstanceSpec, random_instance
 from sim.coverage import COVERAGE_MIN
 from sim.run import sim_document, simulate_missions
@@ -68,6 +68,13 @@ def add_plan_parser(verbs) -> None:
                         "of perturbations, so a seed reproduces its plan)")
     p.add_argument("--param", type=_key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="planner parameter, repeatable, e.g. --param ants=20 --param generations=500")
+    p.add_argument("--costs", choices=COSTS, default="flight",
+                   help="flight: the times the airframes fly (take-off, turns, speed changes, entries and exits, "
+                        "as the simulator flies them; default); paper: the paper's Eq. 1-2 (A / (V W) per region, "
+                        "centre to centre at Vmax)")
+    p.add_argument("--objective", choices=OBJECTIVES, default=None,
+                   help="scanned: the survey ends at the last sweep (the paper's); landed: when every UAV is back "
+                        "home and disarmed (default: the scenario's objective, else scanned)")
     p.add_argument("--solver", choices=("cbc", "highs"), default=None,
                    help="with --planner milp: the MILP solver, CBC (bundled with PuLP, the default) or HiGHS")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
@@ -96,17 +103,15 @@ def run_plan(args) -> int:
             raise MissionError(f"--solver: only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
     scenario = load_scenario(args.scenario)
-    plan = solve(scenario.problem(), args.planner, seed=args.seed, time_limit=args.time_limit,
-                 params=params or None)
-    missions = build_missions(scenario, plan, sweep_angle=args.sweep_angle)
-    document = add_missions(plan_document(scenario, plan), scenario, missions)
+    result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
+                          seed=args.seed, time_limit=args.time_limit, params=params or None,
+                          sweep_angle=args.sweep_angle)
+    missions, document, simulated = result.missions, result.document, result.simulation
     out = args.out if args.out is not None else Path("out") / scenario.name
     with staged_directory(out) as staging:
         written = []
         if scenario.origin is not None:
             written = write_files(staging, mission_files(scenario, missions, firmware=args.firmware))
-        simulated = simulate_missions(scenario, missions)
-        document["sim"] = sim_document(simulated)
         if args.recording:
             write_recording(staging / RECORDING_NAME, scenario, document, missions, simulated)
         write_json(staging / "plan.json", document)
@@ -186,7 +191,7 @@ def run_simulate(args) -> int:
     path, document, scenario = _saved_plan(args)
     missions = replay_plan(document, scenario, source=path)
     simulated = simulate_missions(scenario, missions)
-    document["sim"] = sim_document(simulated)
+    document["sim"] = sim_document(simulated, objective=str(document.get("objective", "scanned")))
     recording = path.with_name(RECORDING_NAME)
     rewritten = [(path, lambda target: write_json(target, document))]
     if recording.exists():

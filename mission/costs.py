@@ -192,15 +192,15 @@ class FlightCosts:
         vehicle = self.vehicles[uav]
         return _arcs(vehicle, vehicle.home[None, :], np.full((1, 2), np.nan), math.nan, target)
 
-    def lines_for(self, routes: Sequence[Sequence[int]], objective: str) -> dict[str, tuple[float, np.ndarray]]:
-        """Per region id, ``(sweep angle, lines in flying order)`` of the pattern each route flies."""
+    def chosen_patterns(self, routes: Sequence[Sequence[int]],
+                        objective: str) -> dict[str, tuple[float, np.ndarray, int]]:
+        """Per region id, ``(sweep angle deg, lines [k, 2, 2] in flying order, pattern index)`` of the pattern
+        each route flies (the index into :func:`pattern_lines` of the sweeps at that angle)."""
         out = {}
         for i, route in enumerate(routes):
-            if not route:
-                continue
             for k, w in zip(route, self.route(i, route, objective).patterns):
                 p = self.patterns[i][k]
-                out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w])
+                out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], w)
         return out
 
 

@@ -217,4 +217,29 @@ def replay_plan(document: dict, scenario: Scenario, *, source: str | Path = "pla
     finish = finish_times(problem, routes)
     plan = Plan(routes=routes, finish_times=finish, makespan=float(finish.max()),
                 planner=str(document.get("planner", "")), seed=int(document.get("seed", 0)), runtime=0.0)
-    return build_missions(scenario, plan, sweep_angle=angles)
+    return build_missions(scenario, plan, sweep_angle=angles,
+                          lines_for=_recorded_patterns(document, scenario, routes, angles, source))
+
+
+def _recorded_patterns(document: dict, scenario: Scenario, routes, angles: dict, source) -> dict | None:
+    """The lines of every region whose ``pattern`` plan.json records (flight-time costs chose it with the
+    route), rebuilt from its recorded sweep angle: ``{region id: (angle deg, lines [k, 2, 2])}``."""
+    from mission.costs import pattern_lines
+    from mission.sweeps import region_sweeps, sweep_direction
+
+    owner = {scenario.regions[k].id: scenario.uavs[i] for i, route in enumerate(routes) for k in route}
+    out = {}
+    for row in document.get("regions", ()):
+        if not isinstance(row, dict) or "pattern" not in row:
+            continue
+        rid, index = row.get("id"), row["pattern"]
+        if rid not in angles or rid not in owner:
+            raise MissionError(f"{source}: regions: {str(rid)[:40]!r}: a pattern needs the region's "
+                               f"sweep_angle_deg and a UAV flying it")
+        region = next(r for r in scenario.regions if r.id == rid)
+        orders = pattern_lines(region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid])))
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(orders):
+            raise MissionError(f"{source}: regions: {str(rid)[:40]!r}: pattern: expected 0..{len(orders) - 1}, "
+                               f"got {str(index)[:20]}")
+        out[rid] = (angles[rid], orders[index])
+    return out or None

@@ -67,10 +67,13 @@ def staged_directory(target: Path) -> Iterator[Path]:
         raise
 
 
-def plan_document(scenario: Scenario, plan: Plan) -> dict:
-    """The ``plan.json`` fields: scenario, planner, seed, runtime_s, makespan_s, status and per-UAV order/finish_s.
+def plan_document(scenario: Scenario, plan: Plan, *, costs: str = "paper", objective: str = "scanned",
+                  rounds: dict | None = None) -> dict:
+    """The ``plan.json`` fields: scenario, planner, seed, runtime_s, costs, objective, makespan_s, status and
+    per-UAV order/finish_s (the planner's predicted times in the sense of ``objective``).
 
-    A planner's ``extras`` (for example ``{"milp": {...}}``) become top-level fields.
+    ``rounds`` (flight-time costs: how plan-and-correct converged) becomes ``cost_rounds``. A planner's
+    ``extras`` (for example ``{"milp": {...}}``) become top-level fields.
     """
     regions = [r.id for r in scenario.regions]
     return {
@@ -78,6 +81,9 @@ def plan_document(scenario: Scenario, plan: Plan) -> dict:
         "planner": plan.planner,
         "seed": plan.seed,
         "runtime_s": round(plan.runtime, 4),
+        "costs": costs,
+        "objective": objective,
+        **({"cost_rounds": rounds} if rounds else {}),
         "makespan_s": round(plan.makespan, 3),
         "status": plan.status,
         **{key: dict(value) if isinstance(value, dict) else value for key, value in plan.extras.items()},
@@ -86,13 +92,14 @@ def plan_document(scenario: Scenario, plan: Plan) -> dict:
     }
 
 
-def add_missions(document: dict, scenario: Scenario, missions) -> dict:
+def add_missions(document: dict, scenario: Scenario, missions, *, patterns: dict[str, int] | None = None) -> dict:
     """Augment a ``plan.json`` document with the flown missions (``mission.missions.UAVMission`` per UAV).
 
     Adds ``scenario_file`` (absolute path, what ``export`` replays) and, per UAV, ``waypoints`` (mission
     item count), ``flight_distance_m`` and ``scan_distance_m``; a top-level ``regions`` list gives per
     region (scenario order) its ``uav``, ``sweep_angle_deg``, ``turns``, ``sweep_length_m``, ``entry`` and
-    ``exit`` (local m). Returns ``document``.
+    ``exit`` (local m), and with flight-time costs the ``pattern`` flown (index into
+    :func:`mission.costs.pattern_lines`). Returns ``document``.
     """
     if scenario.source is not None:
         document["scenario_file"] = str(Path(scenario.source).resolve())
@@ -108,6 +115,8 @@ def add_missions(document: dict, scenario: Scenario, missions) -> dict:
             row.update(uav=uav, sweep_angle_deg=round(p.angle_deg, 6), turns=p.turns,
                        sweep_length_m=round(p.sweep_length_m, 2), entry=[round(v, 3) for v in p.entry],
                        exit=[round(v, 3) for v in p.exit])
+            if patterns is not None and region.id in patterns:
+                row["pattern"] = int(patterns[region.id])
         document["regions"].append(row)
     return document
 

@@ -21,7 +21,9 @@ from mission.errors import ScenarioError
 from mission.geodesy import Origin
 from planner import Problem
 
-SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim"}
+SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective"}
+#: what a plan minimises: the end of the last sweep (the paper's) or the last UAV disarmed at home
+OBJECTIVES = ("scanned", "landed")
 UAV_KEYS = {"id", "max_speed", "altitude", "scan_width", "trigger_spacing", "turnaround", "sim"}
 UAV_REQUIRED = ("altitude", "id", "max_speed", "scan_width")
 REGION_KEYS = {"id", "polygon", "holes", "center", "area", "scan_speed", "drag", "sweep_angle"}
@@ -79,7 +81,8 @@ class Scenario:
 
     ``origin`` is the geodetic position of the local frame's (0, 0), needed to export autopilot missions.
     ``sim`` holds the simulator parameters every UAV flies with (:class:`sim.airframe.Airframe` fields,
-    defaults for the rest).
+    defaults for the rest). ``objective`` (``scanned`` or ``landed``, None: not given) is what plans of it
+    minimise unless the command line says otherwise.
     """
 
     name: str
@@ -89,6 +92,7 @@ class Scenario:
     source: Path | None = field(default=None, compare=False)
     origin: Origin | None = None
     sim: Mapping[str, object] = field(default_factory=dict, compare=False)
+    objective: str | None = None
 
     def problem(self) -> Problem:
         """The planner's immutable problem (node 0 = base, centres from the polygons' centroids)."""
@@ -203,7 +207,11 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
             taken.add(r.id)
         regions = (*regions, *fields)
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
-    return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim)
+    objective = doc.get("objective")
+    if objective is not None and objective not in OBJECTIVES:
+        raise reader.fail("objective", f"expected one of {', '.join(OBJECTIVES)}, got {str(objective)[:40]!r}")
+    return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim,
+                    objective=objective)
 
 
 def parse_sim(reader: _Reader, value, where: str) -> dict[str, object]:

@@ -33,6 +33,11 @@ class SimResult:
     airframes: Mapping[str, Airframe] = field(default_factory=dict)
 
     @property
+    def landed_makespan_s(self) -> float:
+        """Latest ``landed_s`` over the UAVs that fly, s since the take-off command."""
+        return float(max((f.landed_s for f in self.flights if len(f.regions)), default=0.0))
+
+    @property
     def under_covered(self) -> tuple[str, ...]:
         """Region ids seen less than :data:`COVERAGE_MIN`."""
         return tuple(rid for rid, value in self.coverage.items() if value < COVERAGE_MIN)
@@ -62,11 +67,13 @@ def _seconds(value: float) -> float | None:
     return round(float(value), 3) if math.isfinite(value) else None
 
 
-def sim_document(result: SimResult) -> dict:
-    """The ``plan.json`` ``"sim"`` fields: makespan, per-UAV events, coverage per region and the regions
-    below :data:`COVERAGE_MIN`."""
+def sim_document(result: SimResult, *, objective: str = "scanned") -> dict:
+    """The ``plan.json`` ``"sim"`` fields: makespan (in the sense of ``objective``: the last sweep, or with
+    ``landed`` the last disarm), per-UAV events, coverage per region and the regions below
+    :data:`COVERAGE_MIN`."""
+    makespan = result.makespan_s if objective != "landed" else result.landed_makespan_s
     return {
-        "makespan_s": _seconds(result.makespan_s),
+        "makespan_s": _seconds(makespan),
         "uavs": [{"id": f.uav, "takeoff_s": _seconds(f.takeoff_s), "finish_s": _seconds(f.finish_s),
                   "landed_s": _seconds(f.landed_s), "distance_m": round(f.distance_m, 1),
                   "regions": [{"id": v.region, "enter_s": _seconds(v.enter_s), "leave_s": _seconds(v.leave_s)}

@@ -1,0 +1,170 @@
+"""The one pipeline: scenario -> costs -> plan -> missions -> simulated flights -> the ``plan.json`` document.
+
+The command line, the benchmarks and the tests all call :func:`plan_mission`; it writes no files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from mission.errors import MissionError
+from mission.missions import UAVMission, build_missions
+from mission.output import add_missions, plan_document
+from mission.scenario import OBJECTIVES, Scenario
+from planner import Plan, Problem, finish_times, solve
+from sim.run import SimResult, sim_document, simulate_missions
+
+#: cost models: ``flight`` times what the vehicles fly (:mod:`mission.costs`), ``paper`` is Eq. 1-2
+COSTS = ("flight", "paper")
+#: plan-and-correct rounds of the flight-time costs at most
+DEFAULT_ROUNDS = 4
+#: with a time limit, the first round's share of it (later rounds split the rest)
+FIRST_ROUND_SHARE = 0.5
+
+
+@dataclass(frozen=True)
+class CostRounds:
+    """How a flight-time plan converged: per round, the planner's predicted makespan and the exact (flown)
+    makespan of its routes, s; ``chosen`` is the round whose plan was kept (0-based)."""
+
+    predicted: tuple[float, ...]
+    flown: tuple[float, ...]
+    chosen: int
+
+    def document(self) -> dict:
+        return {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
+                "predicted_s": [round(v, 3) for v in self.predicted], "flown_s": [round(v, 3) for v in self.flown]}
+
+
+@dataclass(frozen=True)
+class MissionResult:
+    """Everything :func:`plan_mission` made.
+
+    Attributes
+    ----------
+    scenario, problem, plan
+        the scenario, the planner's problem (on the chosen costs) and its checked plan.
+    missions
+        per UAV the flyable mission (scenario order).
+    simulation
+        the simulated flights, or None when not simulated.
+    costs, objective
+        the cost model and the objective the plan was made for.
+    rounds
+        the plan-and-correct history of flight-time costs (None with ``paper`` costs).
+    document
+        the ``plan.json`` document.
+    """
+
+    scenario: Scenario
+    problem: Problem
+    plan: Plan
+    missions: tuple[UAVMission, ...]
+    simulation: SimResult | None
+    costs: str
+    objective: str
+    rounds: CostRounds | None
+    document: dict
+
+
+def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "flight", objective: str | None = None,
+                 seed: int = 0, time_limit: float | None = None, params: Mapping | Any | None = None,
+                 sweep_angle: float | None = None, simulate: bool = True,
+                 rounds: int = DEFAULT_ROUNDS) -> MissionResult:
+    """Plan ``scenario`` and build, and by default simulate, its missions.
+
+    Parameters
+    ----------
+    planner
+        a name of :data:`planner.PLANNERS`.
+    costs
+        ``"flight"`` (the times the airframes fly, the default) or ``"paper"`` (Eq. 1-2).
+    objective
+        ``"scanned"`` or ``"landed"``; None takes the scenario's ``objective`` (default ``scanned``).
+    seed, time_limit, params
+        as for :func:`planner.solve`; ``time_limit`` (wall s) covers every plan-and-correct round.
+    sweep_angle
+        fixes every region's sweep direction, degrees counter-clockwise from east.
+    simulate
+        fly the missions through the simulator and add the ``sim`` block to the document.
+    rounds
+        at most this many plan-and-correct rounds with flight-time costs.
+    """
+    if costs not in COSTS:
+        raise MissionError(f"costs: expected one of {', '.join(COSTS)}, got {costs!r}")
+    objective = objective if objective is not None else getattr(scenario, "objective", None) or "scanned"
+    if objective not in OBJECTIVES:
+        raise MissionError(f"objective: expected one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    history = None
+    lines_for = patterns = None
+    if costs == "paper":
+        problem = scenario.problem().replace(objective=objective)
+        plan = solve(problem, planner, seed=seed, time_limit=time_limit, params=params)
+    else:
+        from mission.costs import FlightCosts
+
+        model = FlightCosts(scenario, sweep_angle=sweep_angle)
+        problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=time_limit,
+                                                       params=params, rounds=rounds)
+        chosen = model.chosen_patterns(plan.routes, objective)
+        lines_for = {rid: (angle, lines) for rid, (angle, lines, _) in chosen.items()}
+        patterns = {rid: index for rid, (_, _, index) in chosen.items()}
+    missions = build_missions(scenario, plan, sweep_angle=sweep_angle, lines_for=lines_for)
+    document = add_missions(plan_document(scenario, plan, costs=costs, objective=objective,
+                                          rounds=history.document() if history else None),
+                            scenario, missions, patterns=patterns)
+    simulated = None
+    if simulate:
+        simulated = simulate_missions(scenario, missions)
+        document["sim"] = sim_document(simulated, objective=objective)
+    return MissionResult(scenario=scenario, problem=problem, plan=plan, missions=missions, simulation=simulated,
+                         costs=costs, objective=objective, rounds=history, document=document)
+
+
+def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
+                          rounds: int) -> tuple[Problem, Plan, CostRounds]:
+    """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
+    fastest. Stops when a plan's predicted makespan is its flown one or a plan comes back."""
+    from mission.costs import refine
+
+    started = time.perf_counter()
+    overrides: dict[tuple[int, int, int], float] = {}
+    problem = model.problem(objective)
+    best = None
+    predicted, flown, seen = [], [], set()
+    for r in range(max(rounds, 1)):
+        limit = None
+        if time_limit is not None:
+            left = max(time_limit - (time.perf_counter() - started), 0.0)
+            limit = left * FIRST_ROUND_SHARE if r == 0 and rounds > 1 else left / (rounds - r)
+        plan = solve(problem, planner, seed=seed, time_limit=limit, params=params)
+        if not plan.success:
+            if best is None:
+                return problem, plan, CostRounds((), (), 0)
+            break
+        own: dict[tuple[int, int, int], float] = {}
+        exact = float(refine(model, plan.routes, objective, own).max())
+        predicted.append(plan.makespan)
+        flown.append(exact)
+        converged = math.isclose(plan.makespan, exact, rel_tol=1e-9, abs_tol=1e-6)
+        if best is None or exact < best[2] - 1e-9:
+            best = (plan, own, exact, r, converged)
+        overrides.update(own)
+        if converged or plan.routes in seen:
+            break
+        seen.add(plan.routes)
+        if time_limit is not None and time.perf_counter() - started >= time_limit:
+            break
+        problem = model.problem(objective, overrides)
+    plan, own, exact, chosen, converged = best
+    problem = model.problem(objective, {**overrides, **own})
+    finish = finish_times(problem, plan.routes)
+    status = plan.status if converged else ("feasible" if plan.status == "optimal" else plan.status)
+    plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
+                               runtime=time.perf_counter() - started)
+    return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen)
