@@ -45,6 +45,9 @@ from sim.run import airframe_for
 MAX_PATTERNS = 8
 #: regions per block when the estimate compares every pattern end with every pattern start
 _BLOCK = 64
+#: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
+#: direction search takes a fraction of a second per pair); beyond, pairs are estimated until a plan uses them
+EXACT_PAIRS = 40
 
 
 @dataclass(frozen=True)
@@ -103,10 +106,12 @@ class RouteTiming:
 class FlightCosts:
     """Flight-time costs of a scenario for every UAV and region, refined to exact on the pairs plans use.
 
-    ``sweep_angle`` fixes sweep directions as in :func:`mission.missions.build_missions`.
+    ``sweep_angle`` fixes sweep directions as in :func:`mission.missions.build_missions`. Up to
+    ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
     """
 
-    def __init__(self, scenario: Scenario, *, sweep_angle: float | Mapping[str, float] | None = None):
+    def __init__(self, scenario: Scenario, *, sweep_angle: float | Mapping[str, float] | None = None,
+                 exact_pairs: int = EXACT_PAIRS):
         self.scenario = scenario
         self.sweep_angle = sweep_angle
         self.n, self.m = len(scenario.uavs), len(scenario.regions)
@@ -115,6 +120,10 @@ class FlightCosts:
         estimates = _rectangle_estimates(scenario, self.vehicles)
         self.patterns: list[list[Patterns]] = [[estimates[i][k] for k in range(self.m)] for i in range(self.n)]
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        pairs = np.argwhere(self.scan_speed > 0)
+        if len(pairs) <= exact_pairs:
+            for i, k in pairs:
+                self.make_exact(int(i), int(k))
 
     # -- exact patterns ---------------------------------------------------------------------------------
     def make_exact(self, uav: int, region: int) -> Patterns:
@@ -241,11 +250,8 @@ def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_spe
     first = np.broadcast_to(np.asarray(first_speed, float), length.shape)
     first = np.where(np.isfinite(first) & (first != speed) & ~rtl, np.minimum(first, cap), np.nan)
     limit = np.minimum(speed, cap)
-    flat_len = length.reshape(-1)
-    prof = profile.leg_profiles(flat_len, limit.reshape(-1), np.full(flat_len.size, a.accel),
-                                np.full(flat_len.size, a.jerk_times()[0]), first_speed=first.reshape(-1),
-                                switch=np.full(flat_len.size, a.speed_change_lag))
-    duration = prof.duration.reshape(length.shape)
+    duration = profile.leg_durations(length, limit, a.accel, a.jerk_times()[0], first_speed=first,
+                                     switch=a.speed_change_lag)
     lost = duration - length / np.fmax(limit, first)
     moving = length >= 1e-6
     return np.where(moving, duration, 0.0), np.where(moving, lost, 0.0)
@@ -328,54 +334,52 @@ def pattern_lines(sweeps: Sweeps) -> tuple[np.ndarray, ...]:
 def _rectangle_estimates(scenario: Scenario, vehicles: Sequence[Vehicle]) -> list[list[Patterns]]:
     """Per UAV and region, four patterns estimated on the region's minimum rotated rectangle: lines along its
     long side, spaced as the sweeps are (at most ``W`` apart, the outer ones ``W / 2`` inside), of the mean
-    chord ``A / h``, flown from each corner."""
+    chord ``A / h``, flown from each corner. Vectorised over the regions."""
     rects = shapely.minimum_rotated_rectangle(np.array([r.polygon for r in scenario.regions], dtype=object))
+    corners = np.array([np.asarray(r.exterior.coords)[:4] for r in rects])            # [m, 4, 2]
+    area = np.array([r.area for r in scenario.regions])
+    side_a, side_b = corners[:, 1] - corners[:, 0], corners[:, 3] - corners[:, 0]
+    swap = np.linalg.norm(side_a, axis=1) < np.linalg.norm(side_b, axis=1)
+    side_a, side_b = np.where(swap[:, None], side_b, side_a), np.where(swap[:, None], side_a, side_b)
+    long_len, short_len = np.linalg.norm(side_a, axis=1), np.linalg.norm(side_b, axis=1)
+    u = side_a / np.maximum(long_len, 1e-9)[:, None]
+    v = side_b / np.maximum(short_len, 1e-9)[:, None]
+    chord = np.minimum(area / np.maximum(short_len, 1e-9), long_len)
+    zero = np.zeros_like(u)
     out = []
     for vehicle in vehicles:
         uav, a = vehicle.uav, vehicle.airframe
-        width = uav.scan_width
-        row = []
-        for region, rect in zip(scenario.regions, rects):
-            corners = np.asarray(rect.exterior.coords)[:4]
-            side_a, side_b = corners[1] - corners[0], corners[3] - corners[0]
-            if np.linalg.norm(side_a) < np.linalg.norm(side_b):
-                side_a, side_b = side_b, side_a
-            long_len, short_len = float(np.linalg.norm(side_a)), float(np.linalg.norm(side_b))
-            u = side_a / max(long_len, 1e-9)
-            v = side_b / max(short_len, 1e-9)
-            lines = 1 if short_len <= width else math.ceil((short_len - width) / width - 1e-9) + 1
-            spacing = (short_len - width) / (lines - 1) if lines > 1 else 0.0
-            chord = min(region.area / max(short_len, 1e-9), long_len)
-            run = chord + 2 * uav.turnaround
-            offset = (long_len - chord) / 2 - uav.turnaround
-            speed = region.scan_speed.get(uav.id, uav.max_speed)
-            across = [width / 2, short_len - width / 2] if lines > 1 else [short_len / 2, short_len / 2]
-            approach, leave = [], []
-            for end_side in (0, 1):
-                for stack_side in (0, 1):
-                    entry = corners[0] + u * (offset + end_side * run) + v * across[stack_side]
-                    out_end = end_side if lines % 2 == 0 else 1 - end_side
-                    exit_ = corners[0] + u * (offset + out_end * run) + v * across[1 - stack_side]
-                    approach.append(entry)
-                    leave.append(exit_)
-            line_legs = np.array([[0.0, 0.0], [run, 0.0]])
-            d_fwd, l_fwd = _legs(vehicle, line_legs[:1] + 0 * u, (u * run)[None], speed, math.nan)
-            d_back, l_back = _legs(vehicle, (u * run)[None], np.zeros((1, 2)), speed, math.nan)
-            d_line, lost_line = float((d_fwd[0] + d_back[0]) / 2), float((l_fwd[0] + l_back[0]) / 2)
-            d_first, lost_first = (float(x[0]) for x in _legs(vehicle, np.zeros((1, 2)), (u * run)[None], speed,
-                                                              uav.max_speed))
-            if lines > 1:
-                d_cross, lost_cross = (float(x[0]) for x in _legs(vehicle, np.zeros((1, 2)), (v * spacing)[None],
-                                                                  speed, math.nan))
-                blend = float(junction_blend(a.corner_blend, d_line, lost_line, d_cross, lost_cross))
-                time = d_first + (lines - 1) * (d_cross + d_line) - 2 * (lines - 1) * blend
-            else:
-                time = d_first
-            row.append(Patterns(approach=np.array(approach), leave=np.array(leave), time=np.full(4, time),
-                                first=np.tile([d_first, lost_first], (4, 1)),
-                                last=np.tile([d_line if lines > 1 else d_first,
-                                              lost_line if lines > 1 else lost_first], (4, 1))))
-        out.append(row)
+        width, turn = uav.scan_width, uav.turnaround
+        lines = np.where(short_len <= width, 1, np.ceil((short_len - width) / width - 1e-9) + 1)
+        spacing = np.where(lines > 1, (short_len - width) / np.maximum(lines - 1, 1), 0.0)
+        run = chord + 2 * turn
+        offset = (long_len - chord) / 2 - turn
+        speed = np.array([r.scan_speed.get(uav.id, uav.max_speed) for r in scenario.regions])
+        near = np.where(lines > 1, width / 2, short_len / 2)
+        far = np.where(lines > 1, short_len - width / 2, short_len / 2)
+        odd = lines % 2 == 1
+        approach, leave = [], []
+        for end_side in (0, 1):
+            for stack_side in (0, 1):
+                across_in, across_out = (near, far) if stack_side == 0 else (far, near)
+                out_end = np.where(odd, 1 - end_side, end_side)
+                approach.append(corners[:, 0] + u * (offset + end_side * run)[:, None] + v * across_in[:, None])
+                leave.append(corners[:, 0] + u * (offset + out_end * run)[:, None] + v * across_out[:, None])
+        approach, leave = np.stack(approach, axis=1), np.stack(leave, axis=1)          # [m, 4, 2]
+        along = u * run[:, None]
+        d_fwd, l_fwd = _legs(vehicle, zero, along, speed, math.nan)
+        d_back, l_back = _legs(vehicle, along, zero, speed, math.nan)
+        d_line, lost_line = (d_fwd + d_back) / 2, (l_fwd + l_back) / 2
+        d_first, lost_first = _legs(vehicle, zero, along, speed, uav.max_speed)
+        d_cross, lost_cross = _legs(vehicle, zero, v * spacing[:, None], speed, math.nan)
+        blend = junction_blend(a.corner_blend, d_line, lost_line, d_cross, lost_cross)
+        time = d_first + (lines - 1) * (d_cross + d_line - 2 * blend)
+        many = lines > 1
+        first = np.stack([d_first, lost_first], axis=1)
+        last = np.stack([np.where(many, d_line, d_first), np.where(many, lost_line, lost_first)], axis=1)
+        out.append([Patterns(approach=approach[k], leave=leave[k], time=np.full(4, time[k]),
+                             first=np.tile(first[k], (4, 1)), last=np.tile(last[k], (4, 1)))
+                    for k in range(len(scenario.regions))])
     return out
 
 
@@ -413,7 +417,8 @@ def _arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.n
     # between regions, block by block: the closest (end of j, start of k) pair
     for lo in range(0, m, _BLOCK):
         hi = min(lo + _BLOCK, m)
-        gap = np.linalg.norm(leave[lo:hi, :, None, None, :] - approach[None, None, :, :, :], axis=4)  # [b, P, m, P]
+        gap = np.hypot(leave[lo:hi, :, None, None, 0] - approach[None, None, :, :, 0],
+                       leave[lo:hi, :, None, None, 1] - approach[None, None, :, :, 1])            # [b, P, m, P]
         gap = np.where(np.isfinite(gap), gap, np.inf).transpose(0, 2, 1, 3).reshape(hi - lo, m, size * size)
         pick = gap.argmin(axis=2)
         pv, pw = np.divmod(pick, size)

@@ -129,7 +129,8 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
                           rounds: int) -> tuple[Problem, Plan, CostRounds]:
     """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
-    fastest. Stops when a plan's predicted makespan is its flown one or a plan comes back."""
+    fastest. Stops when a plan's predicted makespan is its flown one, a plan comes back, or a re-plan
+    predicts no better than the best flown so far."""
     from mission.costs import refine
 
     started = time.perf_counter()
@@ -155,7 +156,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if best is None or exact < best[2] - 1e-9:
             best = (plan, own, exact, r, converged)
         overrides.update(own)
-        if converged or plan.routes in seen:
+        # converged, a plan came back, or even the planner's (optimistic) prediction cannot beat the best flown
+        if converged or plan.routes in seen or (r and plan.makespan >= best[2] - 1e-9):
             break
         seen.add(plan.routes)
         if time_limit is not None and time.perf_counter() - started >= time_limit:

@@ -16,7 +16,8 @@ def plan_table(document: dict) -> str:
     out = [f"scenario {document['scenario']}: planner {document['planner']} (seed {document['seed']}, "
            f"{document['runtime_s']:.2f} s, {document['status']})",
            *_table(columns, document["uavs"]),
-           f"makespan {document['makespan_s'] / 60:.1f} min ({document['makespan_s']:.1f} s, model time)"]
+           f"makespan {document['makespan_s'] / 60:.1f} min ({document['makespan_s']:.1f} s predicted, "
+           f"{_cost_words(document)})"]
     flown = [r for r in document.get("regions", ()) if "sweep_angle_deg" in r]
     if flown:
         out += ["", *_table([("region", "<", lambda r: r["id"]), ("UAV", "<", lambda r: r["uav"]),
@@ -26,13 +27,22 @@ def plan_table(document: dict) -> str:
     return "\n".join(out)
 
 
+def _cost_words(document: dict) -> str:
+    costs = {"flight": "flight-time costs", "paper": "the paper's model"}.get(document.get("costs", "paper"),
+                                                                                  str(document.get("costs")))
+    ends = {"landed": "every UAV landed", "scanned": "last sweep"}.get(document.get("objective", "scanned"), "")
+    return f"{costs}, until {ends}" if ends else costs
+
+
 def sim_table(document: dict) -> str:
-    """Model time next to simulated time per UAV (and the makespan), the difference in per cent, landing
-    time and distance flown; then the coverage line, naming every region below the coverage threshold."""
+    """Predicted time next to simulated time per UAV (and the makespan), the difference in per cent, landing
+    time and distance flown; then the coverage line, naming every region below the coverage threshold. With
+    the ``landed`` objective a UAV's simulated time is its landing."""
     sim = document["sim"]
     model = {u["id"]: u["finish_s"] for u in document["uavs"]}
-    rows = [{"id": u["id"], "model": model.get(u["id"]), "sim": u["finish_s"], "landed": u["landed_s"],
-             "km": u["distance_m"] / 1000} for u in sim["uavs"]]
+    landed = document.get("objective") == "landed"
+    rows = [{"id": u["id"], "model": model.get(u["id"]), "sim": u["landed_s"] if landed else u["finish_s"],
+             "landed": u["landed_s"], "km": u["distance_m"] / 1000} for u in sim["uavs"]]
     rows.append({"id": "makespan", "model": document["makespan_s"], "sim": sim["makespan_s"], "landed": None,
                  "km": None})
 
@@ -44,7 +54,7 @@ def sim_table(document: dict) -> str:
             return "-"
         return f"{(row['sim'] - row['model']) / row['model'] * 100:+.1f}%"
 
-    columns = [("UAV", "<", lambda r: r["id"]), ("model [min]", ">", lambda r: minutes(r["model"])),
+    columns = [("UAV", "<", lambda r: r["id"]), ("predicted [min]", ">", lambda r: minutes(r["model"])),
                ("simulated [min]", ">", lambda r: minutes(r["sim"])), ("difference", ">", difference),
                ("landed [min]", ">", lambda r: minutes(r["landed"])),
                ("flown [km]", ">", lambda r: "-" if r["km"] is None else f"{r['km']:.2f}")]

@@ -146,6 +146,27 @@ def leg_profiles(length, speed, accel, jerk_time, *, first_speed=None, switch=No
     return Profiles(times=times, speeds=speeds, jerk_time=jerk_time)
 
 
+def leg_durations(length, speed, accel, jerk_time, *, first_speed=None, switch=None) -> np.ndarray:
+    """``[K]`` durations s of moving legs, exactly ``leg_profiles(...).duration`` without building the
+    profiles (for costing many legs at once); arguments as :func:`leg_profiles`."""
+    length, speed, accel, jerk_time = np.broadcast_arrays(*(np.asarray(v, float) for v in (length, speed, accel,
+                                                                                            jerk_time)))
+    peak, ramp, cruise = trapezoid(length, speed, accel)
+    end = 2 * ramp + cruise
+    if first_speed is not None and switch is not None:
+        first, switch = np.broadcast_arrays(np.asarray(first_speed, float), np.asarray(switch, float))
+        first, switch = np.broadcast_to(first, length.shape), np.broadcast_to(switch, length.shape)
+        changed = np.isfinite(first) & np.isfinite(switch) & (first != speed)
+        if changed.any():
+            t_c, _ = _changed(length[changed], first[changed], speed[changed], accel[changed], switch[changed])
+            ok = np.all(np.isfinite(t_c), axis=1)
+            end = end.copy()
+            flat = end.reshape(-1)
+            flat[np.flatnonzero(changed.reshape(-1))[ok]] = t_c[ok, -1]
+            end = flat.reshape(length.shape)
+    return end + jerk_time
+
+
 def _changed(length, first, second, accel, switch):
     """Breakpoints of legs that start under limit ``first`` and switch to ``second`` at time ``switch``:
     accelerate towards ``first``, at ``switch`` move at ``accel`` to ``second``, cruise, brake. NaN rows where

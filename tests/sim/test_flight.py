@@ -204,3 +204,20 @@ def test_leg_profile_is_jerk_limited(length, v, first):
     reversal = 2 if first or length < v * v / a else 1  # accelerating straight into braking doubles the jerk
     assert np.abs(np.diff(acceleration) / dt)[1:-1].max() <= reversal * jerk + 1e-3
     assert u.max() <= max(v, first or 0.0) + 1e-9
+
+
+def test_leg_durations_equal_the_profiles_durations():
+    """profile.leg_durations (what the flight-time costs use for many legs at once) gives exactly the
+    durations of the full profiles, with and without a speed change part-way, on random legs."""
+    from sim import profile
+
+    rng = np.random.default_rng(3)
+    k = 400
+    length, speed = rng.uniform(0, 400, k), rng.uniform(1, 20, k)
+    accel, jerk_time = rng.uniform(0.5, 4, k), rng.uniform(0, 4, k)
+    first = np.where(rng.random(k) < 0.7, rng.uniform(1, 20, k), np.nan)
+    switch = rng.uniform(0, 8, k)
+    full = profile.leg_profiles(length, speed, accel, jerk_time, first_speed=first, switch=switch).duration
+    fast = profile.leg_durations(length, speed, accel, jerk_time, first_speed=first, switch=switch)
+    np.testing.assert_allclose(fast, full, rtol=0, atol=1e-12)
+    assert np.isfinite(first).sum() > 200 and np.any(full != profile.leg_durations(length, speed, accel, jerk_time))
