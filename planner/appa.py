@@ -18,6 +18,10 @@ Reading taken (``../shared/paper/READING.md``):
   ``q0 = 0.9``, ``rho = epsilon = 0.1``; 200 generations.
 - A safeguard the paper does not state: if the allocation's own order is shorter than the best ant's path,
   it is kept (``keep_allocation_order``), so order optimisation never makes a route longer.
+- Times: every time compared (Eq. 9, the list scheduling, the safeguard) is read from the problem's
+  ``flight_time`` and ``scan_time``, whether derived by Eq. 1-2 or given; the ants order by the distance ``D``
+  as the paper's Algorithm 2 does. With the ``"landed"`` objective the finish times compared include the
+  return to the base.
 """
 
 from __future__ import annotations

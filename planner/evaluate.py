@@ -1,4 +1,5 @@
-"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7 (READING.md, erratum 1)."""
+"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7 (READING.md, erratum 1), with the
+return leg added when the problem's objective is ``"landed"``."""
 
 from __future__ import annotations
 
@@ -37,15 +38,19 @@ def normalise_routes(problem: Problem, routes: Sequence[Sequence[int]]) -> Route
 
 
 def route_time(problem: Problem, uav: int, route: Sequence[int]) -> float:
-    """Time from take-off until ``uav`` finishes scanning the last region of ``route``, s.
+    """Time from take-off until ``uav`` finishes ``route``, s.
 
-    ``F_i = sum_k TF_i(prev, k) + TS_ik`` with ``prev`` starting at the base; no return leg.
+    ``F_i = sum_k TF_i(prev, k) + TS_ik`` with ``prev`` starting at the base, ending at the last scan
+    (``objective="scanned"``) or, for ``"landed"``, plus the return ``TF_i,last,0``; 0 for an empty route.
     """
     if len(route) == 0:
         return 0.0
     nodes = np.asarray(route, dtype=int) + 1
     prev = np.concatenate(([0], nodes[:-1]))
-    return float(problem.flight_time[uav, prev, nodes].sum() + problem.scan_time[uav, nodes - 1].sum())
+    total = float(problem.flight_time[uav, prev, nodes].sum() + problem.scan_time[uav, nodes - 1].sum())
+    if problem.landed:
+        total += float(problem.flight_time[uav, nodes[-1], 0])
+    return total
 
 
 def finish_times(problem: Problem, routes: Sequence[Sequence[int]]) -> np.ndarray:
@@ -54,5 +59,5 @@ def finish_times(problem: Problem, routes: Sequence[Sequence[int]]) -> np.ndarra
 
 
 def makespan(problem: Problem, routes: Sequence[Sequence[int]]) -> float:
-    """``max_i F_i``, the time the whole survey ends, s."""
+    """``max_i F_i``, the time the whole survey ends (in the sense of ``problem.objective``), s."""
     return float(finish_times(problem, routes).max())

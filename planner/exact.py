@@ -5,8 +5,9 @@ Two stages, both vectorised with numpy:
 1. **Held-Karp open paths.** For every UAV ``i``, every subset ``S`` of regions and every last region ``j``
    in ``S``, ``path[i, S, j]`` is the shortest time to take off, scan all of ``S`` and end with ``j``
    (corrected Eq. 7: flights plus scans, no return leg). ``cost[i, S] = min_j path[i, S, j]`` is the best
-   route of UAV ``i`` over ``S``; it is infinite when ``S`` holds a region with ``V_ij = 0``. Work
-   ``O(n 2^m m^2)``.
+   route of UAV ``i`` over ``S`` (for the ``"landed"`` objective ``min_j path[i, S, j] + TF_ij0``, the return
+   added); it is infinite when ``S`` holds a region with ``V_ij = 0``. Work ``O(n 2^m m^2)``. Times need be
+   neither symmetric nor metric.
 2. **Min-max partition.** ``best[k, S]`` is the least makespan with which UAVs ``0..k`` cover ``S``:
    ``best[k, S] = min over T subset of S of max(best[k - 1, S \\ T], cost[k, T])``. Work ``O(n 3^m)``; the
    last UAV only needs ``S`` = all regions (``O(2^m)``).
@@ -105,10 +106,22 @@ def partition_tables(cost: np.ndarray) -> np.ndarray:
     return best
 
 
-def _read_path(path: np.ndarray, flight: np.ndarray, regions: int) -> tuple[int, ...]:
-    """The visiting order of one UAV's best path over bit set ``regions`` (``path`` is that UAV's table)."""
+def route_costs(problem: Problem, path: np.ndarray) -> np.ndarray:
+    """``[n, 2^m, m]`` finish time of each Held-Karp path in the problem's objective (``path`` plus the return
+    ``TF_ij0`` for ``"landed"``; ``path`` itself for ``"scanned"``), s."""
+    if not problem.landed:
+        return path
+    return path + problem.flight_time[:, None, 1:, 0]
+
+
+def _read_path(path: np.ndarray, finish: np.ndarray, flight: np.ndarray, regions: int) -> tuple[int, ...]:
+    """The visiting order of one UAV's best route over bit set ``regions``.
+
+    ``path`` is that UAV's Held-Karp table, ``finish`` the same in the objective's sense (the route ends where
+    it is least), ``flight`` its ``[m + 1, m + 1]`` flight times.
+    """
     order = []
-    last = int(np.argmin(path[regions]))
+    last = int(np.argmin(finish[regions]))
     while True:
         order.append(last)
         before = regions ^ (1 << last)
@@ -136,7 +149,8 @@ def exact(problem: Problem, *, rng: np.random.Generator, time_limit: float | Non
     if params:
         raise ValueError(f"planner 'exact' takes no parameters, got: {', '.join(sorted(params))}")
     path = path_tables(problem)
-    cost = path.min(axis=2)
+    finish = route_costs(problem, path)
+    cost = finish.min(axis=2)
     cost[:, 0] = 0.0
     best = partition_tables(cost)
     full = (1 << m) - 1
@@ -150,7 +164,7 @@ def exact(problem: Problem, *, rng: np.random.Generator, time_limit: float | Non
         owned[k] = int(parts[np.argmin(value)])
         remaining ^= owned[k]
     owned[0] = remaining
-    routes = tuple(_read_path(path[i], problem.flight_time[i], owned[i]) if owned[i] else ()
+    routes = tuple(_read_path(path[i], finish[i], problem.flight_time[i], owned[i]) if owned[i] else ()
                    for i in range(n))
     return Solution(routes=routes, objective=makespan, status="optimal",
                     extras={"method": "subset dynamic programme (Held-Karp + min-max partition)"})

@@ -9,7 +9,7 @@ stations; the reconstruction keeps its genetic search and drops what this model 
   region, always a UAV able to scan it (``V_ij > 0``). Decoding: every UAV visits the regions it owns in the
   order they appear in the permutation, starting at the base.
 - **Fitness**: the makespan of the decoded routes by the corrected Eq. 7 (the project's evaluator, computed for
-  the whole population at once), lower is better.
+  the whole population at once; the return leg included for the ``"landed"`` objective), lower is better.
 - **Operators**: tournament selection; order crossover (OX) of the permutations and uniform crossover of the
   owner genes with probability ``crossover``; mutation of a child with probability ``mutation`` by a swap or an
   inversion of its permutation (even odds), and of every owner gene with probability ``1/m`` to a random
@@ -72,6 +72,8 @@ def population_makespan(problem: Problem, perm: np.ndarray, owner: np.ndarray) -
         u = owner[rows, k]
         finish[rows, u] += tf[u, last[rows, u], k + 1] + ts[u, k]
         last[rows, u] = k + 1
+    if problem.landed:
+        finish += np.where(last > 0, tf[np.arange(problem.num_uavs)[None, :], last, 0], 0.0)
     return finish.max(axis=1)
 
 

@@ -21,8 +21,9 @@ def list_schedule(problem: Problem, choose: ChooseRegion) -> Routes:
     region ``choose`` picks among those it can scan; if it can scan none, the next-earliest UAV is taken
     (READING.md erratum 3). The paper does not say who goes first among UAVs free at the same time (all of
     them at take-off): here the one of largest scan capacity ``Vmax_i W_i`` (m^2/s), then the lower index,
-    so the first, usually largest, regions go to the UAVs that scan fastest. Returns the regions per UAV in
-    the order handed out.
+    so the first, usually largest, regions go to the UAVs that scan fastest. With the ``"landed"`` objective
+    the finish times compared include each UAV's return to the base (0 for a UAV with no region yet).
+    Returns the regions per UAV in the order handed out.
     """
     n, m = problem.num_uavs, problem.num_regions
     capacity = problem.max_speed * problem.scan_width
@@ -30,8 +31,10 @@ def list_schedule(problem: Problem, choose: ChooseRegion) -> Routes:
     last = np.zeros(n, dtype=int)
     left = np.ones(m, dtype=bool)
     routes: list[list[int]] = [[] for _ in range(n)]
+    uavs = np.arange(n)
     while left.any():
-        for i in np.lexsort((np.arange(n), -capacity, finish)):
+        free = finish + np.where(last > 0, problem.flight_time[uavs, last, 0], 0.0) if problem.landed else finish
+        for i in np.lexsort((uavs, -capacity, free)):
             candidates = np.flatnonzero(left & problem.can_scan[i])
             if candidates.size:
                 break

@@ -22,6 +22,11 @@ local search:
 
 Scan times are infinite where ``V_ij = 0``, so no move ever gives a region to a UAV that cannot scan it.
 
+Every time is read from the problem's ``flight_time`` and ``scan_time`` (per UAV, neither symmetric nor
+metric: a reversed segment costs its backward arcs). With the ``"landed"`` objective every route ends with the
+arc back to the base: the last region's successor is node 0 and the moves price that arc like any other (an
+empty route still costs 0).
+
 Budget: ``time_limit`` seconds of wall time (anytime). When it is None the run has no clock at all: it
 stops after ``iterations`` perturbations, :attr:`LocalSearchParams.default_iterations` (300, about a second
 at 50 regions) if that is 0, so the same seed gives the same plan on any machine. The search also stops
@@ -93,8 +98,10 @@ class _Routes:
     """Mutable routes with the arrays that make every move an ``O(1)`` numpy expression.
 
     Node ``0`` is the base and node ``k + 1`` region ``k``. For every region: ``owner``, ``prev`` (node before
-    it), ``succ`` (node after it, 0 if last) and ``has_succ``. For every insertion slot (after each node of
-    each route, the base included): ``slot_uav``, ``slot_prev``, ``slot_succ``, ``slot_has_succ``.
+    it), ``succ`` (node after it, 0 if last) and ``has_succ`` (1 if an arc leaves it: always for ``"landed"``,
+    where the last region's arc goes home). For every insertion slot (after each node of each route, the base
+    included): ``slot_uav``, ``slot_prev``, ``slot_succ``, ``slot_has_succ``. The arc ``prev -> succ`` is
+    flown unless both are the base (an empty ``"landed"`` route flies nothing).
     """
 
     def __init__(self, problem: Problem, routes):
@@ -102,8 +109,7 @@ class _Routes:
         self.n, self.m = problem.num_uavs, problem.num_regions
         self.flight = np.ascontiguousarray(problem.flight_time)
         self.scan = np.ascontiguousarray(problem.scan_time)
-        self.distance = np.ascontiguousarray(problem.distance)
-        self.speed = np.asarray(problem.max_speed)
+        self.landed = problem.landed
         self.routes = [list(r) for r in routes]
         self.finish = finish_times(problem, self.routes)
         self.refresh()
@@ -123,12 +129,12 @@ class _Routes:
             s_uav += [i] * len(nodes)
             s_prev += nodes
             s_succ += nxt
-            s_has += [1.0] * len(route) + [0.0]
+            s_has += [1.0] * len(route) + [float(self.landed)]
             regions += route
             owner += [i] * len(route)
             prev += nodes[:-1]
             succ += nxt[1:]
-            has += [1.0] * (len(route) - 1) + [0.0] * bool(route)
+            has += [1.0] * (len(route) - 1) + [float(self.landed)] * bool(route)
         self.slot_uav = np.array(s_uav, dtype=np.intp)
         self.slot_prev = np.array(s_prev, dtype=np.intp)
         self.slot_succ = np.array(s_succ, dtype=np.intp)
@@ -158,14 +164,14 @@ class _Routes:
         u, p, s, h = self.slot_uav, self.slot_prev, self.slot_succ, self.slot_has_succ
         k = regions[:, None] + 1
         return (self.flight[u, p, k] + self.scan[u, k - 1]
-                + h * (self.flight[u, k, s] - self.flight[u, p, s]))
+                + h * (self.flight[u, k, s] - _flown(p, s) * self.flight[u, p, s]))
 
     def removal_gain(self) -> np.ndarray:
         """``[m]`` time each region's UAV saves if the region is removed (its neighbours joined), s."""
         k = np.arange(self.m)
         u, p, s, h = self.owner, self.prev, self.succ, self.has_succ
         return (self.flight[u, p, k + 1] + self.scan[u, k]
-                + h * (self.flight[u, k + 1, s] - self.flight[u, p, s]))
+                + h * (self.flight[u, k + 1, s] - _flown(p, s) * self.flight[u, p, s]))
 
     def insert(self, region: int, slot: int, refresh: bool = True) -> None:
         """Put ``region`` into ``slot`` (an index into the slot arrays); ``refresh=False`` updates only the
@@ -185,6 +191,11 @@ class _Routes:
         for name, value in (("slot_uav", uav), ("slot_prev", node), ("slot_succ", succ), ("slot_has_succ", has)):
             array = getattr(self, name)
             setattr(self, name, np.concatenate((array[:cut], np.array([value], dtype=array.dtype), array[cut:])))
+
+
+def _flown(prev: np.ndarray, succ: np.ndarray) -> np.ndarray:
+    """1.0 where the arc ``prev -> succ`` between neighbours is flown, 0.0 for base -> base (an empty route)."""
+    return ((prev != 0) | (succ != 0)).astype(float)
 
 
 def _choose(new_max: np.ndarray, new_sum: np.ndarray, current_max: float, current_sum: float):
@@ -302,16 +313,21 @@ class _Search:
         return self._cached(("tails", tuple(route)), lambda: self._compute_tails(route))
 
     def _compute_tails(self, route):
-        """For a route, per start position y = 0..len: internal tail distance, tail scan time on every UAV.
+        """For a route, per start position y = 0..len: the tail's own flights and scans on every UAV.
 
-        Returns ``(first_node [L+1], has_tail [L+1], distance [L+1], scan [n, L+1])``; scan is inf where a
-        UAV cannot scan some region of the tail.
+        Returns ``(first_node [L+1], has_tail [L+1], flight [n, L+1], scan [n, L+1])``: ``flight[i, y]`` is
+        UAV ``i``'s time along the tail's internal arcs (its return home included for ``"landed"``), ``scan``
+        its scan time of the tail, inf where the UAV cannot scan some region of it; both 0 for the empty tail.
         """
         st = self.state
         nodes = np.asarray(route, dtype=np.intp) + 1
         length = nodes.size
-        legs = st.distance[nodes[:-1], nodes[1:]] if length > 1 else np.zeros(0)
-        along = np.concatenate((np.cumsum(legs[::-1])[::-1], [0.0, 0.0]))[: length + 1] if length else np.zeros(1)
+        along = np.zeros((st.n, length + 1))
+        if length:
+            legs = st.flight[:, nodes[:-1], nodes[1:]]  # [n, L - 1]
+            along[:, :length - 1] = np.cumsum(legs[:, ::-1], axis=1)[:, ::-1]
+            if st.landed:
+                along[:, :length] += st.flight[:, nodes[-1], 0][:, None]
         scan = st.scan[:, nodes - 1] if length else np.zeros((st.n, 0))
         finite = np.where(np.isfinite(scan), scan, 0.0)
         blocked = (~np.isfinite(scan)).astype(int)
@@ -323,7 +339,16 @@ class _Search:
         has_tail = np.arange(length + 1) < length
         return first, has_tail, along, tail_scan
 
+    def _closing(self, uav: int, ends: np.ndarray) -> np.ndarray:
+        """Time ``uav`` needs after a route cut that ends at node ``ends`` and keeps no tail: its return for
+        ``"landed"`` (0 where the route is left empty, ``ends == 0``), else 0; s, shaped like ``ends``."""
+        st = self.state
+        if not st.landed:
+            return np.zeros(np.shape(ends))
+        return np.where(ends > 0, st.flight[uav, ends, 0], 0.0)
+
     def cross(self):
+        """Exchange the route tails of the critical UAV ``a`` and any other UAV ``b``."""
         st = self.state
         if st.n < 2:
             return None
@@ -339,8 +364,9 @@ class _Search:
         nodes_b = np.zeros((count, width), dtype=np.intp)
         first_b = np.zeros((count, width), dtype=np.intp)
         has_b = np.zeros((count, width), dtype=bool)
-        along_b = np.zeros((count, width))
+        along_b = np.zeros((count, width))  # tail of b flown by a
         scan_b = np.full((count, width), np.inf)  # tail of b scanned by a
+        close_b = np.zeros((count, width))  # b's return from its cut when it keeps no tail
         lengths = np.empty(count, dtype=np.intp)
         for row, b in enumerate(partners):
             rb = st.routes[b]
@@ -349,17 +375,18 @@ class _Search:
             pre, nodes = self._prefix(b, rb)
             first, has, along, scan = self._tails(rb)
             pre_b[row, :size], nodes_b[row, :size] = pre, nodes
-            first_b[row, :size], has_b[row, :size], along_b[row, :size] = first, has, along
-            scan_b[row, :size] = scan[a]
+            first_b[row, :size], has_b[row, :size] = first, has
+            along_b[row, :size], scan_b[row, :size] = along[a], scan[a]
+            close_b[row, :size] = self._closing(b, nodes)
         b_ids = np.array(partners, dtype=np.intp)
+        close_a = self._closing(a, nodes_a)
         # new_a[b, x, y]: a keeps its first x regions, then flies b's tail from y; new_b the other way round
         tail_on_a = (st.flight[a, nodes_a[None, :, None], first_b[:, None, :]]
-                     + along_b[:, None, :] / st.speed[a] + scan_b[:, None, :])
-        new_a = pre_a[None, :, None] + np.where(has_b[:, None, :], tail_on_a, 0.0)
+                     + along_b[:, None, :] + scan_b[:, None, :])
+        new_a = pre_a[None, :, None] + np.where(has_b[:, None, :], tail_on_a, close_a[None, :, None])
         tail_on_b = (st.flight[b_ids[:, None, None], nodes_b[:, None, :], first_a[None, :, None]]
-                     + along_a[None, :, None] / st.speed[b_ids][:, None, None]
-                     + scan_a[b_ids][:, :, None])
-        new_b = pre_b[:, None, :] + np.where(has_a[None, :, None], tail_on_b, 0.0)
+                     + along_a[b_ids][:, :, None] + scan_a[b_ids][:, :, None])
+        new_b = pre_b[:, None, :] + np.where(has_a[None, :, None], tail_on_b, close_b[:, None, :])
         others = st.others_max()[a, b_ids]
         new_max = np.maximum(np.maximum(new_a, new_b), others[:, None, None])
         y = np.arange(width)
@@ -383,24 +410,24 @@ class _Search:
         return float(new_max[row, x, y]), float(new_sum[row, x, y]), apply
 
     def two_opt(self):
+        """Reverse a segment of the critical route (its arcs then flown backwards)."""
         st = self.state
         r = int(np.argmax(st.finish))
         route = st.routes[r]
         length = len(route)
         if length < 2:
             return None
-        nodes = np.concatenate(([0], np.asarray(route) + 1))
-        d = st.distance
-        fwd = np.concatenate(([0.0], np.cumsum(d[nodes[:-1], nodes[1:]])))
-        bwd = np.concatenate(([0.0], np.cumsum(d[nodes[1:], nodes[:-1]])))
+        flight = st.flight[r]
+        nodes = np.concatenate(([0], np.asarray(route) + 1, [0]))  # the trailing 0 is the way home
+        fwd = np.concatenate(([0.0], np.cumsum(flight[nodes[:-2], nodes[1:-1]])))
+        bwd = np.concatenate(([0.0], np.cumsum(flight[nodes[1:-1], nodes[:-2]])))
         i = np.arange(1, length + 1)[:, None]
         j = np.arange(1, length + 1)[None, :]
-        jn = np.minimum(j + 1, length)
-        has = (j < length).astype(float)
-        delta = (d[nodes[i - 1], nodes[j]] - d[nodes[i - 1], nodes[i]]
-                 + has * (d[nodes[i], nodes[jn]] - d[nodes[j], nodes[jn]])
+        has = ((j < length) | st.landed).astype(float)  # an arc leaves the segment's end
+        delta = (flight[nodes[i - 1], nodes[j]] - flight[nodes[i - 1], nodes[i]]
+                 + has * (flight[nodes[i], nodes[j + 1]] - flight[nodes[j], nodes[j + 1]])
                  + (bwd[j] - bwd[i]) - (fwd[j] - fwd[i]))
-        delta = np.where(j > i, delta / st.speed[r], np.inf)
+        delta = np.where(j > i, delta, np.inf)
         new_r = st.finish[r] + delta
         other = st.others_max()[r, r]
         new_max = np.maximum(new_r, other)
@@ -418,17 +445,18 @@ class _Search:
         return float(new_max.ravel()[pick]), float(new_sum.ravel()[pick]), apply
 
     def or_opt(self):
+        """Move a chain of 1-3 regions of the critical route elsewhere in it, possibly reversed."""
         st = self.state
         r = int(np.argmax(st.finish))
         route = st.routes[r]
         length = len(route)
         if length < 2:
             return None
-        nodes = np.concatenate(([0], np.asarray(route) + 1, [0]))  # trailing 0 only as a safe index
-        d = st.distance
-        arc = d[nodes[:-2], nodes[1:-1]]  # arc[t]: node t -> t+1, t = 0..L-1
-        fwd = np.concatenate(([0.0], np.cumsum(arc)))
-        bwd = np.concatenate(([0.0], np.cumsum(d[nodes[1:-1], nodes[:-2]])))
+        flight = st.flight[r]
+        nodes = np.concatenate(([0], np.asarray(route) + 1, [0]))  # the trailing 0 is the way home
+        arc = flight[nodes[:-1], nodes[1:]]  # arc[t]: node t -> t+1, t = 0..L (arc[L] home)
+        fwd = np.concatenate(([0.0], np.cumsum(arc[:-1])))
+        bwd = np.concatenate(([0.0], np.cumsum(flight[nodes[1:-1], nodes[:-2]])))
         # axes: [reverse 2, chain length 3, first node i = 1..L, insert after node p = 0..L]
         size = np.arange(1, 4)[None, :, None, None]
         i = np.arange(1, length + 1)[None, None, :, None]
@@ -437,15 +465,15 @@ class _Search:
         e = i + size - 1
         fits = (e <= length) & (size < length)
         e = np.minimum(e, length)
-        has_e = e < length
-        removal = -arc[i - 1] - np.where(has_e, arc[np.minimum(e, length - 1)] - d[nodes[i - 1], nodes[e + 1]], 0.0)
+        has_e = (e < length) | st.landed  # an arc leaves the chain's end
+        removal = -arc[i - 1] - np.where(has_e, arc[e] - flight[nodes[i - 1], nodes[e + 1]], 0.0)
         head = np.where(reverse, nodes[e], nodes[i])
         tail = np.where(reverse, nodes[i], nodes[e])
-        has_p = p < length
-        insertion = d[nodes[p], head] + np.where(has_p, d[tail, nodes[p + 1]] - d[nodes[p], nodes[p + 1]], 0.0)
+        has_p = (p < length) | st.landed  # an arc leaves the insertion point
+        insertion = flight[nodes[p], head] + np.where(has_p, flight[tail, nodes[p + 1]] - arc[p], 0.0)
         flip = np.where(reverse, (bwd[e] - bwd[i]) - (fwd[e] - fwd[i]), 0.0)
         valid = fits & ((p < i - 1) | (p > e)) & (~reverse | (size > 1))
-        delta = np.where(valid, (removal + insertion + flip) / st.speed[r], np.inf)
+        delta = np.where(valid, removal + insertion + flip, np.inf)
         new_max = np.maximum(st.finish[r] + delta, st.others_max()[r, r])
         new_sum = st.finish.sum() + delta
         pick = _choose(new_max, new_sum, st.finish.max(), st.finish.sum())
@@ -495,7 +523,7 @@ def _ruin_recreate(state: _Routes, rng: np.random.Generator, ruin_max: int) -> N
     critical = state.routes[int(np.argmax(state.finish))]
     if rng.random() < 0.5 and critical:
         centre = critical[int(rng.integers(len(critical)))]
-        removed = np.argsort(state.distance[centre + 1, 1:], kind="stable")[:count]
+        removed = np.argsort(state.problem.distance[centre + 1, 1:], kind="stable")[:count]
     else:
         half = min(len(critical), count // 2)
         picked = list(rng.choice(critical, size=half, replace=False)) if half else []

@@ -2,7 +2,12 @@
 
 The printed model (Eq. 3-8) lacks flow conservation and subtour elimination and asks the last region of a route
 to be left (READING.md, erratum 2). This module solves the model below, whose optimum is exactly the makespan
-the evaluator computes (corrected Eq. 7: take-off to the end of the last scan, no return leg).
+the evaluator computes (corrected Eq. 7: take-off to the end of the last scan, no return leg; with the
+``"landed"`` objective the return ``TF_ik0`` from the last region ``k`` is added).
+
+The times are the problem's ``flight_time`` and ``scan_time``, which need be neither symmetric nor metric:
+every bound below is a shortest path over the UAV's own directed flight times, so each stays valid for
+given (asymmetric, non-metric) times.
 
 Model
 -----
@@ -22,7 +27,9 @@ the assignment, where the model's difficulty lies.
   ``lb_k = min_i lb_ik``, ``lb_ik = TF_i0k + TS_ik``); from the base ``t_k >= sum_i c_i0k x_i0k``, and
   ``t_k >= sum_i lb_ik y_ik``;
 - makespan ``C >= t_k`` for every region and ``C >= sum_jk c_ijk x_ijk`` for every UAV (its route time, exact
-  once subtours are gone: this row, not ``t``, carries the LP bound); minimise ``C``.
+  once subtours are gone: this row, not ``t``, carries the LP bound); minimise ``C``. For ``"landed"``, with
+  ``last_ik = y_ik - sum_l x_ikl`` (1 exactly for the last region of a route), the route rows add
+  ``sum_k TF_ik0 last_ik`` and the region rows read ``C >= t_k + sum_i TF_ik0 last_ik``.
 
 Time propagation was chosen over a single-commodity flow because its ``t_k`` are the finish times themselves:
 the same variables carry the bounds ``lb_k <= t_k <= C <= UB`` that tighten every ``M_jk``, where a flow's
@@ -35,16 +42,17 @@ Cuts and speed-ups, each valid for at least one optimal plan:
 - warm start (``warm_start``): by default APPA improved by the ``best`` planner's local search, else APPA
   alone; its makespan ``UB`` bounds ``C`` and every ``t_k`` from above. With no warm start
   ``UB`` is the time of the slowest UAV flying every region it can by its costliest arcs;
-- static lower bounds on ``C``: ``max_k min_i lb_ik`` (some UAV must reach and scan every region) and the load
+- static lower bounds on ``C``: ``max_k min_i (lb_ik + home_ik)`` (some UAV must reach and scan every region;
+  ``home_ik``, the shortest flight from ``k`` back to the base, counts only for ``"landed"``) and the load
   bound ``sum_k min_i w_ik / n``, ``w_ik`` the cheapest kept arc of UAV ``i`` into ``k``;
 - load rows ``C >= sum_k w_ik y_ik`` and knapsack rows ``sum_k w_ik y_ik <= UB`` (from which the solvers
   derive cover cuts): on 15 regions they cut the time to optimality several-fold;
 - 2-cycle cuts (the size-2 GSECs) ``x_ijk + x_ikj <= y_ij`` and ``<= y_ik``: they forbid a fractional
   pair of regions entering each other cheaply and lift the root bound by about 1 %;
-- arc elimination: ``x_ijk`` is dropped when ``TF_i0j + TS_ij + c_ijk > UB`` (UAV ``i`` could not finish ``k``
-  before the warm start's makespan even flying straight to ``j`` first), so no plan better than the warm
-  start uses it;
-- symmetry breaking for identical UAVs (same speed, swath and scan speeds): of two identical UAVs ``a < b``,
+- arc elimination: ``x_ijk`` is dropped when ``lb_ij + c_ijk + home_ik > UB`` (UAV ``i`` could not finish
+  before the warm start's makespan even reaching ``j`` by its shortest flight), so no plan better than the
+  warm start uses it;
+- symmetry breaking for identical UAVs (same speed, swath, scan speeds and times): of two identical UAVs ``a < b``,
   ``b`` may serve region ``k`` only if ``a`` serves a region of lower index, ``y_bk <= sum_{k' < k} y_ak'``.
   The warm start is permuted among identical UAVs to satisfy it.
 
@@ -131,13 +139,16 @@ class MILPParams:
 
 
 def identical_uavs(problem: Problem) -> list[list[int]]:
-    """Groups (of two or more) of UAVs with equal speed, swath and scan speeds, each in index order."""
+    """Groups (of two or more) of UAVs with equal speed, swath, scan speeds, scan and flight times, each in
+    index order."""
     groups: list[list[int]] = []
     for i in range(problem.num_uavs):
         for group in groups:
             a = group[0]
             if (problem.max_speed[a] == problem.max_speed[i] and problem.scan_width[a] == problem.scan_width[i]
-                    and np.array_equal(problem.scan_speed[a], problem.scan_speed[i])):
+                    and np.array_equal(problem.scan_speed[a], problem.scan_speed[i])
+                    and np.array_equal(problem.scan_time[a], problem.scan_time[i])
+                    and np.array_equal(problem.flight_time[a], problem.flight_time[i])):
                 group.append(i)
                 break
         else:
@@ -165,7 +176,8 @@ class Model:
 
     ``arcs[(i, j, k)]`` is ``x_ijk`` (``j`` a node: 0 = base, ``j + 1`` region ``j``; ``k`` a 0-based region) and
     ``cost`` its ``c_ijk`` (s); ``assign[(i, k)]`` is ``y_ik``; ``finish[k]`` is ``t_k`` (s); ``span`` is ``C`` (s);
-    ``lower_bound`` the static bound on ``C`` (s).
+    ``lower_bound`` the static bound on ``C`` (s); ``returns`` is ``[n, m]`` ``TF_ik0``, the return after region
+    ``k`` counted by the objective (zeros for ``"scanned"``), s.
     """
 
     lp: pulp.LpProblem
@@ -175,25 +187,47 @@ class Model:
     finish: list[pulp.LpVariable]
     span: pulp.LpVariable
     lower_bound: float
+    returns: np.ndarray
 
 
-def earliest_finish(problem: Problem) -> np.ndarray:
+def shortest_flights(problem: Problem) -> np.ndarray:
+    """``[n, m + 1, m + 1]`` shortest flight time of each UAV from node to node through any nodes, s.
+
+    The flight times need not obey the triangle inequality nor be symmetric (Floyd-Warshall on each UAV's
+    directed times); for times derived from Euclidean distances it is the direct flight.
+    """
+    reach = np.array(problem.flight_time)
+    for via in range(reach.shape[1]):
+        np.minimum(reach, reach[:, :, via, None] + reach[:, None, via, :], out=reach)
+    return reach
+
+
+def earliest_finish(problem: Problem, reach: np.ndarray | None = None) -> np.ndarray:
     """``[n, m]`` lower bound on when UAV ``i`` can finish scanning region ``k``, s (inf where ``V_ik = 0``).
 
-    The shortest flight from the base to ``k`` (through any nodes: a given ``distance`` need not obey the
-    triangle inequality; for Euclidean distances it is the direct flight) at ``Vmax_i``, plus ``TS_ik``.
+    The shortest flight from the base to ``k`` (``reach``, from :func:`shortest_flights` if not given) plus
+    ``TS_ik``.
     """
-    reach = problem.distance.copy()
-    for via in range(reach.shape[0]):
-        np.minimum(reach, reach[:, via, None] + reach[None, via, :], out=reach)
-    flight = reach[0, 1:][None, :] / problem.max_speed[:, None]
-    return np.where(problem.can_scan, flight + problem.scan_time, np.inf)
+    reach = shortest_flights(problem) if reach is None else reach
+    return np.where(problem.can_scan, reach[:, 0, 1:] + problem.scan_time, np.inf)
 
 
-def arc_costs(problem: Problem, upper_bound: float) -> dict[tuple[int, int, int], float]:
+def least_return(problem: Problem, reach: np.ndarray | None = None) -> np.ndarray:
+    """``[n, m]`` lower bound on the time from the end of region ``k``'s scan to the end of UAV ``i``'s route in
+    the objective's sense: the shortest flight home for ``"landed"``, 0 for ``"scanned"``, s."""
+    if not problem.landed:
+        return np.zeros((problem.num_uavs, problem.num_regions))
+    reach = shortest_flights(problem) if reach is None else reach
+    return reach[:, 1:, 0].copy()
+
+
+def arc_costs(problem: Problem, upper_bound: float,
+              reach: np.ndarray | None = None) -> dict[tuple[int, int, int], float]:
     """``c_ijk = TF_ijk + TS_ik`` (s) of every arc kept in the model (the module docstring says which)."""
     ts, tf, can = problem.scan_time, problem.flight_time, problem.can_scan
-    earliest = earliest_finish(problem)
+    reach = shortest_flights(problem) if reach is None else reach
+    earliest = earliest_finish(problem, reach)
+    home = least_return(problem, reach)
     slack = 1e-9 * upper_bound + 1e-6
     cost: dict[tuple[int, int, int], float] = {}
     for i in range(problem.num_uavs):
@@ -202,7 +236,7 @@ def arc_costs(problem: Problem, upper_bound: float) -> dict[tuple[int, int, int]
             cost[i, 0, int(k)] = float(tf[i, 0, k + 1] + ts[i, k])
             for j in scannable:
                 c = float(tf[i, j + 1, k + 1] + ts[i, k])
-                if j != k and earliest[i, j] + c <= upper_bound + slack:
+                if j != k and earliest[i, j] + c + home[i, k] <= upper_bound + slack:
                     cost[i, int(j) + 1, int(k)] = c
     return cost
 
@@ -216,14 +250,17 @@ def _variable(lp: pulp.LpProblem, name: str, low: float | None = None, up: float
 def build_model(problem: Problem, upper_bound: float, groups: list[list[int]]) -> Model:
     """The MILP of the module docstring; ``upper_bound`` (s) is a makespan some plan achieves."""
     n, m = problem.num_uavs, problem.num_regions
-    earliest = earliest_finish(problem)  # lb_ik
+    reach = shortest_flights(problem)
+    earliest = earliest_finish(problem, reach)  # lb_ik
     first = earliest.min(axis=0)  # lb_k
-    cost = arc_costs(problem, upper_bound)
+    home = least_return(problem, reach)
+    cost = arc_costs(problem, upper_bound, reach)
     weight = np.full((n, m), np.inf)  # w_ik: cheapest arc of UAV i into k
     for (i, _, k), c in cost.items():
         weight[i, k] = min(weight[i, k], c)
     load_bound = float(weight.min(axis=0).sum()) / n
-    lower_bound = min(max(float(first.max()), load_bound), upper_bound)
+    lower_bound = min(max(float((earliest + home).min(axis=0).max()), load_bound), upper_bound)
+    returns = np.where(problem.can_scan, problem.flight_time[:, 1:, 0], 0.0) if problem.landed else np.zeros((n, m))
 
     lp = pulp.LpProblem("makespan", pulp.LpMinimize)
     x = {a: _variable(lp, "x_{}_{}_{}".format(*a), cat=pulp.LpBinary) for a in cost}
@@ -242,15 +279,26 @@ def build_model(problem: Problem, upper_bound: float, groups: list[list[int]]) -
         by_pair.setdefault((j, k), []).append((i, var))
     for (i, k), var in y.items():
         lp += var == pulp.lpSum(into[i, k]), f"assign_{i}_{k}"
+
+    def home_after(i: int, k: int):
+        """``TF_ik0 last_ik``: the return counted if region ``k`` ends UAV ``i``'s route (0 for scanned)."""
+        return float(returns[i, k]) * (y[i, k] - pulp.lpSum(out_of[i, k + 1]))
+
     for k in range(m):
         lp += pulp.lpSum(y[i, k] for i in range(n) if (i, k) in y) == 1, f"enter_{k}"
-        lp += span >= t[k], f"span_{k}"
+        if problem.landed:
+            lp += span >= t[k] + pulp.lpSum(home_after(i, k) for i in range(n) if (i, k) in y), f"span_{k}"
+        else:
+            lp += span >= t[k], f"span_{k}"
         lp += t[k] >= pulp.lpSum(float(earliest[i, k]) * y[i, k] for i in range(n) if (i, k) in y), f"first_{k}"
     for i in range(n):
         take_off = pulp.lpSum(out_of[i, 0])
         mine = [k for k in range(m) if (i, k) in y]
         lp += take_off <= 1, f"base_{i}"
-        lp += span >= pulp.lpSum(c * x[a] for a, c in cost.items() if a[0] == i), f"route_{i}"
+        route = pulp.lpSum(c * x[a] for a, c in cost.items() if a[0] == i)
+        if problem.landed:
+            route += pulp.lpSum(home_after(i, k) for k in mine)
+        lp += span >= route, f"route_{i}"
         load = pulp.lpSum(float(weight[i, k]) * y[i, k] for k in mine)
         lp += span >= load, f"load_{i}"
         lp += load <= upper_bound, f"knapsack_{i}"
@@ -273,7 +321,8 @@ def build_model(problem: Problem, upper_bound: float, groups: list[list[int]]) -
             for k in range(m):
                 if (b, k) in y:
                     lp += y[b, k] <= pulp.lpSum(y[a, q] for q in range(k) if (a, q) in y), f"symmetry_{b}_{k}"
-    return Model(lp=lp, arcs=x, cost=cost, assign=y, finish=t, span=span, lower_bound=lower_bound)
+    return Model(lp=lp, arcs=x, cost=cost, assign=y, finish=t, span=span, lower_bound=lower_bound,
+                 returns=returns)
 
 
 def set_start(model: Model, problem: Problem, routes: Routes) -> None:
@@ -312,11 +361,13 @@ def extract_routes(model: Model, problem: Problem) -> Routes | None:
 
 
 def model_makespan(model: Model, routes: Routes) -> float:
-    """``max_i sum c_ijk`` over the arcs of ``routes``, the makespan as the MILP's coefficients state it, s."""
+    """``max_i sum c_ijk`` over the arcs of ``routes`` (plus the return after the last region for
+    ``"landed"``), the makespan as the MILP's coefficients state it, s."""
     spans = []
     for i, route in enumerate(routes):
         nodes = [0, *(k + 1 for k in route)]
-        spans.append(sum(model.cost[i, j, k] for j, k in zip(nodes, route)))
+        span = sum(model.cost[i, j, k] for j, k in zip(nodes, route))
+        spans.append(span + float(model.returns[i, route[-1]]) if route else span)
     return max(spans)
 
 
@@ -440,7 +491,10 @@ def milp(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
         upper_bound = makespan(problem, start)
     else:  # every UAV flying every region it can, each entered by its costliest arc: no plan takes longer
         cost = problem.flight_time[:, :, 1:] + problem.scan_time[:, None, :]
-        upper_bound = float(np.where(problem.can_scan[:, None, :], cost, 0.0).max(axis=1).sum(axis=1).max())
+        spans = np.where(problem.can_scan[:, None, :], cost, 0.0).max(axis=1).sum(axis=1)
+        if problem.landed:  # and home by the costliest return
+            spans = spans + np.where(problem.can_scan, problem.flight_time[:, 1:, 0], 0.0).max(axis=1)
+        upper_bound = float(spans.max())
     model = build_model(problem, upper_bound, groups)
     size = {"binaries": len(model.arcs) + len(model.assign), "constraints": model.lp.numConstraints()}
     if start is not None:

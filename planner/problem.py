@@ -1,4 +1,5 @@
-"""The immutable coverage problem: a fleet, a set of regions and the paper's time model (Sect. 3.1)."""
+"""The immutable coverage problem: a fleet, a set of regions and their times (the paper's model, Sect. 3.1, or
+given ones)."""
 
 from __future__ import annotations
 
@@ -7,11 +8,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+OBJECTIVES = ("scanned", "landed")
+"""What a UAV's finish time is: the end of its last scan (the paper's), or its return to the base."""
+
 
 def _frozen(array, dtype=float) -> np.ndarray:
     out = np.array(array, dtype=dtype, copy=True)
     out.setflags(write=False)
     return out
+
+
+def _owned_frozen(array: np.ndarray) -> np.ndarray:
+    """``array`` (freshly built here, no one else holds it) made read-only without a copy."""
+    array.setflags(write=False)
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,15 +44,22 @@ class Problem:
         ``[n, m]`` scan speed ``V_ij``, m/s; 0 where UAV ``i`` cannot scan region ``j``.
     distance
         optional ``[m + 1, m + 1]`` flight distances ``D``, m; Euclidean between ``positions`` if omitted.
+        Planners use it only where the paper orders or groups regions by distance, never for times.
     uav_ids, region_ids
         names for reports; default ``U1..Un`` and ``R1..Rm``.
-
-    Attributes
-    ----------
     scan_time
-        ``[n, m]`` ``TS_ij = A_j / (V_ij W_i)`` (Eq. 1), s; ``inf`` where ``V_ij = 0``.
+        optional ``[n, m]`` time ``TS_ij`` UAV ``i`` takes to scan region ``j``, s: finite and >= 0 where
+        ``V_ij > 0``, ``inf`` exactly where ``V_ij = 0``. If omitted, ``A_j / (V_ij W_i)`` (Eq. 1).
     flight_time
-        ``[n, m + 1, m + 1]`` ``TF_ijk = D_jk / Vmax_i`` (Eq. 2), s.
+        optional ``[n, m + 1, m + 1]`` transit time ``TF_ijk`` of UAV ``i`` from the end of node ``j``'s scan
+        to the start of node ``k``'s, s, finite and >= 0; row 0 starts at the take-off command (the climb
+        included), column 0 is the return to the base (the landing included where the costs model it). It
+        need be neither symmetric nor metric. If omitted, ``D_jk / Vmax_i`` (Eq. 2).
+    objective
+        ``"scanned"`` (the paper's): a UAV finishes at the end of its last scan; ``"landed"``: its finish
+        includes the return ``TF_i,last,0``. A UAV with an empty route finishes at 0 either way.
+
+    The given times are copied; only these arrays, never ``distance / max_speed``, are what planners optimise.
     """
 
     positions: np.ndarray
@@ -53,9 +70,12 @@ class Problem:
     distance: np.ndarray | None = None
     uav_ids: tuple[str, ...] = ()
     region_ids: tuple[str, ...] = ()
-    scan_time: np.ndarray = field(init=False, repr=False, compare=False)
-    flight_time: np.ndarray = field(init=False, repr=False, compare=False)
+    scan_time: np.ndarray | None = field(default=None, repr=False)
+    flight_time: np.ndarray | None = field(default=None, repr=False)
+    objective: str = "scanned"
     _euclidean: bool = field(init=False, repr=False, compare=False)
+    _derived_scan: bool = field(init=False, repr=False, compare=False)
+    _derived_flight: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
@@ -82,6 +102,8 @@ class Problem:
             raise ValueError("scan_speed must lie in [0, max_speed]")
         if np.any((scan_speed > 0).sum(axis=0) == 0):
             raise ValueError("every region needs at least one UAV with scan_speed > 0")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
         if self.distance is None:
             distance = np.linalg.norm(positions[:, None, :] - positions[None, :, :], axis=-1)
         else:
@@ -94,12 +116,21 @@ class Problem:
         region_ids = tuple(self.region_ids) or tuple(f"R{j + 1}" for j in range(m))
         if len(uav_ids) != n or len(region_ids) != m:
             raise ValueError("uav_ids and region_ids must name every UAV and region")
-        for name, value in {**arrays, "distance": distance, "uav_ids": uav_ids, "region_ids": region_ids}.items():
+        set_("_derived_scan", self.scan_time is None)
+        set_("_derived_flight", self.flight_time is None)
+        if self.scan_time is None:
+            with np.errstate(divide="ignore"):
+                scan_time = np.where(scan_speed > 0, area[None, :] / (scan_speed * scan_width[:, None]), np.inf)
+        else:
+            scan_time = _checked_scan_time(self.scan_time, scan_speed > 0)
+        if self.flight_time is None:
+            flight_time = distance[None, :, :] / max_speed[:, None, None]
+        else:
+            flight_time = _checked_flight_time(self.flight_time, n, m)
+        for name, value in {**arrays, "distance": distance, "uav_ids": uav_ids, "region_ids": region_ids,
+                            "scan_time": _owned_frozen(scan_time),
+                            "flight_time": _owned_frozen(flight_time)}.items():
             set_(name, value)
-        with np.errstate(divide="ignore"):
-            scan_time = np.where(scan_speed > 0, area[None, :] / (scan_speed * scan_width[:, None]), np.inf)
-        set_("scan_time", _frozen(scan_time))
-        set_("flight_time", _frozen(distance[None, :, :] / max_speed[:, None, None]))
 
     @property
     def num_uavs(self) -> int:
@@ -114,8 +145,47 @@ class Problem:
         """``[n, m]`` boolean, ``V_ij > 0``."""
         return self.scan_speed > 0
 
+    @property
+    def landed(self) -> bool:
+        """True when finish times include the return to the base (``objective == "landed"``)."""
+        return self.objective == "landed"
+
     def replace(self, **changes) -> Problem:
-        """A new problem with some fields changed (the derived times are recomputed)."""
-        if self._euclidean and "distance" not in changes:
-            changes["distance"] = None
+        """A new problem with some fields changed.
+
+        Derived data follow the new fields: a Euclidean ``distance`` and times derived by Eq. 1-2 are
+        recomputed. Times given explicitly are kept as they are (changing ``scan_speed`` or ``max_speed``
+        does not rescale them) unless ``scan_time`` / ``flight_time`` are among the changes; pass ``None``
+        to derive them again.
+        """
+        for name, derived in (("distance", self._euclidean), ("scan_time", self._derived_scan),
+                              ("flight_time", self._derived_flight)):
+            if derived and name not in changes:
+                changes[name] = None
         return dataclasses.replace(self, **changes)
+
+
+def _checked_scan_time(value, can_scan: np.ndarray) -> np.ndarray:
+    """``value`` as a float array after checking it is a valid ``[n, m]`` scan-time table."""
+    scan = np.array(value, dtype=float)
+    if scan.shape != can_scan.shape:
+        raise ValueError(f"scan_time must have shape {can_scan.shape}, got {scan.shape}")
+    if np.isnan(scan).any():
+        raise ValueError("scan_time must not be NaN")
+    if not np.all(np.isfinite(scan[can_scan])) or np.any(scan[can_scan] < 0):
+        raise ValueError("scan_time must be finite and >= 0 where scan_speed > 0")
+    if not np.all(np.isposinf(scan[~can_scan])):
+        raise ValueError("scan_time must be inf exactly where scan_speed == 0")
+    return scan
+
+
+def _checked_flight_time(value, n: int, m: int) -> np.ndarray:
+    """``value`` as a float array after checking it is a valid ``[n, m + 1, m + 1]`` flight-time table."""
+    flight = np.array(value, dtype=float)
+    if flight.shape != (n, m + 1, m + 1):
+        raise ValueError(f"flight_time must have shape ({n}, {m + 1}, {m + 1}), got {flight.shape}")
+    if not np.all(np.isfinite(flight)):
+        raise ValueError("flight_time must be finite (no NaN or inf)")
+    if np.any(flight < 0):
+        raise ValueError("flight_time must be >= 0")
+    return flight

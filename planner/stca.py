@@ -19,7 +19,8 @@ orders are not optimised (READING.md, erratum 9). This module is a documented re
    cluster, namely every remaining region of it that the UAV can scan (``V_ij > 0``; regions it cannot scan stay
    for other UAVs). Which cluster: the one holding the region nearest to the UAV's route end (NE) or nearest to
    any node already on its route, the base included (NA). If the earliest-free UAV can scan nothing left, the
-   next-earliest one is taken. Ties go to the lower index.
+   next-earliest one is taken. Ties go to the lower index. "Free" is the finish time by ``flight_time`` and
+   ``scan_time``, its return to the base included for the ``"landed"`` objective.
 4. **Order**: a taken cluster is flown nearest-neighbour from where the UAV is, and clusters are flown in the
    order taken; nothing is reordered afterwards.
 
@@ -105,7 +106,11 @@ def stca(problem: Problem, rule: str, params: STCAParams) -> Routes:
     left = np.ones(m, dtype=bool)
     routes: list[list[int]] = [[] for _ in range(n)]
     while left.any():
-        for i in np.argsort(finish, kind="stable"):
+        free = finish
+        if problem.landed:
+            ends = np.array([_end(route) for route in routes])
+            free = finish + np.where(ends > 0, problem.flight_time[np.arange(n), ends, 0], 0.0)
+        for i in np.argsort(free, kind="stable"):
             takeable = left & problem.can_scan[i]
             if takeable.any():
                 break

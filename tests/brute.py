@@ -1,6 +1,7 @@
-"""Brute-force optimum for tiny problems: every assignment of regions to UAVs, every order per UAV.
+"""Brute-force optimum for tiny problems, and problems with random explicit times to test planners on.
 
-Independent of the planners under test: it uses only the evaluator's ``route_time``.
+The brute force is independent of the planners and of the evaluator: it prices every route itself from the
+problem's ``flight_time`` and ``scan_time`` in the sense of ``problem.objective``.
 """
 
 from __future__ import annotations
@@ -8,7 +9,24 @@ from __future__ import annotations
 import itertools
 from functools import lru_cache
 
-from planner import Problem, route_time
+import numpy as np
+from conftest import small_problem
+
+from planner import Problem
+
+
+def brute_route_time(problem: Problem, uav: int, order) -> float:
+    """Finish time of ``uav`` flying ``order`` (region indices): flights and scans, the return if landed, s."""
+    if not order:
+        return 0.0
+    flight, scan = problem.flight_time[uav], problem.scan_time[uav]
+    total, node = 0.0, 0
+    for k in order:
+        total += flight[node, k + 1] + scan[k]
+        node = k + 1
+    if problem.objective == "landed":
+        total += flight[node, 0]
+    return total
 
 
 def brute_force(problem: Problem) -> tuple[float, tuple[tuple[int, ...], ...]]:
@@ -19,7 +37,8 @@ def brute_force(problem: Problem) -> tuple[float, tuple[tuple[int, ...], ...]]:
     def best_route(uav: int, regions: frozenset) -> tuple[float, tuple[int, ...]]:
         if not regions:
             return 0.0, ()
-        return min((route_time(problem, uav, order), order) for order in itertools.permutations(sorted(regions)))
+        return min((brute_route_time(problem, uav, order), order)
+                   for order in itertools.permutations(sorted(regions)))
 
     best = (float("inf"), ())
     for owners in itertools.product(range(n), repeat=m):
@@ -30,3 +49,20 @@ def brute_force(problem: Problem) -> tuple[float, tuple[tuple[int, ...], ...]]:
         if span < best[0]:
             best = (span, tuple(r for _, r in parts))
     return best
+
+
+def explicit_problem(seed: int, regions: int = 6, uavs: int = 2, unscannable: float = 0.0,
+                     objective: str = "scanned") -> Problem:
+    """A paper-style instance carrying random explicit times: asymmetric, non-metric flight times (some
+    detours shorter than direct flights, costly take-offs and returns) and scan times unrelated to A/(V W)."""
+    paper = small_problem(seed, regions=regions, uavs=uavs, unscannable=unscannable)
+    rng = np.random.default_rng([seed, 12])
+    n, m = uavs, regions
+    typical = float(np.median(paper.scan_time[paper.can_scan]))
+    flight = rng.uniform(0.05, 1.0, size=(n, m + 1, m + 1)) * typical
+    shortcuts = rng.random((n, m + 1, m + 1)) < 0.2
+    flight = np.where(shortcuts, flight * 0.02, flight)  # break the triangle inequality
+    flight[:, 0, :] += rng.uniform(0.0, 0.3 * typical, size=(n, 1))  # take-off climb
+    flight[:, :, 0] += rng.uniform(0.0, 0.5 * typical, size=(n, 1))  # landing
+    scan = np.where(paper.can_scan, rng.uniform(0.2, 2.0, size=(n, m)) * typical, np.inf)
+    return paper.replace(scan_time=scan, flight_time=flight, objective=objective)
