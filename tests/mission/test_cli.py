@@ -22,14 +22,16 @@ def plan(tmp_path, scenario, *extra):
 
 
 def test_plan_writes_the_documented_schema(tmp_path, capsys):
-    """plan.json has the contract's fields and model times agree with the evaluator."""
-    code, out = plan(tmp_path, SCENARIOS / "wetland.yaml", "--seed", "3")
+    """plan.json has the contract's fields, and with --costs paper its times are the paper's model (the
+    evaluator on the scenario's Eq. 1-2 problem)."""
+    code, out = plan(tmp_path, SCENARIOS / "wetland.yaml", "--seed", "3", "--costs", "paper")
     assert code == 0
     document = json.loads((out / "plan.json").read_text())
     for key, kind in {"scenario": str, "planner": str, "seed": int, "runtime_s": float, "makespan_s": float,
                       "uavs": list}.items():
         assert isinstance(document[key], kind), key
     assert document["scenario"] == "wetland" and document["planner"] == "best" and document["seed"] == 3
+    assert document["costs"] == "paper" and document["objective"] == "scanned"
     scenario = load_scenario(SCENARIOS / "wetland.yaml")
     assert [u["id"] for u in document["uavs"]] == [u.id for u in scenario.uavs]
     orders = [u["order"] for u in document["uavs"]]
@@ -40,6 +42,59 @@ def test_plan_writes_the_documented_schema(tmp_path, capsys):
     assert document["makespan_s"] == pytest.approx(max(u["finish_s"] for u in document["uavs"]))
     printed = capsys.readouterr().out
     assert "makespan" in printed and all(u.id in printed for u in scenario.uavs)
+
+
+@pytest.mark.parametrize("objective", ["scanned", "landed"])
+def test_flight_costs_predict_the_simulated_times(tmp_path, objective):
+    """The default --costs flight: plan.json's predicted makespan and every UAV's predicted finish are what
+    the simulator flies (its finish, or with --objective landed its landing), on a scenario with turns,
+    several fields per UAV and a turnaround."""
+    code, out = plan(tmp_path, SCENARIOS / "terraces.yaml", "--objective", objective, "--no-recording")
+    assert code == 0
+    document = json.loads((out / "plan.json").read_text())
+    assert document["costs"] == "flight" and document["objective"] == objective
+    assert document["cost_rounds"]["rounds"] >= 1
+    sim = document["sim"]
+    assert document["makespan_s"] == pytest.approx(sim["makespan_s"], rel=0.02)
+    key = "landed_s" if objective == "landed" else "finish_s"
+    for planned, flown in zip(document["uavs"], sim["uavs"]):
+        assert planned["finish_s"] == pytest.approx(flown[key] or 0.0, rel=0.03), planned["id"]
+    assert all("pattern" in r for r in document["regions"])
+
+
+def test_scenario_objective_is_overridden_by_the_command_line(tmp_path):
+    """A scenario's objective: landed is planned as landed, and --objective scanned overrides it."""
+    path = tmp_path / "landed.yaml"
+    path.write_text((SCENARIOS / "example1.yaml").read_text() + "objective: landed\n")
+    for extra, expected in (((), "landed"), (("--objective", "scanned"), "scanned")):
+        code, out = plan(tmp_path, path, "--costs", "paper", "--no-recording", *extra)
+        assert code == 0
+        assert json.loads((out / "plan.json").read_text())["objective"] == expected
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--costs", "ideal"], "--costs"),
+    (["--objective", "done"], "--objective"),
+])
+def test_bad_costs_or_objective_option_exits_2(tmp_path, capsys, args, words):
+    """An unknown --costs or --objective is refused by the parser: exit 2, its name in the message, nothing
+    written."""
+    with pytest.raises(SystemExit) as exc:
+        plan(tmp_path, SCENARIOS / "example1.yaml", *args)
+    assert exc.value.code == 2
+    assert words in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_scenario_objective_exits_2_naming_the_field(tmp_path, capsys):
+    """objective: in a scenario other than scanned/landed: one line naming the file and the field, exit 2."""
+    path = tmp_path / "bad.yaml"
+    path.write_text((SCENARIOS / "example1.yaml").read_text() + "objective: soon\n")
+    code, out = plan(tmp_path, path)
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "bad.yaml: objective:" in err
+    assert not out.exists()
 
 
 def test_plan_defaults_to_out_scenario_name(tmp_path, monkeypatch):

@@ -1,0 +1,91 @@
+"""mission.pipeline.plan_mission: the one chain the CLI, the benchmarks and the tests call."""
+
+import pytest
+from conftest import SCENARIOS
+
+from mission.errors import MissionError
+from mission.missions import build_missions
+from mission.pipeline import plan_mission
+from mission.scenario import load_scenario, parse_scenario
+from planner import solve
+
+
+def farm():
+    """Two UAVs of different speed and swath, four fields (an L with a hole, a rectangle, a triangle, a small
+    square) spread around the base."""
+    return parse_scenario({
+        "base": [-100, -50],
+        "uavs": [{"id": "U1", "max_speed": 12, "altitude": 45, "scan_width": 25},
+                 {"id": "U2", "max_speed": 15, "altitude": 60, "scan_width": 40, "turnaround": 10}],
+        "regions": [
+            {"id": "L", "polygon": [[0, 0], [300, 0], [300, 80], [90, 80], [90, 260], [0, 260]],
+             "holes": [[[120, 20], [170, 20], [170, 50], [120, 50]]], "scan_speed": {"U1": 7, "U2": 9}},
+            {"id": "rect", "polygon": [[400, 300], [650, 300], [650, 420], [400, 420]],
+             "scan_speed": {"U1": 8, "U2": 12}},
+            {"id": "tri", "polygon": [[-300, 200], [-120, 220], [-250, 380]], "scan_speed": {"U1": 6, "U2": 10}},
+            {"id": "sq", "center": [-400, -300], "area": 6400, "scan_speed": {"U1": 5, "U2": 8}}]})
+
+
+@pytest.mark.parametrize("planner", ["appa", "best", "sdf"])
+def test_paper_costs_are_the_legacy_chain(planner):
+    """--costs paper plans exactly what solve() on the scenario's Eq. 1-2 problem plans, and flies the
+    missions build_missions() builds from it, item for item (today's plans, unchanged)."""
+    scenario = load_scenario(SCENARIOS / "orchards.yaml")
+    result = plan_mission(scenario, planner=planner, costs="paper", seed=4, simulate=False)
+    legacy = solve(scenario.problem(), planner, seed=4)
+    assert result.plan.routes == legacy.routes
+    assert result.plan.makespan == legacy.makespan
+    assert result.document["makespan_s"] == round(legacy.makespan, 3)
+    assert [m.items for m in result.missions] == [m.items for m in build_missions(scenario, legacy)]
+    assert "pattern" not in str(result.document["regions"])
+
+
+@pytest.fixture(scope="module")
+def planned():
+    """plan_mission on the farm, by (planner, costs, objective), computed once."""
+    scenario, cache = farm(), {}
+
+    def get(planner, costs, objective):
+        key = (planner, costs, objective)
+        if key not in cache:
+            cache[key] = plan_mission(scenario, planner=planner, costs=costs, objective=objective)
+        return cache[key]
+
+    return get
+
+
+@pytest.mark.parametrize("planner, objective", [("exact", "scanned"), ("exact", "landed"), ("best", "landed")])
+def test_flight_costs_predict_the_flight(planned, planner, objective):
+    """With flight costs every UAV's predicted finish is its simulated finish (landing with ``landed``),
+    to the millisecond, on fields with holes, turnarounds and several fields per UAV."""
+    result = planned(planner, "flight", objective)
+    sim = result.simulation
+    for finish, flight in zip(result.plan.finish_times, sim.flights):
+        flown = flight.landed_s if objective == "landed" else flight.finish_s
+        assert finish == pytest.approx(flown if flight.regions else 0.0, abs=1e-3)
+    expected = sim.landed_makespan_s if objective == "landed" else sim.makespan_s
+    assert result.plan.makespan == pytest.approx(expected, abs=1e-3)
+    assert result.document["sim"]["makespan_s"] == pytest.approx(expected, abs=1e-3)
+
+
+def test_landed_counts_the_return(planned):
+    """The landed objective's predicted makespan includes the way home and the landing: it is longer than the
+    scanned one by at least the landing (descent from altitude at the landing speeds)."""
+    landed, scanned = planned("exact", "flight", "landed"), planned("exact", "flight", "scanned")
+    assert landed.plan.makespan > scanned.plan.makespan + 30
+
+
+def test_flight_costs_fly_faster_than_the_paper_plan(planned):
+    """Planning on flight costs gives a plan whose simulated makespan is shorter than the plan made on the
+    paper's model, by the same exact planner (on this fixture the paper's model misjudges the L and the turns)."""
+    flight, paper = planned("exact", "flight", "scanned"), planned("exact", "paper", "scanned")
+    assert flight.simulation.makespan_s < paper.simulation.makespan_s
+
+
+def test_bad_costs_and_objective_are_user_errors():
+    """An unknown cost model or objective given to the library is a MissionError naming the option."""
+    scenario = farm()
+    with pytest.raises(MissionError, match="costs"):
+        plan_mission(scenario, costs="ideal")
+    with pytest.raises(MissionError, match="objective"):
+        plan_mission(scenario, objective="soon")
