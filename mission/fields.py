@@ -6,6 +6,11 @@ writes; WGS-84 lon/lat, RFC 7946; inner rings are no-scan holes) and properties 
 ``scan_speed.<uav>`` / ``drag.<uav>`` as an attribute table holds them) and optionally ``sweep_angle``. Other
 attributes are ignored with a warning. The outline is converted to the scenario's local metres around its
 ``origin`` with :mod:`mission.geodesy`.
+
+Positions are refused, naming the feature, outside lon [-180, 180] / lat [-90, 90], further from the origin
+than :data:`mission.geodesy.MAX_RANGE_M`, or when they look like [lat, lon] (swapping them would bring a field
+beyond that range within it). A ``crs`` member (GeoJSON 2008; RFC 7946 removed it) other than WGS-84 lon/lat
+is refused.
 """
 
 from __future__ import annotations
@@ -16,9 +21,10 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+import pyproj
 
 from mission.errors import ScenarioError
-from mission.geodesy import Origin
+from mission.geodesy import MAX_RANGE_M, Origin
 from mission.scenario import UAV, Region, _parse_speeds, _Reader, parse_polygon, with_holes
 
 FEATURE_PROPERTIES = {"id", "name", "scan_speed", "drag", "sweep_angle"}
@@ -36,6 +42,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
         raise ScenarioError(str(path), f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     if not isinstance(document, Mapping) or document.get("type") not in ("FeatureCollection", "Feature"):
         raise reader.fail("type", "expected a GeoJSON FeatureCollection or Feature")
+    _check_crs(reader, document.get("crs"), "crs")
     features = document.get("features") if document["type"] == "FeatureCollection" else [document]
     if not isinstance(features, list) or not features:
         raise reader.fail("features", "expected a non-empty list of features")
@@ -44,6 +51,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
         where = f"features[{k}]"
         if not isinstance(feature, Mapping) or feature.get("type") != "Feature":
             raise reader.fail(where, "expected a GeoJSON Feature")
+        _check_crs(reader, feature.get("crs"), f"{where}.crs")
         props = _properties(reader, feature.get("properties") or {}, f"{where}.properties")
         rid = reader.identifier(props.get("id", feature.get("id", props.get("name"))), f"{where}.properties.id")
         if rid in seen:
@@ -95,23 +103,74 @@ def _polygon(reader: _Reader, geometry, where: str, origin: Origin):
     rings = geometry.get("coordinates")
     if not isinstance(rings, list) or not rings:
         raise reader.fail(f"{where}.coordinates", "expected a list of linear rings")
-    local = [_ring(reader, ring, f"{where}.coordinates[{r}]", origin) for r, ring in enumerate(rings)]
+    lonlat = [_ring(reader, ring, f"{where}.coordinates[{r}]") for r, ring in enumerate(rings)]
+    _check_range(reader, np.concatenate(lonlat), where, origin)
+    local = []
+    for ring in lonlat:
+        east, north, _ = origin.to_local(ring[:, 1], ring[:, 0])
+        local.append([[float(e), float(n)] for e, n in zip(east, north)])
     polygon = parse_polygon(reader, local[0], f"{where}.coordinates[0]")
     if len(local) > 1:
         polygon = with_holes(reader, polygon, local[1:], f"{where}.coordinates", first_index=1)
     return polygon
 
 
-def _ring(reader: _Reader, ring, where: str, origin: Origin) -> list[list[float]]:
+def _ring(reader: _Reader, ring, where: str) -> np.ndarray:
+    """The ``[k, 2]`` lon/lat degrees of a linear ring."""
     if not isinstance(ring, list) or len(ring) < 3:
         raise reader.fail(where, "expected a ring of at least 3 [lon, lat] positions")
     lonlat = []
     for p, position in enumerate(ring):
         if not isinstance(position, list) or len(position) < 2:
-            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {position!r}")
-        lon = reader.number(position[0], f"{where}[{p}][0]", minimum=-180.0, maximum=180.0)
-        lat = reader.number(position[1], f"{where}[{p}][1]", minimum=-90.0, maximum=90.0)
+            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {_short(position)}")
+        lon = reader.number(position[0], f"{where}[{p}][0]")
+        lat = reader.number(position[1], f"{where}[{p}][1]")
+        if not -180.0 <= lon <= 180.0:
+            raise reader.fail(f"{where}[{p}][0]", f"longitude {lon:g} outside [-180, 180] (positions are [lon, lat])")
+        if not -90.0 <= lat <= 90.0:
+            raise reader.fail(f"{where}[{p}][1]", f"latitude {lat:g} outside [-90, 90] (positions are [lon, lat])")
         lonlat.append((lon, lat))
-    lon, lat = np.array(lonlat).T
-    east, north, _ = origin.to_local(lat, lon)
-    return [[float(e), float(n)] for e, n in zip(np.atleast_1d(east), np.atleast_1d(north))]
+    return np.array(lonlat)
+
+
+def _check_range(reader: _Reader, lonlat: np.ndarray, where: str, origin: Origin) -> None:
+    """Refuse a polygon (``[k, 2]`` lon/lat) beyond the local frame's range, or one that looks [lat, lon]."""
+    far = float(origin.distance_to(lonlat[:, 1], lonlat[:, 0]).max())
+    if far <= MAX_RANGE_M:
+        return
+    if np.abs(lonlat[:, 0]).max() <= 90.0:
+        swapped = float(origin.distance_to(lonlat[:, 0], lonlat[:, 1]).max())
+        if swapped <= MAX_RANGE_M:
+            raise reader.fail(where, f"lat/lon look swapped: GeoJSON positions are [lon, lat] (as given the field "
+                                     f"is {far / 1000:.0f} km from the origin, swapped {swapped / 1000:.1f} km)")
+    raise reader.fail(where, f"{far / 1000:.1f} km from the origin, beyond the {MAX_RANGE_M / 1000:.0f} km the "
+                             "local projection is accurate for (move the scenario's origin nearer)")
+
+
+#: the CRS every GeoJSON position is in (RFC 7946 sec. 4)
+_LONLAT = pyproj.CRS("OGC:CRS84")
+
+
+def _check_crs(reader: _Reader, crs, where: str) -> None:
+    """Accept no ``crs`` or a named WGS-84 lon/lat one (``urn:ogc:def:crs:OGC:1.3:CRS84``, ``EPSG:4326``)."""
+    if crs is None:
+        return
+    properties = crs.get("properties") if isinstance(crs, Mapping) and crs.get("type") == "name" else None
+    name = properties.get("name") if isinstance(properties, Mapping) else None
+    known = None
+    if isinstance(name, str) and len(name) <= 200:
+        try:
+            known = pyproj.CRS.from_user_input(name)
+        except pyproj.exceptions.CRSError:
+            known = None
+    if known is not None and known.equals(_LONLAT, ignore_axis_order=True):
+        return
+    said = f"{name!r} ({known.name})" if known is not None else _short(crs)
+    raise reader.fail(where, f"{said} is not WGS-84 lon/lat: GeoJSON positions are WGS-84 [lon, lat] (RFC 7946 "
+                             "removed the crs member); reproject the file to EPSG:4326, e.g. ogr2ogr -t_srs EPSG:4326")
+
+
+def _short(value, limit: int = 80) -> str:
+    """``repr(value)`` cut to ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
