@@ -3,8 +3,10 @@
 Per UAV with a mission: ``<id>.waypoints`` (ArduPilot / Mission Planner QGC WPL 110, :mod:`mission.qgc_wpl`)
 and ``<id>.plan`` (QGroundControl plan JSON, ``docs/en/qgc-dev-guide/file_formats/plan.md``: ``fileType``
 ``"Plan"``, ``mission.items`` of ``SimpleItem``s in ``MAV_FRAME_GLOBAL_RELATIVE_ALT``, ``plannedHomePosition``
-[lat, lon, AMSL alt]); for the whole plan ``mission.geojson`` (RFC 7946 lon/lat: regions, sweeps and routes).
-Texts are built in memory first, so a failure writes nothing.
+[lat, lon, AMSL alt]); for the whole plan ``mission.geojson`` (RFC 7946 lon/lat: regions, sweeps and routes;
+lines crossing the antimeridian cut there into MultiLineStrings, RFC 7946 sec. 3.1.9).
+Texts are built in memory first, so a failure writes nothing. A scenario reaching further from its origin than
+:data:`mission.geodesy.MAX_RANGE_M` is refused.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from mission.errors import MissionError
-from mission.geodesy import Origin
+from mission.geodesy import MAX_RANGE_M, Origin
 from mission.items import Command, MissionItem
 from mission.missions import UAVMission
 from mission.qgc_wpl import FRAME_GLOBAL_RELATIVE_ALT, wpl_text
@@ -86,10 +88,18 @@ def write_files(directory: Path, files: dict[str, str]) -> list[Path]:
 
 
 def require_origin(scenario: Scenario) -> Origin:
+    """The scenario's origin; raises :class:`MissionError` if it has none or reaches beyond the local frame."""
     origin = scenario.origin
+    where = scenario.source if scenario.source is not None else scenario.name
     if origin is None:
-        where = scenario.source if scenario.source is not None else scenario.name
         raise MissionError(f"{where}: origin: missing (autopilot files need origin: {{lat, lon, alt}})")
+    places = [("base", np.asarray([scenario.base], float))]
+    places += [(f"regions: {r.id}", np.asarray(r.polygon.exterior.coords)) for r in scenario.regions]
+    for field, xy in places:
+        far = float(np.hypot(xy[:, 0], xy[:, 1]).max())  # the frame's distances from (0, 0) are geodesic
+        if far > MAX_RANGE_M:
+            raise MissionError(f"{where}: {field}: {far / 1000:.1f} km from the origin, beyond the "
+                               f"{MAX_RANGE_M / 1000:.0f} km the local projection is accurate for")
     return origin
 
 
@@ -149,14 +159,14 @@ def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
     for m in missions:
         for rp in m.passes:
             features.append(_feature({"type": "MultiLineString",
-                                      "coordinates": [_lonlat(origin, line) for line in rp.lines]},
+                                      "coordinates": [part for line in rp.lines for part in _cut(origin, line)]},
                                      kind="sweeps", region=rp.region, uav=m.uav.id,
                                      sweep_angle_deg=round(rp.angle_deg, 3), turns=rp.turns,
                                      sweep_length_m=round(rp.sweep_length_m, 2), scan_speed_m_s=rp.scan_speed))
         if m.items:
             path = [m.home, *((i.x, i.y) for i in m.items if i.is_nav and i.command != Command.NAV_RETURN_TO_LAUNCH),
                     m.home]
-            features.append(_feature({"type": "LineString", "coordinates": _lonlat(origin, path)}, kind="route",
+            features.append(_feature(_line_geometry(_cut(origin, path)), kind="route",
                                      uav=m.uav.id, altitude_m=m.uav.altitude,
                                      flight_distance_m=round(m.flight_distance_m, 2),
                                      scan_distance_m=round(m.scan_distance_m, 2)))
@@ -171,6 +181,48 @@ def _lonlat(origin: Origin, points) -> list[list[float]]:
     xy = np.asarray(points, float).reshape(-1, 2)
     lat, lon, _ = origin.to_geodetic(xy[:, 0], xy[:, 1], 0.0)
     return [[round(float(a), 8), round(float(b), 8)] for a, b in zip(np.atleast_1d(lon), np.atleast_1d(lat))]
+
+
+def _line_geometry(parts: list[list[list[float]]]) -> dict:
+    """A LineString of one part, else a MultiLineString."""
+    if len(parts) == 1:
+        return {"type": "LineString", "coordinates": parts[0]}
+    return {"type": "MultiLineString", "coordinates": parts}
+
+
+def _cut(origin: Origin, points) -> list[list[list[float]]]:
+    """The polyline ``points`` (``[k, 2]`` local m) in [lon, lat], cut where it crosses the antimeridian.
+
+    Each crossing is found on the local straight segment (by bisection) and ends one part at lon +-180 and
+    starts the next at -+180, same latitude.
+    """
+    xy = np.asarray(points, float).reshape(-1, 2)
+    lonlat = _lonlat(origin, xy)
+    parts, part = [], [lonlat[0]]
+    for k in range(1, len(xy)):
+        if abs(lonlat[k][0] - lonlat[k - 1][0]) > 180.0:
+            lat = _crossing_latitude(origin, xy[k - 1], xy[k], a_positive=lonlat[k - 1][0] > 0)
+            side = 180.0 if lonlat[k - 1][0] > 0 else -180.0
+            parts.append([*part, [side, lat]])
+            part = [[-side, lat]]
+        part.append(lonlat[k])
+    parts.append(part)
+    return parts
+
+
+def _crossing_latitude(origin: Origin, a: np.ndarray, b: np.ndarray, *, a_positive: bool) -> float:
+    """Latitude (deg, 8 decimals) where the local segment ``a -> b`` (m) meets the antimeridian; ``a_positive``:
+    ``a`` lies at lon > 0."""
+    low, high = 0.0, 1.0  # fraction along a -> b: low on a's side, high on b's
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        _, lon, _ = origin.to_geodetic(*(a + mid * (b - a)), 0.0)
+        if (lon > 0) == a_positive:
+            low = mid
+        else:
+            high = mid
+    lat, _, _ = origin.to_geodetic(*(a + low * (b - a)), 0.0)
+    return round(float(lat), 8)
 
 
 def _polygon(origin: Origin, polygon: Polygon) -> dict:

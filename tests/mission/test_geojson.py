@@ -164,3 +164,62 @@ def test_bad_yaml_polygons_exit_2(tmp_path, capsys, polygon_points, words):
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1
     assert not (tmp_path / "out").exists()
+
+
+def swapped(ring):
+    """GeoJSON positions written [lat, lon], the classic mistake."""
+    return [[lat, lon] for lon, lat in ring]
+
+
+def moved(ring, dlon):
+    """The positions ``dlon`` degrees of longitude further east."""
+    return [[lon + dlon, lat] for lon, lat in ring]
+
+
+def named_crs(name):
+    return {"type": "name", "properties": {"name": name}}
+
+
+#: case -> (collection members besides features, the feature's outer ring, field named, words)
+BAD_POSITIONS = {
+    "crs-lv95": ({"crs": named_crs("urn:ogc:def:crs:EPSG::2056")}, lonlat(SQUARE), "crs",
+                 "'urn:ogc:def:crs:EPSG::2056' (CH1903+ / LV95) is not WGS-84 lon/lat"),
+    "crs-link": ({"crs": {"type": "link", "properties": {"href": "http://example.com/crs"}}}, lonlat(SQUARE),
+                 "crs", "RFC 7946 removed the crs member"),
+    "crs-unknown": ({"crs": named_crs("my-farm-grid")}, lonlat(SQUARE), "crs", "not WGS-84 lon/lat"),
+    "longitude": ({}, [[200.0, 46.5], *lonlat(SQUARE)[1:]], "features[0].geometry.coordinates[0][0][0]",
+                  "longitude 200 outside [-180, 180]"),
+    "latitude": ({}, [[6.7, -95.0], *lonlat(SQUARE)[1:]], "features[0].geometry.coordinates[0][0][1]",
+                 "latitude -95 outside [-90, 90]"),
+    "swapped": ({}, swapped(lonlat(SQUARE)), "features[0].geometry",
+                "lat/lon look swapped: GeoJSON positions are [lon, lat]"),
+    "far": ({}, moved(lonlat(SQUARE), 4.0), "features[0].geometry",
+            "km from the origin, beyond the 200 km the local projection is accurate for"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_POSITIONS))
+def test_positions_that_are_not_wgs84_lon_lat_near_the_origin_are_refused(tmp_path, capsys, case):
+    """A crs other than WGS-84 lon/lat, a longitude or latitude out of bounds, [lat, lon] positions, or a field
+    300 km from the origin: one line naming the file and the field, exit 2, no output folder."""
+    members, ring, field, words = BAD_POSITIONS[case]
+    scenario = write(tmp_path, [])
+    geometry = {"type": "Polygon", "coordinates": [ring]}
+    (tmp_path / "fields.geojson").write_text(json.dumps(
+        {"type": "FeatureCollection", **members, "features": [feature(geometry)]}))
+    out = tmp_path / "out"
+    assert main(["plan", str(scenario), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"fields.geojson: {field}: " in err and words in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("name", ["urn:ogc:def:crs:OGC:1.3:CRS84", "urn:ogc:def:crs:OGC::CRS84", "EPSG:4326",
+                                  "urn:ogc:def:crs:EPSG::4326"])
+def test_a_wgs84_lon_lat_crs_member_is_accepted(tmp_path, name):
+    """GeoJSON 2008 files naming WGS-84 lon/lat (CRS84 or EPSG:4326) load as if they named nothing."""
+    scenario = write(tmp_path, [])
+    (tmp_path / "fields.geojson").write_text(json.dumps(
+        {"type": "FeatureCollection", "crs": named_crs(name), "features": [feature(polygon(SQUARE))]}))
+    (region,) = load_scenario(scenario).regions
+    assert region.area == pytest.approx(200 * 150, abs=0.5)
