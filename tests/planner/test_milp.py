@@ -1,11 +1,17 @@
 """The exact MILP: equal to brute force, honest about time limits, CBC and HiGHS agree."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 from brute import brute_force
-from conftest import SCENARIOS, small_problem
+from conftest import ROOT, SCENARIOS, small_problem
 
 from mission.cli import main
 from planner import normalise_routes, route_time, solve
@@ -77,6 +83,76 @@ def test_time_limit_returns_an_honest_feasible_plan(solver):
     assert plan.runtime < 5.0
 
 
+@pytest.mark.parametrize("limit", [0.5, 1.0])
+def test_a_short_wall_clock_limit_returns_the_warm_start_in_time(limit):
+    """--time-limit 0.5 and 1 on a 20-region instance the MILP cannot prove in seconds (CBC crashed there with
+    'no result line'): a valid plan comes back as feasible, no worse than the APPA warm start, with a lower
+    bound, and the wall time honours the limit (generous bound: limit * 1.05 + 2 s on a shared machine)."""
+    spec = InstanceSpec(regions=20, uavs=4, area_ratio=0.05, drag=0.9)
+    problem = random_instance(spec, np.random.default_rng([1, 20, 4])).problem()
+    started = time.monotonic()
+    plan = solve(problem, "milp", time_limit=limit, params={"warm_start": "appa"})
+    elapsed = time.monotonic() - started
+    info = plan.extras["milp"]
+    assert plan.status == info["status"] == "feasible"
+    assert normalise_routes(problem, plan.routes) == plan.routes
+    assert 0 < info["bound_s"] < plan.makespan
+    assert elapsed < limit * 1.05 + 2.0
+
+
+def _children(pid, name):
+    """Pids of the live (not zombie) processes named ``name`` whose parent is ``pid`` (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and _alive(int(entry.name), name):
+            status = (entry / "status").read_text(errors="replace") if (entry / "status").exists() else ""
+            if f"\nPPid:\t{pid}\n" in status:
+                found.append(int(entry.name))
+    return found
+
+
+def _alive(pid, name):
+    """True if process ``pid`` exists, is called ``name`` and is not a zombie."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text(errors="replace")
+    except OSError:
+        return False
+    fields = dict(line.split(":\t", 1) for line in status.splitlines() if ":\t" in line)
+    return fields.get("Name", "").strip() == name and not fields.get("State", "").startswith("Z")
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads processes from Linux /proc")
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_path, capsys, signum):
+    """`plan --planner milp --time-limit 30` signalled (SIGINT, SIGTERM) once CBC runs: the process ends within
+    15 s, its CBC process is gone, and the TMPDIR it was given holds no .mps/.mst/.sol files (is empty)."""
+    scenario = tmp_path / "hard.yaml"
+    assert main(["generate", "--regions", "20", "--uavs", "4", "--seed", "1"]) == 0
+    scenario.write_text(capsys.readouterr().out)
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    child = subprocess.Popen([sys.executable, "-m", "mission", "plan", str(scenario), "--planner", "milp",
+                              "--time-limit", "30", "--param", "warm_start=appa", "--out", str(tmp_path / "out"),
+                              "--no-recording"],
+                             cwd=ROOT, env={**os.environ, "TMPDIR": str(temp)}, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 60
+        solvers = []
+        while not solvers and time.monotonic() < deadline and child.poll() is None:
+            time.sleep(0.1)
+            solvers = _children(child.pid, "cbc")
+        assert solvers, "cbc never started"
+        time.sleep(0.5)
+        child.send_signal(signum)
+        child.wait(timeout=15)
+    finally:
+        child.kill()
+        child.wait()
+    assert not any(_alive(pid, "cbc") for pid in solvers)
+    assert list(temp.iterdir()) == []
+
+
 def test_no_time_left_returns_the_warm_start():
     """With no time left for the solver, the starting plan comes back as feasible with the static lower bound."""
     problem = hard_problem()
@@ -121,6 +197,8 @@ def test_status_translation():
     """Backend statuses map to optimal / feasible / no solution; a contradiction is an error."""
     assert translate_status("cbc", "Optimal solution found (within gap tolerance)", True) == "optimal"
     assert translate_status("cbc", "Stopped on time limit", True) == "feasible"
+    assert translate_status("cbc", "Problem is stopped (time limit before branch and bound)", True) == "feasible"
+    assert translate_status("cbc", "Stopped on wall-clock deadline (cbc killed)", True) == "feasible"
     assert translate_status("highs", "kTimeLimit", False) == "no solution"
     assert translate_status("highs", "kOptimal", True) == "optimal"
     with pytest.raises(RuntimeError):
