@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 import pytest
+from brute import explicit_problem
 from conftest import small_problem
 
 from planner import finish_times, solve
@@ -18,12 +19,19 @@ def _random_routes(problem, rng):
     return routes
 
 
+@pytest.mark.parametrize("costs, objective", [("paper", "scanned"), ("paper", "landed"), ("explicit", "scanned"),
+                                              ("explicit", "landed")])
 @pytest.mark.parametrize("neighbourhood", ["relocate", "swap", "cross", "two_opt", "or_opt"])
-def test_each_move_predicts_the_evaluator(neighbourhood):
-    """Every neighbourhood's predicted makespan and sum of finish times equal the evaluator's after the move."""
+def test_each_move_predicts_the_evaluator(neighbourhood, costs, objective):
+    """Every neighbourhood's predicted makespan and sum of finish times equal the evaluator's after the move,
+    on the paper's times and on explicit asymmetric non-metric ones, with and without the return leg."""
     checked = 0
     for seed in range(6):
-        problem = small_problem(seed, regions=14, uavs=3, unscannable=0.3 * (seed % 2))
+        if costs == "paper":
+            problem = small_problem(seed, regions=14, uavs=3, unscannable=0.3 * (seed % 2)).replace(
+                objective=objective)
+        else:
+            problem = explicit_problem(seed, regions=14, uavs=3, unscannable=0.3 * (seed % 2), objective=objective)
         state = _Routes(problem, _random_routes(problem, np.random.default_rng(seed)))
         search = _Search(state)
         for _ in range(3):

@@ -64,3 +64,17 @@ def test_unscannable_assignment_is_rejected():
     with pytest.raises(ValueError, match="cannot scan"):
         normalise_routes(blocked, ((1, 2), (0,)))
     assert np.isinf(blocked.scan_time[1, 0])
+
+
+def test_landed_adds_the_return_leg_by_hand():
+    """With objective 'landed' a route also pays TF(last, base): U1 flies base -> R1 -> R2 in 10 + 100 + 20 + 40 s
+    and returns 300 m at 10 m/s (30 s); U2 scans R2 and returns (15 + 20 + 15 s); an empty route finishes at 0."""
+    from planner import Problem
+
+    problem = Problem(positions=[[0, 0], [100, 0], [300, 0]], area=[1000.0, 400.0], max_speed=[10.0, 20.0],
+                      scan_width=[2.0, 4.0], scan_speed=[[5.0, 5.0], [5.0, 5.0]], objective="landed")
+    assert route_time(problem, 0, (0, 1)) == pytest.approx(10 + 100 + 20 + 40 + 30)
+    assert route_time(problem, 1, (1,)) == pytest.approx(15 + 20 + 15)
+    assert route_time(problem, 1, ()) == 0.0
+    assert makespan(problem, ((0, 1), ())) == pytest.approx(200.0)
+    assert route_time(problem.replace(objective="scanned"), 0, (0, 1)) == pytest.approx(170.0)
