@@ -153,8 +153,9 @@ class FlightCosts:
             flight[i, :, 1:] -= fastest[None, :]
         for (i, j, k), value in (overrides or {}).items():
             flight[i, j, k] = value - scan[i, k - 1] if k else value
-        flight = np.maximum(flight, 0.0)
-        np.einsum("ijj->ij", flight)[:] = 0.0
+        flight = np.maximum(flight, 0.0)  # a transit's two corner blends never exceed it; guards rounding
+        nodes = np.arange(self.m + 1)
+        flight[:, nodes, nodes] = 0.0
         base = self.scenario.problem()
         return base.replace(scan_time=scan, flight_time=flight, objective=objective)
 
