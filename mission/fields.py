@@ -19,6 +19,7 @@ import numpy as np
 
 from mission.errors import ScenarioError
 from mission.geodesy import Origin
+from mission.limits import MAX_REGIONS, MAX_VERTICES, read_text, short
 from mission.scenario import UAV, Region, _parse_speeds, _Reader, parse_polygon, with_holes
 
 FEATURE_PROPERTIES = {"id", "name", "scan_speed", "drag", "sweep_angle"}
@@ -28,10 +29,11 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
     """The regions of a GeoJSON ``FeatureCollection`` (or single ``Feature``) of polygons, in local metres."""
     path = Path(path)
     reader = _Reader(path)
+    text = read_text(path)
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ScenarioError(str(path), "file", exc.strerror or str(exc)) from None
+        document = json.loads(text)
+    except RecursionError:
+        raise ScenarioError(str(path), "", "malformed JSON: nested too deeply") from None
     except json.JSONDecodeError as exc:
         raise ScenarioError(str(path), f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     if not isinstance(document, Mapping) or document.get("type") not in ("FeatureCollection", "Feature"):
@@ -39,6 +41,8 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
     features = document.get("features") if document["type"] == "FeatureCollection" else [document]
     if not isinstance(features, list) or not features:
         raise reader.fail("features", "expected a non-empty list of features")
+    if len(features) > MAX_REGIONS:
+        raise reader.fail("features", f"{len(features)} features: at most {MAX_REGIONS} regions")
     regions, seen = [], set()
     for k, feature in enumerate(features):
         where = f"features[{k}]"
@@ -47,7 +51,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
         props = _properties(reader, feature.get("properties") or {}, f"{where}.properties")
         rid = reader.identifier(props.get("id", feature.get("id", props.get("name"))), f"{where}.properties.id")
         if rid in seen:
-            raise reader.fail(f"{where}.properties.id", f"duplicate region id {rid!r}")
+            raise reader.fail(f"{where}.properties.id", f"duplicate region id {short(rid)}")
         seen.add(rid)
         polygon = _polygon(reader, feature.get("geometry"), f"{where}.geometry", origin)
         speeds = _parse_speeds(reader, props, f"{where}.properties", uavs)
@@ -105,10 +109,12 @@ def _polygon(reader: _Reader, geometry, where: str, origin: Origin):
 def _ring(reader: _Reader, ring, where: str, origin: Origin) -> list[list[float]]:
     if not isinstance(ring, list) or len(ring) < 3:
         raise reader.fail(where, "expected a ring of at least 3 [lon, lat] positions")
+    if len(ring) > MAX_VERTICES:
+        raise reader.fail(where, f"{len(ring)} positions: at most {MAX_VERTICES} per region")
     lonlat = []
     for p, position in enumerate(ring):
         if not isinstance(position, list) or len(position) < 2:
-            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {position!r}")
+            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {short(position)}")
         lon = reader.number(position[0], f"{where}[{p}][0]", minimum=-180.0, maximum=180.0)
         lat = reader.number(position[1], f"{where}[{p}][1]", minimum=-90.0, maximum=90.0)
         lonlat.append((lon, lat))

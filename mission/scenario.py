@@ -13,12 +13,14 @@ from pathlib import Path
 
 import numpy as np
 import shapely
-import yaml
 from shapely.geometry import Polygon, box
 from shapely.validation import explain_validity
 
 from mission.errors import ScenarioError
 from mission.geodesy import Origin
+from mission.limits import (MAX_ALTITUDE, MAX_AREA, MAX_COORDINATE, MAX_ID_LENGTH, MAX_LENGTH, MAX_REGIONS,
+                            MAX_SCAN_WIDTH, MAX_SIM_VALUE, MAX_SPEED, MAX_SWEEP_LINES, MAX_UAVS, MAX_VERTICES,
+                            MIN_SCAN_WIDTH, has_control, load_yaml, read_text, short)
 from planner import Problem
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim"}
@@ -115,7 +117,8 @@ class _Reader:
             raise self.fail(where, f"expected a mapping, got {_kind(value)}")
         for key in value:
             if key not in allowed:
-                raise self.fail(f"{where}.{key}" if where else str(key),
+                name = short(key) if not isinstance(key, str) or len(key) > MAX_ID_LENGTH else key
+                raise self.fail(f"{where}.{name}" if where else name,
                                 f"unknown field (expected one of: {', '.join(sorted(allowed))})")
         for key in required:
             if key not in value:
@@ -137,15 +140,23 @@ class _Reader:
             raise self.fail(where, f"must be <= {maximum:g}, got {value:g}")
         return value
 
-    def point(self, value, where: str) -> tuple[float, float]:
+    def point(self, value, where: str, *, bound: float = MAX_COORDINATE) -> tuple[float, float]:
+        """``[x, y]`` with ``|x|, |y| <= bound`` (local metres unless stated)."""
         if not isinstance(value, (list, tuple)) or len(value) != 2:
-            raise self.fail(where, f"expected [x, y], got {value!r}")
-        return self.number(value[0], f"{where}[0]"), self.number(value[1], f"{where}[1]")
+            raise self.fail(where, f"expected [x, y], got {short(value)}")
+        return (self.number(value[0], f"{where}[0]", minimum=-bound, maximum=bound),
+                self.number(value[1], f"{where}[1]", minimum=-bound, maximum=bound))
 
     def identifier(self, value, where: str) -> str:
+        """A name of at most :data:`MAX_ID_LENGTH` characters without control characters."""
         if isinstance(value, bool) or not isinstance(value, (str, int)) or str(value).strip() == "":
-            raise self.fail(where, f"expected a non-empty name, got {value!r}")
-        return str(value)
+            raise self.fail(where, f"expected a non-empty name, got {short(value)}")
+        text = str(value)
+        if len(text) > MAX_ID_LENGTH:
+            raise self.fail(where, f"longer than {MAX_ID_LENGTH} characters: {short(text)}")
+        if has_control(text):
+            raise self.fail(where, f"contains a control character: {short(text)}")
+        return text
 
     def items(self, value, where: str) -> list:
         if not isinstance(value, list) or not value:
@@ -160,18 +171,7 @@ def _kind(value) -> str:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(str(path), "file", exc.strerror or str(exc)) from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "yaml"
-        problem = getattr(exc, "problem", None) or "malformed YAML"
-        raise ScenarioError(str(path), where, f"malformed YAML: {problem}") from None
-    return parse_scenario(document, path)
+    return parse_scenario(load_yaml(read_text(path), str(path)), path)
 
 
 def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
@@ -194,16 +194,53 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
             raise reader.fail("regions_geojson", "needs an origin: {lat, lon, alt} to turn lon/lat into metres")
         file = doc["regions_geojson"]
         if not isinstance(file, str) or not file:
-            raise reader.fail("regions_geojson", f"expected a file name, got {file!r}")
+            raise reader.fail("regions_geojson", f"expected a file name, got {short(file)}")
         fields = read_fields(Path(path).parent / file, origin, by_id)
         taken = {r.id for r in regions}
         for r in fields:
             if r.id in taken:
-                raise reader.fail("regions_geojson", f"duplicate region id {r.id!r}")
+                raise reader.fail("regions_geojson", f"duplicate region id {short(r.id)}")
             taken.add(r.id)
         regions = (*regions, *fields)
+    if len(regions) > MAX_REGIONS:
+        raise reader.fail("regions", f"{len(regions)} regions: at most {MAX_REGIONS}")
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
+    _check_airframes(reader, sim, uavs)
+    _check_sweep_lines(reader, regions, by_id, has_geojson="regions_geojson" in doc)
     return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim)
+
+
+def _check_airframes(reader: _Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> None:
+    """Every UAV's simulator parameters (the scenario's, then its own) together, and its wind against its
+    ``max_speed``: a wind the UAV cannot fly against is refused before any work starts."""
+    from sim.airframe import Airframe
+
+    for i, uav in enumerate(uavs):
+        values = {**sim, **uav.sim}
+        where = f"uavs[{i}].sim" if uav.sim else "sim"
+        try:
+            Airframe(**values)
+        except ValueError as exc:
+            raise reader.fail(where, str(exc)) from None
+        wind = math.hypot(*values.get("wind", (0.0, 0.0)))
+        if wind >= uav.max_speed:
+            where = f"uavs[{i}].sim.wind" if "wind" in uav.sim else "sim.wind"
+            raise reader.fail(where, f"wind of {wind:g} m/s is as strong as or stronger than {uav.id}'s "
+                                     f"max_speed {uav.max_speed:g} m/s: it could not fly against it")
+
+
+def _check_sweep_lines(reader: _Reader, regions, uavs: Mapping[str, UAV], has_geojson: bool) -> None:
+    """Refuse a region whose sweeps would need more than :data:`MAX_SWEEP_LINES` lines for a UAV that may
+    scan it, estimated as its bounding box's diagonal / the UAV's scan width (the widest it can be across)."""
+    for j, region in enumerate(regions):
+        xmin, ymin, xmax, ymax = region.polygon.bounds
+        extent = math.hypot(xmax - xmin, ymax - ymin)
+        for uid in region.scan_speed:
+            lines = extent / uavs[uid].scan_width
+            if lines > MAX_SWEEP_LINES:
+                raise reader.fail(f"region {short(region.id)}",
+                                  f"about {lines:.0f} sweep lines for {uid} ({extent:.0f} m across / scan_width "
+                                  f"{uavs[uid].scan_width:g} m): at most {MAX_SWEEP_LINES} per region")
 
 
 def parse_sim(reader: _Reader, value, where: str) -> dict[str, object]:
@@ -214,13 +251,20 @@ def parse_sim(reader: _Reader, value, where: str) -> dict[str, object]:
     values = {}
     for key, raw in item.items():
         name = f"{where}.{key}" if where else key
-        number = reader.point(raw, name) if key == "wind" else reader.number(raw, name)
-        try:
-            Airframe(**{key: number})
-        except ValueError as exc:
-            raise reader.fail(name, str(exc)) from None
-        values[key] = number
+        if key == "wind":
+            values[key] = reader.point(raw, name, bound=MAX_SPEED)
+        else:
+            values[key] = reader.number(raw, name, maximum=_SIM_MAXIMUM.get(key, MAX_SIM_VALUE))
+    try:
+        Airframe(**values)
+    except ValueError as exc:
+        named = next((k for k in values if str(exc).startswith(k)), None)
+        raise reader.fail((f"{where}.{named}" if where else named) if named else (where or "sim"), str(exc)) from None
     return values
+
+
+_SIM_MAXIMUM = {"climb_rate": MAX_SPEED, "descent_rate": MAX_SPEED, "rtl_speed": MAX_SPEED, "land_speed": MAX_SPEED,
+                "rtl_alt": MAX_ALTITUDE, "land_alt_low": MAX_ALTITUDE}
 
 
 def parse_sim_options(values: Mapping, source: str) -> dict[str, object]:
@@ -232,40 +276,50 @@ def _parse_origin(reader: _Reader, value) -> Origin:
     item = reader.mapping(value, "origin", ORIGIN_KEYS, required=("lat", "lon"))
     return Origin(lat=reader.number(item["lat"], "origin.lat", minimum=-90.0, maximum=90.0),
                   lon=reader.number(item["lon"], "origin.lon", minimum=-180.0, maximum=180.0),
-                  alt=reader.number(item.get("alt", 0.0), "origin.alt"))
+                  alt=reader.number(item.get("alt", 0.0), "origin.alt", minimum=-MAX_ALTITUDE, maximum=10_000.0))
 
 
 def _parse_uavs(reader: _Reader, value) -> tuple[UAV, ...]:
     uavs, seen = [], set()
+    if isinstance(value, list) and len(value) > MAX_UAVS:
+        raise reader.fail("uavs", f"{len(value)} UAVs: at most {MAX_UAVS}")
     for i, item in enumerate(reader.items(value, "uavs")):
         where = f"uavs[{i}]"
         item = reader.mapping(item, where, UAV_KEYS, required=UAV_REQUIRED)
         uid = reader.identifier(item["id"], f"{where}.id")
         if uid in seen:
-            raise reader.fail(f"{where}.id", f"duplicate UAV id {uid!r}")
+            raise reader.fail(f"{where}.id", f"duplicate UAV id {short(uid)}")
         seen.add(uid)
-        uavs.append(UAV(id=uid, max_speed=reader.number(item["max_speed"], f"{where}.max_speed", positive=True),
-                        altitude=reader.number(item["altitude"], f"{where}.altitude", positive=True),
-                        scan_width=reader.number(item["scan_width"], f"{where}.scan_width", positive=True),
+        uavs.append(UAV(id=uid, max_speed=reader.number(item["max_speed"], f"{where}.max_speed", positive=True,
+                                                         maximum=MAX_SPEED),
+                        altitude=reader.number(item["altitude"], f"{where}.altitude", positive=True,
+                                               maximum=MAX_ALTITUDE),
+                        scan_width=reader.number(item["scan_width"], f"{where}.scan_width", minimum=MIN_SCAN_WIDTH,
+                                                 maximum=MAX_SCAN_WIDTH),
                         trigger_spacing=(reader.number(item["trigger_spacing"], f"{where}.trigger_spacing",
-                                                       positive=True) if "trigger_spacing" in item else None),
-                        turnaround=reader.number(item.get("turnaround", 0.0), f"{where}.turnaround", minimum=0.0),
+                                                       positive=True, maximum=MAX_LENGTH)
+                                         if "trigger_spacing" in item else None),
+                        turnaround=reader.number(item.get("turnaround", 0.0), f"{where}.turnaround", minimum=0.0,
+                                                 maximum=MAX_LENGTH),
                         sim=parse_sim(reader, item["sim"], f"{where}.sim") if "sim" in item else {}))
     return tuple(uavs)
 
 
 def _parse_regions(reader: _Reader, value, uavs: Mapping[str, UAV]) -> tuple[Region, ...]:
     regions, seen = [], set()
+    if isinstance(value, list) and len(value) > MAX_REGIONS:
+        raise reader.fail("regions", f"{len(value)} regions: at most {MAX_REGIONS}")
     for j, item in enumerate(reader.items(value, "regions")):
         where = f"regions[{j}]"
         item = reader.mapping(item, where, REGION_KEYS, required=("id",))
         rid = reader.identifier(item["id"], f"{where}.id")
         if rid in seen:
-            raise reader.fail(f"{where}.id", f"duplicate region id {rid!r}")
+            raise reader.fail(f"{where}.id", f"duplicate region id {short(rid)}")
         seen.add(rid)
         polygon = _parse_shape(reader, item, where)
         speeds = _parse_speeds(reader, item, where, uavs)
-        angle = reader.number(item["sweep_angle"], f"{where}.sweep_angle") if "sweep_angle" in item else None
+        angle = (reader.number(item["sweep_angle"], f"{where}.sweep_angle", minimum=-360.0, maximum=360.0)
+                 if "sweep_angle" in item else None)
         regions.append(Region(id=rid, polygon=polygon, scan_speed=speeds, from_center="polygon" not in item,
                               sweep_angle=angle))
     return tuple(regions)
@@ -286,7 +340,7 @@ def _parse_shape(reader: _Reader, item: Mapping, where: str) -> Polygon:
         if key not in item:
             raise reader.fail(f"{where}.{key}", "missing (a region needs a polygon, or a center and an area)")
     cx, cy = reader.point(item["center"], f"{where}.center")
-    half = math.sqrt(reader.number(item["area"], f"{where}.area", positive=True)) / 2
+    half = math.sqrt(reader.number(item["area"], f"{where}.area", positive=True, maximum=MAX_AREA)) / 2
     return box(cx - half, cy - half, cx + half, cy + half)
 
 
@@ -294,6 +348,8 @@ def parse_polygon(reader: _Reader, value, where: str) -> Polygon:
     """A valid polygon of positive area from ``[[x, y], ...]`` (closing vertex optional)."""
     if not isinstance(value, list) or len(value) < 3:
         raise reader.fail(where, "expected a list of at least 3 [x, y] vertices")
+    if len(value) > MAX_VERTICES:
+        raise reader.fail(where, f"{len(value)} vertices: at most {MAX_VERTICES} per region")
     points = [reader.point(p, f"{where}[{k}]") for k, p in enumerate(value)]
     polygon = Polygon(points)
     xmin, ymin, xmax, ymax = polygon.bounds
@@ -304,6 +360,8 @@ def parse_polygon(reader: _Reader, value, where: str) -> Polygon:
         if "Self-intersection" in reason or "Ring Self-intersection" in reason:
             raise reader.fail(where, f"polygon is self-intersecting ({reason})")
         raise reader.fail(where, f"invalid polygon ({reason})")
+    if polygon.area > MAX_AREA:
+        raise reader.fail(where, f"area {polygon.area:.4g} m^2: at most {MAX_AREA:g} m^2 per region")
     return shapely.normalize(polygon)
 
 
@@ -312,6 +370,9 @@ def with_holes(reader: _Reader, polygon: Polygon, value, where: str, first_index
     the holes must not overlap. Errors name hole ``k`` as ``where[k + first_index]``."""
     if not isinstance(value, list):
         raise reader.fail(where, "expected a list of polygons [[[x, y], ...], ...]")
+    vertices = len(polygon.exterior.coords) + sum(len(h) if isinstance(h, list) else 0 for h in value)
+    if vertices > MAX_VERTICES:
+        raise reader.fail(where, f"{vertices} vertices with the holes: at most {MAX_VERTICES} per region")
     holes = [parse_polygon(reader, h, f"{where}[{k + first_index}]") for k, h in enumerate(value)]
     for k, hole in enumerate(holes):
         if not polygon.contains(hole):
@@ -337,10 +398,10 @@ def _parse_speeds(reader: _Reader, item: Mapping, where: str, uavs: Mapping[str,
         raise reader.fail(f"{where}.{key}", "expected a mapping of UAV id to a number")
     speeds = {}
     for uid, value in table.items():
-        field_name = f"{where}.{key}.{uid}"
-        uid = str(uid)
+        field_name = f"{where}.{key}.{short(uid) if not isinstance(uid, str) or len(uid) > MAX_ID_LENGTH else uid}"
+        uid = str(uid) if isinstance(uid, (str, int)) and not isinstance(uid, bool) else short(uid)
         if uid not in uavs:
-            raise reader.fail(field_name, f"unknown UAV id {uid!r}")
+            raise reader.fail(field_name, f"unknown UAV id {short(uid)}")
         vmax = uavs[uid].max_speed
         if key == "drag":
             speed = reader.number(value, field_name, minimum=0.0, maximum=1.0) * vmax

@@ -1,0 +1,153 @@
+"""Bounds on every input: file kinds and sizes, YAML size after aliases, numeric ranges, counts, names.
+
+One place for the limits the README's "Limits" section states, and the helpers that enforce them: reading
+only regular files of bounded size as UTF-8 text, YAML loading that refuses alias bombs, cutting reprs in
+messages, and turning a user-given name into one safe path component.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import stat
+from pathlib import Path
+
+import yaml
+
+from mission.errors import ScenarioError
+
+#: largest input file read (scenario YAML, regions GeoJSON, plan.json, .waypoints), bytes
+MAX_INPUT_BYTES = 5_000_000
+#: most YAML nodes a scenario may expand to, aliases counted as often as they are used
+MAX_YAML_NODES = 1_000_000
+#: most characters of user input quoted in an error message
+MESSAGE_QUOTE = 60
+#: most characters of a whole error line
+MESSAGE_LINE = 1000
+
+#: numeric ranges of the scenario (inclusive upper bounds, lower bounds exclusive unless stated)
+MAX_SPEED = 100.0             # m/s: max_speed, scan_speed, sim speeds, wind
+MAX_ALTITUDE = 5000.0         # m: altitude, rtl_alt, land_alt_low
+MIN_SCAN_WIDTH = 0.1          # m
+MAX_SCAN_WIDTH = 10_000.0     # m
+MAX_LENGTH = 10_000.0         # m: trigger_spacing, turnaround
+MAX_AREA = 1e9                # m^2 per region (1000 km^2)
+MAX_COORDINATE = 1e6          # m: |x|, |y| of local coordinates
+MAX_SIM_VALUE = 10_000.0      # any other sim: value (s, m/s^2, m/s^3)
+#: counts
+MAX_UAVS = 200
+MAX_REGIONS = 5000
+MAX_VERTICES = 20_000         # per region, outline and holes together
+MAX_SWEEP_LINES = 20_000      # per region and UAV, estimated as bounding-box diagonal / scan width
+MAX_ID_LENGTH = 64            # characters of a UAV or region id or a scenario name
+#: longest file or folder name made from a user-given name
+MAX_COMPONENT = 64
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+_UNSAFE = re.compile(r"[^\w.-]")
+
+
+def short(value, limit: int = MESSAGE_QUOTE) -> str:
+    """``repr(value)`` cut to about ``limit`` characters (``...`` marks the cut); never expands huge values."""
+    if isinstance(value, (str, bytes)):
+        text = repr(value[: limit + 1])
+    elif isinstance(value, (list, tuple, dict)):
+        text = f"{type(value).__name__} of {len(value)} items"
+    else:
+        text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def has_control(text: str) -> bool:
+    """Whether ``text`` holds a control character (NUL, newline, escape, ...)."""
+    return _CONTROL.search(text) is not None
+
+
+def safe_component(name: str, default: str = "scenario") -> str:
+    """``name`` as one safe file or folder name: no separators, no leading dot (so never ``.`` or ``..``), no
+    control characters, at most :data:`MAX_COMPONENT` characters; ``default`` if nothing is left."""
+    text = _UNSAFE.sub("_", name).lstrip(".")[:MAX_COMPONENT]
+    return text or default
+
+
+def read_text(path: str | Path) -> str:
+    """The UTF-8 text of a regular file of at most :data:`MAX_INPUT_BYTES`.
+
+    Devices, FIFOs and folders are refused before they are opened (a FIFO is never opened, so nothing
+    blocks); errors are :class:`ScenarioError` naming the file.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        raise ScenarioError(where, "", exc.strerror or str(exc)) from None
+    _check_kind(where, info)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise ScenarioError(where, "", exc.strerror or str(exc)) from None
+    with os.fdopen(fd, "rb") as file:
+        _check_kind(where, os.fstat(file.fileno()))  # the file may have been swapped since the stat
+        data = file.read(MAX_INPUT_BYTES + 1)
+    if len(data) > MAX_INPUT_BYTES:
+        raise ScenarioError(where, "", f"larger than the {MAX_INPUT_BYTES // 1_000_000} MB input limit")
+    if b"\x00" in data:
+        raise ScenarioError(where, "", "not a UTF-8 text file")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(where, "", "not a UTF-8 text file") from None
+
+
+def _check_kind(where: str, info: os.stat_result) -> None:
+    if stat.S_ISDIR(info.st_mode):
+        raise ScenarioError(where, "", "is a folder, not a file")
+    if not stat.S_ISREG(info.st_mode):
+        raise ScenarioError(where, "", "not a regular file (a device, FIFO or socket is not read)")
+    if info.st_size > MAX_INPUT_BYTES:
+        raise ScenarioError(where, "", f"larger than the {MAX_INPUT_BYTES // 1_000_000} MB input limit")
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader refusing documents that expand past :data:`MAX_YAML_NODES` or refer to themselves."""
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None:
+            _expanded_size(node, {}, set())
+        return node
+
+
+def _expanded_size(node, sizes: dict, open_nodes: set) -> int:
+    key = id(node)
+    if key in sizes:
+        return sizes[key]
+    if key in open_nodes:
+        raise yaml.YAMLError("a recursive alias (a node containing itself)")
+    open_nodes.add(key)
+    size = 1
+    if isinstance(node, yaml.SequenceNode):
+        size += sum(_expanded_size(child, sizes, open_nodes) for child in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        size += sum(_expanded_size(k, sizes, open_nodes) + _expanded_size(v, sizes, open_nodes)
+                    for k, v in node.value)
+    open_nodes.discard(key)
+    if size > MAX_YAML_NODES:
+        raise yaml.YAMLError(f"expands to more than {MAX_YAML_NODES} nodes (aliases counted each time they "
+                             f"are used)")
+    sizes[key] = size
+    return size
+
+
+def load_yaml(text: str, where: str):
+    """The document of a YAML text, refusing alias bombs; errors are :class:`ScenarioError` naming ``where``."""
+    try:
+        return yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f"line {mark.line + 1}" if mark is not None else "yaml"
+        problem = getattr(exc, "problem", None) or str(exc) or "malformed YAML"
+        raise ScenarioError(where, line, f"malformed YAML: {problem}") from None
+    except RecursionError:
+        raise ScenarioError(where, "yaml", "malformed YAML: nested too deeply") from None
