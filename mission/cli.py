@@ -7,7 +7,9 @@ import json
 import logging
 import math
 import os
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -17,10 +19,12 @@ from mission.errors import MissionError
 from mission.generate import scenario_yaml
 from mission.export import FIRMWARE, mission_files, replay_plan, write_files
 from mission.missions import build_missions
-from mission.output import add_missions, plan_document, staged_directory, write_json
+from mission.limits import MESSAGE_LINE, safe_component
+from mission.output import add_missions, no_file, plan_document, staged_directory, write_json
 from mission.report import plan_table, sim_table
 from mission.scenario import Scenario, load_scenario, parse_sim_options
 from planner import PLANNERS, solve
+from planner.params import ParamError
 from planner.instances import InstanceSpec, random_instance
 from sim.coverage import COVERAGE_MIN
 from sim.run import sim_document, simulate_missions
@@ -28,6 +32,19 @@ from viz.recording import RECORDING_NAME, open_viewer, write_recording
 
 #: exit status of ``plan --strict`` / ``simulate --strict`` when a region is under-covered in simulation
 EXIT_UNDER_COVERED = 3
+#: exit status after Ctrl-C (128 + SIGINT) and after SIGTERM (128 + SIGTERM), as shells report them
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+def _is_mission_file(name: str) -> bool:
+    """The files ``export`` writes and replaces: ``<uav>.waypoints``, ``<uav>.plan``, ``mission.geojson``."""
+    return name.endswith((".waypoints", ".plan")) or name == "mission.geojson"
+
+
+def _inputs(scenario: Scenario) -> list[Path]:
+    """The files a scenario was read from (the YAML and its regions GeoJSON), which no output may replace."""
+    return [p for p in (scenario.source, scenario.geojson) if p is not None]
 
 
 def _key_value(text: str) -> tuple[str, str]:
@@ -96,12 +113,17 @@ def run_plan(args) -> int:
             raise MissionError(f"--solver: only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
     scenario = load_scenario(args.scenario)
-    plan = solve(scenario.problem(), args.planner, seed=args.seed, time_limit=args.time_limit,
-                 params=params or None)
+    out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
+    if out.exists() and not out.is_dir():
+        raise MissionError(f"{out}: the output folder is an existing file")
+    try:
+        plan = solve(scenario.problem(), args.planner, seed=args.seed, time_limit=args.time_limit,
+                     params=params or None)
+    except ParamError as exc:
+        raise MissionError(f"--param {exc.name}: {exc.message}") from None
     missions = build_missions(scenario, plan, sweep_angle=args.sweep_angle)
     document = add_missions(plan_document(scenario, plan), scenario, missions)
-    out = args.out if args.out is not None else Path("out") / scenario.name
-    with staged_directory(out) as staging:
+    with staged_directory(out, inputs=_inputs(scenario)) as staging:
         written = []
         if scenario.origin is not None:
             written = write_files(staging, mission_files(scenario, missions, firmware=args.firmware))
@@ -142,15 +164,9 @@ def _saved_plan(args) -> tuple[Path, dict, Scenario]:
 
 
 def _read_plan_json(path: Path) -> dict:
-    try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MissionError(f"{path}: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise MissionError(f"{path}: line {exc.lineno}: malformed JSON: {exc.msg}") from None
-    if not isinstance(document, dict):
-        raise MissionError(f"{path}: expected a plan.json object")
-    return document
+    from mission.plan_file import read_plan_json
+
+    return read_plan_json(path)
 
 
 def add_simulate_parser(verbs) -> None:
@@ -188,21 +204,14 @@ def run_simulate(args) -> int:
     simulated = simulate_missions(scenario, missions)
     document["sim"] = sim_document(simulated)
     recording = path.with_name(RECORDING_NAME)
-    rewritten = [(path, lambda target: write_json(target, document))]
-    if recording.exists():
-        rewritten.append((recording, lambda target: write_recording(target, scenario, document, missions, simulated)))
-    staged = [(final, final.with_name(f".{final.name}.partial")) for final, _ in rewritten]
-    try:
-        for (_, write), (_, partial) in zip(rewritten, staged):
-            write(partial)
-    except BaseException:
-        for _, partial in staged:
-            partial.unlink(missing_ok=True)
-        raise
-    for final, partial in staged:
-        partial.replace(final)
+    written = [path]
+    with staged_directory(args.directory, replaces=no_file, inputs=_inputs(scenario)) as staging:
+        if recording.exists():
+            write_recording(staging / RECORDING_NAME, scenario, document, missions, simulated)
+            written.append(recording)
+        write_json(staging / path.name, document)
     print(sim_table(document))
-    for final, _ in staged:
+    for final in written:
         print(f"wrote {final}")
     return _coverage_status(simulated, args.strict)
 
@@ -256,8 +265,10 @@ def add_export_parser(verbs) -> None:
 def run_export(args) -> int:
     path, document, scenario = _saved_plan(args)
     files = mission_files(scenario, replay_plan(document, scenario, source=path), firmware=args.firmware)
-    for written in write_files(args.directory, files):
-        print(f"wrote {written}")
+    with staged_directory(args.directory, replaces=_is_mission_file, inputs=_inputs(scenario)) as staging:
+        names = [p.name for p in write_files(staging, files)]
+    for name in names:
+        print(f"wrote {args.directory / name}")
     return 0
 
 
@@ -349,7 +360,42 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"warning: {message}", file=sys.stderr)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised like KeyboardInterrupt so every ``finally`` and staged folder cleans up."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
+def _error(message: str) -> None:
+    """Print ``error: message`` as one line of bounded length."""
+    line = " ".join(str(message).split())
+    if len(line) > MESSAGE_LINE:
+        line = line[: MESSAGE_LINE - 3] + "..."
+    print(f"error: {line}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; exit status 0, 1 (a bug: traceback), 2 (bad input), 3 (--strict and a region
+    under-covered), 130 (Ctrl-C) or 143 (SIGTERM)."""
+    previous = None
+    try:
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminate)
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=(logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)],
                         format="%(levelname)s %(name)s: %(message)s")
@@ -361,14 +407,14 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except MissionError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        _error(f"{where}{exc.strerror or exc}")
         return 2
     except (ValueError, TypeError) as exc:
         if getattr(args, "verbose", 0) >= 2:
             raise
-        print(f"error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2

@@ -76,9 +76,15 @@ def _check_file_stems(scenario: Scenario, missions: Sequence[UAVMission]) -> Non
 
 
 def write_files(directory: Path, files: dict[str, str]) -> list[Path]:
-    """Write ``files`` (name -> text) into ``directory``; the paths written."""
+    """Write ``files`` (name -> text) into ``directory``; the paths written.
+
+    Every name must be one plain file name (no folder, no ``..``); write into a
+    :func:`mission.output.staged_directory` so the files replace the old ones together.
+    """
     paths = []
     for name, text in files.items():
+        if Path(name).name != name or name in ("", ".", "..") or "\x00" in name:
+            raise ValueError(f"not a plain file name: {name!r}")
         path = Path(directory) / name
         path.write_text(text, encoding="utf-8")
         paths.append(path)
@@ -197,8 +203,13 @@ def replay_plan(document: dict, scenario: Scenario, *, source: str | Path = "pla
     try:
         entries = document["uavs"]
         if [e["id"] for e in entries] != uav_ids:
-            raise MissionError(f"{source}: uavs: {[e['id'] for e in entries]} do not match the scenario's "
-                               f"UAVs {uav_ids}")
+            from mission.limits import short
+
+            given = [e["id"] for e in entries]
+            k = next((k for k, (a, b) in enumerate(zip(given, uav_ids)) if a != b), min(len(given), len(uav_ids)))
+            raise MissionError(f"{source}: uavs: {short(', '.join(map(str, given)), 120)} do not match the "
+                               f"scenario's UAVs {short(', '.join(uav_ids), 120)} "
+                               f"(first difference at uavs[{k}])")
         routes = tuple(tuple(region_index[r] for r in e["order"]) for e in entries)
     except KeyError as exc:
         raise MissionError(f"{source}: {exc.args[0]}: missing, or not a region of the scenario") from None

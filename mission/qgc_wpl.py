@@ -9,6 +9,7 @@ Reading goes through pymavlink's ``MAVWPLoader``; writing keeps 8 decimals of la
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,7 @@ from pymavlink import mavwp
 from mission.errors import ScenarioError
 from mission.geodesy import Origin
 from mission.items import Command, MissionItem
+from mission.limits import read_text
 
 FRAME_GLOBAL = 0
 FRAME_GLOBAL_RELATIVE_ALT = 3
@@ -65,6 +67,9 @@ def read_wpl(path: str | Path) -> WaypointFile:
     previous position; take-off climbs over the home point. Altitudes are relative to home (frames 3 and 10
     as given, frame 0 minus home's altitude).
     """
+    text = read_text(path)  # a regular UTF-8 file of bounded size, before pymavlink opens it
+    # the line of each row, skipping comments and blank lines as pymavlink does
+    rows = [n for n, line in enumerate(text.splitlines(), 1) if n > 1 and line.strip() and not line.startswith("#")]
     loader = mavwp.MAVWPLoader()
     try:
         count = loader.load(str(path))
@@ -72,6 +77,16 @@ def read_wpl(path: str | Path) -> WaypointFile:
         raise ScenarioError(str(path), "waypoints", f"not a readable QGC WPL 110 file ({exc})") from None
     if count < 1:
         raise ScenarioError(str(path), "waypoints", "no home row")
+    for k in range(count):
+        w = loader.wp(k)
+        line = f"line {rows[k]}" if k < len(rows) else f"row {k}"
+        values = (w.param1, w.param2, w.param3, w.param4, w.x, w.y, w.z)
+        if not all(math.isfinite(v) for v in values):
+            raise ScenarioError(str(path), line, "a parameter, latitude, longitude or altitude is not finite")
+        if not (-90 <= w.x <= 90 and -180 <= w.y <= 180):
+            raise ScenarioError(str(path), line, f"latitude {w.x:g} / longitude {w.y:g} out of range")
+        if abs(w.z) > 100_000:
+            raise ScenarioError(str(path), line, f"altitude {w.z:g} m out of range (at most 100 km)")
     first = loader.wp(0)
     home = Origin(lat=first.x, lon=first.y, alt=first.z)
     items, x, y = [], 0.0, 0.0

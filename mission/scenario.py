@@ -91,6 +91,8 @@ class Scenario:
     source: Path | None = field(default=None, compare=False)
     origin: Origin | None = None
     sim: Mapping[str, object] = field(default_factory=dict, compare=False)
+    geojson: Path | None = field(default=None, compare=False)
+    """The ``regions_geojson`` file the scenario was read with, if any."""
 
     def problem(self) -> Problem:
         """The planner's immutable problem (node 0 = base, centres from the polygons' centroids)."""
@@ -187,6 +189,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     uavs = _parse_uavs(reader, doc["uavs"])
     by_id = {u.id: u for u in uavs}
     regions = _parse_regions(reader, doc["regions"], by_id) if "regions" in doc else ()
+    geojson = None
     if "regions_geojson" in doc:
         from mission.fields import read_fields
 
@@ -195,7 +198,8 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         file = doc["regions_geojson"]
         if not isinstance(file, str) or not file:
             raise reader.fail("regions_geojson", f"expected a file name, got {short(file)}")
-        fields = read_fields(Path(path).parent / file, origin, by_id)
+        geojson = Path(path).parent / file
+        fields = read_fields(geojson, origin, by_id)
         taken = {r.id for r in regions}
         for r in fields:
             if r.id in taken:
@@ -206,8 +210,9 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         raise reader.fail("regions", f"{len(regions)} regions: at most {MAX_REGIONS}")
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
-    _check_sweep_lines(reader, regions, by_id, has_geojson="regions_geojson" in doc)
-    return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim)
+    _check_sweep_lines(reader, regions, by_id)
+    return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim,
+                    geojson=geojson)
 
 
 def _check_airframes(reader: _Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> None:
@@ -229,7 +234,7 @@ def _check_airframes(reader: _Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> No
                                      f"max_speed {uav.max_speed:g} m/s: it could not fly against it")
 
 
-def _check_sweep_lines(reader: _Reader, regions, uavs: Mapping[str, UAV], has_geojson: bool) -> None:
+def _check_sweep_lines(reader: _Reader, regions, uavs: Mapping[str, UAV]) -> None:
     """Refuse a region whose sweeps would need more than :data:`MAX_SWEEP_LINES` lines for a UAV that may
     scan it, estimated as its bounding box's diagonal / the UAV's scan width (the widest it can be across)."""
     for j, region in enumerate(regions):

@@ -28,11 +28,17 @@ import numpy as np
 
 from planner.evaluate import Routes, route_time
 from planner.greedy import list_schedule
-from planner.params import build_params
+from planner.params import ParamError, build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
 from planner.stop import Deadline
+
+
+#: bounds of APPA's parameters: most ants, generations, and ant tours (ants x generations) per UAV
+MAX_ANTS = 1000
+MAX_GENERATIONS = 100_000
+MAX_ANT_STEPS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -49,14 +55,16 @@ class ACSParams:
     keep_allocation_order: bool = True
 
     def __post_init__(self):
-        if self.ants < 1 or self.generations < 1:
-            raise ValueError("ants and generations must be >= 1")
-        if self.alpha <= 0 or self.beta <= 0:
-            raise ValueError("alpha and beta must be > 0")
-        if not 0 <= self.q0 <= 1:
-            raise ValueError("q0 must lie in [0, 1]")
-        if not (0 < self.rho < 1 and 0 < self.epsilon < 1):
-            raise ValueError("rho and epsilon must lie in (0, 1)")
+        check_range("ants", self.ants, 1, MAX_ANTS)
+        check_range("generations", self.generations, 1, MAX_GENERATIONS)
+        if self.ants * self.generations > MAX_ANT_STEPS:
+            raise ParamError("generations", f"ants x generations = {self.ants * self.generations}: at most "
+                                            f"{MAX_ANT_STEPS} ant tours per UAV")
+        check_range("alpha", self.alpha, 0, 10, low_open=True)
+        check_range("beta", self.beta, 0, 10, low_open=True)
+        check_range("q0", self.q0, 0, 1)
+        check_range("rho", self.rho, 0, 1, low_open=True, high_open=True)
+        check_range("epsilon", self.epsilon, 0, 1, low_open=True, high_open=True)
 
 
 def allocate(problem: Problem) -> Routes:

@@ -25,11 +25,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.params import build_params
+from planner.params import ParamError, build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
 from planner.stop import Deadline
+
+
+#: most children the GA may breed (population x generations)
+MAX_GA_CHILDREN = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -44,12 +48,15 @@ class GAParams:
     elite: int = 2
 
     def __post_init__(self):
-        if self.population < 2 or self.generations < 1 or self.tournament < 1:
-            raise ValueError("population must be >= 2, generations and tournament >= 1")
-        if not (0 <= self.crossover <= 1 and 0 <= self.mutation <= 1):
-            raise ValueError("crossover and mutation must lie in [0, 1]")
-        if not 0 <= self.elite < self.population:
-            raise ValueError("elite must lie in [0, population)")
+        check_range("population", self.population, 2, 10_000)
+        check_range("generations", self.generations, 1, 100_000)
+        if self.population * self.generations > MAX_GA_CHILDREN:
+            raise ParamError("generations", f"population x generations = {self.population * self.generations}: "
+                                            f"at most {MAX_GA_CHILDREN}")
+        check_range("tournament", self.tournament, 1, self.population)
+        check_range("crossover", self.crossover, 0, 1)
+        check_range("mutation", self.mutation, 0, 1)
+        check_range("elite", self.elite, 0, self.population, high_open=True)
 
 
 def population_makespan(problem: Problem, perm: np.ndarray, owner: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ import numpy as np
 
 from planner.appa import appa
 from planner.evaluate import finish_times, route_time
-from planner.params import build_params
+from planner.params import build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
@@ -50,6 +50,10 @@ from planner.stop import Deadline
 log = logging.getLogger(__name__)
 
 _TOL = 1e-9
+
+
+#: most perturbations of the ``best`` planner (about five minutes at 50 regions)
+MAX_ITERATIONS = 100_000
 
 
 @dataclass(frozen=True)
@@ -73,20 +77,13 @@ class LocalSearchParams:
     """Initial relative acceptance threshold of a worse local optimum; falls linearly to 0."""
 
     def __post_init__(self):
-        if self.iterations < 0:
-            raise ValueError("iterations must be >= 0")
-        if self.default_iterations < 1:
-            raise ValueError("default_iterations must be >= 1")
-        if not 0 < self.appa_share < 1:
-            raise ValueError("appa_share must lie in (0, 1)")
-        if self.ruin_max < 1:
-            raise ValueError("ruin_max must be >= 1")
-        if self.patience < 0:
-            raise ValueError("patience must be >= 0")
-        if self.restart < 1:
-            raise ValueError("restart must be >= 1")
-        if self.threshold < 0:
-            raise ValueError("threshold must be >= 0")
+        check_range("iterations", self.iterations, 0, MAX_ITERATIONS)
+        check_range("default_iterations", self.default_iterations, 1, MAX_ITERATIONS)
+        check_range("appa_share", self.appa_share, 0, 1, low_open=True, high_open=True)
+        check_range("ruin_max", self.ruin_max, 1, 10_000)
+        check_range("patience", self.patience, 0, 100 * MAX_ITERATIONS)
+        check_range("restart", self.restart, 1, MAX_ITERATIONS)
+        check_range("threshold", self.threshold, 0, 10)
 
 
 class _Routes:

@@ -3,11 +3,36 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from collections.abc import Mapping
 from typing import TypeVar
 
 P = TypeVar("P")
+
+
+class ParamError(ValueError):
+    """A planner parameter out of its range or of the wrong type; ``name`` is the parameter, ``message`` why."""
+
+    def __init__(self, name: str, message: str, owner: str | None = None):
+        self.name, self.message = name, message
+        super().__init__(f"{owner}.{name}: {message}" if owner else f"{name}: {message}")
+
+
+def check_range(name: str, value, low: float, high: float, *, low_open: bool = False,
+                high_open: bool = False) -> None:
+    """Raise :class:`ParamError` unless ``value`` is a finite number in the interval from ``low`` to ``high``
+    (closed unless ``low_open`` / ``high_open``); NaN and infinities are always refused."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParamError(name, f"expected a finite number, got {_short(value)}")
+    if value < low or value > high or (low_open and value == low) or (high_open and value == high):
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        raise ParamError(name, f"must lie in {interval}, got {value:g}")
+
+
+def _short(value, limit: int = 60) -> str:
+    text = repr(value[: limit + 1] if isinstance(value, str) else value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def build_params(cls: type[P], params: P | Mapping | None) -> P:
@@ -35,9 +60,12 @@ def build_params(cls: type[P], params: P | Mapping | None) -> P:
         kind = type(getattr(cls(), key))
         try:
             values[key] = _cast(value, kind)
-        except (TypeError, ValueError):
-            raise ValueError(f"{cls.__name__}.{key}: expected {kind.__name__}, got {value!r}") from None
-    return cls(**values)
+        except (TypeError, ValueError, OverflowError):
+            raise ParamError(key, f"expected {kind.__name__}, got {_short(value)}", cls.__name__) from None
+    try:
+        return cls(**values)
+    except ParamError as exc:
+        raise ParamError(exc.name, exc.message, cls.__name__) from None
 
 
 _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")

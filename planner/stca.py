@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.evaluate import Routes
-from planner.params import build_params
+from planner.params import build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
@@ -48,8 +48,8 @@ class STCAParams:
     bandwidth: float = 1.0
 
     def __post_init__(self):
-        if self.cluster_size <= 0 or self.bandwidth <= 0:
-            raise ValueError("cluster_size and bandwidth must be > 0")
+        check_range("cluster_size", self.cluster_size, 0, 1e6, low_open=True)
+        check_range("bandwidth", self.bandwidth, 0, 1e6, low_open=True)
 
 
 def density(problem: Problem, bandwidth: float = 1.0) -> np.ndarray:

@@ -10,7 +10,7 @@ import yaml
 from conftest import ROOT, SCENARIOS
 
 from mission.cli import main
-from mission.output import staged_directory
+from mission.output import MANIFEST_NAME, staged_directory
 from mission.scenario import load_scenario
 from planner import makespan
 
@@ -141,19 +141,23 @@ def test_generate_rejects_bad_options(capsys):
 
 
 def test_staged_directory_replaces_only_on_success(tmp_path):
-    """A failure inside the stage leaves the old folder untouched and no partial folder behind."""
+    """A failure inside the stage leaves the old files untouched and no partial folder behind; a later
+    success replaces only the tool's own files (the stale a.txt it wrote goes, the user's notes stay)."""
     target = tmp_path / "plan"
     with staged_directory(target) as stage:
         (stage / "a.txt").write_text("first")
+    (target / "notes.txt").write_text("mine")
     with pytest.raises(RuntimeError):
         with staged_directory(target) as stage:
             (stage / "a.txt").write_text("half")
             raise RuntimeError("boom")
     assert (target / "a.txt").read_text() == "first"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]
+    assert sorted(p.name for p in target.iterdir()) == [MANIFEST_NAME, "a.txt", "notes.txt"]
     with staged_directory(target) as stage:
         (stage / "b.txt").write_text("second")
-    assert sorted(p.name for p in target.iterdir()) == ["b.txt"]
+    assert sorted(p.name for p in target.iterdir()) == [MANIFEST_NAME, "b.txt", "notes.txt"]
+    assert (target / "notes.txt").read_text() == "mine"
 
 
 def test_staged_directory_gets_the_usual_permissions(tmp_path):
@@ -185,13 +189,13 @@ def test_output_piped_into_a_closed_reader_is_not_a_traceback(tmp_path):
     assert (tmp_path / "o" / "plan.json").exists()
 
 
-@pytest.mark.parametrize("out", ["file", "cwd", "unwritable"])
+@pytest.mark.parametrize("out", ["file", "unwritable"])
 def test_unusable_output_folders_are_one_line_errors(tmp_path, monkeypatch, capsys, out):
-    """--out naming a file, the working folder or a place that cannot be created: exit 2, one line, and
-    nothing is written or left behind."""
+    """--out naming a file or a place that cannot be created: exit 2, one line, and nothing is written or
+    left behind."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "file").write_text("keep me")
-    target = {"file": "file", "cwd": ".", "unwritable": "/proc/uav-survey-test/plan"}[out]
+    target = {"file": "file", "unwritable": "/proc/uav-survey-test/plan"}[out]
     before = sorted(p.name for p in tmp_path.iterdir())
     code = main(["plan", str(SCENARIOS / "example1.yaml"), "--planner", "appa", "--no-recording", "--out", target])
     err = capsys.readouterr().err
@@ -213,3 +217,12 @@ def test_non_finite_numbers_are_rejected(argv, tmp_path, monkeypatch, capsys):
         main(argv)
     assert info.value.code == 2 and "finite" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_working_folder_as_output_keeps_everything_else(tmp_path, monkeypatch):
+    """--out . writes the tool's files beside what is there and touches nothing else."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file").write_text("keep me")
+    assert main(["plan", str(SCENARIOS / "example1.yaml"), "--planner", "appa", "--no-recording", "--out", "."]) == 0
+    assert (tmp_path / "file").read_text() == "keep me"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [MANIFEST_NAME, "file", "plan.json"]
