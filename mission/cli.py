@@ -299,6 +299,12 @@ def add_generate_parser(verbs) -> None:
 
 
 def run_generate(args) -> int:
+    from mission.limits import MAX_REGIONS, MAX_UAVS
+
+    if args.regions > MAX_REGIONS:
+        raise MissionError(f"generate: --regions: {args.regions} regions: at most {MAX_REGIONS}")
+    if args.uavs > MAX_UAVS:
+        raise MissionError(f"generate: --uavs: {args.uavs} UAVs: at most {MAX_UAVS}")
     try:
         spec = InstanceSpec(regions=args.regions, uavs=args.uavs, area_ratio=args.area_ratio, drag=args.drag,
                             field_size=args.field_size, speed_range=tuple(args.speed_range),

@@ -37,7 +37,7 @@ MAX_SIM_VALUE = 10_000.0      # any other sim: value (s, m/s^2, m/s^3)
 #: counts
 MAX_UAVS = 200
 MAX_REGIONS = 5000
-MAX_VERTICES = 20_000         # per region, outline and holes together
+MAX_VERTICES = 2_000          # per region, outline and holes together
 MAX_SWEEP_LINES = 20_000      # per region and UAV, estimated as bounding-box diagonal / scan width
 MAX_ID_LENGTH = 64            # characters of a UAV or region id or a scenario name
 #: longest file or folder name made from a user-given name
@@ -109,8 +109,8 @@ def _check_kind(where: str, info: os.stat_result) -> None:
         raise ScenarioError(where, "", f"larger than the {MAX_INPUT_BYTES // 1_000_000} MB input limit")
 
 
-class _BoundedLoader(yaml.SafeLoader):
-    """PyYAML's safe loader refusing documents that expand past :data:`MAX_YAML_NODES` or refer to themselves."""
+class _BoundedLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """PyYAML's safe loader (libyaml's when installed: ten times faster) refusing documents that expand past :data:`MAX_YAML_NODES` or refer to themselves."""
 
     def get_single_node(self):
         node = super().get_single_node()

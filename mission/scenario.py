@@ -7,6 +7,7 @@ Every error is a :class:`ScenarioError` naming the file and the field, e.g.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -105,6 +106,9 @@ class Scenario:
                        scan_speed=speed, uav_ids=tuple(ids), region_ids=tuple(r.id for r in self.regions))
 
 
+_EXPONENT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 class _Reader:
     """Typed access to a parsed document that raises ScenarioError naming ``file: field``."""
 
@@ -129,6 +133,8 @@ class _Reader:
 
     def number(self, value, where: str, *, positive: bool = False, minimum: float | None = None,
                maximum: float | None = None) -> float:
+        if isinstance(value, str) and _EXPONENT.fullmatch(value):
+            value = float(value)  # YAML 1.2 reads 1e5 as a number, PyYAML's YAML 1.1 as text
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(where, f"expected a number, got {_kind(value)}")
         value = float(value)
