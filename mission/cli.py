@@ -228,12 +228,16 @@ def _simulate_waypoints(args) -> int:
         try:
             given[key] = [float(v) for v in text.split(",")] if key == "wind" else float(text)
         except ValueError:
-            raise MissionError(f"--sim {key}: expected a number, got {text!r}") from None
+            raise MissionError(f"--sim {key}: expected a number, got {text[:60]!r}") from None
     airframe = Airframe(**parse_sim_options(given, "--sim"))
     speeds = [item.params[1] for item in mission.items if item.command == Command.DO_CHANGE_SPEED]
     top = args.speed if args.speed is not None else max([10.0, *speeds])
-    if not top > 0:
-        raise MissionError(f"--speed: must be > 0, got {top:g}")
+    if not 0 < top <= 100:
+        source = "--speed" if args.speed is not None else f"{args.waypoints}: DO_CHANGE_SPEED"
+        raise MissionError(f"{source}: the top speed must lie in (0, 100] m/s, got {top:g}")
+    wind = math.hypot(*airframe.wind)
+    if wind >= top:
+        raise MissionError(f"--sim wind: {wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
     flight = fly(mission.items, airframe, max_speed=top)
     print(f"{args.waypoints}: {len(mission.items)} items, home {mission.home.lat:.7f}, {mission.home.lon:.7f}, "
           f"top speed {top:g} m/s")

@@ -82,7 +82,7 @@ def _properties(reader: _Reader, value, where: str) -> dict:
         else:
             ignored.append(str(key))
     if ignored:
-        warnings.warn(f"{reader.path}: {where}: ignoring attributes {', '.join(ignored)} "
+        warnings.warn(f"{reader.path}: {where}: ignoring attributes {short(', '.join(ignored), 200)} "
                       f"(used: {', '.join(sorted(FEATURE_PROPERTIES))}, scan_speed.<uav>, drag.<uav>)")
     return props
 
@@ -95,7 +95,7 @@ def _polygon(reader: _Reader, geometry, where: str, origin: Origin):
             raise reader.fail(where, f"a MultiPolygon of {len(parts)} parts: give each part its own feature")
         geometry, where = {"type": "Polygon", "coordinates": parts[0]}, f"{where}.coordinates[0]"
     elif kind != "Polygon":
-        raise reader.fail(where, f"expected a Polygon geometry, got {kind}")
+        raise reader.fail(where, f"expected a Polygon geometry, got {short(kind)}")
     rings = geometry.get("coordinates")
     if not isinstance(rings, list) or not rings:
         raise reader.fail(f"{where}.coordinates", "expected a list of linear rings")

@@ -75,7 +75,7 @@ def test_simulate_waypoints_prints_every_item_time(capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["simulate"], "give DIR"),
-    (["simulate", "--waypoints", "/nonexistent.waypoints"], "not a readable QGC WPL 110 file"),
+    (["simulate", "--waypoints", "/nonexistent.waypoints"], "/nonexistent.waypoints: No such file"),
     (["simulate", "/nonexistent-dir"], "plan.json"),
     (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--sim", "accel=-1"], "--sim: accel: "),
     (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--sim", "acel=1"], "unknown field"),
