@@ -323,4 +323,4 @@ def test_simulate_rewrites_the_recording_with_the_new_flight(tmp_path):
     assert after > before
     (text,), = Recording(out / "recording.rrd").column("summary", "TextDocument:text")
     assert f"simulated {after:.1f} s" in text and f"simulated {before:.1f} s" not in text
-    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [".uav-mission-manifest.json"]
