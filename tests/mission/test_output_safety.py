@@ -90,7 +90,7 @@ def test_scenario_names_stay_inside_out(name, tmp_path, monkeypatch):
     work.mkdir(parents=True)
     monkeypatch.chdir(work)
     scenario = work / "s.yaml"
-    document = yaml.safe_load(ORCHARDS.read_text())
+    document = yaml.safe_load((SCENARIOS / "example1.yaml").read_text())
     scenario.write_text(yaml.safe_dump({**document, "name": name}))
     assert main(["plan", str(scenario), "--planner", "sdf", "--no-recording"]) == 0
     assert sorted(p.name for p in work.iterdir()) == ["out", "s.yaml"]
