@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import math
 import os
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -16,11 +17,13 @@ import numpy as np
 from mission.errors import MissionError
 from mission.generate import scenario_yaml
 from mission.export import FIRMWARE, mission_files, replay_plan, write_files
-from mission.output import staged_directory, write_json
+from mission.limits import MESSAGE_LINE, safe_component
+from mission.output import no_file, staged_directory, write_json
 from mission.pipeline import COSTS, OBJECTIVES, plan_mission
 from mission.report import plan_table, sim_table
 from mission.scenario import Scenario, load_scenario, parse_sim_options
 from planner import PLANNERS
+from planner.params import ParamError
 from planner.instances import InstanceSpec, random_instance
 from sim.coverage import COVERAGE_MIN
 from sim.run import sim_document, simulate_missions
@@ -28,6 +31,19 @@ from viz.recording import RECORDING_NAME, open_viewer, write_recording
 
 #: exit status of ``plan --strict`` / ``simulate --strict`` when a region is under-covered in simulation
 EXIT_UNDER_COVERED = 3
+#: exit status after Ctrl-C (128 + SIGINT) and after SIGTERM (128 + SIGTERM), as shells report them
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+def _is_mission_file(name: str) -> bool:
+    """The files ``export`` writes and replaces: ``<uav>.waypoints``, ``<uav>.plan``, ``mission.geojson``."""
+    return name.endswith((".waypoints", ".plan")) or name == "mission.geojson"
+
+
+def _inputs(scenario: Scenario) -> list[Path]:
+    """The files a scenario was read from (the YAML and its regions GeoJSON), which no output may replace."""
+    return [p for p in (scenario.source, scenario.geojson) if p is not None]
 
 
 def _key_value(text: str) -> tuple[str, str]:
@@ -103,12 +119,17 @@ def run_plan(args) -> int:
             raise MissionError(f"--solver: only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
     scenario = load_scenario(args.scenario)
-    result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
-                          seed=args.seed, time_limit=args.time_limit, params=params or None,
-                          sweep_angle=args.sweep_angle)
+    out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
+    if out.exists() and not out.is_dir():
+        raise MissionError(f"{out}: the output folder is an existing file")
+    try:
+        result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
+                              seed=args.seed, time_limit=args.time_limit, params=params or None,
+                              sweep_angle=args.sweep_angle)
+    except ParamError as exc:
+        raise MissionError(f"--param {exc.name}: {exc.message}") from None
     missions, document, simulated = result.missions, result.document, result.simulation
-    out = args.out if args.out is not None else Path("out") / scenario.name
-    with staged_directory(out) as staging:
+    with staged_directory(out, inputs=_inputs(scenario)) as staging:
         written = []
         if scenario.origin is not None:
             written = write_files(staging, mission_files(scenario, missions, firmware=args.firmware))
@@ -147,15 +168,9 @@ def _saved_plan(args) -> tuple[Path, dict, Scenario]:
 
 
 def _read_plan_json(path: Path) -> dict:
-    try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MissionError(f"{path}: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise MissionError(f"{path}: line {exc.lineno}: malformed JSON: {exc.msg}") from None
-    if not isinstance(document, dict):
-        raise MissionError(f"{path}: expected a plan.json object")
-    return document
+    from mission.plan_file import read_plan_json
+
+    return read_plan_json(path)
 
 
 def add_simulate_parser(verbs) -> None:
@@ -193,21 +208,14 @@ def run_simulate(args) -> int:
     simulated = simulate_missions(scenario, missions)
     document["sim"] = sim_document(simulated, objective=str(document.get("objective", "scanned")))
     recording = path.with_name(RECORDING_NAME)
-    rewritten = [(path, lambda target: write_json(target, document))]
-    if recording.exists():
-        rewritten.append((recording, lambda target: write_recording(target, scenario, document, missions, simulated)))
-    staged = [(final, final.with_name(f".{final.name}.partial")) for final, _ in rewritten]
-    try:
-        for (_, write), (_, partial) in zip(rewritten, staged):
-            write(partial)
-    except BaseException:
-        for _, partial in staged:
-            partial.unlink(missing_ok=True)
-        raise
-    for final, partial in staged:
-        partial.replace(final)
+    written = [path]
+    with staged_directory(args.directory, replaces=no_file, inputs=_inputs(scenario)) as staging:
+        if recording.exists():
+            write_recording(staging / RECORDING_NAME, scenario, document, missions, simulated)
+            written.append(recording)
+        write_json(staging / path.name, document)
     print(sim_table(document))
-    for final, _ in staged:
+    for final in written:
         print(f"wrote {final}")
     return _coverage_status(simulated, args.strict)
 
@@ -224,12 +232,16 @@ def _simulate_waypoints(args) -> int:
         try:
             given[key] = [float(v) for v in text.split(",")] if key == "wind" else float(text)
         except ValueError:
-            raise MissionError(f"--sim {key}: expected a number, got {text!r}") from None
+            raise MissionError(f"--sim {key}: expected a number, got {text[:60]!r}") from None
     airframe = Airframe(**parse_sim_options(given, "--sim"))
     speeds = [item.params[1] for item in mission.items if item.command == Command.DO_CHANGE_SPEED]
     top = args.speed if args.speed is not None else max([10.0, *speeds])
-    if not top > 0:
-        raise MissionError(f"--speed: must be > 0, got {top:g}")
+    if not 0 < top <= 100:
+        source = "--speed" if args.speed is not None else f"{args.waypoints}: DO_CHANGE_SPEED"
+        raise MissionError(f"{source}: the top speed must lie in (0, 100] m/s, got {top:g}")
+    wind = math.hypot(*airframe.wind)
+    if wind >= top:
+        raise MissionError(f"--sim wind: {wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
     flight = fly(mission.items, airframe, max_speed=top)
     print(f"{args.waypoints}: {len(mission.items)} items, home {mission.home.lat:.7f}, {mission.home.lon:.7f}, "
           f"top speed {top:g} m/s")
@@ -261,8 +273,10 @@ def add_export_parser(verbs) -> None:
 def run_export(args) -> int:
     path, document, scenario = _saved_plan(args)
     files = mission_files(scenario, replay_plan(document, scenario, source=path), firmware=args.firmware)
-    for written in write_files(args.directory, files):
-        print(f"wrote {written}")
+    with staged_directory(args.directory, replaces=_is_mission_file, inputs=_inputs(scenario)) as staging:
+        names = [p.name for p in write_files(staging, files)]
+    for name in names:
+        print(f"wrote {args.directory / name}")
     return 0
 
 
@@ -293,6 +307,12 @@ def add_generate_parser(verbs) -> None:
 
 
 def run_generate(args) -> int:
+    from mission.limits import MAX_REGIONS, MAX_UAVS
+
+    if args.regions > MAX_REGIONS:
+        raise MissionError(f"generate: --regions: {args.regions} regions: at most {MAX_REGIONS}")
+    if args.uavs > MAX_UAVS:
+        raise MissionError(f"generate: --uavs: {args.uavs} UAVs: at most {MAX_UAVS}")
     try:
         spec = InstanceSpec(regions=args.regions, uavs=args.uavs, area_ratio=args.area_ratio, drag=args.drag,
                             field_size=args.field_size, speed_range=tuple(args.speed_range),
@@ -354,7 +374,42 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"warning: {message}", file=sys.stderr)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised like KeyboardInterrupt so every ``finally`` and staged folder cleans up."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
+def _error(message: str) -> None:
+    """Print ``error: message`` as one line of bounded length."""
+    line = " ".join(str(message).split())
+    if len(line) > MESSAGE_LINE:
+        line = line[: MESSAGE_LINE - 3] + "..."
+    print(f"error: {line}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; exit status 0, 1 (a bug: traceback), 2 (bad input), 3 (--strict and a region
+    under-covered), 130 (Ctrl-C) or 143 (SIGTERM)."""
+    previous = None
+    try:
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminate)
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=(logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)],
                         format="%(levelname)s %(name)s: %(message)s")
@@ -366,14 +421,14 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except MissionError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        _error(f"{where}{exc.strerror or exc}")
         return 2
     except (ValueError, TypeError) as exc:
         if getattr(args, "verbose", 0) >= 2:
             raise
-        print(f"error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2
