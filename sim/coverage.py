@@ -63,16 +63,19 @@ def footprints(track: Track, width: float) -> np.ndarray:
 
 
 def _bends(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``[k]`` False where a sample lies on the line through its neighbours (to rounding, :data:`_STRAIGHT_M`):
-    samples inside a straight leg add nothing to a footprint. Curves keep all their samples here and are
-    simplified afterwards with a global tolerance."""
+    """``[k]`` False where a sample lies on the segment between its neighbours (to rounding,
+    :data:`_STRAIGHT_M`): samples inside a straight leg add nothing to a footprint. A sample where the track
+    doubles back along the same line is kept (it is the end of the ground seen). Curves keep all their samples
+    here and are simplified afterwards with a global tolerance."""
     bends = np.ones(len(x), dtype=bool)
     if len(x) > 2:
         ax, ay = x[1:-1] - x[:-2], y[1:-1] - y[:-2]
         bx, by = x[2:] - x[:-2], y[2:] - y[:-2]
         span = np.hypot(bx, by)
         offset = np.abs(ax * by - ay * bx) / np.where(span > 0, span, 1.0)
-        bends[1:-1] = (offset > _STRAIGHT_M) | (span == 0)
+        along = ax * bx + ay * by  # the sample's position along the segment, times its length
+        between = (along >= 0) & (along <= span ** 2)
+        bends[1:-1] = (offset > _STRAIGHT_M) | (span == 0) | ~between
     return bends
 
 

@@ -61,6 +61,19 @@ def test_l_shape_fully_covered():
     assert coverage_of([(flight.track, 10.0)], {"R": Polygon(L_SHAPE)})["R"] >= COVERAGE_MIN
 
 
+def test_track_doubling_back_keeps_its_far_end():
+    """A track that runs 0 -> 20 m along a line and doubles back to 15 m sees the ground out to 20 m: the
+    sample at the turning point lies on the line through its neighbours but not between them, so it is kept
+    (it used to be dropped as 'straight', and the footprint ended at 15 m)."""
+    from sim.flight import Track
+
+    x = np.array([0.0, 10.0, 20.0, 15.0])
+    track = Track(t=np.arange(4.0), x=x, y=np.zeros(4), z=np.full(4, 30.0), speed=np.ones(4),
+                  state=np.full(4, "scanning"), region=np.full(4, "R"))
+    (swath,) = footprints(track, 4.0)
+    assert box(0.0, -2.0, 20.0, 2.0).difference(swath).area == pytest.approx(0.0, abs=1e-6)
+
+
 def test_too_wide_spacing_is_under_coverage():
     """Lines 20 m apart with a 10 m swath leave strips unseen: coverage about half, reported below 99 %."""
     flight = fly(lawnmower(serpentine(np.arange(5.0, 60.0, 20.0), 0.0, 100.0)), Airframe(), max_speed=10.0)
