@@ -20,9 +20,14 @@ from mission.items import Command, MissionItem
 from mission.scenario import UAV, Region, Scenario
 from mission.sweeps import CoverageTime, Sweeps, best_sweeps, flying_order, region_sweeps, sweep_direction
 from planner import Plan
+from sim import profile
+from sim.airframe import Airframe
+from sim.run import airframe_for
 
 #: DO_CHANGE_SPEED speed type 1 = ground speed; throttle -1 = unchanged (as Mission Planner writes it)
 SPEED_TYPE_GROUND = 1.0
+#: share of a region's area its entry and exit corners may leave unseen before its end lines are run out
+END_LOSS_MAX = 0.005
 
 
 @dataclass(frozen=True)
@@ -123,7 +128,7 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
     home = (float(scenario.base[0]), float(scenario.base[1]))
     if len(route) == 0:
         return UAVMission(uav=uav, home=home, items=(), passes=(), flight_distance_m=0.0, scan_distance_m=0.0)
-    z = uav.altitude
+    z, airframe = uav.altitude, airframe_for(scenario, uav)
     items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), _speed(uav.max_speed, home, z)]
     passes, here = [], home
     for s, j in enumerate(route):
@@ -134,7 +139,7 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
             following = scenario.regions[route[s + 1]].center if s + 1 < len(route) else home
             sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
             angle, lines = float(sweeps.angle_deg), flying_order(sweeps, here, following)
-        flown, here = pass_items(region, uav, lines)
+        flown, here = pass_items(region, uav, lines, airframe)
         items += flown
         passes.append(RegionPass(region=region.id, angle_deg=float(angle), entry=_point(lines[0, 0]),
                                  exit=_point(lines[-1, 1]),
@@ -146,16 +151,36 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
                       scan_distance_m=scan)
 
 
-def pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[MissionItem], tuple[float, float]]:
+def pass_items(region: Region, uav: UAV, lines: np.ndarray,
+               airframe: Airframe | None = None) -> tuple[list[MissionItem], tuple[float, float]]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), and the point it leaves
-    from (the last line's end, or its run-out with a turnaround), local m.
+    from (the last line's end, its run-out with a turnaround, or its automatic run-out), local m.
 
-    A NAV_WAYPOINT to the entry (``"transit"``; the first run-in point with a turnaround), DO_CHANGE_SPEED
-    ``V_ij`` (and the camera trigger), the sweep and turn waypoints, then the trigger off and
-    DO_CHANGE_SPEED back to ``Vmax_i``.
+    A NAV_WAYPOINT to the entry (``"transit"``), DO_CHANGE_SPEED ``V_ij`` (and the camera trigger), the sweep
+    and turn waypoints, then the trigger off and DO_CHANGE_SPEED back to ``Vmax_i``.
+
+    Line ends, so that the pass covers its region (``airframe``: the UAV's simulator parameters, by default
+    its own ``sim:`` values):
+
+    - with a ``turnaround`` ``d > 0`` every line is flown from ``d`` before its start to ``d`` past its end
+      (extra ``"turn"`` waypoints; the transit ends at the first run-in point): every rounded corner lies
+      outside the field;
+    - without one, the corners between neighbouring lines stay on the field's edge (their rounding cuts a few
+      square metres), but the transit's corner into the first line and the corner out of the last one are
+      rounded over :func:`end_run` metres. If that could leave more than :data:`END_LOSS_MAX` of the region
+      unseen (``end_run * W_i`` against its area: small and narrow fields), the first line starts and the last
+      one ends ``end_run`` metres further out (the entry and the last sweep waypoint move; no extra
+      waypoint), so those blends happen outside the field. Large fields keep their lines as they are.
     """
+    airframe = airframe if airframe is not None else Airframe(**dict(uav.sim))
     z, speed, trigger = uav.altitude, region.scan_speed[uav.id], uav.trigger_spacing
     ahead = uav.turnaround * _directions(lines)  # [k, 2] run-in / run-out vector of every line, m
+    run = pass_end_run(region, uav, airframe)
+    if run > 0:
+        lines = np.array(lines, float)
+        unit = _directions(lines)
+        lines[0, 0] -= run * unit[0]
+        lines[-1, 1] += run * unit[-1]
     approach = _point(lines[0, 0] - ahead[0])
     items = [MissionItem(Command.NAV_WAYPOINT, *approach, z, kind="transit", region=region.id),
              _speed(speed, approach, z, region.id)]
@@ -176,6 +201,32 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[Missio
         items.append(_trigger(0.0, leave, z, region.id))
     items.append(_speed(uav.max_speed, leave, z, region.id))
     return items, leave
+
+
+def end_run(uav: UAV, airframe: Airframe) -> float:
+    """How far before a line end the rounded corner into a transit (or out of it) can leave the line, m.
+
+    The longest corner blend at a line end is ``b = min(corner_blend, Vmax_i / accel + accel / jerk)`` (a blend
+    lasts at most the mean time the two legs lose to accelerating and braking, :func:`sim.flight.junction_blend`,
+    and no leg loses more than one at ``Vmax_i``); the run is the distance the UAV covers from rest along the
+    line in ``b`` seconds (jerk-limited, at most ``Vmax_i``: the line starts at the transit speed while the
+    speed change takes effect). 0 for stop-and-turn (``corner_blend: 0``). Default airframe: 8.5 m.
+    """
+    blend = min(airframe.corner_blend, uav.max_speed / airframe.accel + airframe.jerk_times()[0])
+    if not blend > 0:
+        return 0.0
+    leg = profile.leg_profiles([1e6], [uav.max_speed], [airframe.accel], [airframe.jerk_times()[0]])
+    return float(leg.state(np.array([0]), np.array([blend]))[0][0])
+
+
+def pass_end_run(region: Region, uav: UAV, airframe: Airframe) -> float:
+    """The automatic run-out m of ``region``'s first and last line for ``uav`` (see :func:`pass_items`): the
+    :func:`end_run` where the two end corners could leave more than :data:`END_LOSS_MAX` of the region
+    unseen (``end_run * W_i`` m^2, half a swath along each cut end), else 0; 0 with a ``turnaround``."""
+    if uav.turnaround > 0:
+        return 0.0
+    run = end_run(uav, airframe)
+    return run if run * uav.scan_width > END_LOSS_MAX * region.area else 0.0
 
 
 def path_distances(items, home: tuple[float, float]) -> tuple[float, float]:

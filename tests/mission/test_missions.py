@@ -7,7 +7,7 @@ import shapely
 from conftest import SCENARIOS
 
 from mission.items import Command
-from mission.missions import build_missions
+from mission.missions import build_missions, pass_end_run
 from mission.scenario import load_scenario, parse_scenario
 from mission.sweeps import footprints
 from planner import Plan, finish_times
@@ -39,9 +39,19 @@ def farm_missions(farm):
     return build_missions(farm, plan_for(farm, [[0, 1, 2], []]))
 
 
+def run_of(scenario, uav, region_id):
+    """The automatic run-out m of a region's first and last line for ``uav`` (scenario airframe)."""
+    from sim.run import airframe_for
+
+    region = next(r for r in scenario.regions if r.id == region_id)
+    return pass_end_run(region, uav, airframe_for(scenario, uav))
+
+
 def test_items_follow_the_agreed_sequence(farm, farm_missions):
     """Take-off to H at home, speed Vmax, then per region: transit to entry, speed V_ij, camera on, sweep and
-    turn waypoints, camera off, speed Vmax; return to launch last."""
+    turn waypoints, camera off, speed Vmax; return to launch last. These fields are small for a 25 m swath
+    (under 4.2 ha), so the transit ends the run-out before the first line's start and the last sweep waypoint
+    lies the run-out past the last line's end, both on the line's axis; every other waypoint is a line end."""
     mission = farm_missions[0]
     items = mission.items
     assert items[0].command == Command.NAV_TAKEOFF and items[0].kind == "takeoff"
@@ -51,16 +61,20 @@ def test_items_follow_the_agreed_sequence(farm, farm_missions):
     body = items[2:-1]
     for region, rp in zip(farm.regions, mission.passes):
         mine = [i for i in body if i.region == region.id]
+        run = run_of(farm, mission.uav, region.id)
+        first = (rp.lines[0, 1] - rp.lines[0, 0]) / np.linalg.norm(rp.lines[0, 1] - rp.lines[0, 0])
+        last = (rp.lines[-1, 1] - rp.lines[-1, 0]) / np.linalg.norm(rp.lines[-1, 1] - rp.lines[-1, 0])
+        assert run > 0
         assert mine[0].command == Command.NAV_WAYPOINT and mine[0].kind == "transit"
-        assert (mine[0].x, mine[0].y) == rp.entry
+        assert np.allclose((mine[0].x, mine[0].y), np.asarray(rp.entry) - run * first)
         assert mine[1].command == Command.DO_CHANGE_SPEED and mine[1].params[1] == region.scan_speed["U1"]
         assert mine[2].command == Command.DO_SET_CAM_TRIGG_DIST and mine[2].params[0] == 18
         assert mine[-2].command == Command.DO_SET_CAM_TRIGG_DIST and mine[-2].params[0] == 0
         assert mine[-1].command == Command.DO_CHANGE_SPEED and mine[-1].params[1] == 12
         sweep = mine[3:-2]
         assert [i.kind for i in sweep] == ["sweep", "turn"] * rp.turns + ["sweep"]
-        assert np.allclose([(i.x, i.y) for i in sweep], rp.lines.reshape(-1, 2)[1:])
-        assert (sweep[-1].x, sweep[-1].y) == rp.exit
+        assert np.allclose([(i.x, i.y) for i in sweep[:-1]], rp.lines.reshape(-1, 2)[1:-1])
+        assert np.allclose((sweep[-1].x, sweep[-1].y), np.asarray(rp.exit) + run * last)
     assert all(i.z == 45 for i in items if i.command == Command.NAV_WAYPOINT)
 
 
@@ -82,8 +96,9 @@ def test_passes_record_the_route_and_the_sweeps(farm, farm_missions):
         assert 0 <= p.angle_deg < 180
 
 
-def test_distances_add_up_the_legs(farm_missions):
-    """Flight distance is home -> every waypoint -> home; scan distance the sweep and turn legs."""
+def test_distances_add_up_the_legs(farm, farm_missions):
+    """Flight distance is home -> every waypoint -> home; scan distance the sweep and turn legs, the first
+    and last line of each pass longer by its run-out (the first line's run-in is flown at scan speed)."""
     mission = farm_missions[0]
     points = [mission.home] + [(i.x, i.y) for i in mission.items
                                if i.command in (Command.NAV_WAYPOINT, Command.NAV_TAKEOFF)] + [mission.home]
@@ -91,7 +106,8 @@ def test_distances_add_up_the_legs(farm_missions):
     assert mission.flight_distance_m == pytest.approx(legs.sum())
     inside = sum(p.sweep_length_m for p in mission.passes)
     cross = sum(np.linalg.norm(p.lines[1:, 0] - p.lines[:-1, 1], axis=1).sum() for p in mission.passes)
-    assert mission.scan_distance_m == pytest.approx(inside + cross)
+    runs = sum(2 * run_of(farm, mission.uav, p.region) for p in mission.passes)
+    assert mission.scan_distance_m == pytest.approx(inside + cross + runs)
 
 
 def test_fixed_sweep_angle_is_used_everywhere(farm):
@@ -159,19 +175,18 @@ def test_shipped_scenarios_missions_cover_their_regions(path):
 
 
 def test_turnaround_runs_every_line_in_and_out_by_that_distance():
-    """turnaround: 10 keeps the sweep waypoints but adds a run-in 10 m before each line and a run-out 10 m
-    past it on the line's own axis, and the transit ends at the first run-in."""
+    """turnaround: 10 keeps the sweep waypoints on the line ends (no automatic run-out on top) but adds a
+    run-in 10 m before each line and a run-out 10 m past it on the line's own axis, and the transit ends at
+    the first run-in."""
     def scenario(turnaround):
         return parse_scenario({"uavs": [{"id": "U", "max_speed": 10, "altitude": 30, "scan_width": 20,
                                          "turnaround": turnaround}],
                                "regions": [{"id": "R", "polygon": [[0, 0], [300, 0], [300, 100], [0, 100]],
                                             "scan_speed": {"U": 5}}]})
-    plain = build_missions(scenario(0), plan_for(scenario(0), [[0]]))[0]
     wide = build_missions(scenario(10), plan_for(scenario(10), [[0]]))[0]
-    assert np.array_equal(plain.passes[0].lines, wide.passes[0].lines)
-    sweep = [(i.x, i.y) for i in wide.items if i.kind == "sweep"]
-    assert sweep == [(i.x, i.y) for i in plain.items if i.kind == "sweep"]
     lines = wide.passes[0].lines
+    sweep = [(i.x, i.y) for i in wide.items if i.kind == "sweep"]
+    assert np.allclose(sweep, lines[:, 1])
     direction = (lines[:, 1] - lines[:, 0]) / np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1)[:, None]
     nav = [i for i in wide.items if i.command == Command.NAV_WAYPOINT]
     assert nav[0].kind == "transit" and np.allclose((nav[0].x, nav[0].y), lines[0, 0] - 10 * direction[0])
@@ -180,4 +195,6 @@ def test_turnaround_runs_every_line_in_and_out_by_that_distance():
     for k in range(len(lines)):
         assert np.min(np.linalg.norm(run_outs - (lines[k, 1] + 10 * direction[k]), axis=1)) < 1e-9
         assert np.min(np.linalg.norm(run_outs - (lines[k, 0] - 10 * direction[k]), axis=1)) < 1e-9 or k == 0
-    assert wide.scan_distance_m == pytest.approx(plain.scan_distance_m + 20 * len(lines), abs=1e-6)
+    inside = np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()
+    cross = np.linalg.norm((lines[1:, 0] - 10 * direction[1:]) - (lines[:-1, 1] + 10 * direction[:-1]), axis=1).sum()
+    assert wide.scan_distance_m == pytest.approx(inside + cross + 20 * len(lines), abs=1e-6)
