@@ -6,7 +6,9 @@ NAV_TAKEOFF at home to ``H_i``; DO_CHANGE_SPEED ``Vmax_i``; per region a NAV_WAY
 (``"transit"``), DO_CHANGE_SPEED ``V_ij``, the sweep waypoints (``"sweep"`` ends a line, ``"turn"`` ends a
 cross-leg), DO_CHANGE_SPEED back to ``Vmax_i``; finally NAV_RETURN_TO_LAUNCH. A UAV with a ``turnaround``
 distance ``d`` flies every line from ``d`` before its start to ``d`` past its end: the transit then ends at
-the first run-in point and extra ``"turn"`` waypoints mark the run-ins and run-outs.
+the first run-in point and extra ``"turn"`` waypoints mark the run-ins and run-outs. Without one, a small
+region's first line starts and its last line ends an automatic run-out further out (:func:`pass_items`), so
+the transit's rounded corners do not cut its ends.
 """
 
 from __future__ import annotations
