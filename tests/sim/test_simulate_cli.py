@@ -31,8 +31,9 @@ def scenario(tmp_path: Path, sim: str = "", name: str = "field") -> Path:
 
 
 def test_plan_writes_sim_fields_and_simulate_reproduces_them(tmp_path, capsys):
-    """plan adds "sim" (makespan, per-UAV events, coverage) to plan.json and prints model vs simulated time;
-    simulate DIR re-flies the saved plan to the same numbers."""
+    """plan adds "sim" (makespan, per-UAV events, coverage) to plan.json and prints predicted vs simulated
+    time; with the default flight-time costs the prediction is the simulated makespan; simulate DIR re-flies
+    the saved plan (its recorded patterns) to the same numbers."""
     out = tmp_path / "out"
     assert main(["plan", str(scenario(tmp_path)), "--out", str(out), "--strict"]) == 0
     printed = capsys.readouterr().out
@@ -44,7 +45,7 @@ def test_plan_writes_sim_fields_and_simulate_reproduces_them(tmp_path, capsys):
     assert sim["makespan_s"] == max(u["finish_s"] for u in sim["uavs"])
     flying = [u for u in sim["uavs"] if u["regions"]]
     assert flying and all(u["takeoff_s"] < u["finish_s"] < u["landed_s"] for u in flying)
-    assert sim["makespan_s"] > document["makespan_s"]  # turns, climbs and acceleration cost time
+    assert sim["makespan_s"] == pytest.approx(document["makespan_s"], abs=1e-3)
     assert main(["simulate", str(out)]) == 0
     assert json.loads((out / "plan.json").read_text())["sim"] == sim
 
