@@ -289,7 +289,7 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
     uav, z = vehicle.uav, vehicle.uav.altitude
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
-        items, out = pass_items(region, uav, lines)
+        items, out = pass_items(region, uav, lines, vehicle.airframe)
         entry = np.array([items[0].x, items[0].y])
         pre = entry + np.array([30.0, 0.0])
         mission = [MissionItem(Command.NAV_TAKEOFF, *pre, z, kind="takeoff"), *items]
