@@ -21,7 +21,7 @@ experiment             paper               grid
 The paper does not say how many UAVs its region and drag experiments use; 4, as in Tables 1-2, is taken.
 Nor does it say which instances Tables 4-5 test; the 10-region point of Table 3 is taken (the text motivates
 the test by how close the methods are there). The MILP runs through the registry (``"milp"``) under
-``--time-limit``; its result is the deviation's reference even when the limit stopped it (READING.md,
+``--time-limit``; its result is the deviation's reference even when the limit stopped it (docs/paper-reading.md,
 erratum 10).
 """
 

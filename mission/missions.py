@@ -1,8 +1,8 @@
 """Flyable missions from a plan: every UAV's route expanded into take-off, transits, sweeps and return.
 
 Stage 3 of ``polygon -> cells -> sweeps -> route -> items``, local metres and altitudes above home. The
-items are exactly what the exporters write and the simulator flies (see ``/work/interfaces.md``):
-NAV_TAKEOFF at home to ``H_i``; DO_CHANGE_SPEED ``Vmax_i``; per region a NAV_WAYPOINT to its entry
+items (``mission/items.py``) are exactly what the exporters write and the simulator flies (README, "Mission
+files"): NAV_TAKEOFF at home to ``H_i``; DO_CHANGE_SPEED ``Vmax_i``; per region a NAV_WAYPOINT to its entry
 (``"transit"``), DO_CHANGE_SPEED ``V_ij``, the sweep waypoints (``"sweep"`` ends a line, ``"turn"`` ends a
 cross-leg), DO_CHANGE_SPEED back to ``Vmax_i``; finally NAV_RETURN_TO_LAUNCH. A UAV with a ``turnaround``
 distance ``d`` flies every line from ``d`` before its start to ``d`` past its end: the transit then ends at

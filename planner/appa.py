@@ -1,6 +1,6 @@
 """APPA, the paper's ACS-based path planning algorithm (Sect. 4): allocation, then per-UAV order optimisation.
 
-Reading taken (``../shared/paper/READING.md``):
+Reading taken (``docs/paper-reading.md``):
 
 - Algorithm 1 repeats *until* no region is left (erratum 3). The earliest-free UAV takes the remaining region
   of largest effective time ratio ``ETR = TS / (TF + TS)`` (Eq. 9) among those it can scan; if it can scan

@@ -1,4 +1,7 @@
-"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7 (READING.md, erratum 1)."""
+"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7.
+
+The correction is erratum 1 of docs/paper-reading.md: take-off to the end of the last scan, no return leg.
+"""
 
 from __future__ import annotations
 

@@ -2,8 +2,9 @@
 as reconstructed here.
 
 The paper says only that [32] is a genetic algorithm over the assignment of regions to UAVs and their visiting
-orders, run with its original settings (READING.md, erratum 9). [32] plans search-and-rescue tours with charging
-stations; the reconstruction keeps its genetic search and drops what this model has no use for (charging):
+orders, run with its original settings (docs/paper-reading.md, erratum 9). [32] plans search-and-rescue tours
+with charging stations; the reconstruction keeps its genetic search and drops what this model has no use for
+(charging):
 
 - **Chromosome**: a permutation of the ``m`` regions (the global visiting sequence) and an owner gene per
   region, always a UAV able to scan it (``V_ij > 0``). Decoding: every UAV visits the regions it owns in the

@@ -19,10 +19,10 @@ def list_schedule(problem: Problem, choose: ChooseRegion) -> Routes:
 
     The UAV that would be free earliest (smallest finish time so far, corrected Eq. 7) takes the remaining
     region ``choose`` picks among those it can scan; if it can scan none, the next-earliest UAV is taken
-    (READING.md erratum 3). The paper does not say who goes first among UAVs free at the same time (all of
-    them at take-off): here the one of largest scan capacity ``Vmax_i W_i`` (m^2/s), then the lower index,
-    so the first, usually largest, regions go to the UAVs that scan fastest. Returns the regions per UAV in
-    the order handed out.
+    (docs/paper-reading.md, erratum 3). The paper does not say who goes first among UAVs free at the same
+    time (all of them at take-off): here the one of largest scan capacity ``Vmax_i W_i`` (m^2/s), then the
+    lower index, so the first, usually largest, regions go to the UAVs that scan fastest. Returns the regions
+    per UAV in the order handed out.
     """
     n, m = problem.num_uavs, problem.num_regions
     capacity = problem.max_speed * problem.scan_width

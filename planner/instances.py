@@ -1,4 +1,4 @@
-"""Random instances as in the paper's Sect. 5.1 (READING.md, erratum 8).
+"""Random instances as in the paper's Sect. 5.1 (docs/paper-reading.md, erratum 8).
 
 Areas by UUniFast (Bini & Buttazzo), centres uniform in a square field, drag factors ``d_ij`` uniform in
 ``[d - delta, d + delta]`` with ``delta = min(d, 1 - d)`` and ``V_ij = d_ij Vmax_i``. The paper gives no total

@@ -1,7 +1,7 @@
 """SDF, "short distance first": the paper's baseline [33] (Chen, Du, Lu, Chen, SOSE 2019), as reconstructed here.
 
 The paper gives SDF one sentence: it allocates regions by distance and, like STCA, "ignores the optimisation of
-visiting orders" (READING.md, erratum 9). The reconstruction is list scheduling with a distance rule:
+visiting orders" (docs/paper-reading.md, erratum 9). The reconstruction is list scheduling with a distance rule:
 
 - the UAV that would be free earliest (smallest current finish time, corrected Eq. 7) takes, among the remaining
   regions it can scan (``V_ij > 0``), the one whose centre is nearest to where it is (the base, then its last

@@ -3,7 +3,8 @@
 Ref. [27] (Chen, Du, Zhang, Han, Wei, IEEE T-ITS 2021) is described in the paper only as: regions are grouped
 into clusters by "spatial-temporal densities computed via relative distances" (density-based clustering), the
 clusters are then given to UAVs by a nearest-to-any (NA) or a nearest-to-end (NE) rule, and the visiting
-orders are not optimised (READING.md, erratum 9). This module is a documented reconstruction, not [27]'s code:
+orders are not optimised (docs/paper-reading.md, erratum 9). This module is a documented reconstruction, not
+[27]'s code:
 
 1. **Spatial-temporal density.** Region ``k`` carries the temporal weight ``w_k``: its mean scan time over the
    UAVs able to scan it (s). The density of region ``j`` is the Gaussian kernel sum

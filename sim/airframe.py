@@ -1,7 +1,7 @@
 """Airframe parameters of the kinematic multirotor model, with defaults modelled on ArduPilot Copter.
 
 Every default is either an ArduCopter parameter's default value (named in the field's comment) or was fitted
-to the software-in-the-loop flights in ``../shared/calibration`` (marked "fitted"); see README "Simulation".
+to the software-in-the-loop flights in ``tests/data/calibration`` (marked "fitted"); see README "Simulation".
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The simulator against ArduCopter SITL flights (``../shared/calibration``), with default parameters."""
+"""The simulator against ArduCopter SITL flights (``tests/data/calibration``), with default parameters."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from mission.qgc_wpl import read_wpl
 from sim.airframe import Airframe
 from sim.flight import fly
 
-CALIBRATION = Path(__file__).resolve().parents[2].parent / "shared" / "calibration"
+CALIBRATION = Path(__file__).resolve().parents[1] / "data" / "calibration"
 MISSIONS = ("slow-narrow", "medium", "fast-wide")
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from mission.cli import EXIT_UNDER_COVERED, main
 
-CALIBRATION = Path(__file__).resolve().parents[2].parent / "shared" / "calibration"
+CALIBRATION = Path(__file__).resolve().parents[1] / "data" / "calibration"
 
 FIELD = """
 name: {name}
