@@ -20,12 +20,7 @@ class Experiment:
 
 
 def _experiments() -> dict[str, Experiment]:
-    from bench import appa_runtime, paper
-    from bench import peers
-    from bench import recording
-    from bench import sim_runtime
-    from bench import sweeps
-    from bench import milp_optimality
+    from bench import appa_runtime, milp_optimality, paper, peers, recording, sim_runtime, sweeps
 
     return {"appa": appa_runtime.EXPERIMENT, "milp": milp_optimality.EXPERIMENT, "peers": peers.EXPERIMENT,
             "recording": recording.EXPERIMENT, "sim": sim_runtime.EXPERIMENT, "sweeps": sweeps.EXPERIMENT,

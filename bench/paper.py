@@ -31,8 +31,7 @@ import logging
 from dataclasses import dataclass
 from pathlib import Path
 
-from bench import Experiment
-from bench import report
+from bench import Experiment, report
 from bench.runner import grid, run_grid
 from planner import PLANNERS
 from planner.instances import InstanceSpec
@@ -166,7 +165,7 @@ PAPER = {"time": TABLE_1, "regions": TABLE_3, "drag": TABLE_6, "deviation-region
 
 def add_arguments(parser, preset: Preset) -> None:
     parser.add_argument("--instances", type=int, default=preset.instances,
-                        help=f"instances per point (the paper: 100; default %(default)s)")
+                        help="instances per point (the paper: 100; default %(default)s)")
     parser.add_argument("--out", type=Path, default=None,
                         help=f"folder for results.csv, {preset.name}.md (tables) and the figure "
                              f"(default out/bench/{preset.name})")

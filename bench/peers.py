@@ -121,6 +121,17 @@ def _mean(values) -> str:
     return f"{np.mean(values):.3f}" if values else "-"
 
 
+def _deviations(rows, key: str) -> list[float | None]:
+    """Per row, ``key``'s deviation from the proven optimum, %; None where either is unknown."""
+    return [100 * (x[key] - x["optimum"]) / x["optimum"]
+            if x["optimum"] is not None and x[key] is not None else None for x in rows]
+
+
+def _ratios(rows, key: str) -> list[float | None]:
+    """Per row, ``key``'s makespan over OR-Tools'; None where OR-Tools has none."""
+    return [x[key] / x["ortools"] if x["ortools"] else None for x in rows]
+
+
 def run(args) -> int:
     sizes = _parse_sizes(args.sizes)
     budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
@@ -168,22 +179,16 @@ def run(args) -> int:
                                      "s_exact": exact_s, "s_milp": milp_s})
         for budget in budgets:
             r = rows[budget]
-
-            def dev(key):
-                return [100 * (x[key] - x["optimum"]) / x["optimum"]
-                        if x["optimum"] is not None and x[key] is not None else None for x in r]
-
-            def ratio(key):
-                return [x[key] / x["ortools"] if x["ortools"] else None for x in r]
-
+            dev = {key: _mean(_deviations(r, key)) for key in ("appa", "best", "ortools")}
+            ratio = {key: _mean(_ratios(r, key)) for key in ("best", "appa")}
             known = sum(x["optimum"] is not None for x in r)
             if has_ortools:
                 diff = [(x["best"] - x["ortools"]) / x["ortools"] for x in r if x["ortools"]]
                 wtl = f"{sum(d < -TIE for d in diff)}/{sum(abs(d) <= TIE for d in diff)}/{sum(d > TIE for d in diff)}"
             else:
                 wtl = "-"
-            print(f"{f'{m}x{n}':>6} {budget:>6g} {known:>4} {_mean(dev('appa')):>8} {_mean(dev('best')):>8} "
-                  f"{_mean(dev('ortools')):>8} {_mean(ratio('best')):>8} {_mean(ratio('appa')):>8} {wtl:>7} "
+            print(f"{f'{m}x{n}':>6} {budget:>6g} {known:>4} {dev['appa']:>8} {dev['best']:>8} "
+                  f"{dev['ortools']:>8} {ratio['best']:>8} {ratio['appa']:>8} {wtl:>7} "
                   f"{_mean(x['s_best'] for x in r):>6} {_mean(x['s_ort'] for x in r):>6} "
                   f"{_mean(x['s_exact'] for x in r):>7} {_mean(x['s_milp'] for x in r):>6}", flush=True)
     return 0

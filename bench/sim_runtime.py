@@ -11,8 +11,8 @@ from mission.items import Command
 from mission.missions import build_missions
 from planner import solve
 from planner.instances import InstanceSpec
-from sim.flight import fly
 from sim.coverage import coverage_of
+from sim.flight import fly
 from sim.run import airframe_for, simulate_missions
 
 TARGET_S = 2.0

@@ -71,7 +71,7 @@ def decompose(polygon: Polygon, angle_deg: float) -> Cells:
     members: list[list[Polygon]] = []
     for k, slab in enumerate(slabs):
         ids = []
-        for t, (trap, bottom, _top) in enumerate(slab):
+        for trap, bottom, _top in slab:
             below = [s for s, (_, _, top) in enumerate(slabs[k - 1]) if _overlap(top, bottom, tol)] if k else []
             if len(below) == 1:
                 s = below[0]

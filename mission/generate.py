@@ -18,7 +18,8 @@ def scenario_document(instance: Instance, name: str) -> dict:
                  for uid, v, h, w in zip(uav_ids, instance.max_speed, instance.altitude, instance.scan_width)],
         "regions": [{"id": f"R{j + 1}", "center": [round(float(x), 3), round(float(y), 3)],
                      "area": round(float(a), 3),
-                     "drag": {uid: max(round(float(d), 4), 1e-4) for uid, d in zip(uav_ids, instance.drag[:, j]) if d > 0}}
+                     "drag": {uid: max(round(float(d), 4), 1e-4)
+                              for uid, d in zip(uav_ids, instance.drag[:, j]) if d > 0}}
                     for j, ((x, y), a) in enumerate(zip(instance.centres, instance.areas))],
     }
 

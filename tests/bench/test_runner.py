@@ -12,7 +12,8 @@ from mission.cli import main
 from planner import solve
 from planner.instances import InstanceSpec
 
-OLD_HEADER = "regions,uavs,area_ratio,drag,unscannable,instance,seed,method,time_limit,makespan_s,runtime_s,status,extras"
+OLD_HEADER = ("regions,uavs,area_ratio,drag,unscannable,instance,seed,method,time_limit,makespan_s,runtime_s,"
+              "status,extras")
 """The columns of the CSVs written before the field size and UAV ranges were part of the key."""
 
 SPECS = [InstanceSpec(regions=5, uavs=2), InstanceSpec(regions=7, uavs=3)]

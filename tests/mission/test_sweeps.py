@@ -12,8 +12,15 @@ from shapely.geometry import box
 from shapes import SHAPES, WIDTHS, random_fields
 
 from mission.decompose import decompose
-from mission.sweeps import (CoverageTime, best_sweeps, candidate_angles, flying_order, footprints,
-                            region_sweeps, serpentine)
+from mission.sweeps import (
+    CoverageTime,
+    best_sweeps,
+    candidate_angles,
+    flying_order,
+    footprints,
+    region_sweeps,
+    serpentine,
+)
 
 ANGLES = (0.0, 27.0, 90.0, 143.0)
 CASES = [(name, width, angle) for name in sorted(SHAPES) for width in WIDTHS for angle in ANGLES]
@@ -63,7 +70,7 @@ def test_line_reaches_past_an_oblique_edge_so_no_wedge_is_left():
     width = 40.0
     lines = region_sweeps(triangle, width, 0.0).lines
     centre_clipped = []
-    for (x0, y), (x1, _) in lines:
+    for (_, y), _ in lines:
         cut = triangle.intersection(shapely.LineString([(-1e3, y), (1e3, y)]))
         centre_clipped.append(np.array(cut.coords))
     clipped_cover = triangle.intersection(footprints(np.array(centre_clipped), width)).area / triangle.area
