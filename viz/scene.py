@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-import matplotlib
 import numpy as np
 import rerun as rr
 import shapely
@@ -23,6 +22,14 @@ UNASSIGNED = np.array([150, 150, 150, 255], dtype=np.uint8)
 FILL_ALPHA = 90
 OUTLINE_LIFT_M = 0.5
 SCAN_KINDS = frozenset({"sweep", "turn"})
+TAB10 = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
+         (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
+"""The Tableau 10 palette (matplotlib's ``tab10``), RGB 0-255."""
+TAB20 = ((31, 119, 180), (174, 199, 232), (255, 127, 14), (255, 187, 120), (44, 160, 44), (152, 223, 138),
+         (214, 39, 40), (255, 152, 150), (148, 103, 189), (197, 176, 213), (140, 86, 75), (196, 156, 148),
+         (227, 119, 194), (247, 182, 210), (127, 127, 127), (199, 199, 199), (188, 189, 34), (219, 219, 141),
+         (23, 190, 207), (158, 218, 229))
+"""The Tableau 20 palette (matplotlib's ``tab20``): each ``tab10`` colour followed by a light one, RGB 0-255."""
 
 
 def entity(*parts: str) -> str:
@@ -39,9 +46,9 @@ def region_entity(region_id: str) -> str:
 
 
 def uav_colors(uav_ids: Sequence[str]) -> dict[str, np.ndarray]:
-    """One distinct RGBA colour (uint8 [4]) per UAV, from matplotlib's ``tab10`` / ``tab20`` palettes."""
-    cmap = matplotlib.colormaps["tab10" if len(uav_ids) <= 10 else "tab20"]
-    return {uid: np.round(np.array(cmap(k % cmap.N)) * 255).astype(np.uint8) for k, uid in enumerate(uav_ids)}
+    """One distinct RGBA colour (uint8 [4]) per UAV, from the ``tab10`` palette (``tab20`` beyond 10 UAVs)."""
+    palette = TAB10 if len(uav_ids) <= 10 else TAB20
+    return {uid: np.array([*palette[k % len(palette)], 255], dtype=np.uint8) for k, uid in enumerate(uav_ids)}
 
 
 def assigned_uav(document: Mapping) -> dict[str, str]:

@@ -19,7 +19,7 @@ from mission.scenario import load_scenario, parse_scenario
 from planner import solve
 from sim.run import simulate_missions
 from viz.recording import write_recording
-from viz.scene import triangulate
+from viz.scene import triangulate, uav_colors
 from viz.timeline import TIMELINE
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -151,6 +151,18 @@ def test_regions_take_the_colour_of_their_uav(orchards):
             (outline,), = rec.column(f"world/regions/{region}/outline", "LineStrips3D:colors")
             assert fill >> 8 == uav_rgb[entry["id"]] == outline >> 8
             assert 0 < fill & 0xFF < 255
+
+
+@pytest.mark.parametrize("count, name", [(4, "tab10"), (12, "tab20")])
+def test_uav_colours_are_matplotlibs_tableau_palette(count, name):
+    """The recording's UAV colours are matplotlib's tab10 (tab20 beyond 10 UAVs), opaque, without importing it."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps[name]
+    colors = uav_colors([f"U{k}" for k in range(count)])
+    expected = [np.round(np.array(cmap(k % cmap.N)) * 255).astype(np.uint8) for k in range(count)]
+    assert [c.tolist() for c in colors.values()] == [e.tolist() for e in expected]
+    assert len({tuple(c) for c in colors.values()}) == count
 
 
 def test_region_mesh_covers_exactly_the_polygon():
