@@ -1,15 +1,25 @@
 """Benchmarks run by ``python -m mission bench EXPERIMENT``; each prints a table.
 
 An experiment is an object with ``summary`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``;
-register one by adding a line to :func:`_experiments`. :mod:`bench.runner` runs grids of generated instances x
+register one by adding a line to :func:`_experiments`. Importing this package, and every experiment's
+``add_arguments``, stays cheap: an experiment imports the planners, the mission layer and heavy libraries
+(Dask, scipy.stats, matplotlib, OR-Tools) inside ``run``; :func:`require` imports a library of the ``bench``
+extra with a one-line error naming the extra when it is missing. :mod:`bench.runner` runs grids of generated instances x
 planners into a resumable CSV (``--jobs``, ``--dask``), :mod:`bench.report` turns rows into Markdown tables,
 Wilcoxon tests and PNG figures, and :mod:`bench.paper` holds the paper's experiments (Sect. 5).
 """
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Callable
+
+from mission.errors import MissionError
+
+BENCH_EXTRA = "pip install -e '.[bench]'"
+"""How to install what only the benchmarks need (Dask, matplotlib, OR-Tools)."""
 
 
 @dataclass(frozen=True)
@@ -19,12 +29,21 @@ class Experiment:
     run: Callable
 
 
+def require(module: str, purpose: str) -> ModuleType:
+    """Import ``module`` of the ``bench`` extra, or raise a one-line :class:`MissionError` naming the extra."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        top = module.partition(".")[0]
+        raise MissionError(f"{purpose} needs {top}, which is not installed: {BENCH_EXTRA}") from None
+
+
 def _experiments() -> dict[str, Experiment]:
-    from bench import appa_runtime, milp_optimality, paper, peers, recording, sim_runtime, sweeps
+    from bench import appa_runtime, milp_optimality, paper, peers, recording, sim_runtime, startup, sweeps
 
     return {"appa": appa_runtime.EXPERIMENT, "milp": milp_optimality.EXPERIMENT, "peers": peers.EXPERIMENT,
-            "recording": recording.EXPERIMENT, "sim": sim_runtime.EXPERIMENT, "sweeps": sweeps.EXPERIMENT,
-            **paper.EXPERIMENTS}
+            "recording": recording.EXPERIMENT, "sim": sim_runtime.EXPERIMENT, "startup": startup.EXPERIMENT,
+            "sweeps": sweeps.EXPERIMENT, **paper.EXPERIMENTS}
 
 
 EXPERIMENTS: dict[str, Experiment] = _experiments()

@@ -4,11 +4,7 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from bench import Experiment
-from planner import solve
-from planner.instances import InstanceSpec, random_instance
 
 
 def add_arguments(parser) -> None:
@@ -22,6 +18,11 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from planner import solve
+    from planner.instances import InstanceSpec, random_instance
+
     sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
     print(f"APPA on {args.instances} instances per size, {args.uavs} UAVs, u={args.area_ratio}, d={args.drag}")
     print(f"{'regions':>7}  {'mean s':>8}  {'max s':>8}  {'makespan min':>12}")

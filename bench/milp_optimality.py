@@ -6,11 +6,7 @@ i5-3320M under a 3600 s limit; ours are wall seconds of the whole planner (warm 
 
 from __future__ import annotations
 
-import numpy as np
-
 from bench import Experiment
-from planner import solve
-from planner.instances import InstanceSpec, random_instance
 
 PAPER_TABLE_1 = {5: 0.18, 10: 12.05, 15: 290.83, 20: 1201.74, 25: 1822.93, 30: 2461.12}
 """The paper's Table 1, MILP column: mean execution time (s) over 100 instances, 4 UAVs."""
@@ -30,6 +26,11 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from planner import solve
+    from planner.instances import InstanceSpec, random_instance
+
     sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
     print(f"MILP ({args.solver}, warm start {args.warm_start}) on {args.instances} instances per size, "
           f"{args.uavs} UAVs, u={args.area_ratio}, d={args.drag}, limit {args.time_limit:g} s")

@@ -30,11 +30,13 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bench import Experiment, report
-from bench.runner import grid, run_grid
-from planner import PLANNERS
-from planner.instances import InstanceSpec
+from mission.errors import MissionError
+
+if TYPE_CHECKING:
+    from planner.instances import InstanceSpec
 
 log = logging.getLogger(__name__)
 
@@ -65,6 +67,8 @@ class Preset:
 
     def specs(self, values) -> list[InstanceSpec]:
         """One spec per axis value (the preset's own value of the axis field is None)."""
+        from planner.instances import InstanceSpec
+
         fields = {"regions": self.regions, "uavs": self.uavs, "area_ratio": self.area_ratio, "drag": self.drag}
         return [InstanceSpec(**{**fields, self.axis: v}) for v in values]
 
@@ -189,36 +193,44 @@ def _parse_values(text: str | None, preset: Preset) -> tuple:
     try:
         values = tuple(cast(v) for v in text.split(",") if v.strip())
     except ValueError:
-        raise ValueError(f"--sizes: expected comma-separated {cast.__name__}s, got {text!r}") from None
+        raise MissionError(f"--sizes: expected comma-separated {cast.__name__}s, got {text!r}") from None
     if not values:
-        raise ValueError("--sizes: no values given")
+        raise MissionError("--sizes: no values given")
     return values
 
 
 def _methods(text: str | None, preset: Preset) -> tuple[str, ...]:
+    from planner import PLANNERS
+
     if text is None:
         methods = preset.methods
     else:
         methods = tuple(dict.fromkeys(m.strip() for m in text.split(",") if m.strip()))
     unknown = [m for m in methods if m not in PLANNERS]
     if unknown:
-        raise ValueError(f"--methods: unknown planner(s) {', '.join(unknown)}; choose from "
+        raise MissionError(f"--methods: unknown planner(s) {', '.join(unknown)}; choose from "
                          f"{', '.join(sorted(PLANNERS))}")
     if preset.kind == "deviation" and "milp" not in methods:
-        raise ValueError(f"--methods: {preset.name} measures the deviation from the MILP, so it needs 'milp'")
+        raise MissionError(f"--methods: {preset.name} measures the deviation from the MILP, so it needs 'milp'")
     if preset.kind == "wilcoxon" and ("appa" not in methods or len(methods) < 2):
-        raise ValueError("--methods: wilcoxon compares 'appa' with at least one other planner")
+        raise MissionError("--methods: wilcoxon compares 'appa' with at least one other planner")
     return methods
 
 
 def run_preset(preset: Preset, args) -> int:
     """Run ``preset`` with the command-line options ``args``; prints and writes the tables and the figure."""
+    from bench import require
+    from bench.runner import grid, run_grid
+    from planner.instances import InstanceSpec
+
     values = _parse_values(args.sizes, preset)
     methods = _methods(args.methods, preset)
     if args.instances < 1 or args.jobs < 1:
-        raise ValueError("--instances and --jobs must be >= 1")
+        raise MissionError("--instances and --jobs must be >= 1")
     if args.time_limit <= 0:
-        raise ValueError("--time-limit must be > 0")
+        raise MissionError("--time-limit must be > 0")
+    if preset.figure:
+        require("matplotlib", f"bench {preset.name} (its figure)")  # before hours of runs, not after
     specs = preset.specs(values)
     out = args.out or Path("out") / "bench" / preset.name
     tasks = grid(specs, args.instances, methods, args.seed, {"milp": args.time_limit})

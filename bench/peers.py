@@ -15,20 +15,22 @@ k])`` and every planner runs with ``seed=k``), side by side in one run:
 
 Per size and budget the table gives the mean deviation from the optimum (where known) in %, the mean makespan
 ratio to OR-Tools (below 1: shorter than OR-Tools), wins/ties/losses of ``best`` against OR-Tools (ties within
-0.01 %) and the mean wall times. OR-Tools is the optional ``bench`` extra (``pip install ortools``); without it
+0.01 %) and the mean wall times. OR-Tools is in the optional ``bench`` extra (``pip install -e '.[bench]'``); without it
 the OR-Tools columns are left out and the run says so.
 """
 
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bench import Experiment
-from planner import PLANNERS, Problem, makespan, solve
-from planner.exact import MAX_REGIONS
-from planner.instances import InstanceSpec, random_instance
+from bench import BENCH_EXTRA, Experiment
+from mission.errors import MissionError
+
+if TYPE_CHECKING:
+    from planner import Problem
 
 TIE = 1e-4
 """Relative makespan difference under which two plans count as a tie."""
@@ -111,7 +113,7 @@ def _parse_sizes(text: str) -> list[tuple[int, int]]:
     for item in text.split(","):
         regions, sep, uavs = item.strip().lower().partition("x")
         if not sep or not regions.isdigit() or not uavs.isdigit():
-            raise ValueError(f"--sizes: expected REGIONSxUAVS items like 20x4, got {item!r}")
+            raise MissionError(f"--sizes: expected REGIONSxUAVS items like 20x4, got {item!r}")
         sizes.append((int(regions), int(uavs)))
     return sizes
 
@@ -133,16 +135,20 @@ def _ratios(rows, key: str) -> list[float | None]:
 
 
 def run(args) -> int:
+    from planner import PLANNERS, makespan, solve
+    from planner.exact import MAX_REGIONS
+    from planner.instances import InstanceSpec, random_instance
+
     sizes = _parse_sizes(args.sizes)
     budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
     if not budgets or min(budgets) <= 0:
-        raise ValueError("--time-limits: expected positive seconds, e.g. 0.5,1")
+        raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")
     has_ortools = ortools_available()
     has_milp = "milp" in PLANNERS and args.milp_max > 0
     print(f"peers: {args.instances} instances per size, u={args.area_ratio}, d={args.drag}, "
           f"unscannable={args.unscannable}, grid seed {args.seed}")
     if not has_ortools:
-        print("OR-Tools is NOT installed (pip install 'ortools>=9.8', the 'bench' extra): its columns are left out")
+        print(f"OR-Tools is NOT installed ({BENCH_EXTRA}): its columns are left out")
     if not has_milp:
         print("MILP not run (planner 'milp' not registered or --milp-max 0)")
     print("dev %: mean deviation from the proved optimum (exact, or MILP at optimal status); "

@@ -8,13 +8,6 @@ import time
 from pathlib import Path
 
 from bench import Experiment
-from bench.generated import generated_scenario
-from mission.missions import build_missions
-from mission.output import plan_document
-from planner import solve
-from planner.instances import InstanceSpec
-from sim.run import simulate_missions
-from viz.recording import write_recording
 
 TARGET_S = 2.0
 
@@ -29,6 +22,14 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from bench.generated import generated_scenario
+    from mission.missions import build_missions
+    from mission.output import plan_document
+    from planner import solve
+    from planner.instances import InstanceSpec
+    from sim.run import simulate_missions
+    from viz.recording import write_recording
+
     spec = InstanceSpec(regions=args.regions, uavs=args.uavs, area_ratio=args.area_ratio)
     print(f"recording {args.instances} generated missions, {args.regions} regions, {args.uavs} UAVs, "
           f"u={args.area_ratio}, {args.rate:g} Hz (target: write < {TARGET_S:g} s)")

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 LABELS = {"milp": "MILP", "appa": "APPA", "ga": "GA [32]", "sdf": "SDF [33]", "stca-na": "STCA_NA [27]",
           "stca-ne": "STCA_NE [27]"}
@@ -149,6 +148,8 @@ class Wilcoxon:
 def wilcoxon(x: Sequence[float], y: Sequence[float]) -> Wilcoxon:
     """Wilcoxon signed-rank test of ``x`` against ``y`` with ``scipy.stats.wilcoxon`` (zero differences
     dropped, normal approximation as the paper's Table 5)."""
+    from scipy import stats
+
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     diff = x - y
     nonzero = diff[diff != 0]
@@ -194,6 +195,8 @@ def wilcoxon_table(rows: Sequence[Mapping[str, str]], reference: str, others: Se
 
 def pairs_table(rows: Sequence[Mapping[str, str]], first: str, second: str, count: int = 20) -> str:
     """Markdown like the paper's Table 4: the first ``count`` pairs with their differences and signed ranks."""
+    from scipy import stats
+
     x, y = paired(rows, first, second)
     x, y = np.array(x[:count]), np.array(y[:count])
     diff = x - y
@@ -216,8 +219,9 @@ def pairs_table(rows: Sequence[Mapping[str, str]], first: str, second: str, coun
 def figure(table: Mapping[tuple, list[float]], methods: Sequence[str], path: Path, *, xlabel: str, ylabel: str,
            title: str, log: bool = False, percent: bool = False) -> Path:
     """A PNG line plot of the means per method against the axis (like the paper's Figs. 2-7)."""
-    import matplotlib
+    from bench import require
 
+    matplotlib = require("matplotlib", "the benchmark figures")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

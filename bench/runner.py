@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from mission.errors import MissionError
 from planner.instances import InstanceSpec, random_instance
 
 log = logging.getLogger(__name__)
@@ -134,7 +135,7 @@ def _read(path: Path) -> tuple[tuple[str, ...] | None, list[dict[str, str]]]:
             return None, []
         columns = tuple(reader.fieldnames)
         if columns not in (FIELDS, LEGACY_FIELDS):
-            raise ValueError(f"{path}: columns {reader.fieldnames} are not this runner's {list(FIELDS)}")
+            raise MissionError(f"{path}: columns {reader.fieldnames} are not this runner's {list(FIELDS)}")
         rows = [row for row in reader if row.get("status") and row.get("extras") is not None
                 and _complete_json(row["extras"])]
     if columns == LEGACY_FIELDS:
@@ -171,6 +172,10 @@ def run_grid(tasks: Sequence[Task], csv_path: str | os.PathLike | None = None, j
     progress
         show a tqdm progress bar on stderr.
     """
+    if dask is not None:
+        from bench import require
+
+        require("dask.distributed", "--dask")  # before any task runs
     done = {}
     columns = FIELDS
     if csv_path is not None:

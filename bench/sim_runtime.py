@@ -6,14 +6,6 @@ from __future__ import annotations
 import time
 
 from bench import Experiment
-from bench.generated import generated_scenario
-from mission.items import Command
-from mission.missions import build_missions
-from planner import solve
-from planner.instances import InstanceSpec
-from sim.coverage import coverage_of
-from sim.flight import fly
-from sim.run import airframe_for, simulate_missions
 
 TARGET_S = 2.0
 
@@ -28,6 +20,15 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from bench.generated import generated_scenario
+    from mission.items import Command
+    from mission.missions import build_missions
+    from planner import solve
+    from planner.instances import InstanceSpec
+    from sim.coverage import coverage_of
+    from sim.flight import fly
+    from sim.run import airframe_for, simulate_missions
+
     spec = InstanceSpec(regions=args.regions, uavs=args.uavs, area_ratio=args.area_ratio)
     print(f"simulating {args.instances} generated plans (APPA), {args.regions} regions, {args.uavs} UAVs, "
           f"u={args.area_ratio} (target: < {TARGET_S:g} s per plan; best of {args.repeats} runs of each phase)")

@@ -9,20 +9,24 @@ For each region the table reports the time of the full search (:func:`mission.sw
 from __future__ import annotations
 
 import time
-
-import numpy as np
-import shapely
-from shapely import affinity
-from shapely.geometry import LineString, Polygon
+from typing import TYPE_CHECKING
 
 from bench import Experiment
-from mission.sweeps import CoverageTime, best_sweeps, flying_order, footprints, region_sweeps
+
+if TYPE_CHECKING:
+    import numpy as np
+    from shapely.geometry import Polygon
 
 KINDS = ("quad", "L", "U", "hole", "terrace", "comb")
 
 
 def field(kind: str, rng: np.random.Generator) -> Polygon:
     """A random field of ``kind``, about 2-20 ha, local metres around (0, 0)."""
+    import numpy as np
+    import shapely
+    from shapely import affinity
+    from shapely.geometry import LineString, Polygon
+
     if kind == "quad":
         corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]]) + rng.uniform(-0.2, 0.2, (4, 2))
         shape = Polygon(corners).convex_hull
@@ -56,6 +60,10 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from mission.sweeps import CoverageTime, best_sweeps, flying_order, footprints, region_sweeps
+
     rng = np.random.default_rng(args.seed)
     rows = {kind: [] for kind in KINDS}
     total_best = total_fixed = 0.0

@@ -9,6 +9,7 @@ import pytest
 import bench.runner as runner
 from bench.runner import FIELDS, KEY_FIELDS, Task, grid, read_rows, run_grid
 from mission.cli import main
+from mission.errors import MissionError
 from planner import solve
 from planner.instances import InstanceSpec
 
@@ -136,7 +137,7 @@ def test_resume_refuses_a_csv_of_other_columns(tmp_path):
     """A file that is not this runner's CSV is an error, not silently appended to."""
     path = tmp_path / "results.csv"
     path.write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="columns"):
+    with pytest.raises(MissionError, match="columns"):
         run_grid(tiny_grid(), path, progress=False)
 
 
