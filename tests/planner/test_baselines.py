@@ -12,6 +12,8 @@ from planner.sdf import short_distance_first
 from planner.stca import STCAParams, density, density_peak_clusters, stca
 
 BASELINES = ("ga", "sdf", "stca-na", "stca-ne")
+GA_QUICK = {"generations": 20}
+"""A short GA where the point is validity or randomness, not search quality."""
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +27,7 @@ def tiny_cases():
 @pytest.mark.parametrize("name", BASELINES)
 def test_baseline_plans_are_valid_and_never_beat_the_optimum(name, tiny_cases):
     """Every region once, never by a UAV with V_ij = 0, and a makespan no smaller than brute force's."""
-    params = {"generations": 60} if name == "ga" else None
+    params = GA_QUICK if name == "ga" else None
     for problem, optimum in tiny_cases:
         plan = solve(problem, name, seed=2, params=params)
         assert sorted(k for r in plan.routes for k in r) == list(range(problem.num_regions))
@@ -38,16 +40,24 @@ def test_baseline_plans_are_valid_and_never_beat_the_optimum(name, tiny_cases):
 def test_baseline_handles_a_region_only_one_uav_can_scan(name):
     """With V = 0 for all but one UAV on a region, that UAV gets it, on a larger random instance too."""
     problem = small_problem(7, regions=12, uavs=3, unscannable=0.6)
-    plan = solve(problem, name, seed=0)
+    plan = solve(problem, name, seed=0, params=GA_QUICK if name == "ga" else None)
     owner = {k: i for i, r in enumerate(plan.routes) for k in r}
     for k in range(problem.num_regions):
         assert problem.can_scan[owner[k], k]
 
 
-def test_ga_finds_the_optimum_on_most_tiny_instances(tiny_cases):
-    """The GA searches assignment and order: within 1 % of the brute-force optimum on at least 6 of 8 cases."""
-    hits = sum(solve(p, "ga", seed=0).makespan <= 1.01 * opt for p, opt in tiny_cases)
-    assert hits >= 6
+def test_ga_search_finds_the_optimum_its_random_start_misses():
+    """The GA searches assignment and order: on eight 8-region, 3-UAV cases its random start (one generation)
+    is within 1 % of the exact optimum on at most two, 30 generations on at least six."""
+    problems = [small_problem(300 + s, regions=8, uavs=3, unscannable=0.3 * (s % 2)) for s in range(8)]
+    optima = [solve(p, "exact").makespan for p in problems]
+
+    def hits(generations: int) -> int:
+        spans = [solve(p, "ga", seed=0, params={"generations": generations}).makespan for p in problems]
+        return sum(span <= 1.01 * opt for span, opt in zip(spans, optima))
+
+    assert hits(1) <= 2
+    assert hits(30) >= 6
 
 
 def test_ga_population_makespan_is_the_evaluators():
@@ -65,14 +75,15 @@ def test_ga_beats_its_random_start():
     """Evolution improves on the best of a random population (one generation is nearly random)."""
     problem = small_problem(9, regions=15, uavs=3)
     early = solve(problem, "ga", seed=3, params={"generations": 1}).makespan
-    late = solve(problem, "ga", seed=3).makespan
+    late = solve(problem, "ga", seed=3, params={"generations": 50}).makespan
     assert late < early
 
 
 def test_ga_different_seeds_search_differently():
     """The GA uses its random generator: two seeds on a 15-region case give different routes."""
     problem = small_problem(9, regions=15, uavs=3)
-    assert solve(problem, "ga", seed=1).routes != solve(problem, "ga", seed=2).routes
+    assert (solve(problem, "ga", seed=1, params=GA_QUICK).routes
+            != solve(problem, "ga", seed=2, params=GA_QUICK).routes)
 
 
 def test_sdf_takes_the_nearest_region_and_keeps_that_order():

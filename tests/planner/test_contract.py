@@ -7,6 +7,9 @@ from conftest import small_problem
 
 from planner import PLANNERS, Solution, finish_times, makespan, solve
 
+QUICK = {"appa": {"generations": 50}, "best": {"iterations": 100}, "ga": {"generations": 30}}
+"""Shorter searches for the iterative planners: the contract is the same at any iteration count."""
+
 
 @pytest.fixture(scope="module")
 def cases():
@@ -19,7 +22,7 @@ def cases():
 def test_planner_contract(name, cases):
     """Valid partition, V = 0 respected, makespan = the evaluator's, never below the optimum, seed-deterministic."""
     for problem, optimum in cases:
-        plan = solve(problem, name, seed=1, time_limit=5.0)
+        plan = solve(problem, name, seed=1, time_limit=5.0, params=QUICK.get(name))
         assert plan.success
         assert sorted(k for r in plan.routes for k in r) == list(range(problem.num_regions))
         assert all(problem.can_scan[i, k] for i, r in enumerate(plan.routes) for k in r)
@@ -35,7 +38,7 @@ def test_planner_contract(name, cases):
 def test_reported_objective_is_the_evaluators_makespan(name, cases):
     """A planner that reports its makespan (Solution.objective) reports the evaluator's value for its routes."""
     for problem, _ in cases:
-        solution = PLANNERS[name](problem, rng=np.random.default_rng(1), time_limit=5.0, params=None)
+        solution = PLANNERS[name](problem, rng=np.random.default_rng(1), time_limit=5.0, params=QUICK.get(name))
         if solution.objective is not None:
             assert solution.objective == pytest.approx(makespan(problem, solution.routes), rel=1e-6)
 
@@ -55,7 +58,8 @@ def test_solve_rejects_a_misreported_makespan(monkeypatch):
 def test_planner_same_seed_same_routes(name):
     """The same seed gives the same routes (planners stop by their own iteration counts here)."""
     problem = small_problem(11, regions=6, uavs=2)
-    assert solve(problem, name, seed=4).routes == solve(problem, name, seed=4).routes
+    params = QUICK.get(name)
+    assert solve(problem, name, seed=4, params=params).routes == solve(problem, name, seed=4, params=params).routes
 
 
 def test_unknown_planner_lists_the_valid_ones():
