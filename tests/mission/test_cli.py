@@ -103,6 +103,8 @@ def test_unknown_planner_is_rejected_by_argparse(tmp_path, capsys):
     assert "invalid choice" in capsys.readouterr().err
 
 
+# The warning is the behaviour under test, so it is shown rather than raised (filterwarnings = error elsewhere).
+@pytest.mark.filterwarnings("default:unknown ACSParams option:UserWarning")
 def test_planner_params_from_the_command_line(tmp_path, capsys):
     """--param KEY=VALUE reaches the planner; an unknown key warns in one line; a bad value exits 2."""
     code, _ = plan(tmp_path, SCENARIOS / "orchards.yaml", "--planner", "appa", "--param", "ants=3",

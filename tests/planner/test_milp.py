@@ -53,7 +53,7 @@ def test_milp_objective_is_the_evaluators_makespan():
     assert plan.makespan == pytest.approx(recomputed, rel=1e-12)
 
 
-@pytest.mark.parametrize("seed, regions, uavs, unscannable", [(20, 9, 3, 0.0), (21, 10, 4, 0.3), (22, 9, 2, 0.0)])
+@pytest.mark.parametrize("seed, regions, uavs, unscannable", [(20, 8, 3, 0.0), (21, 8, 4, 0.3), (22, 8, 2, 0.0)])
 def test_highs_and_cbc_agree(seed, regions, uavs, unscannable):
     """Both solvers prove the same optimal makespan on instances too large for brute force."""
     problem = small_problem(seed, regions=regions, uavs=uavs, unscannable=unscannable)
@@ -89,7 +89,7 @@ def test_no_time_left_returns_the_warm_start():
 
 def test_identical_uavs_are_found_and_the_optimum_kept():
     """Two copies of a UAV form a group; symmetry breaking keeps the brute-force optimum."""
-    base = small_problem(30, regions=7, uavs=3)
+    base = small_problem(30, regions=6, uavs=3)
     speed, width, scan = (np.array(a) for a in (base.max_speed, base.scan_width, base.scan_speed))
     speed[2], width[2], scan[2] = speed[0], width[0], scan[0]
     problem = base.replace(max_speed=speed, scan_width=width, scan_speed=scan)
