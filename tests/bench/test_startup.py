@@ -57,15 +57,16 @@ def test_figure_without_matplotlib_names_the_extra(monkeypatch, tmp_path):
 
 
 def test_startup_is_registered_and_times_help_in_a_fresh_process():
-    """`bench startup` is listed, and one timed `python -m mission --help` exits 0 in a subprocess."""
+    """`bench startup` is listed, and one timed `python -m mission --help` exits 0 in a subprocess, with its
+    wall and CPU time."""
     assert "startup" in EXPERIMENTS
-    times, codes = startup.time_command(["--help"], 1, ROOT)
-    assert codes == {0} and len(times) == 1 and times[0] > 0
+    walls, cpus, codes = startup.time_command(["--help"], 1, ROOT)
+    assert codes == {0} and len(walls) == len(cpus) == 1 and walls[0] > 0 and cpus[0] > 0
 
 
 def test_startup_table_flags_a_command_that_does_not_exit_as_expected(monkeypatch, capsys):
     """A refusal that does not exit 2 is marked "wrong exit" and fails the benchmark; a good run is "meets"."""
-    monkeypatch.setattr(startup, "time_command", lambda argv, runs, cwd: ([0.2] * runs, {0}))
+    monkeypatch.setattr(startup, "time_command", lambda argv, runs, cwd: ([0.2] * runs, [0.1] * runs, {0}))
     assert startup.run(Namespace(runs=2)) == 1
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines[2:]] == ["--help", "bench", "plan"]
