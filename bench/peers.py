@@ -15,20 +15,22 @@ k])`` and every planner runs with ``seed=k``), side by side in one run:
 
 Per size and budget the table gives the mean deviation from the optimum (where known) in %, the mean makespan
 ratio to OR-Tools (below 1: shorter than OR-Tools), wins/ties/losses of ``best`` against OR-Tools (ties within
-0.01 %) and the mean wall times. OR-Tools is the optional ``bench`` extra (``pip install ortools``); without it
+0.01 %) and the mean wall times. OR-Tools is in the optional ``bench`` extra (``pip install -e '.[bench]'``); without it
 the OR-Tools columns are left out and the run says so.
 """
 
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bench import Experiment
-from planner import PLANNERS, Problem, makespan, solve
-from planner.exact import MAX_REGIONS
-from planner.instances import InstanceSpec, random_instance
+from bench import BENCH_EXTRA, Experiment
+from mission.errors import MissionError
+
+if TYPE_CHECKING:
+    from planner import Problem
 
 TIE = 1e-4
 """Relative makespan difference under which two plans count as a tie."""
@@ -111,7 +113,7 @@ def _parse_sizes(text: str) -> list[tuple[int, int]]:
     for item in text.split(","):
         regions, sep, uavs = item.strip().lower().partition("x")
         if not sep or not regions.isdigit() or not uavs.isdigit():
-            raise ValueError(f"--sizes: expected REGIONSxUAVS items like 20x4, got {item!r}")
+            raise MissionError(f"--sizes: expected REGIONSxUAVS items like 20x4, got {item!r}")
         sizes.append((int(regions), int(uavs)))
     return sizes
 
@@ -121,17 +123,32 @@ def _mean(values) -> str:
     return f"{np.mean(values):.3f}" if values else "-"
 
 
+def _deviations(rows, key: str) -> list[float | None]:
+    """Per row, ``key``'s deviation from the proven optimum, %; None where either is unknown."""
+    return [100 * (x[key] - x["optimum"]) / x["optimum"]
+            if x["optimum"] is not None and x[key] is not None else None for x in rows]
+
+
+def _ratios(rows, key: str) -> list[float | None]:
+    """Per row, ``key``'s makespan over OR-Tools'; None where OR-Tools has none."""
+    return [x[key] / x["ortools"] if x["ortools"] else None for x in rows]
+
+
 def run(args) -> int:
+    from planner import PLANNERS, makespan, solve
+    from planner.exact import MAX_REGIONS
+    from planner.instances import InstanceSpec, random_instance
+
     sizes = _parse_sizes(args.sizes)
     budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
     if not budgets or min(budgets) <= 0:
-        raise ValueError("--time-limits: expected positive seconds, e.g. 0.5,1")
+        raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")
     has_ortools = ortools_available()
     has_milp = "milp" in PLANNERS and args.milp_max > 0
     print(f"peers: {args.instances} instances per size, u={args.area_ratio}, d={args.drag}, "
           f"unscannable={args.unscannable}, grid seed {args.seed}")
     if not has_ortools:
-        print("OR-Tools is NOT installed (pip install 'ortools>=9.8', the 'bench' extra): its columns are left out")
+        print(f"OR-Tools is NOT installed ({BENCH_EXTRA}): its columns are left out")
     if not has_milp:
         print("MILP not run (planner 'milp' not registered or --milp-max 0)")
     print("dev %: mean deviation from the proved optimum (exact, or MILP at optimal status); "
@@ -168,22 +185,16 @@ def run(args) -> int:
                                      "s_exact": exact_s, "s_milp": milp_s})
         for budget in budgets:
             r = rows[budget]
-
-            def dev(key):
-                return [100 * (x[key] - x["optimum"]) / x["optimum"]
-                        if x["optimum"] is not None and x[key] is not None else None for x in r]
-
-            def ratio(key):
-                return [x[key] / x["ortools"] if x["ortools"] else None for x in r]
-
+            dev = {key: _mean(_deviations(r, key)) for key in ("appa", "best", "ortools")}
+            ratio = {key: _mean(_ratios(r, key)) for key in ("best", "appa")}
             known = sum(x["optimum"] is not None for x in r)
             if has_ortools:
                 diff = [(x["best"] - x["ortools"]) / x["ortools"] for x in r if x["ortools"]]
                 wtl = f"{sum(d < -TIE for d in diff)}/{sum(abs(d) <= TIE for d in diff)}/{sum(d > TIE for d in diff)}"
             else:
                 wtl = "-"
-            print(f"{f'{m}x{n}':>6} {budget:>6g} {known:>4} {_mean(dev('appa')):>8} {_mean(dev('best')):>8} "
-                  f"{_mean(dev('ortools')):>8} {_mean(ratio('best')):>8} {_mean(ratio('appa')):>8} {wtl:>7} "
+            print(f"{f'{m}x{n}':>6} {budget:>6g} {known:>4} {dev['appa']:>8} {dev['best']:>8} "
+                  f"{dev['ortools']:>8} {ratio['best']:>8} {ratio['appa']:>8} {wtl:>7} "
                   f"{_mean(x['s_best'] for x in r):>6} {_mean(x['s_ort'] for x in r):>6} "
                   f"{_mean(x['s_exact'] for x in r):>7} {_mean(x['s_milp'] for x in r):>6}", flush=True)
     return 0

@@ -9,10 +9,12 @@ import pytest
 import bench.runner as runner
 from bench.runner import FIELDS, KEY_FIELDS, Task, grid, read_rows, run_grid
 from mission.cli import main
+from mission.errors import MissionError
 from planner import solve
 from planner.instances import InstanceSpec
 
-OLD_HEADER = "regions,uavs,area_ratio,drag,unscannable,instance,seed,method,time_limit,makespan_s,runtime_s,status,extras"
+OLD_HEADER = ("regions,uavs,area_ratio,drag,unscannable,instance,seed,method,time_limit,makespan_s,runtime_s,"
+              "status,extras")
 """The columns of the CSVs written before the field size and UAV ranges were part of the key."""
 
 SPECS = [InstanceSpec(regions=5, uavs=2), InstanceSpec(regions=7, uavs=3)]
@@ -135,7 +137,7 @@ def test_resume_refuses_a_csv_of_other_columns(tmp_path):
     """A file that is not this runner's CSV is an error, not silently appended to."""
     path = tmp_path / "results.csv"
     path.write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="columns"):
+    with pytest.raises(MissionError, match="columns"):
         run_grid(tiny_grid(), path, progress=False)
 
 
