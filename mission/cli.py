@@ -15,16 +15,16 @@ from pathlib import Path
 import numpy as np
 
 from mission.errors import MissionError
-from mission.generate import scenario_yaml
 from mission.export import FIRMWARE, mission_files, replay_plan, write_files
+from mission.generate import scenario_yaml
 from mission.limits import MESSAGE_LINE, safe_component
 from mission.output import no_file, staged_directory, write_json
 from mission.pipeline import COSTS, OBJECTIVES, plan_mission
 from mission.report import plan_table, sim_table
 from mission.scenario import Scenario, load_scenario, parse_sim_options
 from planner import PLANNERS
-from planner.params import ParamError
 from planner.instances import InstanceSpec, random_instance
+from planner.params import ParamError
 from sim.coverage import COVERAGE_MIN
 from sim.run import sim_document, simulate_missions
 from viz.recording import RECORDING_NAME, open_viewer, write_recording

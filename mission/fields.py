@@ -91,7 +91,7 @@ def _properties(reader: _Reader, value, where: str) -> dict:
             ignored.append(str(key))
     if ignored:
         warnings.warn(f"{reader.path}: {where}: ignoring attributes {short(', '.join(ignored), 200)} "
-                      f"(used: {', '.join(sorted(FEATURE_PROPERTIES))}, scan_speed.<uav>, drag.<uav>)")
+                      f"(used: {', '.join(sorted(FEATURE_PROPERTIES))}, scan_speed.<uav>, drag.<uav>)", stacklevel=2)
     return props
 
 

@@ -34,7 +34,8 @@ class Origin:
         """Local metres -> (lat deg, lon deg, alt m); arrays broadcast."""
         east, north, up = np.broadcast_arrays(np.asarray(east, float), np.asarray(north, float),
                                               np.asarray(up, float))
-        lon, lat = _projection(self.lat, self.lon).transform(east, north, direction=pyproj.enums.TransformDirection.INVERSE)
+        lon, lat = _projection(self.lat, self.lon).transform(east, north,
+                                                             direction=pyproj.enums.TransformDirection.INVERSE)
         return _values(lat), _values(lon), _values(self.alt + up)
 
     def to_local(self, lat, lon, alt=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -110,7 +110,8 @@ def _check_kind(where: str, info: os.stat_result) -> None:
 
 
 class _BoundedLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
-    """PyYAML's safe loader (libyaml's when installed: ten times faster) refusing documents that expand past :data:`MAX_YAML_NODES` or refer to themselves."""
+    """PyYAML's safe loader (libyaml's when installed: ten times faster) refusing documents that expand past
+    :data:`MAX_YAML_NODES` or refer to themselves."""
 
     def get_single_node(self):
         node = super().get_single_node()

@@ -15,7 +15,6 @@ from mission.errors import MissionError
 from mission.scenario import Scenario
 from planner import Plan
 
-
 #: the file in an output folder listing the files this tool wrote there (JSON ``{"files": [names]}``)
 MANIFEST_NAME = ".uav-mission-manifest.json"
 _STAGE_PREFIX = ".uav-mission-"

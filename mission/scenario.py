@@ -19,9 +19,25 @@ from shapely.validation import explain_validity
 
 from mission.errors import ScenarioError
 from mission.geodesy import Origin
-from mission.limits import (MAX_ALTITUDE, MAX_AREA, MAX_COORDINATE, MAX_ID_LENGTH, MAX_LENGTH, MAX_REGIONS,
-                            MAX_SCAN_WIDTH, MAX_SIM_VALUE, MAX_SPEED, MAX_SWEEP_LINES, MAX_UAVS, MAX_VERTICES,
-                            MIN_SCAN_WIDTH, has_control, load_yaml, read_text, short)
+from mission.limits import (
+    MAX_ALTITUDE,
+    MAX_AREA,
+    MAX_COORDINATE,
+    MAX_ID_LENGTH,
+    MAX_LENGTH,
+    MAX_REGIONS,
+    MAX_SCAN_WIDTH,
+    MAX_SIM_VALUE,
+    MAX_SPEED,
+    MAX_SWEEP_LINES,
+    MAX_UAVS,
+    MAX_VERTICES,
+    MIN_SCAN_WIDTH,
+    has_control,
+    load_yaml,
+    read_text,
+    short,
+)
 from planner import Problem
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective"}
@@ -250,7 +266,7 @@ def _check_airframes(reader: _Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> No
 def _check_sweep_lines(reader: _Reader, regions, uavs: Mapping[str, UAV]) -> None:
     """Refuse a region whose sweeps would need more than :data:`MAX_SWEEP_LINES` lines for a UAV that may
     scan it, estimated as its bounding box's diagonal / the UAV's scan width (the widest it can be across)."""
-    for j, region in enumerate(regions):
+    for region in regions:
         xmin, ymin, xmax, ymax = region.polygon.bounds
         extent = math.hypot(xmax - xmin, ymax - ymin)
         for uid in region.scan_speed:

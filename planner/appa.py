@@ -38,7 +38,6 @@ from planner.problem import Problem
 from planner.registry import register
 from planner.stop import Deadline
 
-
 #: bounds of APPA's parameters: most ants, generations, and ant tours (ants x generations) per UAV
 MAX_ANTS = 1000
 MAX_GENERATIONS = 100_000

@@ -32,7 +32,6 @@ from planner.problem import Problem
 from planner.registry import register
 from planner.stop import Deadline
 
-
 #: most children the GA may breed (population x generations)
 MAX_GA_CHILDREN = 10_000_000
 

@@ -1,7 +1,7 @@
 """The exact method: a complete mixed-integer model of the paper's Sect. 3.2, solved with PuLP (CBC or HiGHS).
 
 The printed model (Eq. 3-8) lacks flow conservation and subtour elimination and asks the last region of a route
-to be left (READING.md, erratum 2). This module solves the model below, whose optimum is exactly the makespan
+to be left (docs/paper-reading.md, erratum 2). This module solves the model below, whose optimum is exactly the makespan
 the evaluator computes (corrected Eq. 7: take-off to the end of the last scan, no return leg; with the
 ``"landed"`` objective the return ``TF_ik0`` from the last region ``k`` is added).
 
