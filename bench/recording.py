@@ -24,7 +24,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from bench.generated import generated_scenario
     from mission.missions import build_missions
-    from mission.output import plan_document
+    from mission.plan_file import plan_document
     from planner import solve
     from planner.instances import InstanceSpec
     from sim.run import simulate_missions

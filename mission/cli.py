@@ -18,8 +18,9 @@ from mission.errors import MissionError
 from mission.export import FIRMWARE, mission_files, replay_plan, write_files
 from mission.generate import scenario_yaml
 from mission.limits import MESSAGE_LINE, safe_component
-from mission.output import no_file, staged_directory, write_json
+from mission.output import no_file, staged_directory
 from mission.pipeline import COSTS, OBJECTIVES, plan_mission
+from mission.plan_file import write_plan_json
 from mission.report import plan_table, sim_table
 from mission.scenario import Scenario, load_scenario, parse_sim_options
 from planner import PLANNERS
@@ -135,7 +136,7 @@ def run_plan(args) -> int:
             written = write_files(staging, mission_files(scenario, missions, firmware=args.firmware))
         if args.recording:
             write_recording(staging / RECORDING_NAME, scenario, document, missions, simulated)
-        write_json(staging / "plan.json", document)
+        write_plan_json(staging / "plan.json", document)
     print(plan_table(document))
     print()
     print(sim_table(document))
@@ -213,7 +214,7 @@ def run_simulate(args) -> int:
         if recording.exists():
             write_recording(staging / RECORDING_NAME, scenario, document, missions, simulated)
             written.append(recording)
-        write_json(staging / path.name, document)
+        write_plan_json(staging / path.name, document)
     print(sim_table(document))
     for final in written:
         print(f"wrote {final}")

@@ -14,13 +14,13 @@ from typing import Any
 
 from mission.errors import MissionError
 from mission.missions import UAVMission, build_missions
-from mission.output import add_missions, plan_document
+from mission.plan_file import COST_MODELS, add_missions, plan_document
 from mission.scenario import OBJECTIVES, Scenario
 from planner import Plan, Problem, finish_times, solve
 from sim.run import SimResult, sim_document, simulate_missions
 
 #: cost models: ``flight`` times what the vehicles fly (:mod:`mission.costs`), ``paper`` is Eq. 1-2
-COSTS = ("flight", "paper")
+COSTS = COST_MODELS
 #: plan-and-correct rounds of the flight-time costs at most
 DEFAULT_ROUNDS = 4
 #: with a time limit, the first round's share of it (later rounds split the rest)

@@ -1,6 +1,8 @@
-"""Reading a saved ``plan.json``: a bounded regular file, strict JSON, the fields ``export`` and ``simulate`` use.
+"""``plan.json``, written and read here: the document :func:`plan_document` and :func:`add_missions` build,
+:func:`write_plan_json`, and :func:`read_plan_json` for a saved one (a bounded regular file, strict JSON, the
+fields ``export`` and ``simulate`` use checked against :data:`PLAN_SCHEMA`).
 
-Errors are :class:`MissionError` of one line naming the file and the field, e.g.
+Reading errors are :class:`MissionError` of one line naming the file and the field, e.g.
 ``out/x/plan.json: regions[2].sweep_angle_deg: expected a number, got str``.
 """
 
@@ -13,6 +15,11 @@ import jsonschema
 
 from mission.errors import MissionError
 from mission.limits import MAX_ID_LENGTH, read_text, short
+from mission.scenario import OBJECTIVES, Scenario
+from planner import Plan
+
+#: the cost models a plan can be made on (``mission.pipeline``)
+COST_MODELS = ("flight", "paper")
 
 PLAN_ANGLE_RANGE = (-360, 360)
 _ID = {"type": "string", "minLength": 1, "maxLength": MAX_ID_LENGTH}
@@ -28,6 +35,8 @@ PLAN_SCHEMA = {
         "runtime_s": _NUMBER,
         "makespan_s": _NUMBER,
         "status": {"type": "string", "maxLength": 64},
+        "costs": {"enum": list(COST_MODELS)},
+        "objective": {"enum": list(OBJECTIVES)},
         "scenario_file": {"type": "string", "minLength": 1, "maxLength": 4096},
         "uavs": {"type": "array", "items": {
             "type": "object", "required": ["id", "order"],
@@ -35,7 +44,8 @@ PLAN_SCHEMA = {
         "regions": {"type": "array", "items": {
             "type": "object", "required": ["id"],
             "properties": {"id": _ID, "sweep_angle_deg": {"type": "number", "minimum": PLAN_ANGLE_RANGE[0],
-                                                    "maximum": PLAN_ANGLE_RANGE[1]}}}},
+                                                    "maximum": PLAN_ANGLE_RANGE[1]},
+                           "pattern": {"type": "integer", "minimum": 0, "maximum": 64}}}},
     },
 }
 _VALIDATOR = jsonschema.Draft202012Validator(PLAN_SCHEMA)
@@ -83,9 +93,71 @@ def _message(error) -> str:
     if error.validator == "required":
         return short(error.message, 120)
     if error.validator in ("minimum", "maximum"):
-        return f"{value:g} out of range [{PLAN_ANGLE_RANGE[0]}, {PLAN_ANGLE_RANGE[1]}]"
+        low, high = error.schema.get("minimum"), error.schema.get("maximum")
+        return f"{value:g} out of range [{low}, {high}]"
+    if error.validator == "enum":
+        return f"expected one of {', '.join(map(str, error.validator_value))}, got {short(value)}"
     if error.validator == "minLength":
         return "must not be empty"
     if error.validator == "maxLength":
         return f"longer than {error.validator_value} characters"
     return f"invalid ({error.validator})"
+
+
+def plan_document(scenario: Scenario, plan: Plan, *, costs: str = "paper", objective: str = "scanned",
+                  rounds: dict | None = None) -> dict:
+    """The ``plan.json`` fields: scenario, planner, seed, runtime_s, costs, objective, makespan_s, status and
+    per-UAV order/finish_s (the planner's predicted times in the sense of ``objective``).
+
+    ``rounds`` (flight-time costs: how plan-and-correct converged) becomes ``cost_rounds``. A planner's
+    ``extras`` (for example ``{"milp": {...}}``) become top-level fields.
+    """
+    regions = [r.id for r in scenario.regions]
+    return {
+        "scenario": scenario.name,
+        "planner": plan.planner,
+        "seed": plan.seed,
+        "runtime_s": round(plan.runtime, 4),
+        "costs": costs,
+        "objective": objective,
+        **({"cost_rounds": rounds} if rounds else {}),
+        "makespan_s": round(plan.makespan, 3),
+        "status": plan.status,
+        **{key: dict(value) if isinstance(value, dict) else value for key, value in plan.extras.items()},
+        "uavs": [{"id": uav.id, "order": [regions[k] for k in route], "finish_s": round(float(finish), 3)}
+                 for uav, route, finish in zip(scenario.uavs, plan.routes, plan.finish_times)],
+    }
+
+
+def add_missions(document: dict, scenario: Scenario, missions, *, patterns: dict[str, int] | None = None) -> dict:
+    """Augment a ``plan.json`` document with the flown missions (``mission.missions.UAVMission`` per UAV).
+
+    Adds ``scenario_file`` (absolute path, what ``export`` replays) and, per UAV, ``waypoints`` (mission
+    item count), ``flight_distance_m`` and ``scan_distance_m``; a top-level ``regions`` list gives per
+    region (scenario order) its ``uav``, ``sweep_angle_deg``, ``turns``, ``sweep_length_m``, ``entry`` and
+    ``exit`` (local m), and with flight-time costs the ``pattern`` flown (index into
+    :func:`mission.costs.pattern_lines`). Returns ``document``.
+    """
+    if scenario.source is not None:
+        document["scenario_file"] = str(Path(scenario.source).resolve())
+    for entry, mission in zip(document["uavs"], missions):
+        entry.update(waypoints=len(mission.items), flight_distance_m=round(mission.flight_distance_m, 2),
+                     scan_distance_m=round(mission.scan_distance_m, 2))
+    flown = {p.region: (m.uav.id, p) for m in missions for p in m.passes}
+    document["regions"] = []
+    for region in scenario.regions:
+        row = {"id": region.id}
+        if region.id in flown:
+            uav, p = flown[region.id]
+            row.update(uav=uav, sweep_angle_deg=round(p.angle_deg, 6), turns=p.turns,
+                       sweep_length_m=round(p.sweep_length_m, 2), entry=[round(v, 3) for v in p.entry],
+                       exit=[round(v, 3) for v in p.exit])
+            if patterns is not None and region.id in patterns:
+                row["pattern"] = int(patterns[region.id])
+        document["regions"].append(row)
+    return document
+
+
+def write_plan_json(path: Path, document: dict) -> None:
+    """Write ``document`` as ``plan.json`` (one-space indented JSON, a final newline)."""
+    path.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")

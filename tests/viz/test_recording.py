@@ -14,7 +14,7 @@ from rerun.chunk import RrdReader
 
 from mission.cli import main
 from mission.missions import build_missions
-from mission.output import plan_document
+from mission.plan_file import plan_document
 from mission.scenario import load_scenario, parse_scenario
 from planner import solve
 from sim.run import simulate_missions
