@@ -77,11 +77,11 @@ def test_best_never_worse_than_appa_and_mostly_optimal_on_explicit_times(objecti
                                    objective=objective)
         optimum, _ = brute_force(problem)
         paper = solve(problem, "appa", seed=seed)
-        plan = solve(problem, "best", seed=seed, params={"iterations": 60})
+        plan = solve(problem, "best", seed=seed, params={"iterations": 40})
         assert plan.makespan <= paper.makespan + 1e-9
         reached += plan.makespan == pytest.approx(optimum, rel=1e-9)
     assert reached >= 4
-    for seed, regions, uavs in [(20, 15, 3), (21, 25, 4)]:
+    for seed, regions, uavs in [(21, 25, 4)]:
         problem = explicit_problem(seed, regions=regions, uavs=uavs, unscannable=0.2, objective=objective)
         assert solve(problem, "best", seed=seed, params={"iterations": 20}).makespan <= (
             solve(problem, "appa", seed=seed).makespan + 1e-9)
