@@ -118,13 +118,16 @@ def test_idle_uav_has_empty_order_and_finishes_at_zero(tmp_path):
 
 
 def test_same_seed_reproduces_the_plan(tmp_path):
-    """Two runs with the same seed write the same orders and makespan."""
+    """Two runs with the same seed write the same orders, patterns and makespan (flight-time costs and their
+    plan-and-correct rounds included)."""
     a = tmp_path / "a"
     b = tmp_path / "b"
     for out in (a, b):
-        assert main(["plan", str(SCENARIOS / "wetland.yaml"), "--seed", "5", "--out", str(out)]) == 0
+        assert main(["plan", str(SCENARIOS / "orchards.yaml"), "--seed", "5", "--planner", "appa",
+                     "--no-recording", "--out", str(out)]) == 0
     first, second = (json.loads((d / "plan.json").read_text()) for d in (a, b))
     assert first["uavs"] == second["uavs"] and first["makespan_s"] == second["makespan_s"]
+    assert first["regions"] == second["regions"] and first["cost_rounds"] == second["cost_rounds"]
 
 
 def test_bad_scenario_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys):
@@ -187,7 +190,7 @@ def test_generated_scenario_plans(tmp_path, capsys):
     path.write_text(text)
     scenario = load_scenario(path)
     assert len(scenario.regions) == 12 and len(scenario.uavs) == 3
-    code, out = plan(tmp_path, path)
+    code, out = plan(tmp_path, path, "--no-recording")
     assert code == 0 and (out / "plan.json").exists()
 
 

@@ -133,7 +133,7 @@ def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_pa
     temp.mkdir()
     child = subprocess.Popen([sys.executable, "-m", "mission", "plan", str(scenario), "--planner", "milp",
                               "--time-limit", "30", "--param", "warm_start=appa", "--out", str(tmp_path / "out"),
-                              "--no-recording"],
+                              "--no-recording", "--costs", "paper"],
                              cwd=ROOT, env={**os.environ, "TMPDIR": str(temp)}, stdout=subprocess.DEVNULL,
                              stderr=subprocess.PIPE)
     try:
@@ -149,6 +149,7 @@ def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_pa
     finally:
         child.kill()
         child.wait()
+        child.stderr.close()
     assert not any(_alive(pid, "cbc") for pid in solvers)
     assert list(temp.iterdir()) == []
 
@@ -214,10 +215,11 @@ def test_params_are_checked():
 
 
 def test_cli_plan_with_highs_writes_the_milp_fields(tmp_path, capsys):
-    """`plan --planner milp --solver highs` writes plan.json with a top-level milp block."""
+    """`plan --planner milp --solver highs` writes plan.json with a top-level milp block (on the paper's
+    costs, where HiGHS proves orchards optimal)."""
     out = tmp_path / "plan"
     assert main(["plan", str(SCENARIOS / "orchards.yaml"), "--planner", "milp", "--solver", "highs",
-                 "--time-limit", "60", "--no-recording", "--out", str(out)]) == 0
+                 "--time-limit", "60", "--no-recording", "--costs", "paper", "--out", str(out)]) == 0
     document = json.loads((out / "plan.json").read_text())
     assert document["status"] == document["milp"]["status"] == "optimal"
     assert document["milp"]["solver"] == "highs"
