@@ -23,9 +23,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from bench.generated import generated_scenario
-    from mission.missions import build_missions
-    from mission.plan_file import plan_document
-    from planner import solve
+    from mission.pipeline import plan_mission
     from planner.instances import InstanceSpec
     from sim.run import simulate_missions
     from viz.recording import write_recording
@@ -39,14 +37,14 @@ def run(args) -> int:
         for k in range(args.instances):
             seed = args.seed + k
             scenario = generated_scenario(spec, seed)
-            plan = solve(scenario.problem(), "appa", seed=seed)
-            missions = build_missions(scenario, plan)
+            planned = plan_mission(scenario, planner="appa", costs="paper", seed=seed, simulate=False)
+            missions = planned.missions
             start = time.perf_counter()
             sim = simulate_missions(scenario, missions)
             sim_s = time.perf_counter() - start
             path = Path(folder) / f"{seed}.rrd"
             start = time.perf_counter()
-            write_recording(path, scenario, plan_document(scenario, plan), missions, sim, rate_hz=args.rate)
+            write_recording(path, scenario, planned.document, missions, sim, rate_hz=args.rate)
             write_s = time.perf_counter() - start
             worst = max(worst, write_s)
             size = path.stat().st_size

@@ -22,8 +22,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from bench.generated import generated_scenario
     from mission.items import Command
-    from mission.missions import build_missions
-    from planner import solve
+    from mission.pipeline import plan_mission
     from planner.instances import InstanceSpec
     from sim.coverage import coverage_of
     from sim.flight import fly
@@ -38,8 +37,8 @@ def run(args) -> int:
     for k in range(args.instances):
         seed = args.seed + k
         scenario = generated_scenario(spec, seed)
-        plan = solve(scenario.problem(), "appa", seed=seed)
-        missions = build_missions(scenario, plan)
+        planned = plan_mission(scenario, planner="appa", costs="paper", seed=seed, simulate=False)
+        plan, missions = planned.plan, planned.missions
         legs = sum(item.is_nav for m in missions for item in m.items if item.command != Command.NAV_TAKEOFF)
         flight_s = coverage_s = total_s = float("inf")
         for _ in range(args.repeats):
