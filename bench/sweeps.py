@@ -1,8 +1,8 @@
 """Sweep generation time for 50 regions: decomposition, best direction search and flying order, per shape.
 
-Regions are drawn at random (seeded) from six field shapes (convex quadrilaterals, L- and U-shapes, fields
-with a hole, curved terraces, and a comb with two holes), 2-20 ha, rotated at random; swath widths 20-60 m.
-For each region the table reports the time of the full search (:func:`mission.sweeps.best_sweeps`, what
+Regions are drawn at random (seeded) from the six field shapes of :mod:`mission.shapes` (convex quadrilaterals,
+L- and U-shapes, fields with a hole, curved terraces, and a comb with two holes), 2-20 ha, rotated at random;
+swath widths 20-60 m. For each region the table reports the time of the full search (:func:`mission.sweeps.best_sweeps`, what
 ``plan`` does), of one fixed direction, the cells, turns and the footprint coverage.
 """
 
@@ -11,43 +11,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import shapely
-from shapely import affinity
-from shapely.geometry import LineString, Polygon
 
 from bench import Experiment
+from mission.shapes import KINDS, field
 from mission.sweeps import CoverageTime, best_sweeps, flying_order, footprints, region_sweeps
-
-KINDS = ("quad", "L", "U", "hole", "terrace", "comb")
-
-
-def field(kind: str, rng: np.random.Generator) -> Polygon:
-    """A random field of ``kind``, about 2-20 ha, local metres around (0, 0)."""
-    if kind == "quad":
-        corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]]) + rng.uniform(-0.2, 0.2, (4, 2))
-        shape = Polygon(corners).convex_hull
-    elif kind == "L":
-        a, b = rng.uniform(0.3, 0.6, 2)
-        shape = Polygon([(0, 0), (1, 0), (1, a), (b, a), (b, 1), (0, 1)])
-    elif kind == "U":
-        a, b = rng.uniform(0.25, 0.4, 2)
-        shape = Polygon([(0, 0), (1, 0), (1, 1), (1 - b, 1), (1 - b, a), (b, a), (b, 1), (0, 1)])
-    elif kind == "hole":
-        c = rng.uniform(0.35, 0.65, 2)
-        r = rng.uniform(0.08, 0.2)
-        shape = Polygon([(0, 0), (1, 0), (1, 0.8), (0, 0.8)], [shapely.Point(c[0], c[1] * 0.8).buffer(r, 4)
-                                                                .exterior.coords])
-    elif kind == "terrace":
-        x = np.linspace(0, 1, 6)
-        y = np.cumsum(rng.uniform(-0.08, 0.08, 6))
-        shape = LineString(np.c_[x, y]).buffer(rng.uniform(0.04, 0.08), cap_style="flat", join_style="mitre")
-    else:
-        shape = Polygon([(0, 0), (1, 0), (1, 0.3), (0.8, 0.3), (0.8, 0.15), (0.62, 0.17), (0.6, 0.4), (0, 0.4)],
-                        [[(0.1, 0.1), (0.22, 0.1), (0.22, 0.22), (0.1, 0.22)],
-                         [(0.37, 0.07), (0.5, 0.12), (0.42, 0.27)]])
-    area = rng.uniform(2e4, 2e5)
-    shape = affinity.scale(shape, *(2 * [np.sqrt(area / shape.area)]), origin=(0, 0))
-    return affinity.rotate(shape, rng.uniform(0, 180), origin=(0, 0))
 
 
 def add_arguments(parser) -> None:
