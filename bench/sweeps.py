@@ -2,8 +2,9 @@
 
 Regions are drawn at random (seeded) from the six field shapes of :mod:`mission.shapes` (convex quadrilaterals,
 L- and U-shapes, fields with a hole, curved terraces, and a comb with two holes), 2-20 ha, rotated at random;
-swath widths 20-60 m. For each region the table reports the time of the full search (:func:`mission.sweeps.best_sweeps`, what
-``plan`` does), of one fixed direction, the cells, turns and the footprint coverage.
+swath widths 20-60 m. For each region the table reports the time of the full search
+(:func:`mission.sweeps.best_sweeps`, what ``plan`` does), of one fixed direction, the cells, turns and the
+footprint coverage.
 """
 
 from __future__ import annotations
