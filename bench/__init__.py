@@ -21,15 +21,16 @@ class Experiment:
 
 def _experiments() -> dict[str, Experiment]:
     from bench import appa_runtime, paper
+    from bench import flight_costs
     from bench import peers
     from bench import recording
     from bench import sim_runtime
     from bench import sweeps
     from bench import milp_optimality
 
-    return {"appa": appa_runtime.EXPERIMENT, "milp": milp_optimality.EXPERIMENT, "peers": peers.EXPERIMENT,
-            "recording": recording.EXPERIMENT, "sim": sim_runtime.EXPERIMENT, "sweeps": sweeps.EXPERIMENT,
-            **paper.EXPERIMENTS}
+    return {"appa": appa_runtime.EXPERIMENT, "flight-costs": flight_costs.EXPERIMENT,
+            "milp": milp_optimality.EXPERIMENT, "peers": peers.EXPERIMENT, "recording": recording.EXPERIMENT,
+            "sim": sim_runtime.EXPERIMENT, "sweeps": sweeps.EXPERIMENT, **paper.EXPERIMENTS}
 
 
 EXPERIMENTS: dict[str, Experiment] = _experiments()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mission.generate import scenario_document
+from mission.generate import FieldSpec, field_scenario_document, scenario_document
 from mission.scenario import Scenario, parse_scenario
 from planner.instances import InstanceSpec, random_instance
 
@@ -17,3 +17,10 @@ def generated_scenario(spec: InstanceSpec, seed: int) -> Scenario:
     """
     instance = random_instance(spec, np.random.default_rng(seed))
     return parse_scenario(scenario_document(instance, f"bench-{seed}"), "<generated>")
+
+
+def field_scenario(spec: InstanceSpec, fields: FieldSpec, seed: int) -> Scenario:
+    """The scenario ``mission generate --shapes --seed SEED`` writes for ``spec`` and ``fields``, named
+    ``fields-SEED`` (the document goes straight to the parser, as in :func:`generated_scenario`)."""
+    document = field_scenario_document(spec, fields, np.random.default_rng(seed), f"fields-{seed}")
+    return parse_scenario(document, "<generated>")

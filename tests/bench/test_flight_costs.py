@@ -1,0 +1,72 @@
+"""`bench flight-costs` runs end to end on a tiny configuration and its rows carry the documented columns;
+its generated field scenarios are the ones `generate --shapes` writes."""
+
+import csv
+
+import pytest
+from conftest import SCENARIOS
+
+from bench.flight_costs import COLUMNS, generated_specs
+from bench.generated import field_scenario
+from mission.cli import main
+from mission.generate import FieldSpec
+from mission.scenario import load_scenario
+from planner.instances import InstanceSpec
+
+
+def test_flight_costs_bench_end_to_end(tmp_path, capsys):
+    """One shipped scenario for both objectives, two generated ones for one objective each, both cost models:
+    every row has every column, the ratio is the simulated flight makespan over the paper's, errors are
+    (predicted - simulated) / simulated, and the tables name every scenario."""
+    path = tmp_path / "rows.csv"
+    code = main(["bench", "flight-costs", "--count", "2", "--regions", "2", "2", "--uavs", "2", "2",
+                 "--area-range", "2", "3", "--scenarios", str(SCENARIOS / "example1.yaml"), "--time-limit", "0.2",
+                 "--no-build", "--seed", "3", "--csv", str(path)])
+    out = capsys.readouterr().out
+    assert code == 0
+    with open(path, newline="") as handle:
+        reader = csv.DictReader(handle)
+        assert tuple(reader.fieldnames) == COLUMNS
+        rows = list(reader)
+    assert [(r["scenario"], r["set"], r["objective"]) for r in rows] == [
+        ("example1", "shipped", "scanned"), ("example1", "shipped", "landed"),
+        ("fields-3", "generated", "scanned"), ("fields-4", "generated", "landed")]
+    for row in rows:
+        assert all(row[c] != "" for c in COLUMNS), row
+        for model in ("paper", "flight"):
+            predicted, simulated = float(row[f"{model}_predicted_s"]), float(row[f"{model}_simulated_s"])
+            assert predicted > 0 and simulated > 0
+            assert float(row[f"{model}_error_pct"]) == pytest.approx(100 * (predicted - simulated) / simulated,
+                                                                     rel=1e-4, abs=1e-4)
+        assert float(row["ratio"]) == pytest.approx(float(row["flight_simulated_s"]) /
+                                                    float(row["paper_simulated_s"]), rel=1e-4)
+    # the landed objective counts the flight home: it ends after the last sweep
+    assert float(rows[1]["flight_simulated_s"]) > float(rows[0]["flight_simulated_s"])
+    assert "| example1 | 3x1 | scanned |" in out and "| fields-4 | 2x2 | landed |" in out
+    assert "| all | scanned | 2 |" in out
+
+
+def test_bench_refuses_bad_ranges(capsys):
+    """A reversed count range is one line and exit 2, before anything is planned."""
+    assert main(["bench", "flight-costs", "--regions", "9", "5", "--scenarios"]) == 2
+    assert capsys.readouterr().err.startswith("error: --regions: must satisfy")
+
+
+def test_generated_set_spans_the_ranges():
+    """The issue's generated set: 20 scenarios of 5-30 fields and 2-6 UAVs, the same for the same seed."""
+    specs = generated_specs(20, 0, regions=(5, 30), uavs=(2, 6))
+    assert [s for s, _ in specs] == list(range(20))
+    assert all(5 <= spec.regions <= 30 and 2 <= spec.uavs <= 6 for _, spec in specs)
+    assert len({spec.regions for _, spec in specs}) > 5 and len({spec.uavs for _, spec in specs}) > 2
+    assert generated_specs(20, 0, (5, 30), (2, 6)) == specs and generated_specs(20, 1, (5, 30), (2, 6)) != specs
+
+
+def test_field_scenario_is_what_generate_shapes_writes(tmp_path, capsys):
+    """The benchmark's field scenario for a seed has the regions and UAVs of `generate --shapes --seed`."""
+    assert main(["generate", "--regions", "8", "--uavs", "3", "--shapes", "--seed", "4"]) == 0
+    path = tmp_path / "f.yaml"
+    path.write_text(capsys.readouterr().out)
+    loaded, generated = load_scenario(path), field_scenario(InstanceSpec(regions=8, uavs=3), FieldSpec(), 4)
+    assert generated.uavs == loaded.uavs
+    assert [(r.id, r.polygon.wkt, r.scan_speed) for r in generated.regions] == \
+        [(r.id, r.polygon.wkt, r.scan_speed) for r in loaded.regions]
