@@ -150,9 +150,10 @@ def summary_rows(rows: list[dict], costs) -> list[dict]:
     return out
 
 
-def time_cost_build(seed: int) -> tuple[float, float]:
+def time_cost_build(seed: int) -> tuple[float, float, int, int]:
     """Wall seconds of ``FlightCosts(scenario)`` and of ``.problem()`` on a generated scenario of
-    :data:`BUILD_REGIONS` fields and :data:`BUILD_UAVS` UAVs (2-40 ha)."""
+    :data:`BUILD_REGIONS` fields and :data:`BUILD_UAVS` UAVs (2-40 ha), and how many of its scanning
+    (UAV, region) pairs the build timed exactly, of how many."""
     from mission.costs import FlightCosts
 
     scenario = field_scenario(InstanceSpec(regions=BUILD_REGIONS, uavs=BUILD_UAVS), FieldSpec(), seed)
@@ -160,7 +161,11 @@ def time_cost_build(seed: int) -> tuple[float, float]:
     model = FlightCosts(scenario)
     built = time.perf_counter()
     model.problem()
-    return built - start, time.perf_counter() - built
+    problem_s = time.perf_counter() - built
+    pairs = [(i, k) for i, u in enumerate(scenario.uavs) for k, r in enumerate(scenario.regions)
+             if u.id in r.scan_speed]
+    exact = sum(model.patterns[i][k].exact for i, k in pairs)
+    return built - start, problem_s, exact, len(pairs)
 
 
 def markdown(head: list[str], rows: list[list[str]]) -> str:
@@ -256,11 +261,12 @@ def run(args) -> int:
           f"targets: |error| <= {TARGET_ERROR_PCT:g}% (shipped each, generated on average), UAV <= "
           f"{TARGET_UAV_ERROR_PCT:g}%, mean ratio <= {TARGET_RATIO:g}")
     if args.build:
-        build_s, problem_s = time_cost_build(args.seed)
+        build_s, problem_s, exact, pairs = time_cost_build(args.seed)
         total = build_s + problem_s
         print(f"cost build, {BUILD_REGIONS} fields x {BUILD_UAVS} UAVs: FlightCosts {build_s:.2f} s + problem() "
               f"{problem_s:.2f} s = {total:.2f} s: {'meets' if total < BUILD_TARGET_S else 'MISSES'} the "
-              f"{BUILD_TARGET_S:g} s target")
+              f"{BUILD_TARGET_S:g} s target ({exact} of {pairs} UAV-field pairs timed exactly by then; plans "
+              "time the pairs they use during planning)")
     if args.csv is not None:
         write_csv(args.csv, rows)
         print(f"wrote {args.csv}")
