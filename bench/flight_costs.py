@@ -129,11 +129,13 @@ def _error_pct(predicted: float, simulated: float) -> float:
 
 
 def summary_rows(rows: list[dict], costs) -> list[dict]:
-    """Per set (shipped, generated, all) and objective: mean and max absolute errors and the mean ratio."""
+    """Per set (shipped, generated, all) and objective (each, and ``both``): mean and max absolute errors and
+    the mean ratio."""
     out = []
+    objectives = sorted({r["objective"] for r in rows})
     for kind in ("shipped", "generated", "all"):
-        for objective in sorted({r["objective"] for r in rows}):
-            group = [r for r in rows if r["objective"] == objective and kind in ("all", r["set"])]
+        for objective in objectives + (["both"] if len(objectives) > 1 else []):
+            group = [r for r in rows if objective in ("both", r["objective"]) and kind in ("all", r["set"])]
             if not group:
                 continue
             entry = {"set": kind, "objective": objective, "scenarios": len(group)}
