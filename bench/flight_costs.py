@@ -24,7 +24,7 @@ import numpy as np
 from bench import Experiment
 from bench.generated import field_scenario
 from mission.errors import MissionError
-from mission.generate import FIELD_AREA_RANGE, FieldSpec
+from mission.generate import FIELD_AREA_RANGE, MAX_REGIONS, MAX_UAVS, FieldSpec
 from mission.pipeline import plan_mission
 from mission.scenario import OBJECTIVES, Scenario, load_scenario
 from planner import PLANNERS
@@ -221,9 +221,9 @@ def _check(args) -> None:
         raise MissionError(f"--count: must be >= 0, got {args.count}")
     if not (math.isfinite(args.time_limit) and args.time_limit > 0):
         raise MissionError(f"--time-limit: must be a finite number > 0, got {args.time_limit:g}")
-    for option, (low, high), least in (("--regions", args.regions, 1), ("--uavs", args.uavs, 1)):
-        if not least <= low <= high:
-            raise MissionError(f"{option}: must satisfy {least} <= LO <= HI, got {low} {high}")
+    for option, (low, high), most in (("--regions", args.regions, MAX_REGIONS), ("--uavs", args.uavs, MAX_UAVS)):
+        if not 1 <= low <= high <= most:
+            raise MissionError(f"{option}: must satisfy 1 <= LO <= HI <= {most}, got {low} {high}")
 
 
 def run(args) -> int:

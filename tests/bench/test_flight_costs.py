@@ -46,10 +46,14 @@ def test_flight_costs_bench_end_to_end(tmp_path, capsys):
     assert "| all | scanned | 2 |" in out
 
 
-def test_bench_refuses_bad_ranges(capsys):
-    """A reversed count range is one line and exit 2, before anything is planned."""
-    assert main(["bench", "flight-costs", "--regions", "9", "5", "--scenarios"]) == 2
-    assert capsys.readouterr().err.startswith("error: --regions: must satisfy")
+@pytest.mark.parametrize("options", [["--regions", "9", "5"], ["--uavs", "2", "101"], ["--count", "-1"],
+                                     ["--time-limit", "0"], ["--area-range", "5", "1"]])
+def test_bench_refuses_bad_ranges(capsys, options):
+    """A reversed or absurd range is one line and exit 2, before anything is planned or printed."""
+    assert main(["bench", "flight-costs", *options]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.startswith(f"error: {options[0]}: ")
+    assert captured.err.count("\n") == 1
 
 
 def test_generated_set_spans_the_ranges():
