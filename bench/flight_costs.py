@@ -18,17 +18,17 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from bench import Experiment
-from bench.generated import field_scenario
 from mission.errors import MissionError
-from mission.generate import FIELD_AREA_RANGE, MAX_REGIONS, MAX_UAVS, FieldSpec
-from mission.pipeline import plan_mission
-from mission.scenario import OBJECTIVES, Scenario, load_scenario
-from planner import PLANNERS
-from planner.instances import InstanceSpec
+from mission.limits import MAX_REGIONS, MAX_UAVS
+
+if TYPE_CHECKING:
+    from mission.scenario import Scenario
+    from planner.instances import InstanceSpec
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 #: the issue's targets: predicted within 2 % of simulated, every UAV within 3 %, flight plans 5 % faster
@@ -36,7 +36,9 @@ TARGET_ERROR_PCT, TARGET_UAV_ERROR_PCT, TARGET_RATIO = 2.0, 3.0, 0.95
 #: size of the cost-build timing and its target, s
 BUILD_REGIONS, BUILD_UAVS, BUILD_TARGET_S = 50, 8, 2.0
 #: default field area range of the generated scenarios, ha (``generate --shapes``'s)
-AREA_RANGE_HA = tuple(a / 1e4 for a in FIELD_AREA_RANGE)
+AREA_RANGE_HA = (2.0, 40.0)
+#: the objectives (:data:`mission.scenario.OBJECTIVES`; the mission layer is imported only to run)
+OBJECTIVES = ("scanned", "landed")
 #: default field and UAV count ranges of the generated scenarios (fields kept small so a run takes ~10 min)
 REGIONS, UAVS = (5, 10), (2, 6)
 #: the cost models in table order (the ratio is the second's over the first's)
@@ -48,8 +50,7 @@ COLUMNS = ("scenario", "set", "regions", "uavs", "objective", "planner", "time_l
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--planner", default="best", choices=sorted(PLANNERS),
-                        help="planner of both cost models (default best)")
+    parser.add_argument("--planner", default="best", help="planner of both cost models (default best)")
     parser.add_argument("--time-limit", type=float, default=1.0, metavar="S",
                         help="planner wall-clock limit per plan, s (covers flight costs' correction rounds; "
                              "default 1)")
@@ -84,6 +85,8 @@ def add_arguments(parser) -> None:
 def generated_specs(count: int, seed: int, regions=REGIONS, uavs=UAVS) -> list[tuple[int, InstanceSpec]]:
     """``(seed, spec)`` of the generated scenarios: field and UAV counts uniform in the ranges, drawn from
     ``default_rng([seed, k])`` for scenario ``k``, whose own seed is ``seed + k``."""
+    from planner.instances import InstanceSpec
+
     out = []
     for k in range(count):
         rng = np.random.default_rng([seed, k])
@@ -95,6 +98,8 @@ def generated_specs(count: int, seed: int, regions=REGIONS, uavs=UAVS) -> list[t
 def scenario_row(scenario: Scenario, kind: str, objective: str, costs, *, planner: str,
                  time_limit: float | None, seed: int) -> dict:
     """One benchmark row: ``scenario`` planned and simulated for ``objective`` with each cost model."""
+    from mission.pipeline import plan_mission
+
     row = {"scenario": scenario.name, "set": kind, "regions": len(scenario.regions), "uavs": len(scenario.uavs),
            "objective": objective, "planner": planner, "time_limit_s": time_limit}
     for model in costs:
@@ -156,7 +161,10 @@ def time_cost_build(seed: int) -> tuple[float, float, int, int]:
     """Wall seconds of ``FlightCosts(scenario)`` and of ``.problem()`` on a generated scenario of
     :data:`BUILD_REGIONS` fields and :data:`BUILD_UAVS` UAVs (2-40 ha), and how many of its scanning
     (UAV, region) pairs the build timed exactly, of how many."""
+    from bench.generated import field_scenario
     from mission.costs import FlightCosts
+    from mission.generate import FieldSpec
+    from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=BUILD_REGIONS, uavs=BUILD_UAVS), FieldSpec(), seed)
     start = time.perf_counter()
@@ -217,6 +225,10 @@ def summary_table(summary: list[dict], costs) -> str:
 
 
 def _check(args) -> None:
+    from planner import PLANNERS
+
+    if args.planner not in PLANNERS:
+        raise MissionError(f"--planner: expected one of {', '.join(sorted(PLANNERS))}, got {args.planner!r}")
     if args.count < 0:
         raise MissionError(f"--count: must be >= 0, got {args.count}")
     if not (math.isfinite(args.time_limit) and args.time_limit > 0):
@@ -227,6 +239,9 @@ def _check(args) -> None:
 
 
 def run(args) -> int:
+    from mission.generate import FieldSpec
+    from mission.scenario import load_scenario
+
     _check(args)
     costs = [c for c in MODELS if c in args.costs]
     objectives = [o for o in OBJECTIVES if o in args.objectives]
@@ -276,6 +291,8 @@ def run(args) -> int:
 
 
 def _generated(specs, fields):
+    from bench.generated import field_scenario
+
     for seed, spec in specs:
         yield field_scenario(spec, fields, seed)
 

@@ -11,11 +11,7 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from bench import Experiment
-from mission.shapes import KINDS, field
-from mission.sweeps import CoverageTime, best_sweeps, flying_order, footprints, region_sweeps
 
 
 def add_arguments(parser) -> None:
@@ -24,6 +20,11 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from mission.shapes import KINDS, field
+    from mission.sweeps import CoverageTime, best_sweeps, flying_order, footprints, region_sweeps
+
     rng = np.random.default_rng(args.seed)
     rows = {kind: [] for kind in KINDS}
     total_best = total_fixed = 0.0

@@ -25,6 +25,7 @@ import pyproj
 
 from mission.errors import ScenarioError
 from mission.geodesy import MAX_RANGE_M, Origin
+from mission.limits import MAX_REGIONS, MAX_VERTICES, read_text, short
 from mission.scenario import UAV, Region, _parse_speeds, _Reader, parse_polygon, with_holes
 
 FEATURE_PROPERTIES = {"id", "name", "scan_speed", "drag", "sweep_angle"}
@@ -34,10 +35,11 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
     """The regions of a GeoJSON ``FeatureCollection`` (or single ``Feature``) of polygons, in local metres."""
     path = Path(path)
     reader = _Reader(path)
+    text = read_text(path)
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ScenarioError(str(path), "file", exc.strerror or str(exc)) from None
+        document = json.loads(text)
+    except RecursionError:
+        raise ScenarioError(str(path), "", "malformed JSON: nested too deeply") from None
     except json.JSONDecodeError as exc:
         raise ScenarioError(str(path), f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     if not isinstance(document, Mapping) or document.get("type") not in ("FeatureCollection", "Feature"):
@@ -46,6 +48,8 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
     features = document.get("features") if document["type"] == "FeatureCollection" else [document]
     if not isinstance(features, list) or not features:
         raise reader.fail("features", "expected a non-empty list of features")
+    if len(features) > MAX_REGIONS:
+        raise reader.fail("features", f"{len(features)} features: at most {MAX_REGIONS} regions")
     regions, seen = [], set()
     for k, feature in enumerate(features):
         where = f"features[{k}]"
@@ -55,7 +59,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV]) -> tu
         props = _properties(reader, feature.get("properties") or {}, f"{where}.properties")
         rid = reader.identifier(props.get("id", feature.get("id", props.get("name"))), f"{where}.properties.id")
         if rid in seen:
-            raise reader.fail(f"{where}.properties.id", f"duplicate region id {rid!r}")
+            raise reader.fail(f"{where}.properties.id", f"duplicate region id {short(rid)}")
         seen.add(rid)
         polygon = _polygon(reader, feature.get("geometry"), f"{where}.geometry", origin)
         speeds = _parse_speeds(reader, props, f"{where}.properties", uavs)
@@ -86,8 +90,8 @@ def _properties(reader: _Reader, value, where: str) -> dict:
         else:
             ignored.append(str(key))
     if ignored:
-        warnings.warn(f"{reader.path}: {where}: ignoring attributes {', '.join(ignored)} "
-                      f"(used: {', '.join(sorted(FEATURE_PROPERTIES))}, scan_speed.<uav>, drag.<uav>)")
+        warnings.warn(f"{reader.path}: {where}: ignoring attributes {short(', '.join(ignored), 200)} "
+                      f"(used: {', '.join(sorted(FEATURE_PROPERTIES))}, scan_speed.<uav>, drag.<uav>)", stacklevel=2)
     return props
 
 
@@ -99,7 +103,7 @@ def _polygon(reader: _Reader, geometry, where: str, origin: Origin):
             raise reader.fail(where, f"a MultiPolygon of {len(parts)} parts: give each part its own feature")
         geometry, where = {"type": "Polygon", "coordinates": parts[0]}, f"{where}.coordinates[0]"
     elif kind != "Polygon":
-        raise reader.fail(where, f"expected a Polygon geometry, got {kind}")
+        raise reader.fail(where, f"expected a Polygon geometry, got {short(kind)}")
     rings = geometry.get("coordinates")
     if not isinstance(rings, list) or not rings:
         raise reader.fail(f"{where}.coordinates", "expected a list of linear rings")
@@ -119,10 +123,12 @@ def _ring(reader: _Reader, ring, where: str) -> np.ndarray:
     """The ``[k, 2]`` lon/lat degrees of a linear ring."""
     if not isinstance(ring, list) or len(ring) < 3:
         raise reader.fail(where, "expected a ring of at least 3 [lon, lat] positions")
+    if len(ring) > MAX_VERTICES:
+        raise reader.fail(where, f"{len(ring)} positions: at most {MAX_VERTICES} per region")
     lonlat = []
     for p, position in enumerate(ring):
         if not isinstance(position, list) or len(position) < 2:
-            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {_short(position)}")
+            raise reader.fail(f"{where}[{p}]", f"expected [lon, lat], got {short(position)}")
         lon = reader.number(position[0], f"{where}[{p}][0]")
         lat = reader.number(position[1], f"{where}[{p}][1]")
         if not -180.0 <= lon <= 180.0:
@@ -165,12 +171,6 @@ def _check_crs(reader: _Reader, crs, where: str) -> None:
             known = None
     if known is not None and known.equals(_LONLAT, ignore_axis_order=True):
         return
-    said = f"{name!r} ({known.name})" if known is not None else _short(crs)
+    said = f"{name!r} ({known.name})" if known is not None else short(crs)
     raise reader.fail(where, f"{said} is not WGS-84 lon/lat: GeoJSON positions are WGS-84 [lon, lat] (RFC 7946 "
                              "removed the crs member); reproject the file to EPSG:4326, e.g. ogr2ogr -t_srs EPSG:4326")
-
-
-def _short(value, limit: int = 80) -> str:
-    """``repr(value)`` cut to ``limit`` characters."""
-    text = repr(value)
-    return text if len(text) <= limit else text[:limit - 3] + "..."

@@ -13,12 +13,12 @@ import yaml
 from shapely import affinity
 from shapely.geometry import Point, Polygon
 
+from mission.limits import MAX_INPUT_BYTES, MAX_REGIONS, MAX_UAVS
 from mission.shapes import KINDS, field
 from planner.instances import Instance, InstanceSpec, random_instance
 
-#: the most regions and UAVs a generated scenario may have
-MAX_REGIONS = 1000
-MAX_UAVS = 100
+#: the fewest bytes one drag entry (``U1: 0.9, ``) takes in a written scenario
+DRAG_ENTRY_BYTES = 9
 #: default field area range of ``generate --shapes``, m^2 (2-40 ha), and the smallest allowed, m^2
 FIELD_AREA_RANGE = (2e4, 4e5)
 MIN_FIELD_AREA = 1e3
@@ -37,10 +37,15 @@ ONE_LINE = 1 << 30
 
 
 def check_counts(regions: int, uavs: int) -> None:
-    """Raise ValueError naming the option when a count is out of ``1..MAX_REGIONS`` / ``1..MAX_UAVS``."""
+    """Raise ValueError naming the option when a count is out of ``1..MAX_REGIONS`` / ``1..MAX_UAVS``
+    (:mod:`mission.limits`) or the scenario would be larger than the input limit of the scenario reader."""
     for option, value, most in (("--regions", regions, MAX_REGIONS), ("--uavs", uavs, MAX_UAVS)):
         if not 1 <= value <= most:
-            raise ValueError(f"{option}: must lie in 1..{most}, got {value}")
+            raise ValueError(f"{option}: must be at least 1 and at most {most}, got {value}")
+    least = regions * uavs * DRAG_ENTRY_BYTES
+    if least > MAX_INPUT_BYTES:
+        raise ValueError(f"--regions: {regions} regions x {uavs} UAVs: the scenario would be over "
+                         f"{least / 1e6:.0f} MB, larger than the {MAX_INPUT_BYTES / 1e6:g} MB a scenario file may be")
 
 
 def _uav_entries(instance: Instance) -> tuple[list[str], list[dict]]:

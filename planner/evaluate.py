@@ -1,5 +1,8 @@
-"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7 (READING.md, erratum 1), with the
-return leg added when the problem's objective is ``"landed"``."""
+"""The one evaluator: per-UAV finish times and makespan by the corrected Eq. 7, with the return leg added
+when the problem's objective is ``"landed"``.
+
+The correction is erratum 1 of docs/paper-reading.md: take-off to the end of the last scan, no return leg.
+"""
 
 from __future__ import annotations
 

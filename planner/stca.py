@@ -3,7 +3,8 @@
 Ref. [27] (Chen, Du, Zhang, Han, Wei, IEEE T-ITS 2021) is described in the paper only as: regions are grouped
 into clusters by "spatial-temporal densities computed via relative distances" (density-based clustering), the
 clusters are then given to UAVs by a nearest-to-any (NA) or a nearest-to-end (NE) rule, and the visiting
-orders are not optimised (READING.md, erratum 9). This module is a documented reconstruction, not [27]'s code:
+orders are not optimised (docs/paper-reading.md, erratum 9). This module is a documented reconstruction, not
+[27]'s code:
 
 1. **Spatial-temporal density.** Region ``k`` carries the temporal weight ``w_k``: its mean scan time over the
    UAVs able to scan it (s). The density of region ``j`` is the Gaussian kernel sum
@@ -35,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.evaluate import Routes
-from planner.params import build_params
+from planner.params import build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
@@ -49,8 +50,8 @@ class STCAParams:
     bandwidth: float = 1.0
 
     def __post_init__(self):
-        if self.cluster_size <= 0 or self.bandwidth <= 0:
-            raise ValueError("cluster_size and bandwidth must be > 0")
+        check_range("cluster_size", self.cluster_size, 0, 1e6, low_open=True)
+        check_range("bandwidth", self.bandwidth, 0, 1e6, low_open=True)
 
 
 def density(problem: Problem, bandwidth: float = 1.0) -> np.ndarray:

@@ -46,14 +46,25 @@ def test_flight_costs_bench_end_to_end(tmp_path, capsys):
     assert "| all | scanned | 2 |" in out
 
 
-@pytest.mark.parametrize("options", [["--regions", "9", "5"], ["--uavs", "2", "101"], ["--count", "-1"],
-                                     ["--time-limit", "0"], ["--area-range", "5", "1"]])
+@pytest.mark.parametrize("options", [["--regions", "9", "5"], ["--uavs", "2", "201"], ["--count", "-1"],
+                                     ["--time-limit", "0"], ["--area-range", "5", "1"],
+                                     ["--planner", "nope"]])
 def test_bench_refuses_bad_ranges(capsys, options):
     """A reversed or absurd range is one line and exit 2, before anything is planned or printed."""
     assert main(["bench", "flight-costs", *options]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err.startswith(f"error: {options[0]}: ")
     assert captured.err.count("\n") == 1
+
+
+def test_defaults_are_the_mission_layers():
+    """The benchmark's objectives and default area range are the mission layer's (it imports them only to run)."""
+    from bench import flight_costs
+    from mission.generate import FIELD_AREA_RANGE
+    from mission.scenario import OBJECTIVES
+
+    assert flight_costs.OBJECTIVES == OBJECTIVES
+    assert flight_costs.AREA_RANGE_HA == tuple(a / 1e4 for a in FIELD_AREA_RANGE)
 
 
 def test_generated_set_spans_the_ranges():

@@ -8,7 +8,8 @@ import shapely
 from shapely.geometry import Point
 
 from mission.cli import main
-from mission.generate import FIELD_GAP, MAX_REGIONS
+from mission.generate import FIELD_GAP
+from mission.limits import MAX_REGIONS, MAX_UAVS
 from mission.scenario import load_scenario
 from mission.shapes import KINDS
 
@@ -85,9 +86,11 @@ def test_a_list_of_kinds_draws_only_those(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("options, message", [
-    (["--regions", str(MAX_REGIONS + 1), "--uavs", "2", "--shapes"], "--regions: must lie in 1..1000"),
-    (["--regions", "5", "--uavs", "1000", "--shapes"], "--uavs: must lie in 1..100"),
-    (["--regions", "0", "--uavs", "2"], "--regions: must lie in 1..1000"),
+    (["--regions", str(MAX_REGIONS + 1), "--uavs", "2", "--shapes"], f"--regions: must be at least 1 and at most "
+                                                                      f"{MAX_REGIONS}"),
+    (["--regions", "5", "--uavs", str(MAX_UAVS + 1), "--shapes"], f"--uavs: must be at least 1 and at most {MAX_UAVS}"),
+    (["--regions", "0", "--uavs", "2"], "--regions: must be at least 1"),
+    (["--regions", str(MAX_REGIONS), "--uavs", str(MAX_UAVS), "--shapes"], "larger than the 5 MB"),
     (["--regions", "5", "--uavs", "2", "--shapes", "--area-range", "9", "3"], "--area-range"),
     (["--regions", "5", "--uavs", "2", "--shapes", "--area-range", "0", "3"], "--area-range"),
     (["--regions", "5", "--uavs", "2", "--area-range", "1", "3"], "--area-range: only with --shapes"),

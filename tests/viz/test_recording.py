@@ -14,12 +14,12 @@ from rerun.chunk import RrdReader
 
 from mission.cli import main
 from mission.missions import build_missions
-from mission.output import plan_document
+from mission.plan_file import plan_document
 from mission.scenario import load_scenario, parse_scenario
 from planner import solve
 from sim.run import simulate_missions
 from viz.recording import write_recording
-from viz.scene import triangulate
+from viz.scene import triangulate, uav_colors
 from viz.timeline import TIMELINE
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -151,6 +151,18 @@ def test_regions_take_the_colour_of_their_uav(orchards):
             (outline,), = rec.column(f"world/regions/{region}/outline", "LineStrips3D:colors")
             assert fill >> 8 == uav_rgb[entry["id"]] == outline >> 8
             assert 0 < fill & 0xFF < 255
+
+
+@pytest.mark.parametrize("count, name", [(4, "tab10"), (12, "tab20")])
+def test_uav_colours_are_matplotlibs_tableau_palette(count, name):
+    """The recording's UAV colours are matplotlib's tab10 (tab20 beyond 10 UAVs), opaque, without importing it."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps[name]
+    colors = uav_colors([f"U{k}" for k in range(count)])
+    expected = [np.round(np.array(cmap(k % cmap.N)) * 255).astype(np.uint8) for k in range(count)]
+    assert [c.tolist() for c in colors.values()] == [e.tolist() for e in expected]
+    assert len({tuple(c) for c in colors.values()}) == count
 
 
 def test_region_mesh_covers_exactly_the_polygon():
@@ -323,4 +335,4 @@ def test_simulate_rewrites_the_recording_with_the_new_flight(tmp_path):
     assert after > before
     (text,), = Recording(out / "recording.rrd").column("summary", "TextDocument:text")
     assert f"simulated {after:.1f} s" in text and f"simulated {before:.1f} s" not in text
-    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [".uav-mission-manifest.json"]
