@@ -25,6 +25,8 @@ COSTS = COST_MODELS
 DEFAULT_ROUNDS = 4
 #: with a time limit, the first round's share of it (later rounds split the rest)
 FIRST_ROUND_SHARE = 0.5
+#: with a time limit, rounds that end early leave the rest to one more plan if it is at least this share
+REPLAN_SHARE = 0.1
 
 
 @dataclass(frozen=True)
@@ -129,8 +131,9 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
                           rounds: int) -> tuple[Problem, Plan, CostRounds]:
     """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
-    fastest. Stops when a plan's predicted makespan is its flown one, a plan comes back, or a re-plan
-    predicts no better than the best flown so far."""
+    fastest. Stops when a plan's predicted makespan is its flown one, a plan comes back, a re-plan predicts
+    no better than the best flown so far, or after ``rounds``; with a time limit, what is left of it then goes
+    to one last plan on the corrected costs (anytime planners use it)."""
     from mission.costs import refine
 
     started = time.perf_counter()
@@ -138,11 +141,12 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     problem = model.problem(objective)
     best = None
     predicted, flown, seen = [], [], set()
-    for r in range(max(rounds, 1)):
+    r, last = 0, False
+    while True:
         limit = None
         if time_limit is not None:
             left = max(time_limit - (time.perf_counter() - started), 0.0)
-            limit = left * FIRST_ROUND_SHARE if r == 0 and rounds > 1 else left / (rounds - r)
+            limit = left if last else left * FIRST_ROUND_SHARE if r == 0 and rounds > 1 else left / (rounds - r)
         plan = solve(problem, planner, seed=seed, time_limit=limit, params=params)
         if not plan.success:
             if best is None:
@@ -156,12 +160,18 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if best is None or exact < best[2] - 1e-9:
             best = (plan, own, exact, r, converged)
         overrides.update(own)
+        r += 1
         # converged, a plan came back, or even the planner's (optimistic) prediction cannot beat the best flown
-        if converged or plan.routes in seen or (r and plan.makespan >= best[2] - 1e-9):
-            break
+        done = converged or plan.routes in seen or (r > 1 and plan.makespan >= best[2] - 1e-9) or r >= rounds
         seen.add(plan.routes)
-        if time_limit is not None and time.perf_counter() - started >= time_limit:
+        if last or (time_limit is not None and time.perf_counter() - started >= time_limit):
             break
+        if done:
+            # with a time limit, what is left of it goes to one more plan on the corrected costs
+            left = time_limit - (time.perf_counter() - started) if time_limit is not None else 0.0
+            if left <= REPLAN_SHARE * (time_limit or 0.0):
+                break
+            last = True
         problem = model.problem(objective, overrides)
     plan, own, exact, chosen, converged = best
     problem = model.problem(objective, {**overrides, **own})
