@@ -164,7 +164,7 @@ def acs_path(distance: np.ndarray, rng: np.random.Generator, params: ACSParams,
     return best_path
 
 
-@register("appa")
+@register("appa", params=ACSParams)
 def appa(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
          params: ACSParams | dict | None = None) -> Solution:
     """APPA: Algorithm 1 then Algorithm 2 for every UAV; ``time_limit`` cuts Algorithm 2's generations."""

@@ -13,7 +13,8 @@ Two stages, both vectorised with numpy:
    last UAV only needs ``S`` = all regions (``O(2^m)``).
 
 The plan is then read back from the tables. The result is proved optimal (``status="optimal"``). The work
-grows as ``3^m``, so instances with more than :data:`MAX_REGIONS` regions are refused with a ``ValueError``;
+grows as ``3^m``, so instances with more than :data:`MAX_REGIONS` regions are refused with a
+:class:`~planner.errors.PlannerLimit`;
 ``time_limit`` is not used (14 regions and 8 UAVs take a few seconds).
 """
 
@@ -23,6 +24,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from planner.errors import ParamError, PlannerLimit
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
@@ -132,22 +134,23 @@ def _read_path(path: np.ndarray, finish: np.ndarray, flight: np.ndarray, regions
     return tuple(reversed(order))
 
 
-@register("exact")
+@register("exact", max_regions=MAX_REGIONS)
 def exact(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
           params: dict | None = None) -> Solution:
     """The optimal plan by subset dynamic programming; ``rng``, ``time_limit`` and ``params`` are unused.
 
     Raises
     ------
-    ValueError
+    PlannerLimit
         if the problem has more than :data:`MAX_REGIONS` regions.
+    ParamError
+        if any parameter is given.
     """
     n, m = problem.num_uavs, problem.num_regions
     if m > MAX_REGIONS:
-        raise ValueError(f"planner 'exact' solves at most {MAX_REGIONS} regions (its work grows as 3^m); "
-                         f"this problem has {m}: use --planner best (or milp)")
+        raise PlannerLimit("exact", f"solves at most {MAX_REGIONS} regions, this problem has {m}")
     if params:
-        raise ValueError(f"planner 'exact' takes no parameters, got: {', '.join(sorted(params))}")
+        raise ParamError(sorted(params)[0], "planner 'exact' takes no parameters")
     path = path_tables(problem)
     finish = route_costs(problem, path)
     cost = finish.min(axis=2)

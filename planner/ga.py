@@ -122,7 +122,7 @@ class _Owners:
         return self.table[np.arange(m), pick]
 
 
-@register("ga")
+@register("ga", params=GAParams)
 def ga(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
        params: GAParams | dict | None = None) -> Solution:
     """Genetic algorithm over region assignment and visiting order; returns the best chromosome found."""

@@ -542,7 +542,7 @@ def _ruin_recreate(state: _Routes, rng: np.random.Generator, ruin_max: int) -> N
     state.refresh()
 
 
-@register("best")
+@register("best", params=LocalSearchParams)
 def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
          params: LocalSearchParams | dict | None = None) -> Solution:
     """APPA's plan improved by iterated local search on the makespan (see the module docstring)."""

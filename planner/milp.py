@@ -92,17 +92,22 @@ import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pulp
 
 from planner.appa import appa
+from planner.errors import ParamError
 from planner.evaluate import Routes, makespan, normalise_routes
-from planner.params import build_params
+from planner.local_search import MAX_ITERATIONS
+from planner.params import build_params, check_range
 from planner.plan import Solution
 from planner.problem import Problem
 from planner.registry import register
 from planner.stop import Deadline
+
+if TYPE_CHECKING:  # PuLP (and HiGHS) are imported only when a model is built, so registering stays cheap
+    import pulp
 
 log = logging.getLogger(__name__)
 
@@ -139,15 +144,12 @@ class MILPParams:
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
+            raise ParamError("solver", f"must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
         if self.warm_start not in WARM_STARTS:
-            raise ValueError(f"warm_start must be one of {', '.join(WARM_STARTS)}, got {self.warm_start!r}")
-        if self.warm_iterations < 1:
-            raise ValueError("warm_iterations must be >= 1")
-        if not 0 <= self.gap < 1:
-            raise ValueError("gap must lie in [0, 1)")
-        if self.threads < 1:
-            raise ValueError("threads must be >= 1")
+            raise ParamError("warm_start", f"must be one of {', '.join(WARM_STARTS)}, got {self.warm_start!r}")
+        check_range("warm_iterations", self.warm_iterations, 1, MAX_ITERATIONS)
+        check_range("gap", self.gap, 0, 1, high_open=True)
+        check_range("threads", self.threads, 1, 1024)
 
 
 def identical_uavs(problem: Problem) -> list[list[int]]:
@@ -254,13 +256,17 @@ def arc_costs(problem: Problem, upper_bound: float,
 
 
 def _variable(lp: pulp.LpProblem, name: str, low: float | None = None, up: float | None = None,
-              cat: str = pulp.LpContinuous) -> pulp.LpVariable:
+              cat: str = "Continuous") -> pulp.LpVariable:
+    import pulp
+
     add = getattr(lp, "add_variable", None)  # PuLP >= 3.3; direct construction is deprecated there
     return add(name, low, up, cat=cat) if add is not None else pulp.LpVariable(name, low, up, cat=cat)
 
 
 def build_model(problem: Problem, upper_bound: float, groups: list[list[int]]) -> Model:
     """The MILP of the module docstring; ``upper_bound`` (s) is a makespan some plan achieves."""
+    import pulp
+
     n, m = problem.num_uavs, problem.num_regions
     reach = shortest_flights(problem)
     earliest = earliest_finish(problem, reach)  # lb_ik
@@ -397,22 +403,26 @@ def _silent_stdout():
         os.close(sink)
 
 
-class _HiGHSWarm(pulp.HiGHS):
+def _highs_warm(**options):
     """PuLP's HiGHS interface, silent, plus a MIP start taken from the variables' initial values."""
+    import pulp
 
-    def createAndConfigureSolver(self, lp):  # noqa: N802 (PuLP's name)
-        with _silent_stdout():
-            super().createAndConfigureSolver(lp)
+    class _HiGHSWarm(pulp.HiGHS):
+        def createAndConfigureSolver(self, lp):  # noqa: N802 (PuLP's name)
+            with _silent_stdout():
+                super().createAndConfigureSolver(lp)
 
-    def callSolver(self, lp):  # noqa: N802 (PuLP's name)
-        import highspy
+        def callSolver(self, lp):  # noqa: N802 (PuLP's name)
+            import highspy
 
-        start = highspy.HighsSolution()
-        start.col_value = [float(v.varValue) if v.varValue is not None else 0.0 for v in lp.variables()]
-        start.value_valid = True
-        lp.solverModel.setSolution(start)
-        lp.solverModel.HandleKeyboardInterrupt = True  # solve() (not run()) then stops on Ctrl-C
-        lp.solverModel.solve()
+            start = highspy.HighsSolution()
+            start.col_value = [float(v.varValue) if v.varValue is not None else 0.0 for v in lp.variables()]
+            start.value_valid = True
+            lp.solverModel.setSolution(start)
+            lp.solverModel.HandleKeyboardInterrupt = True  # solve() (not run()) then stops on Ctrl-C
+            lp.solverModel.solve()
+
+    return _HiGHSWarm(**options)
 
 
 def translate_status(solver: str, raw: str, has_incumbent: bool) -> str:
@@ -450,8 +460,8 @@ def run_solver(model: Model, params: MILPParams, time_limit: float | None) -> tu
     """Solve ``model`` in place within ``time_limit`` wall s; returns the backend's raw status and its lower
     bound on ``C``, s."""
     if params.solver == "highs":
-        solver = _HiGHSWarm(msg=False, timeLimit=time_limit, gapRel=params.gap, gapAbs=1e-6,
-                            threads=params.threads, mip_feasibility_tolerance=1e-9)
+        solver = _highs_warm(msg=False, timeLimit=time_limit, gapRel=params.gap, gapAbs=1e-6,
+                             threads=params.threads, mip_feasibility_tolerance=1e-9)
         model.lp.solve(solver)
         highs = model.lp.solverModel
         raw = str(highs.getModelStatus()).rsplit(".", 1)[-1]
@@ -466,6 +476,8 @@ def run_cbc(model: Model, params: MILPParams, time_limit: float | None) -> tuple
 
     Raises ``pulp.PulpSolverError`` if CBC fails without a status.
     """
+    import pulp
+
     deadline = None if time_limit is None else time.monotonic() + time_limit
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # PuLP 3.3 deprecates its bundled CBC
@@ -517,6 +529,8 @@ def _cbc_status(text: str) -> str:
 
     Raises ``pulp.PulpSolverError`` if the log has neither (CBC failed).
     """
+    import pulp
+
     result = _CBC_RESULT.search(text)
     if result:
         return result.group(1).strip()
@@ -613,7 +627,7 @@ def warm_start(problem: Problem, params: MILPParams, rng: np.random.Generator,
     return normalise_routes(problem, found.routes)
 
 
-@register("milp")
+@register("milp", params=MILPParams)
 def milp(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
          params: MILPParams | dict | None = None) -> Solution:
     """Minimum-makespan plan by the MILP of the module docstring.
@@ -621,6 +635,8 @@ def milp(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
     ``time_limit`` (wall s) covers the warm start (at most a fifth of it), the model build and the solver.
     ``rng`` drives only the warm start.
     """
+    import pulp
+
     params = build_params(MILPParams, params)
     stop = Deadline(time_limit)
     groups = identical_uavs(problem) if params.symmetry else []

@@ -4,19 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
 from collections.abc import Mapping
 from typing import TypeVar
 
+from planner.errors import ParamError
+
+__all__ = ["ParamError", "build_params", "check_range", "param_names"]
+
 P = TypeVar("P")
-
-
-class ParamError(ValueError):
-    """A planner parameter out of its range or of the wrong type; ``name`` is the parameter, ``message`` why."""
-
-    def __init__(self, name: str, message: str, owner: str | None = None):
-        self.name, self.message = name, message
-        super().__init__(f"{owner}.{name}: {message}" if owner else f"{name}: {message}")
 
 
 def check_range(name: str, value, low: float, high: float, *, low_open: bool = False,
@@ -38,7 +33,8 @@ def _short(value, limit: int = 60) -> str:
 def build_params(cls: type[P], params: P | Mapping | None) -> P:
     """An instance of the parameter dataclass ``cls`` from None, an instance, or a mapping of overrides.
 
-    Unknown keys warn (``UserWarning``) instead of vanishing; values are cast to the field's type so that
+    An unknown key raises :class:`ParamError` listing the valid ones (an option that would do nothing is an
+    error, as an unknown scenario key is); values are cast to the field's type so that
     strings from the command line (``--param ants=20``) work, and a value that is not of that type (``ants=1.5``,
     ``keep_allocation_order=maybe``) raises ``ValueError`` naming the parameter.
     """
@@ -51,8 +47,7 @@ def build_params(cls: type[P], params: P | Mapping | None) -> P:
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(params) - set(fields))
     if unknown:
-        warnings.warn(f"unknown {cls.__name__} option(s) ignored: {', '.join(unknown)}; "
-                      f"valid: {', '.join(fields)}", UserWarning, stacklevel=3)
+        raise ParamError(unknown[0], f"unknown parameter; {_valid(fields)}", cls.__name__)
     values = {}
     for key, value in params.items():
         if key not in fields:
@@ -66,6 +61,15 @@ def build_params(cls: type[P], params: P | Mapping | None) -> P:
         return cls(**values)
     except ParamError as exc:
         raise ParamError(exc.name, exc.message, cls.__name__) from None
+
+
+def param_names(cls: type | None) -> tuple[str, ...]:
+    """The parameter names of the dataclass ``cls`` (none for None)."""
+    return () if cls is None else tuple(f.name for f in dataclasses.fields(cls))
+
+
+def _valid(names) -> str:
+    return f"valid: {', '.join(names)}" if names else "this planner takes no parameters"
 
 
 _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")

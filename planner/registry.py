@@ -5,11 +5,14 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
 
+from planner.errors import ParamError, PlannerLimit
 from planner.evaluate import finish_times, normalise_routes
+from planner.params import build_params, param_names
 from planner.plan import Plan, Solution
 from planner.problem import Problem
 
@@ -30,16 +33,58 @@ class PlannerFn(Protocol):
 PLANNERS: dict[str, PlannerFn] = {}
 
 
-def register(name: str) -> Callable[[PlannerFn], PlannerFn]:
-    """Decorator adding a planner to :data:`PLANNERS` under ``name``."""
+@dataclass(frozen=True)
+class PlannerInfo:
+    """What a planner takes: its parameter dataclass (None: no parameters) and the most regions it solves."""
+
+    params: type | None = None
+    max_regions: int | None = None
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return param_names(self.params)
+
+
+#: per planner name, what it takes (filled by :func:`register`)
+PLANNER_INFO: dict[str, PlannerInfo] = {}
+
+
+def register(name: str, *, params: type | None = None,
+             max_regions: int | None = None) -> Callable[[PlannerFn], PlannerFn]:
+    """Decorator adding a planner to :data:`PLANNERS` under ``name``, with its parameter dataclass ``params``
+    and its region limit ``max_regions`` (see :func:`check_input`)."""
 
     def add(fn: PlannerFn) -> PlannerFn:
         if name in PLANNERS:
             raise ValueError(f"planner {name!r} registered twice")
         PLANNERS[name] = fn
+        PLANNER_INFO[name] = PlannerInfo(params, max_regions)
         return fn
 
     return add
+
+
+def check_input(method: str, *, num_regions: int | None = None, params: Mapping | Any | None = None) -> None:
+    """Refuse what the planner ``method`` cannot take, before any work: more regions than it solves
+    (:class:`PlannerLimit`), a parameter it does not have (:class:`ParamError`, listing those it has) or a
+    parameter value out of its range (:class:`ParamError` from its dataclass).
+
+    Raises ``ValueError`` for an unknown ``method``."""
+    if method not in PLANNERS:
+        raise ValueError(f"unknown planner {method!r}; choose one of: {', '.join(sorted(PLANNERS))}")
+    info = PLANNER_INFO.get(method)
+    if info is None:  # added to PLANNERS by hand: nothing known to check
+        return
+    if num_regions is not None and info.max_regions is not None and num_regions > info.max_regions:
+        raise PlannerLimit(method, f"solves at most {info.max_regions} regions, this problem has {num_regions}")
+    if isinstance(params, Mapping):
+        names = info.param_names
+        unknown = sorted(set(params) - set(names))
+        if unknown:
+            have = f"its parameters: {', '.join(names)}" if names else "it takes no parameters"
+            raise ParamError(unknown[0], f"planner {method!r} has no parameter {unknown[0]!r}; {have}")
+        if info.params is not None:
+            build_params(info.params, params)
 
 
 def solve(problem: Problem, method: str = "appa", *, seed: int = 0, time_limit: float | None = None,
@@ -48,14 +93,14 @@ def solve(problem: Problem, method: str = "appa", *, seed: int = 0, time_limit: 
 
     Raises
     ------
+    PlannerLimit, ParamError
+        (:mod:`planner.errors`) for a problem or a parameter the planner refuses: input errors.
     ValueError
         for an unknown ``method`` (the message lists the valid ones), or if the planner returns an
-        invalid plan or misreports its makespan.
+        invalid plan or misreports its makespan (a bug in the planner).
     """
-    try:
-        planner = PLANNERS[method]
-    except KeyError:
-        raise ValueError(f"unknown planner {method!r}; choose one of: {', '.join(sorted(PLANNERS))}") from None
+    check_input(method, num_regions=problem.num_regions, params=params)
+    planner = PLANNERS[method]
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     solution = planner(problem, rng=rng, time_limit=time_limit, params=params)

@@ -40,10 +40,10 @@ def short_distance_first(problem: Problem) -> Routes:
 
 @dataclass(frozen=True)
 class SDFParams:
-    """SDF has no parameters; any given one warns (:func:`planner.params.build_params`)."""
+    """SDF has no parameters; any given one is refused (:func:`planner.params.build_params`)."""
 
 
-@register("sdf")
+@register("sdf", params=SDFParams)
 def sdf(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
         params: SDFParams | dict | None = None) -> Solution:
     """Short distance first (no parameters; ``rng`` and ``time_limit`` are unused)."""

@@ -136,14 +136,14 @@ def _end(route: list[int]) -> int:
     return route[-1] + 1 if route else 0
 
 
-@register("stca-na")
+@register("stca-na", params=STCAParams)
 def stca_na(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
             params: STCAParams | dict | None = None) -> Solution:
     """STCA with the nearest-to-any cluster assignment (deterministic; ``rng``, ``time_limit`` unused)."""
     return Solution(routes=stca(problem, "any", build_params(STCAParams, params)))
 
 
-@register("stca-ne")
+@register("stca-ne", params=STCAParams)
 def stca_ne(problem: Problem, *, rng: np.random.Generator, time_limit: float | None = None,
             params: STCAParams | dict | None = None) -> Solution:
     """STCA with the nearest-to-end cluster assignment (deterministic; ``rng``, ``time_limit`` unused)."""

@@ -7,6 +7,8 @@ from conftest import small_problem
 
 from planner import Problem, solve
 from planner.appa import ACSParams, acs_path, allocate, nearest_neighbour_path, path_length
+from planner.errors import ParamError
+from planner.params import build_params
 
 
 def test_allocation_takes_largest_effective_time_ratio_first():
@@ -130,7 +132,11 @@ def test_invalid_parameters_are_rejected(bad):
         solve(small_problem(0, regions=3, uavs=1), "appa", params=bad)
 
 
-def test_unknown_parameter_warns():
-    """An unknown option warns instead of vanishing silently."""
-    with pytest.warns(UserWarning, match="antz"):
+def test_unknown_parameter_is_refused_listing_the_valid_ones():
+    """An unknown option is a ParamError naming it and APPA's parameters, never silently ignored, whether
+    through solve() or the dataclass builder."""
+    with pytest.raises(ParamError, match="antz.*ants, generations") as info:
         solve(small_problem(0, regions=3, uavs=1), "appa", params={"antz": 3})
+    assert info.value.name == "antz"
+    with pytest.raises(ParamError, match="valid: ants, generations"):
+        build_params(ACSParams, {"antz": 3})

@@ -7,6 +7,7 @@ from conftest import small_problem
 
 from mission.cli import main
 from planner import PLANNERS, solve
+from planner.errors import PlannerLimit
 from planner.exact import MAX_REGIONS, path_tables
 
 
@@ -66,14 +67,18 @@ def test_exact_marks_unscannable_subsets_infinite():
 
 
 def test_exact_refuses_large_instances():
-    """Above MAX_REGIONS regions exact raises a ValueError that names the limit and a planner to use instead."""
+    """Above MAX_REGIONS regions exact raises PlannerLimit (an input error, not a bug) naming the limit, both
+    through solve() (before any work) and called directly."""
     problem = small_problem(0, regions=MAX_REGIONS + 1, uavs=2)
-    with pytest.raises(ValueError, match=rf"at most {MAX_REGIONS} regions.*--planner best"):
+    with pytest.raises(PlannerLimit, match=rf"'exact'.*at most {MAX_REGIONS} regions.*has {MAX_REGIONS + 1}"):
         solve(problem, "exact")
+    with pytest.raises(PlannerLimit, match=rf"at most {MAX_REGIONS} regions"):
+        PLANNERS["exact"](problem, rng=np.random.default_rng(0), params=None)
 
 
 def test_cli_shows_the_refusal_in_one_line(tmp_path, capsys):
-    """`plan --planner exact` on a 15-region scenario exits 2 with a one-line error and writes nothing."""
+    """`plan --planner exact` on a 15-region scenario exits 2 with one line naming the file, the field and other
+    planners, and writes nothing."""
     scenario = tmp_path / "big.yaml"
     assert main(["generate", "--regions", str(MAX_REGIONS + 1), "--uavs", "3", "--seed", "2"]) == 0
     scenario.write_text(capsys.readouterr().out)
@@ -81,4 +86,5 @@ def test_cli_shows_the_refusal_in_one_line(tmp_path, capsys):
     assert main(["plan", str(scenario), "--planner", "exact", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "at most 14 regions" in err
+    assert err.startswith(f"error: {scenario}: regions: ") and "--planner" in err
     assert not out.exists()

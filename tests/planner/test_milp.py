@@ -149,6 +149,7 @@ def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_pa
     finally:
         child.kill()
         child.wait()
+        child.stderr.close()
     assert not any(_alive(pid, "cbc") for pid in solvers)
     assert list(temp.iterdir()) == []
 
