@@ -9,26 +9,23 @@ import os
 import signal
 import sys
 import threading
+import traceback
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from mission.errors import MissionError
-from mission.export import FIRMWARE, mission_files, replay_plan, write_files
-from mission.generate import scenario_yaml
+from mission.choices import COST_MODELS, FIRMWARE, OBJECTIVES
+from mission.errors import MissionError, OptionError, PlanFileError, PlannerLimitError
 from mission.limits import MESSAGE_LINE, safe_component
-from mission.output import no_file, staged_directory
-from mission.pipeline import COSTS, OBJECTIVES, plan_mission
-from mission.plan_file import write_plan_json
-from mission.report import plan_table, sim_table
-from mission.scenario import Scenario, load_scenario, parse_sim_options
 from planner import PLANNERS
-from planner.instances import InstanceSpec, random_instance
-from planner.params import ParamError
-from sim.coverage import COVERAGE_MIN
-from sim.run import sim_document, simulate_missions
-from viz.recording import RECORDING_NAME, open_viewer, write_recording
+from planner.instances import InstanceSpec
+from sim import COVERAGE_MIN
+
+if TYPE_CHECKING:
+    from mission.scenario import Scenario
+
+# Each verb imports what it needs inside its run_* function, so that `--help` and a refusal start fast (no
+# rerun, pandas, PuLP, HiGHS, scipy or shapely): `python -m mission bench startup` measures it.
 
 #: exit status of ``plan --strict`` / ``simulate --strict`` when a region is under-covered in simulation
 EXIT_UNDER_COVERED = 3
@@ -85,7 +82,7 @@ def add_plan_parser(verbs) -> None:
                         "of perturbations, so a seed reproduces its plan)")
     p.add_argument("--param", type=_key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="planner parameter, repeatable, e.g. --param ants=20 --param generations=500")
-    p.add_argument("--costs", choices=COSTS, default="flight",
+    p.add_argument("--costs", choices=COST_MODELS, default="flight",
                    help="flight: the times the airframes fly (take-off, turns, speed changes, entries and exits, "
                         "as the simulator flies them; default); paper: the paper's Eq. 1-2 (A / (V W) per region, "
                         "centre to centre at Vmax)")
@@ -111,24 +108,52 @@ def add_plan_parser(verbs) -> None:
     p.set_defaults(run=run_plan)
 
 
+def _check_planner(name: str, params: dict, scenario: Scenario | None = None) -> None:
+    """Refuse, before any work, a ``--param`` the planner ``name`` does not take or out of its range
+    (:class:`OptionError`) and a scenario larger than it solves (:class:`PlannerLimitError`)."""
+    from planner.errors import ParamError, PlannerLimit
+    from planner.registry import check_input
+
+    try:
+        check_input(name, params=params)
+    except ParamError as exc:
+        raise OptionError(f"--param {exc.name}", exc.message) from None
+    if scenario is not None:
+        try:
+            check_input(name, num_regions=len(scenario.regions))
+        except PlannerLimit as exc:
+            raise PlannerLimitError(str(scenario.source or scenario.name), "regions",
+                                    f"{exc}: choose another --planner (best, or milp for a proof)") from None
+
+
 def run_plan(args) -> int:
+    from mission.export import mission_files, write_files
+    from mission.output import staged_directory
+    from mission.pipeline import plan_mission
+    from mission.plan_file import write_plan_json
+    from mission.report import plan_table, sim_table
+    from mission.scenario import load_scenario
+    from viz.recording import write_recording
+    from viz.viewer import RECORDING_NAME, open_viewer, require_display
+
     if args.spawn and not args.recording:
-        raise MissionError("--spawn: there is nothing to open with --no-recording")
+        raise OptionError("--spawn", "there is nothing to open with --no-recording")
+    if args.spawn:
+        require_display("--spawn", "plan without it, then watch in a browser with `python -m mission view DIR --web`")
     params = dict(args.param)
     if args.solver is not None:
         if args.planner != "milp":
-            raise MissionError(f"--solver: only --planner milp uses a solver (got --planner {args.planner})")
+            raise OptionError("--solver", f"only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
+    _check_planner(args.planner, params)
     scenario = load_scenario(args.scenario)
+    _check_planner(args.planner, params, scenario)
     out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
     if out.exists() and not out.is_dir():
-        raise MissionError(f"{out}: the output folder is an existing file")
-    try:
-        result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
-                              seed=args.seed, time_limit=args.time_limit, params=params or None,
-                              sweep_angle=args.sweep_angle)
-    except ParamError as exc:
-        raise MissionError(f"--param {exc.name}: {exc.message}") from None
+        raise OptionError("--out", f"{out}: the output folder is an existing file")
+    result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
+                          seed=args.seed, time_limit=args.time_limit, params=params or None,
+                          sweep_angle=args.sweep_angle)
     missions, document, simulated = result.missions, result.document, result.simulation
     with staged_directory(out, inputs=_inputs(scenario)) as staging:
         written = []
@@ -160,18 +185,15 @@ def _coverage_status(result, strict: bool) -> int:
 
 def _saved_plan(args) -> tuple[Path, dict, Scenario]:
     """``DIR/plan.json``, its document, and its scenario (``--scenario`` or the recorded ``scenario_file``)."""
+    from mission.plan_file import read_plan_json
+    from mission.scenario import load_scenario
+
     path = args.directory / "plan.json"
-    document = _read_plan_json(path)
+    document = read_plan_json(path)
     scenario_path = args.scenario or document.get("scenario_file")
     if not scenario_path:
-        raise MissionError(f"{path}: scenario_file: missing (give --scenario FILE)")
+        raise PlanFileError(path, "scenario_file", "missing (give --scenario FILE)")
     return path, document, load_scenario(scenario_path)
-
-
-def _read_plan_json(path: Path) -> dict:
-    from mission.plan_file import read_plan_json
-
-    return read_plan_json(path)
 
 
 def add_simulate_parser(verbs) -> None:
@@ -200,10 +222,18 @@ def add_simulate_parser(verbs) -> None:
 def run_simulate(args) -> int:
     if args.waypoints is not None:
         if args.directory is not None:
-            raise MissionError("simulate: give DIR or --waypoints FILE, not both")
+            raise OptionError("simulate", "give DIR or --waypoints FILE, not both")
         return _simulate_waypoints(args)
     if args.directory is None:
-        raise MissionError("simulate: give DIR (a plan folder) or --waypoints FILE")
+        raise OptionError("simulate", "give DIR (a plan folder) or --waypoints FILE")
+    from mission.export import replay_plan
+    from mission.output import no_file, staged_directory
+    from mission.plan_file import write_plan_json
+    from mission.report import sim_table
+    from sim.run import sim_document, simulate_missions
+    from viz.recording import write_recording
+    from viz.viewer import RECORDING_NAME
+
     path, document, scenario = _saved_plan(args)
     missions = replay_plan(document, scenario, source=path)
     simulated = simulate_missions(scenario, missions)
@@ -222,8 +252,11 @@ def run_simulate(args) -> int:
 
 
 def _simulate_waypoints(args) -> int:
+    import numpy as np
+
     from mission.items import Command
     from mission.qgc_wpl import read_wpl
+    from mission.scenario import parse_sim_options
     from sim.airframe import Airframe
     from sim.flight import fly
 
@@ -233,7 +266,7 @@ def _simulate_waypoints(args) -> int:
         try:
             given[key] = [float(v) for v in text.split(",")] if key == "wind" else float(text)
         except ValueError:
-            raise MissionError(f"--sim {key}: expected a number, got {text[:60]!r}") from None
+            raise OptionError(f"--sim {key}", f"expected a number, got {text[:60]!r}") from None
     airframe = Airframe(**parse_sim_options(given, "--sim"))
     speeds = [item.params[1] for item in mission.items if item.command == Command.DO_CHANGE_SPEED]
     top = args.speed if args.speed is not None else max([10.0, *speeds])
@@ -242,7 +275,7 @@ def _simulate_waypoints(args) -> int:
         raise MissionError(f"{source}: the top speed must lie in (0, 100] m/s, got {top:g}")
     wind = math.hypot(*airframe.wind)
     if wind >= top:
-        raise MissionError(f"--sim wind: {wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
+        raise OptionError("--sim wind", f"{wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
     flight = fly(mission.items, airframe, max_speed=top)
     print(f"{args.waypoints}: {len(mission.items)} items, home {mission.home.lat:.7f}, {mission.home.lon:.7f}, "
           f"top speed {top:g} m/s")
@@ -272,6 +305,9 @@ def add_export_parser(verbs) -> None:
 
 
 def run_export(args) -> int:
+    from mission.export import mission_files, replay_plan, write_files
+    from mission.output import staged_directory
+
     path, document, scenario = _saved_plan(args)
     files = mission_files(scenario, replay_plan(document, scenario, source=path), firmware=args.firmware)
     with staged_directory(args.directory, replaces=_is_mission_file, inputs=_inputs(scenario)) as staging:
@@ -308,19 +344,23 @@ def add_generate_parser(verbs) -> None:
 
 
 def run_generate(args) -> int:
+    import numpy as np
+
+    from mission.generate import scenario_yaml
     from mission.limits import MAX_REGIONS, MAX_UAVS
+    from planner.instances import random_instance
 
     if args.regions > MAX_REGIONS:
-        raise MissionError(f"generate: --regions: {args.regions} regions: at most {MAX_REGIONS}")
+        raise OptionError("--regions", f"{args.regions} regions: at most {MAX_REGIONS}")
     if args.uavs > MAX_UAVS:
-        raise MissionError(f"generate: --uavs: {args.uavs} UAVs: at most {MAX_UAVS}")
+        raise OptionError("--uavs", f"{args.uavs} UAVs: at most {MAX_UAVS}")
     try:
         spec = InstanceSpec(regions=args.regions, uavs=args.uavs, area_ratio=args.area_ratio, drag=args.drag,
                             field_size=args.field_size, speed_range=tuple(args.speed_range),
                             width_range=tuple(args.width_range), altitude_range=tuple(args.altitude_range),
                             unscannable=args.unscannable)
-    except ValueError as exc:
-        raise MissionError(f"generate: {exc}") from None
+    except ValueError as exc:  # InstanceSpec checks the options together
+        raise OptionError("generate", str(exc)) from None
     instance = random_instance(spec, np.random.default_rng(args.seed))
     name = args.name or f"gen-m{args.regions}-n{args.uavs}-s{args.seed}"
     sys.stdout.write(scenario_yaml(instance, name))
@@ -339,20 +379,50 @@ def add_bench_parser(verbs) -> None:
         q.set_defaults(run=experiment.run)
 
 
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must lie in [1, 65535], got {value}")
+    return value
+
+
 def add_view_parser(verbs) -> None:
+    from viz.viewer import GRPC_PORT, WEB_PORT
+
     p = verbs.add_parser("view", help="open a saved recording (DIR/recording.rrd) in the Rerun viewer",
                          description="Open the Rerun recording that `plan` wrote (DIR/recording.rrd, or a .rrd file) "
-                                     "in the Rerun viewer; same as `rerun DIR/recording.rrd`.")
+                                     "in the Rerun viewer; same as `rerun DIR/recording.rrd`. Without a display "
+                                     "(a server, SSH), --web serves it to a web browser instead and prints the "
+                                     "address; same as `rerun --serve-web DIR/recording.rrd`.")
     p.add_argument("target", type=Path, metavar="DIR", help="output folder of `plan`, or a .rrd file")
+    p.add_argument("--web", action="store_true",
+                   help="serve a web viewer and print its address, until Ctrl-C (no display needed)")
+    p.add_argument("--port", type=_port, default=WEB_PORT, help=f"with --web: the web viewer's port "
+                                                                f"(default {WEB_PORT})")
+    p.add_argument("--grpc-port", type=_port, default=GRPC_PORT,
+                   help=f"with --web: the port the recording's data is served on (default {GRPC_PORT})")
+    p.add_argument("--bind", default="127.0.0.1", metavar="ADDRESS",
+                   help="with --web: the address to listen on (default 127.0.0.1, this machine only: from "
+                        "elsewhere forward both ports with `ssh -L`, or give 0.0.0.0 to listen on every interface)")
     p.set_defaults(run=run_view)
 
 
 def run_view(args) -> int:
-    from viz.recording import recording_path
+    from viz.viewer import open_viewer, recording_path, serve_web, web_address
 
     path = recording_path(args.target)
-    open_viewer(path)
-    print(f"opening {path} in the Rerun viewer")
+    if not args.web:
+        open_viewer(path)
+        print(f"opening {path} in the Rerun viewer")
+        return 0
+    if args.port == args.grpc_port:
+        raise OptionError("--grpc-port", f"must differ from --port {args.port}")
+    host = "localhost" if args.bind in ("127.0.0.1", "::1", "localhost") else args.bind
+    print(f"serving {path} at {web_address(args.port, args.grpc_port, host)} (Ctrl-C stops)", flush=True)
+    serve_web(path, web_port=args.port, grpc_port=args.grpc_port, bind=args.bind)
     return 0
 
 
@@ -391,9 +461,16 @@ def _error(message: str) -> None:
     print(f"error: {line}", file=sys.stderr)
 
 
+def _internal_error(exc: BaseException) -> None:
+    """Report a bug: its traceback on stderr, then one line saying it is one."""
+    traceback.print_exception(exc, file=sys.stderr)
+    print(f"internal error ({type(exc).__name__}): this is a bug in python -m mission, not a problem with your "
+          f"input; please report it with the traceback above", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; exit status 0, 1 (a bug: traceback), 2 (bad input), 3 (--strict and a region
-    under-covered), 130 (Ctrl-C) or 143 (SIGTERM)."""
+    """Run the command line; exit status 0, 1 (a bug: traceback), 2 (bad input: a :class:`MissionError`, or an
+    ``OSError`` on a file), 3 (--strict and a region under-covered), 130 (Ctrl-C) or 143 (SIGTERM)."""
     previous = None
     try:
         if threading.current_thread() is threading.main_thread():
@@ -428,8 +505,6 @@ def _main(argv: list[str] | None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         _error(f"{where}{exc.strerror or exc}")
         return 2
-    except (ValueError, TypeError) as exc:
-        if getattr(args, "verbose", 0) >= 2:
-            raise
-        _error(str(exc))
-        return 2
+    except Exception as exc:  # anything else is a bug, never shown as bad input
+        _internal_error(exc)
+        return 1

@@ -1,4 +1,11 @@
-"""Errors the command line turns into one line and exit status 2."""
+"""The user-facing errors: the command line prints one line ``error: ...`` and exits with status 2.
+
+Only these (and ``OSError`` on the user's files) are bad input; any other exception is a bug, reported with its
+traceback and exit status 1 (``mission.cli.main``). Planners raise their own input errors
+(:mod:`planner.errors`), which the command line turns into these naming the file or option.
+"""
+
+from __future__ import annotations
 
 
 class MissionError(Exception):
@@ -11,3 +18,23 @@ class ScenarioError(MissionError):
     def __init__(self, path: str, field: str, message: str):
         self.path, self.field, self.message = path, field, message
         super().__init__(f"{path}: {field}: {message}" if field else f"{path}: {message}")
+
+
+class PlanFileError(ScenarioError):
+    """A saved ``plan.json`` that cannot be read or does not fit its scenario; ``"file: field: message"``."""
+
+
+class OptionError(MissionError):
+    """A command-line option that is wrong or would do nothing; ``str()`` is ``"--option: message"``."""
+
+    def __init__(self, option: str, message: str):
+        self.option, self.message = option, message
+        super().__init__(f"{option}: {message}")
+
+
+class PlannerLimitError(ScenarioError):
+    """A scenario beyond what the chosen planner solves (``exact``'s region limit), naming the file."""
+
+
+class NoViewerError(MissionError):
+    """The Rerun viewer cannot open here (no display, or it did not start); the message says how to watch."""

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import Polygon
 
-from mission.errors import MissionError
+from mission.choices import FIRMWARE
+from mission.errors import PlanFileError, ScenarioError
 from mission.geodesy import MAX_RANGE_M, Origin
 from mission.items import Command, MissionItem
 from mission.missions import UAVMission
@@ -29,8 +30,6 @@ from mission.scenario import Scenario
 
 log = logging.getLogger(__name__)
 
-#: ``MAV_AUTOPILOT`` values QGroundControl keys a plan on
-FIRMWARE = {"px4": 12, "ardupilot": 3}
 #: ``MAV_TYPE_QUADROTOR``: the generic multirotor QGroundControl plans for
 VEHICLE_QUADROTOR = 2
 #: ``MAV_FRAME_MISSION``: the frame QGroundControl gives commands without a position
@@ -48,7 +47,7 @@ def file_stem(uav_id: str) -> str:
 def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmware: str = "px4") -> dict[str, str]:
     """File name -> text of every mission file (``.waypoints`` and ``.plan`` per flying UAV, ``mission.geojson``).
 
-    Raises :class:`MissionError` if the scenario has no ``origin``.
+    Raises :class:`ScenarioError` if the scenario has no ``origin``.
     """
     origin = require_origin(scenario)
     _check_file_stems(scenario, missions)
@@ -65,7 +64,7 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
 
 
 def _check_file_stems(scenario: Scenario, missions: Sequence[UAVMission]) -> None:
-    """Raise :class:`MissionError` if two UAV ids give the same file name (compared ignoring case, as the
+    """Raise :class:`ScenarioError` if two UAV ids give the same file name (compared ignoring case, as the
     file systems of Windows and macOS do), whether or not both fly."""
     seen: dict[str, str] = {}
     for m in missions:
@@ -73,8 +72,8 @@ def _check_file_stems(scenario: Scenario, missions: Sequence[UAVMission]) -> Non
         other = seen.setdefault(stem.casefold(), m.uav.id)
         if other != m.uav.id:
             where = scenario.source if scenario.source is not None else scenario.name
-            raise MissionError(f"{where}: uavs: ids {other!r} and {m.uav.id!r} would both be written as "
-                               f"{stem}.waypoints / {stem}.plan: rename one")
+            raise ScenarioError(where, "uavs", f"ids {other!r} and {m.uav.id!r} would both be written as "
+                                               f"{stem}.waypoints / {stem}.plan: rename one")
 
 
 def write_files(directory: Path, files: dict[str, str]) -> list[Path]:
@@ -94,18 +93,18 @@ def write_files(directory: Path, files: dict[str, str]) -> list[Path]:
 
 
 def require_origin(scenario: Scenario) -> Origin:
-    """The scenario's origin; raises :class:`MissionError` if it has none or reaches beyond the local frame."""
+    """The scenario's origin; raises :class:`ScenarioError` if it has none or reaches beyond the local frame."""
     origin = scenario.origin
     where = scenario.source if scenario.source is not None else scenario.name
     if origin is None:
-        raise MissionError(f"{where}: origin: missing (autopilot files need origin: {{lat, lon, alt}})")
+        raise ScenarioError(where, "origin", "missing (autopilot files need origin: {lat, lon, alt})")
     places = [("base", np.asarray([scenario.base], float))]
     places += [(f"regions: {r.id}", np.asarray(r.polygon.exterior.coords)) for r in scenario.regions]
     for field, xy in places:
         far = float(np.hypot(xy[:, 0], xy[:, 1]).max())  # the frame's distances from (0, 0) are geodesic
         if far > MAX_RANGE_M:
-            raise MissionError(f"{where}: {field}: {far / 1000:.1f} km from the origin, beyond the "
-                               f"{MAX_RANGE_M / 1000:.0f} km the local projection is accurate for")
+            raise ScenarioError(where, field, f"{far / 1000:.1f} km from the origin, beyond the "
+                                              f"{MAX_RANGE_M / 1000:.0f} km the local projection is accurate for")
     return origin
 
 
@@ -242,7 +241,7 @@ def _polygon(origin: Origin, polygon: Polygon) -> dict:
 def replay_plan(document: dict, scenario: Scenario, *, source: str | Path = "plan.json") -> tuple[UAVMission, ...]:
     """The missions of a saved ``plan.json`` document: its orders, flown with its recorded sweep angles.
 
-    Raises :class:`MissionError`, its message starting with ``source`` (the file the document was read
+    Raises :class:`PlanFileError`, its message starting with ``source`` (the file the document was read
     from), if the document does not match the scenario: UAVs or regions differ, a region is not flown
     exactly once, or a UAV is given a region it cannot scan (``V_ij = 0``).
     """
@@ -259,24 +258,24 @@ def replay_plan(document: dict, scenario: Scenario, *, source: str | Path = "pla
 
             given = [e["id"] for e in entries]
             k = next((k for k, (a, b) in enumerate(zip(given, uav_ids)) if a != b), min(len(given), len(uav_ids)))
-            raise MissionError(f"{source}: uavs: {short(', '.join(map(str, given)), 120)} do not match the "
-                               f"scenario's UAVs {short(', '.join(uav_ids), 120)} "
-                               f"(first difference at uavs[{k}])")
+            raise PlanFileError(source, "uavs", f"{short(', '.join(map(str, given)), 120)} do not match the "
+                                                f"scenario's UAVs {short(', '.join(uav_ids), 120)} "
+                                                f"(first difference at uavs[{k}])")
         routes = tuple(tuple(region_index[r] for r in e["order"]) for e in entries)
     except KeyError as exc:
-        raise MissionError(f"{source}: {exc.args[0]}: missing, or not a region of the scenario") from None
+        raise PlanFileError(source, str(exc.args[0]), "missing, or not a region of the scenario") from None
     except TypeError:
-        raise MissionError(f"{source}: uavs: expected a list of {{id, order}}") from None
+        raise PlanFileError(source, "uavs", "expected a list of {id, order}") from None
     problem = scenario.problem()
     try:
         routes = normalise_routes(problem, routes)
     except ValueError as exc:
-        raise MissionError(f"{source}: uavs.order: {exc}") from None
+        raise PlanFileError(source, "uavs.order", str(exc)) from None
     try:
         angles = {r["id"]: float(r["sweep_angle_deg"]) for r in document.get("regions", ())
                   if isinstance(r, dict) and "sweep_angle_deg" in r}
     except (KeyError, TypeError, ValueError):
-        raise MissionError(f"{source}: regions: expected a list of {{id, sweep_angle_deg}} (degrees)") from None
+        raise PlanFileError(source, "regions", "expected a list of {id, sweep_angle_deg} (degrees)") from None
     finish = finish_times(problem, routes)
     plan = Plan(routes=routes, finish_times=finish, makespan=float(finish.max()),
                 planner=str(document.get("planner", "")), seed=int(document.get("seed", 0)), runtime=0.0)
@@ -297,12 +296,12 @@ def _recorded_patterns(document: dict, scenario: Scenario, routes, angles: dict,
             continue
         rid, index = row.get("id"), row["pattern"]
         if rid not in angles or rid not in owner:
-            raise MissionError(f"{source}: regions: {str(rid)[:40]!r}: a pattern needs the region's "
-                               f"sweep_angle_deg and a UAV flying it")
+            raise PlanFileError(source, f"regions: {str(rid)[:40]!r}", "a pattern needs the region's "
+                                                                       "sweep_angle_deg and a UAV flying it")
         region = next(r for r in scenario.regions if r.id == rid)
         orders = pattern_lines(region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid])))
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(orders):
-            raise MissionError(f"{source}: regions: {str(rid)[:40]!r}: pattern: expected 0..{len(orders) - 1}, "
-                               f"got {str(index)[:20]}")
+            raise PlanFileError(source, f"regions: {str(rid)[:40]!r}: pattern",
+                                f"expected 0..{len(orders) - 1}, got {str(index)[:20]}")
         out[rid] = (angles[rid], orders[index])
     return out or None

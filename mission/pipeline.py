@@ -12,10 +12,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from mission.choices import COST_MODELS, OBJECTIVES
 from mission.errors import MissionError
 from mission.missions import UAVMission, build_missions
-from mission.plan_file import COST_MODELS, add_missions, plan_document
-from mission.scenario import OBJECTIVES, Scenario
+from mission.plan_file import add_missions, plan_document
+from mission.scenario import Scenario
 from planner import Plan, Problem, finish_times, solve
 from sim.run import SimResult, sim_document, simulate_missions
 

@@ -2,7 +2,7 @@
 :func:`write_plan_json`, and :func:`read_plan_json` for a saved one (a bounded regular file, strict JSON, the
 fields ``export`` and ``simulate`` use checked against :data:`PLAN_SCHEMA`).
 
-Reading errors are :class:`MissionError` of one line naming the file and the field, e.g.
+Reading errors are :class:`PlanFileError` of one line naming the file and the field, e.g.
 ``out/x/plan.json: regions[2].sweep_angle_deg: expected a number, got str``.
 """
 
@@ -13,13 +13,11 @@ from pathlib import Path
 
 import jsonschema
 
-from mission.errors import MissionError
+from mission.choices import COST_MODELS, OBJECTIVES
+from mission.errors import PlanFileError
 from mission.limits import MAX_ID_LENGTH, read_text, short
-from mission.scenario import OBJECTIVES, Scenario
+from mission.scenario import Scenario
 from planner import Plan
-
-#: the cost models a plan can be made on (``mission.pipeline``)
-COST_MODELS = ("flight", "paper")
 
 PLAN_ANGLE_RANGE = (-360, 360)
 _ID = {"type": "string", "minLength": 1, "maxLength": MAX_ID_LENGTH}
@@ -61,14 +59,14 @@ def read_plan_json(path: Path) -> dict:
     try:
         document = json.loads(text, parse_constant=_NotANumber)
     except json.JSONDecodeError as exc:
-        raise MissionError(f"{path}: line {exc.lineno}: malformed JSON: {exc.msg}") from None
+        raise PlanFileError(path, f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     except RecursionError:
-        raise MissionError(f"{path}: malformed JSON: nested too deeply") from None
+        raise PlanFileError(path, "", "malformed JSON: nested too deeply") from None
     if not isinstance(document, dict):
-        raise MissionError(f"{path}: expected a plan.json object")
+        raise PlanFileError(path, "", "expected a plan.json object")
     error = jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(document))
     if error is not None:
-        raise MissionError(f"{path}: {_field(error.absolute_path) or 'plan'}: {_message(error)}")
+        raise PlanFileError(path, _field(error.absolute_path) or "plan", _message(error))
     return document
 
 

@@ -17,6 +17,7 @@ import shapely
 from shapely.geometry import Polygon, box
 from shapely.validation import explain_validity
 
+from mission.choices import OBJECTIVES
 from mission.errors import ScenarioError
 from mission.geodesy import Origin
 from mission.limits import (
@@ -41,8 +42,6 @@ from mission.limits import (
 from planner import Problem
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective"}
-#: what a plan minimises: the end of the last sweep (the paper's) or the last UAV disarmed at home
-OBJECTIVES = ("scanned", "landed")
 UAV_KEYS = {"id", "max_speed", "altitude", "scan_width", "trigger_spacing", "turnaround", "sim"}
 UAV_REQUIRED = ("altitude", "id", "max_speed", "scan_width")
 REGION_KEYS = {"id", "polygon", "holes", "center", "area", "scan_speed", "drag", "sweep_angle"}

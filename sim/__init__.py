@@ -5,3 +5,6 @@ profiles), ``flight`` (``fly``: one UAV's items into a ``Flight`` with events an
 ``coverage`` (camera footprints against the region polygons), ``run`` (``simulate_missions`` for a whole plan,
 ``sim_document`` for plan.json).
 """
+
+#: a region seen less than this fraction is reported as under-covered
+COVERAGE_MIN = 0.99

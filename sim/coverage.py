@@ -16,8 +16,6 @@ from shapely.geometry import Polygon
 
 from sim.flight import Track
 
-#: a region seen less than this fraction is reported as under-covered
-COVERAGE_MIN = 0.99
 #: track states during which the camera footprint counts
 CAMERA_STATES = ("scanning", "turn")
 _STRAIGHT_M = 1e-6

@@ -6,8 +6,9 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from sim import COVERAGE_MIN
 from sim.airframe import Airframe
-from sim.coverage import COVERAGE_MIN, coverage_of
+from sim.coverage import coverage_of
 from sim.flight import SAMPLE_DT, Flight, fly
 
 

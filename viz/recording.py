@@ -1,24 +1,23 @@
-"""Write a mission's Rerun recording (``.rrd``) and open recordings in the Rerun viewer."""
+"""Write a mission's Rerun recording (``.rrd``); :mod:`viz.viewer` opens it."""
 
 from __future__ import annotations
 
 import logging
-import subprocess
-import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import rerun as rr
 
-from mission.errors import MissionError
 from mission.scenario import Scenario
 from viz.blueprint import default_blueprint
 from viz.scene import log_scene
 from viz.timeline import DEFAULT_RATE_HZ, log_timeline
+from viz.viewer import RECORDING_NAME, open_viewer, recording_path
+
+__all__ = ["APPLICATION_ID", "RECORDING_NAME", "open_viewer", "recording_path", "write_recording"]
 
 log = logging.getLogger(__name__)
 APPLICATION_ID = "uav-survey"
-RECORDING_NAME = "recording.rrd"
 
 
 def write_recording(path: str | Path, scenario: Scenario, document: Mapping, missions: Sequence, sim_result, *,
@@ -58,24 +57,3 @@ def write_recording(path: str | Path, scenario: Scenario, document: Mapping, mis
     if spawn:
         open_viewer(path)
     return path
-
-
-def recording_path(target: str | Path) -> Path:
-    """The recording a user means by ``target``: a ``.rrd`` file, or an output folder holding one."""
-    target = Path(target)
-    path = target / RECORDING_NAME if target.is_dir() else target
-    if not path.is_file():
-        raise MissionError(f"{path}: no recording here (run `python -m mission plan` first, "
-                           f"without --no-recording)")
-    return path
-
-
-def open_viewer(path: str | Path) -> subprocess.Popen:
-    """Start the Rerun viewer on a saved recording, detached from this process."""
-    path = Path(path)
-    command = [sys.executable, "-m", "rerun", str(path)]
-    log.info("opening %s", " ".join(command))
-    try:
-        return subprocess.Popen(command, stdin=subprocess.DEVNULL, start_new_session=True)
-    except OSError as exc:
-        raise MissionError(f"{path}: cannot start the Rerun viewer ({exc.strerror or exc})") from None

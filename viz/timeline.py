@@ -15,7 +15,7 @@ import numpy as np
 import rerun as rr
 
 from mission.scenario import Scenario
-from sim.coverage import COVERAGE_MIN
+from sim import COVERAGE_MIN
 from viz.scene import entity, uav_entity
 
 TIMELINE = "sim_time"

@@ -12,7 +12,7 @@ from conftest import ROOT, SCENARIOS
 from mission.cli import main
 from mission.output import MANIFEST_NAME, staged_directory
 from mission.scenario import load_scenario
-from planner import makespan
+from planner import PLANNERS, Solution, makespan
 
 
 def plan(tmp_path, scenario, *extra):
@@ -158,16 +158,24 @@ def test_unknown_planner_is_rejected_by_argparse(tmp_path, capsys):
     assert "invalid choice" in capsys.readouterr().err
 
 
-# The warning is the behaviour under test, so it is shown rather than raised (filterwarnings = error elsewhere).
-@pytest.mark.filterwarnings("default:unknown ACSParams option:UserWarning")
 def test_planner_params_from_the_command_line(tmp_path, capsys):
-    """--param KEY=VALUE reaches the planner; an unknown key warns in one line; a bad value exits 2."""
-    code, _ = plan(tmp_path, SCENARIOS / "orchards.yaml", "--planner", "appa", "--param", "ants=3",
-                   "--param", "antz=1")
-    assert code == 0
-    assert "warning: unknown ACSParams option(s) ignored: antz" in capsys.readouterr().err
+    """--param KEY=VALUE reaches the planner; a key the chosen planner does not take (a typo, or another
+    planner's parameter) and a bad value are refused in one line naming the parameter, listing the
+    planner's parameters, exit 2 and nothing written."""
+    code, out = plan(tmp_path, SCENARIOS / "example1.yaml", "--planner", "appa", "--param", "ants=3",
+                     "--param", "generations=20", "--no-recording", "--costs", "paper")
+    assert code == 0 and capsys.readouterr().err == ""
+    assert json.loads((out / "plan.json").read_text())["planner"] == "appa"
+    for planner, key, listed in [("appa", "antz", "ants, generations"), ("best", "ants", "iterations"),
+                                 ("sdf", "ants", "takes no parameters"), ("exact", "gap", "takes no parameters")]:
+        target = tmp_path / f"refused-{planner}"
+        assert main(["plan", str(SCENARIOS / "example1.yaml"), "--planner", planner, "--param", f"{key}=1",
+                     "--out", str(target)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"error: --param {key}: planner '{planner}' has no parameter '{key}'"), err
+        assert listed in err and len(err.splitlines()) == 1 and not target.exists()
     code, out = plan(tmp_path, SCENARIOS / "orchards.yaml", "--planner", "appa", "--param", "q0=2")
-    assert code == 2 and "q0" in capsys.readouterr().err
+    assert code == 2 and "--param q0: must lie in [0, 1]" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("verb", [[], ["plan"], ["generate"], ["bench"]])
@@ -283,3 +291,43 @@ def test_the_working_folder_as_output_keeps_everything_else(tmp_path, monkeypatc
     assert main(["plan", str(SCENARIOS / "example1.yaml"), "--planner", "appa", "--no-recording", "--out", "."]) == 0
     assert (tmp_path / "file").read_text() == "keep me"
     assert sorted(p.name for p in tmp_path.iterdir()) == [MANIFEST_NAME, "file", "plan.json"]
+
+
+def _broken_planner(problem, *, rng, time_limit, params):
+    """A planner with a bug: an index past the end of its regions."""
+    return list(range(problem.num_regions))[problem.num_regions]
+
+
+def _misreporting_planner(problem, *, rng, time_limit, params):
+    """A planner with a bug: valid routes, but it reports 90 % of their makespan."""
+    routes = (tuple(range(problem.num_regions)),) + ((),) * (problem.num_uavs - 1)
+    return Solution(routes=routes, objective=makespan(problem, routes) * 0.9)
+
+
+@pytest.mark.parametrize("planner, words", [(_broken_planner, "IndexError: list index out of range"),
+                                            (_misreporting_planner, "reported makespan")])
+def test_a_bug_in_a_planner_is_an_internal_error_with_a_traceback(tmp_path, monkeypatch, capsys, planner, words):
+    """A fault injected into the registered `best` planner (an IndexError; a misreported makespan, which solve()
+    catches as a ValueError) is reported as a bug: exit 1, the traceback and a line saying it is internal,
+    never the one-line `error:` of bad input (exit 2); nothing is written."""
+    monkeypatch.setitem(PLANNERS, "best", planner)
+    code, out = plan(tmp_path, SCENARIOS / "example1.yaml", "--costs", "paper")
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "Traceback (most recent call last)" in err and words in err
+    assert err.strip().splitlines()[-1].startswith("internal error (") and "please report" in err
+    assert not err.startswith("error:") and not out.exists()
+
+
+def test_help_imports_no_heavy_library():
+    """`python -m mission --help` (and the parsers of every verb) import none of Rerun, PuLP, HiGHS,
+    scipy.optimize, shapely, pandas or jsonschema: each verb imports what it needs when it runs."""
+    heavy = ("rerun", "pulp", "highspy", "scipy.optimize", "shapely", "pandas", "jsonschema")
+    code = ("import runpy, sys\n"
+            "sys.argv = ['mission', '--help']\n"
+            "try:\n    runpy.run_module('mission', run_name='__main__')\nexcept SystemExit as exit:\n"
+            "    assert exit.code == 0, exit.code\n"
+            f"print('loaded:', *(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)")
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert "usage: python -m mission" in done.stdout
+    assert done.stderr.strip() == "loaded:"

@@ -12,8 +12,8 @@ import mission.missions as missions
 from mission.items import Command
 from mission.missions import END_LOSS_MAX, end_run, pass_end_run, pass_items, uav_mission
 from mission.scenario import parse_scenario
+from sim import COVERAGE_MIN
 from sim.airframe import Airframe
-from sim.coverage import COVERAGE_MIN
 from sim.run import airframe_for, simulate_missions
 
 L_SMALL = Polygon([(0, 0), (50, 0), (50, 15), (15, 15), (15, 50), (0, 50)])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 from collections import defaultdict
 from pathlib import Path
 
@@ -269,8 +270,8 @@ def test_spawn_without_a_recording_is_refused_before_any_work(tmp_path, capsys):
 
 @pytest.fixture
 def viewer_calls(monkeypatch):
-    """Record the viewer commands instead of starting a viewer."""
-    import viz.recording
+    """Record the viewer commands instead of starting a viewer (which keeps running), on a display."""
+    import viz.viewer
 
     calls = []
 
@@ -278,7 +279,11 @@ def viewer_calls(monkeypatch):
         def __init__(self, command, **kwargs):
             calls.append([str(c) for c in command])
 
-    monkeypatch.setattr(viz.recording.subprocess, "Popen", FakePopen)
+        def wait(self, timeout=None):
+            raise subprocess.TimeoutExpired("rerun", timeout)
+
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.setattr(viz.viewer.subprocess, "Popen", FakePopen)
     return calls
 
 
