@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import math
 import os
@@ -108,6 +109,32 @@ def add_plan_parser(verbs) -> None:
     p.set_defaults(run=run_plan)
 
 
+@contextlib.contextmanager
+def _uninterrupted():
+    """Hold Ctrl-C and SIGTERM back while the block runs (a verb's imports): they take effect right after it.
+
+    A Ctrl-C landing inside the import of a C extension (scipy's, seen here) made CPython end the process by
+    SIGINT at exit (status -2, not 130) although :func:`main` had caught it; held back, the interrupt comes
+    after the imports and ends in exit 130 and its one line. (Blocking the signal would not do: numpy's
+    threads would take it.)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    previous = {signum: signal.signal(signum, lambda signum, frame: held.append(signum))
+                for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    if signal.SIGINT in held:
+        raise KeyboardInterrupt
+    if held:
+        raise Terminated
+
+
 def _check_planner(name: str, params: dict, scenario: Scenario | None = None) -> None:
     """Refuse, before any work, a ``--param`` the planner ``name`` does not take or out of its range
     (:class:`OptionError`) and a scenario larger than it solves (:class:`PlannerLimitError`)."""
@@ -127,14 +154,9 @@ def _check_planner(name: str, params: dict, scenario: Scenario | None = None) ->
 
 
 def run_plan(args) -> int:
-    from mission.export import mission_files, write_files
-    from mission.output import staged_directory
-    from mission.pipeline import plan_mission
-    from mission.plan_file import write_plan_json
-    from mission.report import plan_table, sim_table
-    from mission.scenario import load_scenario
-    from viz.recording import write_recording
-    from viz.viewer import RECORDING_NAME, open_viewer, require_display
+    with _uninterrupted():
+        from mission.scenario import load_scenario
+        from viz.viewer import RECORDING_NAME, open_viewer, require_display
 
     if args.spawn and not args.recording:
         raise OptionError("--spawn", "there is nothing to open with --no-recording")
@@ -151,6 +173,15 @@ def run_plan(args) -> int:
     out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
     if out.exists() and not out.is_dir():
         raise OptionError("--out", f"{out}: the output folder is an existing file")
+    # the input is good: now the heavy modules (sweeps, costs, solvers, the recording)
+    with _uninterrupted():
+        from mission.export import mission_files, write_files
+        from mission.output import staged_directory
+        from mission.pipeline import plan_mission
+        from mission.plan_file import write_plan_json
+        from mission.report import plan_table, sim_table
+        from viz.recording import write_recording
+
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
                           seed=args.seed, time_limit=args.time_limit, params=params or None,
                           sweep_angle=args.sweep_angle)
@@ -185,8 +216,9 @@ def _coverage_status(result, strict: bool) -> int:
 
 def _saved_plan(args) -> tuple[Path, dict, Scenario]:
     """``DIR/plan.json``, its document, and its scenario (``--scenario`` or the recorded ``scenario_file``)."""
-    from mission.plan_file import read_plan_json
-    from mission.scenario import load_scenario
+    with _uninterrupted():
+        from mission.plan_file import read_plan_json
+        from mission.scenario import load_scenario
 
     path = args.directory / "plan.json"
     document = read_plan_json(path)
@@ -226,13 +258,14 @@ def run_simulate(args) -> int:
         return _simulate_waypoints(args)
     if args.directory is None:
         raise OptionError("simulate", "give DIR (a plan folder) or --waypoints FILE")
-    from mission.export import replay_plan
-    from mission.output import no_file, staged_directory
-    from mission.plan_file import write_plan_json
-    from mission.report import sim_table
-    from sim.run import sim_document, simulate_missions
-    from viz.recording import write_recording
-    from viz.viewer import RECORDING_NAME
+    with _uninterrupted():
+        from mission.export import replay_plan
+        from mission.output import no_file, staged_directory
+        from mission.plan_file import write_plan_json
+        from mission.report import sim_table
+        from sim.run import sim_document, simulate_missions
+        from viz.recording import write_recording
+        from viz.viewer import RECORDING_NAME
 
     path, document, scenario = _saved_plan(args)
     missions = replay_plan(document, scenario, source=path)
@@ -252,13 +285,14 @@ def run_simulate(args) -> int:
 
 
 def _simulate_waypoints(args) -> int:
-    import numpy as np
+    with _uninterrupted():
+        import numpy as np
 
-    from mission.items import Command
-    from mission.qgc_wpl import read_wpl
-    from mission.scenario import parse_sim_options
-    from sim.airframe import Airframe
-    from sim.flight import fly
+        from mission.items import Command
+        from mission.qgc_wpl import read_wpl
+        from mission.scenario import parse_sim_options
+        from sim.airframe import Airframe
+        from sim.flight import fly
 
     mission = read_wpl(args.waypoints)
     given = {}
@@ -305,8 +339,9 @@ def add_export_parser(verbs) -> None:
 
 
 def run_export(args) -> int:
-    from mission.export import mission_files, replay_plan, write_files
-    from mission.output import staged_directory
+    with _uninterrupted():
+        from mission.export import mission_files, replay_plan, write_files
+        from mission.output import staged_directory
 
     path, document, scenario = _saved_plan(args)
     files = mission_files(scenario, replay_plan(document, scenario, source=path), firmware=args.firmware)
@@ -344,11 +379,12 @@ def add_generate_parser(verbs) -> None:
 
 
 def run_generate(args) -> int:
-    import numpy as np
+    with _uninterrupted():
+        import numpy as np
 
-    from mission.generate import scenario_yaml
-    from mission.limits import MAX_REGIONS, MAX_UAVS
-    from planner.instances import random_instance
+        from mission.generate import scenario_yaml
+        from mission.limits import MAX_REGIONS, MAX_UAVS
+        from planner.instances import random_instance
 
     if args.regions > MAX_REGIONS:
         raise OptionError("--regions", f"{args.regions} regions: at most {MAX_REGIONS}")

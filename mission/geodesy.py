@@ -12,14 +12,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pyproj
+
+if TYPE_CHECKING:  # pyproj is imported at the first conversion, so reading a scenario starts fast
+    import pyproj
 
 #: how far from the origin (m) the local frame is trusted: lengths there are true to 1.7e-4 (1.7 cm per
 #: 100 m); fields further away are refused
 MAX_RANGE_M = 200_000.0
-_GEOD = pyproj.Geod(ellps="WGS84")
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,8 @@ class Origin:
 
     def to_geodetic(self, east, north, up=0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Local metres -> (lat deg, lon deg, alt m); arrays broadcast."""
+        import pyproj
+
         east, north, up = np.broadcast_arrays(np.asarray(east, float), np.asarray(north, float),
                                               np.asarray(up, float))
         lon, lat = _projection(self.lat, self.lon).transform(east, north,
@@ -48,13 +52,22 @@ class Origin:
     def distance_to(self, lat, lon) -> np.ndarray:
         """Geodesic distance (m, WGS-84) from the origin to (lat, lon) degrees; arrays broadcast."""
         lat, lon = np.broadcast_arrays(np.asarray(lat, float), np.asarray(lon, float))
-        _, _, metres = _GEOD.inv(np.full(lat.shape, self.lon), np.full(lat.shape, self.lat), lon, lat)
+        _, _, metres = _geod().inv(np.full(lat.shape, self.lon), np.full(lat.shape, self.lat), lon, lat)
         return _values(metres)
+
+
+@lru_cache(maxsize=1)
+def _geod() -> pyproj.Geod:
+    import pyproj
+
+    return pyproj.Geod(ellps="WGS84")
 
 
 @lru_cache(maxsize=64)
 def _projection(lat: float, lon: float) -> pyproj.Transformer:
     """lon/lat degrees -> local (east, north) m: ellipsoidal azimuthal equidistant centred on (lat, lon)."""
+    import pyproj
+
     return pyproj.Transformer.from_pipeline(
         f"+proj=aeqd +lat_0={float(lat)!r} +lon_0={float(lon)!r} +x_0=0 +y_0=0 +ellps=WGS84")
 

@@ -5,10 +5,13 @@ Imports nothing heavy (no ``rerun``): the viewers run as ``python -m rerun`` sub
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 from urllib.parse import quote
 
@@ -85,16 +88,40 @@ def web_command(path: str | Path, *, web_port: int = WEB_PORT, grpc_port: int = 
 
 def serve_web(path: str | Path, *, web_port: int = WEB_PORT, grpc_port: int = GRPC_PORT,
               bind: str = "127.0.0.1") -> None:
-    """Serve the recording ``path`` to a web browser until the server stops (Ctrl-C).
+    """Serve the recording ``path`` to a web browser until the server stops or this process is interrupted.
 
-    Raises :class:`NoViewerError` if the server cannot start or fails (a port in use, say).
+    ``python -m rerun`` runs the viewer binary as a child of its own, so the server runs in a process group of
+    its own which is ended as a whole (Ctrl-C, SIGTERM, any exit). Raises :class:`NoViewerError` if the server
+    cannot start or fails (a port in use, say).
     """
     command = web_command(path, web_port=web_port, grpc_port=grpc_port, bind=bind)
     log.info("serving with %s", " ".join(command))
     try:
-        status = subprocess.run(command, stdin=subprocess.DEVNULL, check=False).returncode
+        server = subprocess.Popen(command, stdin=subprocess.DEVNULL, start_new_session=True)
     except OSError as exc:
         raise NoViewerError(f"{path}: cannot start the Rerun web viewer ({exc.strerror or exc})") from None
+    try:
+        status = server.wait()
+    finally:
+        _end_group(server)
     if status != 0:
         raise NoViewerError(f"{path}: the Rerun web viewer stopped with status {status} (is port {web_port} or "
                             f"{grpc_port} in use? choose others with --port and --grpc-port)")
+
+
+def _end_group(process: subprocess.Popen, grace_s: float = 5.0) -> None:
+    """Stop every process of ``process``'s group: SIGTERM, then SIGKILL for what is left after ``grace_s``."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGTERM)
+    deadline = time.monotonic() + grace_s
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(timeout=grace_s)
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(process.pid, 0)  # anyone left in the group?
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait()

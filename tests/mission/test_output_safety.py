@@ -12,7 +12,7 @@ import pytest
 import yaml
 from conftest import SCENARIOS
 
-import mission.cli
+import viz.recording
 from mission.cli import main
 from mission.limits import safe_component
 from mission.output import MANIFEST_NAME, read_manifest, staged_directory
@@ -152,7 +152,7 @@ def test_a_tampered_manifest_removes_nothing_outside_the_folder(tmp_path):
 @pytest.mark.parametrize("error", [RuntimeError("disk full"), KeyboardInterrupt()])
 def test_a_failure_halfway_leaves_the_previous_files(error, tmp_path, monkeypatch, capsys):
     """An exception (or Ctrl-C) while the recording is written: every earlier file is as it was, no staged
-    file remains; Ctrl-C exits 130 with one line."""
+    file remains; Ctrl-C exits 130 with one line, the unexpected exception is a bug (exit 1, traceback)."""
     out = tmp_path / "out"
     assert main(["plan", str(ORCHARDS), "--planner", "sdf", "--out", str(out)]) == 0
     user_files(out)
@@ -162,14 +162,15 @@ def test_a_failure_halfway_leaves_the_previous_files(error, tmp_path, monkeypatc
         Path(path).write_bytes(b"half a recording")
         raise error
 
-    monkeypatch.setattr(mission.cli, "write_recording", broken_recording)
+    monkeypatch.setattr(viz.recording, "write_recording", broken_recording)
     capsys.readouterr()
     if isinstance(error, KeyboardInterrupt):
         assert main(["plan", str(ORCHARDS), "--planner", "appa", "--out", str(out)]) == 130
         assert capsys.readouterr().err == "interrupted\n"
     else:
-        with pytest.raises(RuntimeError):
-            main(["plan", str(ORCHARDS), "--planner", "appa", "--out", str(out)])
+        assert main(["plan", str(ORCHARDS), "--planner", "appa", "--out", str(out)]) == 1
+        err = capsys.readouterr().err
+        assert "Traceback" in err and "RuntimeError: disk full" in err and "internal error" in err
     assert snapshot(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 

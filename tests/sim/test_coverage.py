@@ -10,8 +10,9 @@ from mission.items import Command, MissionItem
 from mission.missions import build_missions
 from mission.scenario import parse_scenario
 from planner import solve
+from sim import COVERAGE_MIN
 from sim.airframe import Airframe
-from sim.coverage import COVERAGE_MIN, coverage_of, footprints
+from sim.coverage import coverage_of, footprints
 from sim.flight import fly
 from sim.run import simulate_missions
 

@@ -95,7 +95,8 @@ def _free_port() -> int:
 
 def test_view_web_serves_the_recording_at_the_printed_address(tmp_path):
     """`python -m mission view DIR --web` with no display prints the address first and serves the web viewer
-    there (HTTP 200) until it is stopped; SIGTERM ends it with status 143."""
+    there (HTTP 200) until it is stopped; SIGTERM ends it with status 143 and the server with it (nothing
+    listens on the port afterwards)."""
     _recording(tmp_path)
     web, grpc = _free_port(), _free_port()
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
@@ -116,6 +117,8 @@ def test_view_web_serves_the_recording_at_the_printed_address(tmp_path):
         assert status == 200
         child.send_signal(signal.SIGTERM)
         assert child.wait(timeout=15) == 143
+        with pytest.raises(OSError):
+            urllib.request.urlopen(address, timeout=2).close()
     finally:
         child.kill()
         child.wait()
