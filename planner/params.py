@@ -36,7 +36,7 @@ def build_params(cls: type[P], params: P | Mapping | None) -> P:
     An unknown key raises :class:`ParamError` listing the valid ones (an option that would do nothing is an
     error, as an unknown scenario key is); values are cast to the field's type so that
     strings from the command line (``--param ants=20``) work, and a value that is not of that type (``ants=1.5``,
-    ``keep_allocation_order=maybe``) raises ``ValueError`` naming the parameter.
+    ``keep_allocation_order=maybe``) raises :class:`ParamError` naming the parameter.
     """
     if params is None:
         return cls()
