@@ -353,9 +353,9 @@ def run_export(args) -> int:
 
 
 def add_generate_parser(verbs) -> None:
-    from mission.generate import FIELD_AREA_RANGE, FIELD_GAP
+    from mission.choices import FIELD_AREA_RANGE, FIELD_GAP
+    from mission.choices import FIELD_KINDS as KINDS
     from mission.limits import MAX_REGIONS, MAX_UAVS
-    from mission.shapes import KINDS
 
     defaults = InstanceSpec(regions=1, uavs=1)
     low, high = (a / 1e4 for a in FIELD_AREA_RANGE)
@@ -409,9 +409,9 @@ def run_generate(args) -> int:
     if not shaped:
         for option, value in (("--area-range", args.area_range), ("--gap", args.gap)):
             if value is not None:
-                raise OptionError(option, "only with --shapes")
+                raise OptionError("generate", f"{option}: only with --shapes")
     elif args.area_ratio is not None:
-        raise OptionError("--area-ratio", "with --shapes the field areas come from --area-range")
+        raise OptionError("generate", "--area-ratio: with --shapes the field areas come from --area-range")
     defaults = InstanceSpec(regions=1, uavs=1)
     try:
         check_counts(args.regions, args.uavs)

@@ -13,17 +13,15 @@ import yaml
 from shapely import affinity
 from shapely.geometry import Point, Polygon
 
+from mission.choices import FIELD_AREA_RANGE, FIELD_GAP
 from mission.limits import MAX_INPUT_BYTES, MAX_REGIONS, MAX_UAVS
 from mission.shapes import KINDS, field
 from planner.instances import Instance, InstanceSpec, random_instance
 
 #: the fewest bytes one drag entry (``U1: 0.9, ``) takes in a written scenario
 DRAG_ENTRY_BYTES = 9
-#: default field area range of ``generate --shapes``, m^2 (2-40 ha), and the smallest allowed, m^2
-FIELD_AREA_RANGE = (2e4, 4e5)
+#: the smallest field area allowed, m^2 (the default range and gap are in :mod:`mission.choices`)
 MIN_FIELD_AREA = 1e3
-#: default clearance between two fields and between a field and the base, m
-FIELD_GAP = 100.0
 #: without a field size, the square around the base is this many times the fields' expected total area ...
 FIELD_SPACE_FACTOR = 8.0
 #: ... and at least this wide, m

@@ -12,8 +12,10 @@ import shapely
 from shapely import affinity
 from shapely.geometry import LineString, Polygon
 
+from mission.choices import FIELD_KINDS
+
 #: the field kinds :func:`field` draws
-KINDS = ("quad", "L", "U", "hole", "terrace", "comb")
+KINDS = FIELD_KINDS
 #: the default area range of :func:`field`, m^2 (2-20 ha)
 AREA_RANGE = (2e4, 2e5)
 
