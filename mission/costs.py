@@ -120,6 +120,7 @@ class FlightCosts:
         estimates = _rectangle_estimates(scenario, self.vehicles)
         self.patterns: list[list[Patterns]] = [[estimates[i][k] for k in range(self.m)] for i in range(self.n)]
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
         pairs = np.argwhere(self.scan_speed > 0)
         if len(pairs) <= exact_pairs:
             for i, k in pairs:
@@ -169,38 +170,39 @@ class FlightCosts:
     # -- exact routes -----------------------------------------------------------------------------------
     def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:
         """The exact timing of ``route`` (region indices) with the pattern of every region chosen (dynamic
-        programming over the patterns) for the shortest finish in the sense of ``objective``."""
+        programming over the patterns) for the shortest finish in the sense of ``objective``; computed once
+        per route."""
+        key = (uav, tuple(route), objective)
+        if key not in self._routes:
+            self._routes[key] = self._time_route(uav, route, objective)
+        return self._routes[key]
+
+    def _time_route(self, uav: int, route: Sequence[int], objective: str) -> RouteTiming:
         vehicle = self.vehicles[uav]
         if len(route) == 0:
             return RouteTiming([], {}, 0.0, 0.0)
         patterns = [self.make_exact(uav, k) for k in route]
-        speeds = [float(self.scan_speed[uav, k]) for k in route]
-        cost = vehicle.takeoff + self._arcs_from_base(uav, patterns[0])[0]
-        back = []
-        for s in range(1, len(route)):
-            a = patterns[s - 1]
-            total = cost[:, None] + _arcs(vehicle, a.leave, a.last, speeds[s - 1], patterns[s])
+        # steps[s][v, w]: from pattern v of the region before (the base for s = 0) to the end of pattern w
+        steps = [vehicle.takeoff + _arcs(vehicle, vehicle.home[None, :], np.full((1, 2), np.nan), math.nan,
+                                         patterns[0])]
+        steps += [_arcs(vehicle, a.leave, a.last, float(self.scan_speed[uav, k]), b)
+                  for a, b, k in zip(patterns[:-1], patterns[1:], route[:-1])]
+        returns = _return_times(vehicle, patterns[-1].leave)
+        cost, back = steps[0][0], []
+        for step in steps[1:]:
+            total = cost[:, None] + step
             back.append(total.argmin(axis=0))
             cost = total.min(axis=0)
-        if objective == "landed":
-            cost = cost + np.array([_return_time(vehicle, point) for point in patterns[-1].leave])
-        chosen = [int(np.argmin(cost))]
+        chosen = [int(np.argmin(cost + returns if objective == "landed" else cost))]
         for pointers in reversed(back):
             chosen.append(int(pointers[chosen[-1]]))
         chosen.reverse()
         nodes = [0, *(k + 1 for k in route)]
-        arcs = {(0, nodes[1]): float(vehicle.takeoff + self._arcs_from_base(uav, patterns[0])[0, chosen[0]])}
-        for s in range(1, len(route)):
-            a, w = patterns[s - 1], chosen[s - 1]
-            step = _arcs(vehicle, a.leave[w][None], a.last[w][None], speeds[s - 1], patterns[s])
-            arcs[(nodes[s], nodes[s + 1])] = float(step[0, chosen[s]])
+        arcs = {(nodes[s], nodes[s + 1]): float(step[chosen[s - 1] if s else 0, chosen[s]])
+                for s, step in enumerate(steps)}
         scanned = sum(arcs.values())
-        arcs[(nodes[-1], 0)] = _return_time(vehicle, patterns[-1].leave[chosen[-1]])
+        arcs[(nodes[-1], 0)] = float(returns[chosen[-1]])
         return RouteTiming(chosen, arcs, scanned, scanned + arcs[(nodes[-1], 0)])
-
-    def _arcs_from_base(self, uav: int, target: Patterns) -> np.ndarray:
-        vehicle = self.vehicles[uav]
-        return _arcs(vehicle, vehicle.home[None, :], np.full((1, 2), np.nan), math.nan, target)
 
     def chosen_patterns(self, routes: Sequence[Sequence[int]],
                         objective: str) -> dict[str, tuple[float, np.ndarray, int]]:
@@ -263,24 +265,21 @@ def _arcs(vehicle: Vehicle, leave: np.ndarray, last: np.ndarray, scan_speed: flo
     NaN rows for the base) to the end of each of ``target``'s ``P`` patterns: transit, both corner blends and
     the pattern."""
     cb = vehicle.airframe.corner_blend
-    start = leave[:, None, :]
-    end = target.approach[None, :, :]
-    first = scan_speed if math.isfinite(scan_speed) else math.nan
-    d, lost = _legs(vehicle, np.broadcast_to(start, np.broadcast_shapes(start.shape, end.shape)),
-                    np.broadcast_to(end, np.broadcast_shapes(start.shape, end.shape)), vehicle.uav.max_speed, first)
+    shape = (len(leave), len(target.approach), 2)
+    d, lost = _legs(vehicle, np.broadcast_to(leave[:, None, :], shape),
+                    np.broadcast_to(target.approach[None, :, :], shape), vehicle.uav.max_speed, scan_speed)
     from_pattern = np.isfinite(last[:, 0])[:, None]
     exit_blend = np.where(from_pattern, junction_blend(cb, last[:, None, 0], last[:, None, 1], d, lost), 0.0)
     entry_blend = junction_blend(cb, d, lost, target.first[None, :, 0], target.first[None, :, 1])
     return d - np.nan_to_num(exit_blend) - entry_blend + target.time[None, :]
 
 
-def _return_time(vehicle: Vehicle, leave) -> float:
-    """From a pattern's end (full stop) to disarmed at home: RTL climb, flight home, loiter, landing, s."""
-    a = vehicle.airframe
-    leave = np.asarray(leave, float)[None, :]
-    d, _ = _legs(vehicle, leave, vehicle.home[None, :], min(a.rtl_speed, vehicle.uav.max_speed), math.nan,
-                 rtl=True)
-    return float(vehicle.landing + d[0])
+def _return_times(vehicle: Vehicle, leave: np.ndarray) -> np.ndarray:
+    """``[K]`` times from pattern ends ``leave [K, 2]`` (full stops) to disarmed at home: RTL climb, flight
+    home, loiter, landing, s."""
+    d, _ = _legs(vehicle, leave, np.broadcast_to(vehicle.home, leave.shape),
+                 min(vehicle.airframe.rtl_speed, vehicle.uav.max_speed), math.nan, rtl=True)
+    return vehicle.landing + d
 
 
 def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
@@ -296,15 +295,12 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
         timing, reached = chain_timing(mission, vehicle.airframe, max_speed=uav.max_speed, home=tuple(pre))
         transit = int(reached[1])
         final = int(reached.max())
-        if final <= transit:
-            lo = hi = transit
-            duration = (0.0, 0.0)
-            approach.append(entry), leave.append(np.asarray(out)), time.append(0.0)
-            first.append(duration), last.append(duration)
-            continue
-        lo, hi = transit + 1, final
         approach.append(entry)
         leave.append(np.asarray(out, float))
+        if final <= transit:  # the pass does not move beyond its entry
+            time.append(0.0), first.append((0.0, 0.0)), last.append((0.0, 0.0))
+            continue
+        lo, hi = transit + 1, final
         time.append(float(timing.end[hi] - timing.start[lo]))
         first.append((float(timing.duration[lo]), float(timing.lost[lo])))
         last.append((float(timing.duration[hi]), float(timing.lost[hi])))
@@ -412,9 +408,7 @@ def _arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.n
     # returns: from the nearest pattern end
     gap = np.linalg.norm(leave - vehicle.home, axis=2)
     v = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
-    d, _ = _legs(vehicle, leave[rows, v], np.broadcast_to(vehicle.home, (m, 2)),
-                 min(vehicle.airframe.rtl_speed, vehicle.uav.max_speed), math.nan, rtl=True)
-    arcs[1:, 0] = vehicle.landing + d
+    arcs[1:, 0] = _return_times(vehicle, leave[rows, v])
     # between regions, block by block: the closest (end of j, start of k) pair
     for lo in range(0, m, _BLOCK):
         hi = min(lo + _BLOCK, m)
