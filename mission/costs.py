@@ -121,6 +121,7 @@ class FlightCosts:
         self.patterns: list[list[Patterns]] = [[estimates[i][k] for k in range(self.m)] for i in range(self.n)]
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
+        self._base = scenario.problem()  # its positions, areas and speeds; the times are replaced
         pairs = np.argwhere(self.scan_speed > 0)
         if len(pairs) <= exact_pairs:
             for i, k in pairs:
@@ -157,8 +158,7 @@ class FlightCosts:
         flight = np.maximum(flight, 0.0)  # a transit's two corner blends never exceed it; guards rounding
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
-        base = self.scenario.problem()
-        return base.replace(scan_time=scan, flight_time=flight, objective=objective)
+        return self._base.replace(scan_time=scan, flight_time=flight, objective=objective)
 
     def _matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
         """``([m + 1, m + 1] arc costs with the pattern of the target included, [m] fastest pattern)`` of one UAV

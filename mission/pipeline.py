@@ -177,7 +177,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     plan, own, exact, chosen, converged = best
     problem = model.problem(objective, {**overrides, **own})
     finish = finish_times(problem, plan.routes)
-    status = plan.status if converged else ("feasible" if plan.status == "optimal" else plan.status)
+    status = "feasible" if plan.status == "optimal" and not converged else plan.status
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
     return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen)
