@@ -39,6 +39,16 @@ def require_display(what: str, instead: str) -> None:
                             f"cannot open here; {instead}")
 
 
+def _start(command: list[str], failure: str, hint: str = "") -> subprocess.Popen:
+    """Start ``command`` in a session (process group) of its own; :class:`NoViewerError` saying ``failure``,
+    the reason and ``hint`` if it cannot start."""
+    log.info("starting %s", " ".join(command))
+    try:
+        return subprocess.Popen(command, stdin=subprocess.DEVNULL, start_new_session=True)
+    except OSError as exc:
+        raise NoViewerError(f"{failure} ({exc.strerror or exc}){hint}") from None
+
+
 def recording_path(target: str | Path) -> Path:
     """The recording a user means by ``target``: a ``.rrd`` file, or an output folder holding one."""
     target = Path(target)
@@ -57,12 +67,8 @@ def open_viewer(path: str | Path) -> subprocess.Popen:
     path = Path(path)
     watch = f"watch it in a browser with `python -m mission view {path} --web`"
     require_display(str(path), watch)
-    command = [sys.executable, "-m", "rerun", str(path)]
-    log.info("opening %s", " ".join(command))
-    try:
-        viewer = subprocess.Popen(command, stdin=subprocess.DEVNULL, start_new_session=True)
-    except OSError as exc:
-        raise NoViewerError(f"{path}: cannot start the Rerun viewer ({exc.strerror or exc}); {watch}") from None
+    viewer = _start([sys.executable, "-m", "rerun", str(path)], f"{path}: cannot start the Rerun viewer",
+                    f"; {watch}")
     try:
         status = viewer.wait(timeout=VIEWER_START_S)
     except subprocess.TimeoutExpired:
@@ -94,12 +100,8 @@ def serve_web(path: str | Path, *, web_port: int = WEB_PORT, grpc_port: int = GR
     its own which is ended as a whole (Ctrl-C, SIGTERM, any exit). Raises :class:`NoViewerError` if the server
     cannot start or fails (a port in use, say).
     """
-    command = web_command(path, web_port=web_port, grpc_port=grpc_port, bind=bind)
-    log.info("serving with %s", " ".join(command))
-    try:
-        server = subprocess.Popen(command, stdin=subprocess.DEVNULL, start_new_session=True)
-    except OSError as exc:
-        raise NoViewerError(f"{path}: cannot start the Rerun web viewer ({exc.strerror or exc})") from None
+    server = _start(web_command(path, web_port=web_port, grpc_port=grpc_port, bind=bind),
+                    f"{path}: cannot start the Rerun web viewer")
     try:
         status = server.wait()
     finally:
