@@ -19,7 +19,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 
 from mission import mavlink_link as ml
 from mission.items import Command, MissionItem
@@ -28,7 +27,7 @@ from mission.qgc_wpl import wpl_rows
 from mission.scenario import Region, Scenario
 from mission.sweeps import flying_order
 from sim import COVERAGE_MIN
-from sim.coverage import CAMERA_STATES, coverage_of, footprints
+from sim.coverage import CAMERA_STATES, coverage_of, footprints, unseen_parts
 from sim.flight import Track
 from sim.run import airframe_for
 
@@ -661,18 +660,11 @@ def _rest_regions(scenario: Scenario, v: Vehicle, region_id: str, pieces: Mappin
     the footprint of its flown track), as regions ``<id>~1, ...`` (pieces under :data:`REST_MIN_SHARE` of the
     region dropped)."""
     region = (pieces or {}).get(region_id) or next(r for r in scenario.regions if r.id == region_id)
-    swaths = footprints(_track(v), v.uav.scan_width)
-    seen = shapely.union_all(swaths) if len(swaths) else shapely.Polygon()
-    rest = region.polygon.difference(seen)
-    # keep what is wider than a quarter swath: slivers along a seen line's edge are not worth a pass
-    w = v.uav.scan_width / 8
-    rest = rest.buffer(-w).buffer(2 * w).intersection(region.polygon)
-    parts = [p for p in getattr(rest, "geoms", [rest]) if p.geom_type == "Polygon"
-             and p.area >= REST_MIN_SHARE * region.area]
+    parts = [p for p in unseen_parts(region.polygon, footprints(_track(v), v.uav.scan_width), v.uav.scan_width)
+             if p.area >= REST_MIN_SHARE * region.area]
     if len(parts) == 1 and parts[0].area > 0.97 * region.area:
         return [region]
-    return [dataclasses.replace(region, id=f"{region.id}~{k + 1}", polygon=shapely.make_valid(p).buffer(0))
-            for k, p in enumerate(parts)]
+    return [dataclasses.replace(region, id=f"{region.id}~{k + 1}", polygon=p) for k, p in enumerate(parts)]
 
 
 def _sub_scenario(scenario: Scenario, uav_ids: Sequence[str], regions: Sequence[Region]) -> Scenario:

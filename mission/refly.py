@@ -1,7 +1,7 @@
 """``fly --refly``: a scenario and plan of the gaps the flown tracks left, written as ``plan`` writes its own.
 
-The gaps of an under-covered region are its polygon minus the camera footprints of every flown track (kept where
-at least a quarter of the narrowest swath wide); each becomes a region ``<id>~gapN`` of a new scenario
+The gaps of an under-covered region are its polygon minus the camera footprints of every flown track (strips
+too thin to fly left out, :func:`sim.coverage.unseen_parts`); each becomes a region ``<id>~gapN`` of a new scenario
 ``DIR/refly/refly.yaml`` (same origin, base, fleet and scan speeds), planned by ``python -m mission plan`` into
 ``DIR/refly/`` so ``python -m mission fly DIR/refly`` flies it.
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 import shapely
 import yaml
 
-from sim.coverage import footprints
+from sim.coverage import footprints, unseen_parts
 
 #: gap pieces smaller than this, m^2, are not worth a flight
 MIN_GAP_M2 = 1.0
@@ -23,15 +23,13 @@ def gap_regions(scenario, tracks, under_covered) -> list[dict]:
     """Scenario ``regions:`` entries (local m) of the parts of ``under_covered`` no flown track saw."""
     widths = {u.id: u.scan_width for u in scenario.uavs}
     swaths = [s for uid, track in tracks.items() for s in footprints(track, widths[uid])]
-    seen = shapely.union_all(swaths) if swaths else shapely.Polygon()
     entries = []
     for region in scenario.regions:
         if region.id not in under_covered:
             continue
-        w = min(widths[u] for u in region.scan_speed) / 8
-        gap = region.polygon.difference(seen).buffer(-w).buffer(2 * w).intersection(region.polygon)
-        gap = shapely.simplify(gap, 0.05)
-        parts = [p for p in getattr(gap, "geoms", [gap]) if p.geom_type == "Polygon" and p.area >= MIN_GAP_M2]
+        gaps = unseen_parts(region.polygon, swaths, min(widths[u] for u in region.scan_speed))
+        parts = [p for p in (shapely.simplify(g, 0.05) for g in gaps) if p.geom_type == "Polygon"
+                 and p.area >= MIN_GAP_M2]
         for k, part in enumerate(parts):
             entry = {"id": f"{region.id}~gap{k + 1}",
                      "polygon": [[round(x, 2), round(y, 2)] for x, y in part.exterior.coords[:-1]],

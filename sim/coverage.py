@@ -18,6 +18,9 @@ from sim.flight import Track
 
 #: track states during which the camera footprint counts
 CAMERA_STATES = ("scanning", "turn")
+#: an unseen strip narrower than this, m, is not worth flying again: a flown line's edge wobbles by about as much,
+#: which leaves such strips along it
+SLIVER_M = 1.0
 _STRAIGHT_M = 1e-6
 _SIMPLIFY_M = 0.02
 
@@ -99,3 +102,14 @@ def coverage_of(tracks: Iterable[tuple[Track, float]], regions: Mapping[str, Pol
     """Coverage of ``regions`` by ``(track, swath width m)`` pairs."""
     swaths = [s for track, width in tracks for s in footprints(track, width)]
     return region_coverage(swaths, regions)
+
+
+def unseen_parts(polygon: Polygon, swaths: Sequence, width: float) -> list[Polygon]:
+    """The parts of ``polygon`` no footprint of ``swaths`` covers, to be flown again (local m): strips narrower
+    than :data:`SLIVER_M` left out, each part grown an eighth of the swath ``width`` m into the seen ground so
+    that the new lines' swaths overlap the flown ones."""
+    swaths = [s for s in swaths if not s.is_empty]
+    rest = polygon.difference(shapely.union_all(swaths)) if swaths else polygon
+    rest = rest.buffer(-SLIVER_M / 2).buffer(SLIVER_M / 2 + width / 8).intersection(polygon)
+    return [shapely.make_valid(p).buffer(0) for p in getattr(rest, "geoms", [rest])
+            if p.geom_type == "Polygon" and not p.is_empty]

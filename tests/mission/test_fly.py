@@ -12,6 +12,7 @@ import tempfile
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sitl
 
@@ -195,7 +196,8 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
     assert any(r.startswith(victim.passes[0].region + "~") or r == victim.passes[0].region for r in taken)
     # on failure, what a diagnosis needs: each vehicle's end, what it did and who took what
     said = (result.coverage, [{k: u.get(k) for k in ("id", "status", "reason", "landed_s", "regions_done")}
-                              for u in result.document["uavs"]], result.document["recovered"])
+                              for u in result.document["uavs"]], result.document["recovered"],
+            {uid: max(np.diff(track.t), default=0.0) for uid, track in result.tracks.items()})  # telemetry gaps, s
     assert all(value >= 0.99 for value in result.coverage.values()), said
     assert all(u["status"] == "landed" for uid, u in out.items() if uid != victim.uav.id), said
 

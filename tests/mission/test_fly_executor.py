@@ -308,7 +308,7 @@ def test_vehicle_switching_to_rtl_is_marked_out_and_its_regions_flown_by_the_oth
     """A vehicle whose failsafe switches it to RTL halfway through its first region is marked out naming the
     mode; the rest of that region and its other region are given to the vehicles still flying (flight.json's
     ``recovered``), whose amended missions are uploaded in flight and flown: its second region ends >= 99 %
-    covered, its first >= 97 % (from two-thirds)."""
+    covered, and so does its first (from two-thirds seen)."""
     _, _, missions = planned
     victim, halfway = _victim(missions)
     fakes = _fleet(missions, victim, rtl_after=halfway)
@@ -331,7 +331,7 @@ def test_vehicle_switching_to_rtl_is_marked_out_and_its_regions_flown_by_the_oth
         assert r["regions"][0] in {u["id"]: u for u in result.document["uavs"]}[r["to"]]["regions_done"]
     assert all(u["status"] == "landed" for uid, u in out.items() if uid != victim.uav.id), out
     # unrecovered, the first region ends two-thirds seen and the second unseen (the test below)
-    assert result.coverage[second] >= 0.99 and result.coverage[first] >= 0.97, result.coverage
+    assert result.coverage[second] >= 0.99 and result.coverage[first] >= 0.99, result.coverage
 
 
 def test_with_no_recover_the_regions_of_a_vehicle_gone_home_stay_unflown(planned):
