@@ -17,6 +17,11 @@ import pytest
 ENV = "MISSION_SITL"
 #: the simulated clock's speed-up the tests fly at
 SPEEDUP = 100
+#: the physics model's steps per simulated second (``--rate``; the copter model's default is 1200): the autopilot
+#: and its parameters stay as shipped, but a SITL costs about a sixth less CPU. ArduCopter refuses to arm below
+#: 1.8 times its 400 Hz loop ("PreArm: Gyro 0 rate 400Hz < loop ratex1.8"). The fly_small flights land within
+#: 1 s of the default's times.
+FRAME_RATE_HZ = 800
 
 
 def sitl_binary() -> str:
@@ -79,7 +84,8 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
     folder = Path(tempfile.mkdtemp(prefix=f"sitl-{number}-"))
     parm = os.path.join(os.path.dirname(binary), "copter.parm")
     command = [binary, "--model", "+", "--speedup", str(speedup), "-w", "--defaults", parm, "-I", str(number),
-               "--sysid", str(number + 1), "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0"]
+               "--sysid", str(number + 1), "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0",
+               "--rate", str(FRAME_RATE_HZ)]
     log = open(folder / "sitl.log", "wb")
     process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     log.close()

@@ -9,6 +9,7 @@ Reuses :func:`viz.scene.log_scene` for the plan (regions, planned paths); the fl
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -27,6 +28,9 @@ FLOWN = "world/flown"
 EVENTS = "flight_events"
 #: log a vehicle's position at most this often, autopilot s (the tlog keeps every message)
 MIN_DT_S = 0.2
+#: wall seconds the samples are held before they are sent in one batch: a simulated fleet at 100x sends
+#: hundreds of samples a second, and one log call per sample cost the monitor half its CPU
+FLUSH_WALL_S = 0.5
 SPEED = "flight/speed"
 FLIGHT_SUMMARY = "flight_summary"
 
@@ -68,31 +72,60 @@ class FlightRecorder:
         self.widths = {u.id: u.scan_width for u in scenario.uavs}
         self.colors = log_scene(self.rec, scenario, document, missions)
         self.last: dict[str, float] = {}
+        self.held: dict[str, dict[str, list]] = {}  # per UAV, the samples not sent yet
+        self.sent_wall = time.monotonic()
 
     def flying(self, vehicles) -> None:
         """Log each vehicle's static styling once it flies."""
         for v in vehicles:
-            self.rec.log(f"{FLOWN}/{entity(v.id)}", rr.Points3D.from_fields(
-                colors=self.colors.get(v.id), radii=rr.Radius.ui_points(7.0), show_labels=True), static=True)
+            path = f"{FLOWN}/{entity(v.id)}"
+            color = self.colors.get(v.id)
+            self.rec.log(path, rr.Points3D.from_fields(colors=color, radii=rr.Radius.ui_points(7.0),
+                                                       show_labels=True), static=True)
+            self.rec.log(f"{path}/trail", rr.LineStrips3D.from_fields(colors=color, radii=rr.Radius.ui_points(1.5)),
+                         static=True)
+            self.rec.log(f"{path}/footprint", rr.LineStrips3D.from_fields(
+                colors=color, radii=self.widths.get(v.id, 1.0) / 2), static=True)
 
     def position(self, uav: str, t: float, xyz, speed: float, state: str, mode: str) -> None:
-        """One telemetry sample: position (local m), speed m/s, leg state and flight mode at ``t`` s."""
+        """One telemetry sample: position (local m), speed m/s, leg state and flight mode at ``t`` s. Samples
+        are held and sent in one batch per vehicle every :data:`FLUSH_WALL_S` of wall time."""
         if t - self.last.get(uav, -1e9) < MIN_DT_S:
             return
         previous = self.last.get(f"{uav}:xyz")
         self.last[uav] = t
         self.last[f"{uav}:xyz"] = xyz
-        self.rec.set_time(TIMELINE, duration=t)
-        path = f"{FLOWN}/{entity(uav)}"
-        self.rec.log(path, rr.Points3D([xyz], labels=[f"{uav}: {mode} {state} {speed:.1f} m/s"]))
+        held = self.held.setdefault(uav, {name: [] for name in ("t", "xyz", "label", "speed", "trail_t", "trail",
+                                                                  "ground_t", "ground")})
+        held["t"].append(t)
+        held["xyz"].append(xyz)
+        held["label"].append(f"{uav}: {mode} {state} {speed:.1f} m/s")
+        held["speed"].append(speed)
         if previous is not None:
-            self.rec.log(f"{path}/trail", rr.LineStrips3D([[previous, xyz]], colors=self.colors.get(uav),
-                                                          radii=rr.Radius.ui_points(1.5)))
+            held["trail_t"].append(t)
+            held["trail"].append([previous, xyz])
             if state in ("scanning", "turn"):
-                ground = [[previous[0], previous[1], 0.3], [xyz[0], xyz[1], 0.3]]
-                self.rec.log(f"{path}/footprint", rr.LineStrips3D([ground], colors=self.colors.get(uav),
-                                                                  radii=self.widths.get(uav, 1.0) / 2))
-        self.rec.log(f"{SPEED}/{entity(uav)}", rr.Scalars(speed))
+                held["ground_t"].append(t)
+                held["ground"].append([[previous[0], previous[1], 0.3], [xyz[0], xyz[1], 0.3]])
+        if time.monotonic() - self.sent_wall >= FLUSH_WALL_S:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send the held samples: each vehicle's positions, trail and footprint segments and speeds as columns
+        on the flight timeline (one call per entity, not one per sample)."""
+        self.sent_wall = time.monotonic()
+        for uav, held in self.held.items():
+            path = f"{FLOWN}/{entity(uav)}"
+            sends = [(path, held["t"], lambda h: rr.Points3D.columns(positions=h["xyz"], labels=h["label"])),
+                     (f"{path}/trail", held["trail_t"], lambda h: rr.LineStrips3D.columns(strips=h["trail"])),
+                     (f"{path}/footprint", held["ground_t"], lambda h: rr.LineStrips3D.columns(strips=h["ground"])),
+                     (f"{SPEED}/{entity(uav)}", held["t"], lambda h: rr.Scalars.columns(scalars=h["speed"]))]
+            for entity_path, times, columns in sends:
+                if times:
+                    self.rec.send_columns(entity_path, indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                                          columns=columns(held))
+            for values in held.values():
+                values.clear()
 
     def event(self, uav: str, t: float, text: str) -> None:
         self.rec.set_time(TIMELINE, duration=t)
@@ -100,6 +133,7 @@ class FlightRecorder:
 
     def finish(self, tracks: Mapping, document: Mapping) -> None:
         """The whole flown tracks (static) and the coverage of every region, then close the file."""
+        self.flush()
         for uav, track in tracks.items():
             if len(track.t) >= 2:
                 xyz = np.column_stack([track.x, track.y, track.z])

@@ -75,8 +75,9 @@ def test_the_flight_layout_shows_plan_and_flight_speeds_and_summaries(flown):
 
 
 def test_every_vehicle_is_logged_on_the_flight_timeline_with_its_track_and_the_summary(flown):
-    """Each UAV's position samples are on flight_time (thinned to the recorder's rate), its whole track and
-    the flight summary are written when the flight ends, and the plan's regions are in the same scene."""
+    """Each UAV's position samples are on flight_time (thinned to the recorder's rate), with a trail and a
+    footprint segment per sample after the first (colours logged once), its whole track and the flight summary
+    are written when the flight ends, and the plan's regions are in the same scene."""
     ids, _, entities = flown
     for uid in ids:
         batches = entities[f"{FLOWN}/{uid}"]
@@ -85,5 +86,12 @@ def test_every_vehicle_is_logged_on_the_flight_timeline_with_its_track_and_the_s
         assert len(times) == 60 and times[0] == 0.0 and times[-1] == pytest.approx(29.5)
         assert entities[f"{FLOWN}/{uid}/track"], uid
         assert entities[f"{SPEED}/{uid}"], uid
+        for part in ("trail", "footprint"):  # a segment per sample after the first, styled once (static)
+            batches = entities[f"{FLOWN}/{uid}/{part}"]
+            rows = [b.column("LineStrips3D:strips").to_pylist() for b in batches if TIMELINE in b.schema.names]
+            strips = [strip for batch in rows for row in batch for strip in row]
+            assert len(strips) == 59 and all(len(strip) == 2 for strip in strips), (uid, part)
+            assert any("LineStrips3D:colors" in b.schema.names and TIMELINE not in b.schema.names
+                       for b in batches), (uid, part)
     assert entities[FLIGHT_SUMMARY]
     assert any(path.startswith("world/regions") for path in entities)
