@@ -3,7 +3,6 @@ and the Markdown tables' shape."""
 
 import numpy as np
 import pytest
-from scipy import stats
 
 from bench.report import deviations, mean_table, pairs_table, values, wilcoxon
 
@@ -24,6 +23,8 @@ def test_wilcoxon_reproduces_the_papers_table_4():
 
 def test_wilcoxon_matches_scipy_on_fixed_data():
     """T, z and p are scipy.stats.wilcoxon's (normal approximation), on the paper's pairs and on fixed noise."""
+    from scipy import stats  # here, not at the top: it costs each test process 2 s to collect
+
     rng = np.random.default_rng(42)
     x = rng.normal(100, 5, 60)
     y = x + rng.normal(0.8, 2, 60)
