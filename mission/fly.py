@@ -262,7 +262,8 @@ def fly(scenario: Scenario, document: Mapping, missions: Sequence[UAVMission], e
     for m in missions:
         if m.uav.id not in endpoints:
             if m.items:
-                log.warning("%s has a mission but no --vehicle: its regions go to the others", m.uav.id)
+                log.warning("%s has a mission but no --vehicle: its regions %s", m.uav.id,
+                            "go to the others" if options.recover else "stay unflown (--no-recover)")
             continue
         v = Vehicle(uav=m.uav, url=endpoints[m.uav.id].url, mission=m)
         v.load_mission(origin)

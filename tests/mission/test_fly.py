@@ -14,7 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 import sitl
+import yaml
 
 from mission.cli import main
 
@@ -240,29 +242,32 @@ def test_same_uav_twice_is_refused(planned, tmp_path, capsys):
     assert "A given twice" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("vehicles", [[BASE, (46.5025, 6.7340, 520.0)]], indirect=True)
+@pytest.mark.parametrize("vehicles", [[(46.5025, 6.7340, 520.0)]], indirect=True)
 def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_plan(planned, tmp_path, vehicles):
-    """B stands 1.1 km from the base: it is refused before arming, naming the distance, and never armed. C has
-    no vehicle, and --no-recover keeps B's and C's regions unflown: A flies its own region, the survey ends
-    incomplete (exit 3), flight.json lists the unflown regions as under-covered and --refly writes a plan of
-    exactly those gaps into DIR/refly."""
+    """B's autopilot stands 1.1 km from the base: it is refused before arming, naming the distance, and never
+    armed. A and C have no vehicle, and --no-recover keeps every region unflown (nobody flies here: the other
+    flight tests fly): the survey ends incomplete (exit 3), flight.json lists every region as under-covered
+    and --refly writes a plan of exactly those gaps, whole regions, into DIR/refly."""
     folder = _fresh(planned, tmp_path)
-    run = _fly(folder, ["--vehicle", f"A={vehicles[0].url}", "--vehicle", f"B={vehicles[1].url}", "--no-recover",
-                        "--refly"], dict(zip("AB", vehicles)))
+    run = _fly(folder, ["--vehicle", f"B={vehicles[0].url}", "--no-recover", "--refly"], {"B": vehicles[0]})
     assert run.returncode == 3, run.stdout[-3000:] + run.stderr[-3000:]
     assert "B: OUT: refused before arming: home 111" in run.stdout
-    assert "B: armed" not in run.stdout and "A: armed" in run.stdout
+    assert "armed" not in run.stdout.replace("refused before arming", "")
+    assert "A has a mission but no --vehicle: its regions stay unflown (--no-recover)" in run.stderr
     document = json.loads((folder / "flight.json").read_text())
-    a, b = document["uavs"]
+    b = next(u for u in document["uavs"] if u["id"] == "B")
     assert b["status"] == "out" and b["landed_s"] is None and b["regions_done"] == []
-    assert a["status"] == "landed" and a["regions_done"]
-    flown = set(a["regions_done"])
-    assert all(document["coverage"][r] >= 0.99 for r in flown)
-    assert sorted(document["under_covered"]) == sorted(set(document["coverage"]) - flown)
+    assert all(value == 0.0 for value in document["coverage"].values()), document["coverage"]
+    assert sorted(document["under_covered"]) == ["F1", "F2", "F3", "F4", "F5"]
     assert document["recovered"] == []
     plan = json.loads((folder / "refly" / "plan.json").read_text())
     gaps = sorted(r for u in plan["uavs"] for r in u["order"])
-    assert gaps == sorted(f"{r}~gap1" for r in document["under_covered"])
+    assert gaps == [f"F{k}~gap1" for k in range(1, 6)]
+    scenario = yaml.safe_load((folder / "refly" / "refly.yaml").read_text())
+    original = {r["id"]: r for r in yaml.safe_load(SCENARIO.read_text())["regions"]}
+    for region in scenario["regions"]:  # an unseen region's gap is the whole region
+        ring = original[region["id"].removesuffix("~gap1")]["polygon"]
+        assert shapely.Polygon(region["polygon"]).symmetric_difference(shapely.Polygon(ring)).area < 1.0, region
 
 
 def test_vehicles_file_must_map_uavs_to_urls(planned, tmp_path, capsys):
