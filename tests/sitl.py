@@ -19,8 +19,8 @@ ENV = "MISSION_SITL"
 SPEEDUP = 100
 #: the physics model's steps per simulated second (``--rate``; the copter model's default is 1200): the autopilot
 #: and its parameters stay as shipped, but a SITL costs about a sixth less CPU. ArduCopter refuses to arm below
-#: 1.8 times its 400 Hz loop ("PreArm: Gyro 0 rate 400Hz < loop ratex1.8"). The fly_small flights land within
-#: 1 s of the default's times.
+#: 1.8 times its 400 Hz loop ("PreArm: Gyro 0 rate 400Hz < loop ratex1.8"). Measured on the three-copter
+#: flight, each vehicle landed within 3 s of its time at the default rate (the runs of one rate differ by as much).
 FRAME_RATE_HZ = 800
 
 

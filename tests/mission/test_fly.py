@@ -21,7 +21,7 @@ import yaml
 from mission.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
-SCENARIO = ROOT / "tests" / "data" / "fly_small.yaml"
+SCENARIO = ROOT / "tests" / "data" / "fly_sitl.yaml"
 BASE = (46.4925, 6.7340, 520.0)  # the scenario's origin, where its base is
 
 
@@ -35,13 +35,13 @@ def planned(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def planned_in_sorties(tmp_path_factory) -> Path:
-    """The tiny scenario with A on a 150 s battery (10 s reserve, 20 s swap), planned once by APPA (and the
+    """The tiny scenario with A on a 120 s battery (10 s reserve, 20 s swap), planned once by APPA (and the
     documented splitting pass): A flies two sorties, B and C one flight each."""
     import yaml
 
     folder = tmp_path_factory.mktemp("fly-sorties")
     document = yaml.safe_load(SCENARIO.read_text())
-    document["uavs"][0].update(endurance=150.0, reserve=10.0, swap_time=20.0)
+    document["uavs"][0].update(endurance=120.0, reserve=10.0, swap_time=20.0)
     scenario = folder / "sorties.yaml"
     scenario.write_text(yaml.safe_dump(document))
     out = folder / "plan"
@@ -179,7 +179,8 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
     # seconds late, and a later kill could find the others already on their way home
     def kill_after_first_line(state):
         v = next(s for s in state if s.id == victim.uav.id)
-        if not killed and v.status == "flying" and sweeps[1] in v.reached:
+        # at least: ArduCopter reports a waypoint followed by a DO command as that command's index
+        if not killed and v.status == "flying" and max(v.reached, default=0) >= sweeps[0]:
             vehicles[index].stop()
             killed.append(v.t())
         for s in state:
