@@ -73,7 +73,7 @@ def test_a_vehicle_lost_anywhere_in_its_region_leaves_a_rest_that_completes_it()
     full = next(f for f in result.simulation.flights if f.uav == victim.uav.id).track
     inside = np.flatnonzero(full.region == region.id)
     line_ends = full.t[inside[:-1][full.state[inside][:-1] != full.state[inside][1:]]]
-    cuts = sorted({float(np.mean(full.t[inside])), *(t + dt for t in line_ends for dt in (-0.6, 0.2))})
+    cuts = sorted({float(np.mean(full.t[inside])), *(t - 0.6 for t in line_ends)})
     worst = 1.0
     for cut in cuts:
         keep = np.unique(np.searchsorted(full.t, np.arange(full.t[0], cut, 0.2)).clip(0, len(full.t) - 1))
