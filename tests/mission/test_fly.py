@@ -4,6 +4,7 @@ need no vehicle."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import subprocess
@@ -155,9 +156,10 @@ RECOVERY_SPEEDUP = 10
 
 @pytest.mark.parametrize("vehicles", [([BASE, BASE, BASE], RECOVERY_SPEEDUP)], indirect=True)
 def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
-    """One vehicle is killed after the first sweep line of its first region: it is marked out (link lost), the
-    others take over the rest of that region and its other region in flight, and every region still ends >= 99 %
-    covered."""
+    """One vehicle is killed 6 m before the end of the first sweep line of its first region: it is marked out
+    (link lost), the others take over the rest of that region (that line's last metres too) and its other region
+    in flight, and every region still ends >= 99 % covered. (Recovery once dropped the unflown end of a line as
+    a strip too thin to fly: this region then ended 96.8-97.4 % covered.)"""
     from mission.export import replay_plan
     from mission.fly import Options, fly
     from mission.mavlink_link import parse_endpoint
@@ -173,14 +175,17 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
     endpoints = {uav: parse_endpoint(v.url) for uav, v in instances.items()}
     sweeps = [k + 1 for k, item in enumerate(victim.items) if item.kind == "sweep"
               and item.region == victim.passes[0].region]
+    end = victim.items[sweeps[0] - 1]  # the first line's end
     killed = []
 
-    # as early as there is something flown to take over from: on a loaded machine the monitor sees the vehicles
-    # seconds late, and a later kill could find the others already on their way home
-    def kill_after_first_line(state):
+    # as early as there is something flown to take over from (on a loaded machine the monitor sees the vehicles
+    # seconds late, and a later kill could find the others already on their way home), and where the rest is
+    # hardest: the last metres of a line must be flown again (or past them, if the monitor saw none of them;
+    # "at least" its index: ArduCopter reports a waypoint followed by a DO command under the command's index)
+    def kill_near_the_end_of_the_first_line(state):
         v = next(s for s in state if s.id == victim.uav.id)
-        # at least: ArduCopter reports a waypoint followed by a DO command as that command's index
-        if not killed and v.status == "flying" and max(v.reached, default=0) >= sweeps[0]:
+        close = v.seq == sweeps[0] and v.local is not None and math.dist(v.local[:2], (end.x, end.y)) < 6.0
+        if not killed and v.status == "flying" and (close or max(v.reached, default=0) >= sweeps[0]):
             vehicles[index].stop()
             killed.append(v.t())
         for s in state:
@@ -188,7 +193,7 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
                 instances[s.id].stop()
 
     result = fly(scenario, document, missions, endpoints, Options(speedup=RECOVERY_SPEEDUP, yes=True, table=False),
-                 tlog_dir=tmp_path, on_tick=kill_after_first_line)
+                 tlog_dir=tmp_path, on_tick=kill_near_the_end_of_the_first_line)
     assert killed
     out = {u["id"]: u for u in result.document["uavs"]}
     assert out[victim.uav.id]["status"] == "out" and "link lost" in out[victim.uav.id]["reason"]
