@@ -132,7 +132,12 @@ def run_fly(args) -> int:
     live = [FLIGHT_RRD, *(f"{file_stem(uav)}.tlog" for uav in endpoints)]
     refuse_foreign(args.directory, live)
     recorder = _recorder(args, scenario, document, missions)
-    result = fly(scenario, document, missions, endpoints, options, recorder=recorder, tlog_dir=args.directory)
+    try:
+        result = fly(scenario, document, missions, endpoints, options, recorder=recorder, tlog_dir=args.directory)
+    except BaseException:  # Ctrl-C, SIGTERM or a bug: the recording keeps the telemetry up to then
+        if recorder is not None:
+            recorder.flush()
+        raise
     with staged_directory(args.directory, replaces=no_file, inputs=_inputs(scenario), adopted=live) as staging:
         write_flight_json(staging / FLIGHT_JSON, result.document)
     print(_summary(result.document))

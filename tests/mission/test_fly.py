@@ -276,6 +276,30 @@ def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_pla
         assert shapely.Polygon(region["polygon"]).symmetric_difference(shapely.Polygon(ring)).area < 1.0, region
 
 
+def test_an_interrupted_flight_keeps_its_telemetry_in_the_recording(planned, tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the fleet flies: exit 130, and flight.rrd holds the samples that came before it, also those
+    the recorder was still holding for its next batch."""
+    from rerun.chunk import RrdReader
+
+    import mission.fly
+
+    def interrupted(scenario, document, missions, endpoints, options, *, recorder, **kwargs):
+        for k in range(3):
+            recorder.position("A", float(k), (float(k), 0.0, 15.0), 8.0, "scanning", "AUTO")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mission.fly, "fly", interrupted)
+    folder = _fresh(planned, tmp_path)
+    assert main(["fly", str(folder), "--vehicle", "A=tcp:127.0.0.1:1", "--yes"]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "interrupted"
+    chunks = RrdReader(folder / "flight.rrd").stream()
+    times = [t for chunk in chunks if chunk.entity_path.lstrip("/") == "world/flown/A"
+             for batch in [chunk.to_record_batch()] if "flight_time" in batch.schema.names
+             for t in batch.column("flight_time").cast("int64").to_numpy() / 1e9]
+    assert sorted(times) == [0.0, 1.0, 2.0]
+    assert not (folder / "flight.json").exists()
+
+
 def test_vehicles_file_must_map_uavs_to_urls(planned, tmp_path, capsys):
     """A --vehicles file that is not a 'vehicles:' mapping is refused in one line naming the file, exit 2."""
     folder = _fresh(planned, tmp_path)
