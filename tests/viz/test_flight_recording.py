@@ -95,4 +95,3 @@ def test_every_vehicle_is_logged_on_the_flight_timeline_with_its_track_and_the_s
                        for b in batches), (uid, part)
     assert entities[FLIGHT_SUMMARY]
     assert any(path.startswith("world/regions") for path in entities)
-
