@@ -23,11 +23,12 @@ def gap_regions(scenario, tracks, under_covered) -> list[dict]:
     """Scenario ``regions:`` entries (local m) of the parts of ``under_covered`` no flown track saw."""
     widths = {u.id: u.scan_width for u in scenario.uavs}
     swaths = [s for uid, track in tracks.items() for s in footprints(track, widths[uid])]
+    seen = [shapely.union_all(swaths)] if swaths else []  # once, for every region
     entries = []
     for region in scenario.regions:
         if region.id not in under_covered:
             continue
-        gaps = unseen_parts(region.polygon, swaths, min(widths[u] for u in region.scan_speed))
+        gaps = unseen_parts(region.polygon, seen, min(widths[u] for u in region.scan_speed))
         parts = [p for p in (shapely.simplify(g, 0.05) for g in gaps) if p.geom_type == "Polygon"
                  and p.area >= MIN_GAP_M2]
         for k, part in enumerate(parts):
