@@ -116,16 +116,18 @@ class FlightRecorder:
         self.sent_wall = time.monotonic()
         for uav, held in self.held.items():
             path = f"{FLOWN}/{entity(uav)}"
-            sends = [(path, held["t"], lambda h: rr.Points3D.columns(positions=h["xyz"], labels=h["label"])),
-                     (f"{path}/trail", held["trail_t"], lambda h: rr.LineStrips3D.columns(strips=h["trail"])),
-                     (f"{path}/footprint", held["ground_t"], lambda h: rr.LineStrips3D.columns(strips=h["ground"])),
-                     (f"{SPEED}/{entity(uav)}", held["t"], lambda h: rr.Scalars.columns(scalars=h["speed"]))]
-            for entity_path, times, columns in sends:
-                if times:
-                    self.rec.send_columns(entity_path, indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                                          columns=columns(held))
+            if held["t"]:
+                self._send(path, held["t"], rr.Points3D.columns(positions=held["xyz"], labels=held["label"]))
+                self._send(f"{SPEED}/{entity(uav)}", held["t"], rr.Scalars.columns(scalars=held["speed"]))
+            if held["trail_t"]:
+                self._send(f"{path}/trail", held["trail_t"], rr.LineStrips3D.columns(strips=held["trail"]))
+            if held["ground_t"]:
+                self._send(f"{path}/footprint", held["ground_t"], rr.LineStrips3D.columns(strips=held["ground"]))
             for values in held.values():
                 values.clear()
+
+    def _send(self, path: str, times: list, columns) -> None:
+        self.rec.send_columns(path, indexes=[rr.TimeColumn(TIMELINE, duration=times)], columns=columns)
 
     def event(self, uav: str, t: float, text: str) -> None:
         self.rec.set_time(TIMELINE, duration=t)
