@@ -61,7 +61,7 @@ sorties, ``best`` first runs the subset dynamic programme of :mod:`planner.exact
 can fly within ``sdf``'s makespan, and returns its proved optimum (``status="optimal"``, ``extras["best"]
 ["method"] == "exact"``). With a time limit it runs only while its first layers forecast that it ends within
 ``exact_share`` of the budget (:class:`_Forecast`); otherwise the local search below gets the budget. The local
-search itself stops once its plan meets :func:`makespan_lower_bound` (then also ``"optimal"``).
+search itself stops once its plan meets :func:`planner.bounds.reach_lower_bound` (then also ``"optimal"``).
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ from itertools import chain
 import numpy as np
 
 from planner.appa import appa
-from planner.bounds import reach_lower_bound as makespan_lower_bound
+from planner.bounds import reach_lower_bound
 from planner.evaluate import finish_times, route_time
 from planner.exact import MAX_REGIONS, flyable_sets, optimal_plan, path_tables, read_path, route_costs
 from planner.params import build_params, check_range
@@ -98,7 +98,8 @@ GRANULAR_FROM = 150
 EXACT_MAX = MAX_REGIONS
 #: pairs of routes whose re-split tables ``pair_exact`` keeps
 PAIR_CACHE = 2000
-#: up to this many regions ``best`` computes :func:`makespan_lower_bound` and stops when a plan meets it
+#: up to this many regions ``best`` computes :func:`planner.bounds.reach_lower_bound` and stops when a plan
+#: meets it
 BOUND_UP_TO = 300
 
 
@@ -866,7 +867,7 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
         log.info("best: solved by the subset dynamic programme, makespan %.1f s", proved.objective)
         return Solution(routes=proved.routes, objective=proved.objective, status="optimal",
                         extras={"best": {"method": "exact", "iterations": 0, "moves": 0, "restarts": 0}})
-    bound = makespan_lower_bound(problem) if problem.num_regions <= BOUND_UP_TO else 0.0
+    bound = reach_lower_bound(problem) if problem.num_regions <= BOUND_UP_TO else 0.0
     start = appa(problem, rng=rng, time_limit=None if budget is None else params.appa_share * budget, params=None)
     state = _Routes(problem, start.routes)
     start_makespan = float(state.finish.max())
@@ -924,10 +925,10 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
                 joined = recombine(pool, float(best_finish.max()) * (1 - 1e-7),
                                    min(2.0, params.recombine_share * max(0.0, left or 0.0)))
                 recombinations += 1
-                if joined is not None and float(finish_times(problem, joined).max()) < state.finish.max():
+                finish = finish_times(problem, joined) if joined is not None else None
+                if finish is not None and finish.max() < state.finish.max():
                     recombined += 1
-                    state.routes = joined
-                    state.finish = finish_times(problem, joined)
+                    state.routes, state.finish = joined, finish
                     state.refresh()
                     moves += search.descend(deadline)
         if state.finish.max() < best_finish.max() - _TOL * best_finish.max():

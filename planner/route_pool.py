@@ -70,11 +70,9 @@ def recombine(pool: RoutePool, upper_bound: float, time_limit: float) -> list[li
         return None
     chosen = np.flatnonzero(result.x[:count] > 0.5)
     routes: list[list[int]] = [[] for _ in range(n)]
-    for index in chosen[np.argsort(time[chosen], kind="stable")]:  # a region twice stays on the shorter route
-        routes[uav[index]] = list(items[index][1])
     seen: set[int] = set()
-    for index in chosen[np.argsort(time[chosen], kind="stable")]:
-        route = routes[uav[index]]
+    for index in chosen[np.argsort(time[chosen], kind="stable")]:  # a region twice stays on the shorter route
+        route = items[index][1]
         routes[uav[index]] = [k for k in route if k not in seen]
         seen.update(route)
     if sorted(k for route in routes for k in route) != list(range(m)):

@@ -8,7 +8,8 @@ from moves import apply_and_check_moves, random_routes
 
 import planner.stop
 from planner import Problem, solve
-from planner.local_search import LocalSearchParams, _Routes, _Search, makespan_lower_bound
+from planner.bounds import reach_lower_bound
+from planner.local_search import LocalSearchParams, _Routes, _Search
 
 
 @pytest.mark.parametrize("costs, objective", [("paper", "scanned"), ("paper", "landed"), ("explicit", "scanned"),
@@ -79,7 +80,7 @@ def test_best_stops_when_its_plan_meets_the_lower_bound():
     problem = Problem(positions=coords, area=np.zeros(16), max_speed=np.ones(16), scan_width=np.ones(16),
                       scan_speed=np.ones((16, 16)), objective="landed")
     farthest = 2 * np.linalg.norm(coords[1:] - coords[0], axis=1).max()
-    assert makespan_lower_bound(problem) == pytest.approx(farthest)
+    assert reach_lower_bound(problem) == pytest.approx(farthest)
     plan = solve(problem, "best", seed=0, time_limit=30.0, params={"default_iterations": 300})
     assert plan.status == "optimal" and plan.makespan == pytest.approx(farthest)
     assert plan.extras["best"]["iterations"] < 300 and plan.runtime < 30.0
@@ -93,7 +94,7 @@ def test_lower_bound_is_below_the_optimum_on_non_metric_times(objective):
     for seed in range(6):
         problem = explicit_problem(seed, regions=6, uavs=2 + seed % 2, unscannable=0.3 * (seed % 2),
                                    objective=objective)
-        bound = makespan_lower_bound(problem)
+        bound = reach_lower_bound(problem)
         assert 0 < bound <= brute_force(problem)[0] + 1e-9
 
 

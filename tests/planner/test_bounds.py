@@ -1,13 +1,11 @@
 """The lower bounds of planner.bounds: never above a proved optimum, and the load bound beats the shared work."""
 
-import numpy as np
 import pytest
 from brute import explicit_problem
 from conftest import small_problem
 
 from planner import solve
 from planner.bounds import lower_bound, reach_lower_bound, region_work
-from planner.local_search import makespan_lower_bound
 
 
 @pytest.mark.parametrize("seed, regions, uavs, unscannable, objective", [
@@ -42,9 +40,3 @@ def test_region_work_takes_the_cheapest_arc_from_another_node():
     arcs = [problem.flight_time[i, j, k + 1] for j in range(problem.num_regions + 1) if j != k + 1]
     assert work[i, k] == pytest.approx(min(arcs) + problem.scan_time[i, k])
 
-
-def test_local_search_bound_is_the_reach_bound():
-    """``best`` stops at the same reach bound that planner.bounds computes (one implementation)."""
-    problem = small_problem(4, regions=9, uavs=3)
-    assert makespan_lower_bound(problem) == reach_lower_bound(problem)
-    assert np.isfinite(makespan_lower_bound(problem))
