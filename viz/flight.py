@@ -31,6 +31,9 @@ MIN_DT_S = 0.2
 #: wall seconds the samples are held before they are sent in one batch: a simulated fleet at 100x sends
 #: hundreds of samples a second, and one log call per sample cost the monitor half its CPU
 FLUSH_WALL_S = 0.5
+#: what the recorder holds per UAV until the next batch: sample times, positions, labels, speeds, and the times
+#: and segments of the trail and the ground footprint
+HELD = ("t", "xyz", "label", "speed", "trail_t", "trail", "ground_t", "ground")
 SPEED = "flight/speed"
 FLIGHT_SUMMARY = "flight_summary"
 
@@ -95,8 +98,9 @@ class FlightRecorder:
         previous = self.last.get(f"{uav}:xyz")
         self.last[uav] = t
         self.last[f"{uav}:xyz"] = xyz
-        held = self.held.setdefault(uav, {name: [] for name in ("t", "xyz", "label", "speed", "trail_t", "trail",
-                                                                  "ground_t", "ground")})
+        held = self.held.get(uav)
+        if held is None:
+            held = self.held[uav] = {name: [] for name in HELD}
         held["t"].append(t)
         held["xyz"].append(xyz)
         held["label"].append(f"{uav}: {mode} {state} {speed:.1f} m/s")
