@@ -1,6 +1,5 @@
 """The peers benchmark: OR-Tools' routes are valid plans, the table prints, a missing OR-Tools is said."""
 
-
 from conftest import peers_args, small_problem
 
 from bench import EXPERIMENTS, peers

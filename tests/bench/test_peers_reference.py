@@ -18,7 +18,7 @@ def test_references_are_written_then_reused_and_checked(tmp_path, capsys):
     ref/ort and lb/ref are read from it); a second run reads it back, and a tampered makespan is refused."""
     path = tmp_path / "refs.json"
     args = peers_args(sizes="6x2", instances=2, time_limits="0.1", milp_max=0, references=str(path),
-                 update_references=True)
+                      update_references=True)
     assert peers.run(args) == 0
     stored = json.loads(path.read_text())["instances"]
     assert len(stored) == 2
@@ -42,12 +42,12 @@ def test_a_stored_better_plan_is_kept_and_lowers_the_reference(tmp_path, capsys)
     (best/ref above 1 when best's short run is worse than it)."""
     path = tmp_path / "refs.json"
     args = peers_args(sizes="20x4", instances=1, time_limits="0.1", milp_max=0, references=str(path),
-                 update_references=True, reference_limit=1.0, reference_seeds=1)
+                      update_references=True, reference_limit=1.0, reference_seeds=1)
     assert peers.run(args) == 0
     before = json.loads(path.read_text())["instances"]
     capsys.readouterr()
     assert peers.run(peers_args(sizes="20x4", instances=1, time_limits="0.05", milp_max=0, references=str(path),
-                           update_references=True, appa_share=None)) == 0
+                                update_references=True, appa_share=None)) == 0
     after = json.loads(path.read_text())["instances"]
     key = peers.instance_key(20, 4, 0, args)
     assert after[key]["makespan_s"] <= before[key]["makespan_s"]
@@ -60,7 +60,7 @@ def test_per_instance_lines_give_reference_bound_and_each_budget(tmp_path, capsy
     """--per-instance prints one line per instance with its reference, its bound and best/OR-Tools per budget;
     at 6 regions the reference is the optimum, which both planners reach."""
     assert peers.run(peers_args(sizes="6x2", instances=2, time_limits="0.1,0.2", milp_max=0, per_instance=True,
-                           references=str(tmp_path / "none.json"))) == 0
+                                references=str(tmp_path / "none.json"))) == 0
     lines = [line.split() for line in capsys.readouterr().out.splitlines() if line.strip().startswith("6x2/")]
     assert [line[0] for line in lines] == ["6x2/0", "6x2/1"]
     for line in lines:
