@@ -30,16 +30,20 @@ from viz.pictures import (
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 
+def _planned(path: Path):
+    """The scenario at ``path`` and its APPA plan on the paper's costs."""
+    scenario = load_scenario(path)
+    return scenario, plan_mission(scenario, planner="appa", costs="paper")
+
+
 @pytest.fixture(scope="module")
 def orchards():
-    scenario = load_scenario(SCENARIOS / "orchards.yaml")
-    return scenario, plan_mission(scenario, planner="appa", costs="paper")
+    return _planned(SCENARIOS / "orchards.yaml")
 
 
 @pytest.fixture(scope="module")
 def farm():
-    scenario = load_scenario(FARM)
-    return scenario, plan_mission(scenario, planner="appa", costs="paper")
+    return _planned(FARM)
 
 
 def legend_texts(fig) -> list[str]:
