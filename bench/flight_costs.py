@@ -98,11 +98,13 @@ def generated_specs(count: int, seed: int, regions=REGIONS, uavs=UAVS) -> list[t
 def scenario_row(scenario: Scenario, kind: str, objective: str, costs, *, planner: str,
                  time_limit: float | None, seed: int) -> dict:
     """One benchmark row: ``scenario`` planned and simulated for ``objective`` with each cost model."""
+    from mission.missions import forget_sweeps
     from mission.pipeline import plan_mission
 
     row = {"scenario": scenario.name, "set": kind, "regions": len(scenario.regions), "uavs": len(scenario.uavs),
            "objective": objective, "planner": planner, "time_limit_s": time_limit}
     for model in costs:
+        forget_sweeps()  # each model's time from nothing, not from the sweeps the previous one searched
         start = time.perf_counter()
         result = plan_mission(scenario, planner=planner, costs=model, objective=objective, seed=seed,
                               time_limit=time_limit)

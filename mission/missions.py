@@ -17,8 +17,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+import shapely
 
 from mission.items import Command, MissionItem
 from mission.scenario import UAV, Region, Scenario
@@ -122,7 +124,24 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     if angle is not None:
         return region_sweeps(region.polygon, uav.scan_width, sweep_direction(angle))
-    return best_sweeps(region.polygon, uav.scan_width, CoverageTime(region.scan_speed[uav.id]))
+    return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), float(region.scan_speed[uav.id]))
+
+
+@lru_cache(maxsize=128)
+def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float) -> Sweeps:
+    """:func:`mission.sweeps.best_sweeps` of one polygon (as WKB), swath and scan speed, with its lines read-only.
+    Kept for the next asks (at most 128, about 80 MB with the largest regions the limits allow): a plan costs
+    every UAV on every region, then builds the missions of the pairs it chose, and a re-plan in flight, a
+    ``refly`` or a benchmark's next planner asks for the same pairs again; the direction search is slow."""
+    sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, CoverageTime(speed))
+    for cell in sweeps.cells:
+        cell.flags.writeable = False
+    return sweeps
+
+
+def forget_sweeps() -> None:
+    """Empty the kept fastest sweeps (a benchmark that times a plan starts each from nothing)."""
+    _fastest_sweeps.cache_clear()
 
 
 def crosshatch_sweeps(region: Region, uav: UAV, sweeps: Sweeps) -> Sweeps | None:

@@ -153,6 +153,36 @@ def test_best_direction_for_a_long_field_is_along_it():
     assert mission.passes[0].angle_deg == 0.0 and mission.passes[0].turns == 2
 
 
+def test_a_regions_fastest_sweeps_are_searched_once_and_kept_read_only(monkeypatch):
+    """The direction search runs once per polygon, swath and scan speed: asked again (a plan costs every pair,
+    then builds the missions of the pairs it chose) region_pass_sweeps returns the same sweeps without
+    searching, equal to best_sweeps' own; their lines cannot be changed in place under the next caller; another
+    speed is searched anew, and after forget_sweeps the same ask is too."""
+    import dataclasses
+
+    import mission.missions as missions
+    from mission.sweeps import CoverageTime, best_sweeps
+
+    scenario = parse_scenario({"uavs": [{"id": "U", "max_speed": 10, "altitude": 30, "scan_width": 20}],
+                               "regions": [{"id": "R", "polygon": [[0, 0], [300, 40], [260, 160], [10, 90]],
+                                            "scan_speed": {"U": 5}}]})
+    region, uav = scenario.regions[0], scenario.uavs[0]
+    searches = []
+    monkeypatch.setattr(missions, "best_sweeps", lambda *args: searches.append(args) or best_sweeps(*args))
+    missions.forget_sweeps()
+    first = missions.region_pass_sweeps(region, uav)
+    assert missions.region_pass_sweeps(region, uav) is first and len(searches) == 1
+    direct = best_sweeps(region.polygon, uav.scan_width, CoverageTime(5.0))
+    assert first.angle_deg == direct.angle_deg and np.array_equal(first.lines, direct.lines)
+    with pytest.raises(ValueError, match="read-only"):
+        first.cells[0][0, 0, 0] += 1.0
+    missions.region_pass_sweeps(dataclasses.replace(region, scan_speed={"U": 8.0}), uav)
+    assert len(searches) == 2
+    missions.forget_sweeps()
+    missions.region_pass_sweeps(region, uav)
+    assert len(searches) == 3
+
+
 @pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_shipped_scenarios_missions_cover_their_regions(path):
     """Every shipped scenario's missions cover each region >= 99.5 % with sweep points within W/2 of it."""
