@@ -45,7 +45,9 @@ def add_fly_parser(verbs) -> None:
     p.add_argument("--link-timeout", type=_positive, default=10.0, metavar="S",
                    help="a vehicle silent this long (autopilot seconds) is lost (default 10)")
     p.add_argument("--refly", action="store_true",
-                   help="write a plan for the under-covered gaps into DIR/refly/ (plan.json and mission files)")
+                   help="write a plan for the under-covered gaps into DIR/refly/ (plan.json, mission files, pictures)")
+    p.add_argument("--no-pictures", dest="pictures", action="store_false",
+                   help="with --refly: leave out the refly plan's pictures (overview and timeline)")
     p.add_argument("--spawn", action="store_true", help="also stream the recording to a live Rerun viewer")
     p.set_defaults(run=run_fly)
 
@@ -145,7 +147,7 @@ def run_fly(args) -> int:
     if args.refly and result.document["under_covered"]:
         from mission.refly import write_refly
 
-        for written in write_refly(args.directory / "refly", scenario, result, options):
+        for written in write_refly(args.directory / "refly", scenario, result, options, pictures=args.pictures):
             print(f"wrote {written}")
     return 0 if result.document["complete"] else EXIT_INCOMPLETE
 

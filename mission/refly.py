@@ -64,8 +64,9 @@ def refly_scenario(scenario, regions: list[dict]) -> dict:
     return document
 
 
-def write_refly(folder: Path, scenario, result, options) -> list[Path]:
-    """Write ``folder/refly.yaml`` and plan it into ``folder`` with ``plan``; the files written."""
+def write_refly(folder: Path, scenario, result, options, *, pictures: bool = True) -> list[Path]:
+    """Write ``folder/refly.yaml`` and plan it into ``folder`` with ``plan`` (its pictures too if ``pictures``);
+    the files written."""
     from mission.cli import build_parser
     from mission.output import staged_directory
 
@@ -79,6 +80,7 @@ def write_refly(folder: Path, scenario, result, options) -> list[Path]:
                                          + yaml.safe_dump(refly_scenario(scenario, regions), sort_keys=False),
                                          encoding="utf-8")
     args = build_parser().parse_args(["plan", str(path), "--out", str(folder), "--planner", options.planner,
-                                      "--seed", str(options.seed), "--no-recording"])
+                                      "--seed", str(options.seed), "--no-recording",
+                                      *(() if pictures else ("--no-pictures",))])
     args.run(args)
     return [path, folder / "plan.json"]
