@@ -56,10 +56,11 @@ def long_scenario(tmp_path_factory) -> Path:
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux /proc to see the handler")
-@pytest.mark.parametrize("sig, code, line", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
-def test_a_signal_while_planning_ends_in_one_line(sig, code, line, long_scenario, tmp_path):
-    """SIGINT (Ctrl-C) or SIGTERM during `plan --time-limit 30`: exit 130 / 143 soon after, stderr is the
-    one line 'interrupted' / 'terminated', no traceback, nothing written and no temp files in the parent."""
+def test_ctrl_c_while_planning_ends_in_one_line(long_scenario, tmp_path):
+    """SIGINT (Ctrl-C) during `plan --planner best --time-limit 30`: exit 130 soon after, stderr is the one line
+    'interrupted', no traceback, nothing written and no temp files in the parent. (SIGTERM, the same path with
+    its own exception, is sent to the MILP and its solver in tests/planner/test_milp.py.)"""
+    sig, code, line = signal.SIGINT, 130, "interrupted"
     out = tmp_path / "parent" / "o"
     process = subprocess.Popen([sys.executable, "-m", "mission", "plan", str(long_scenario), "--planner", "best",
                                 "--time-limit", "30", "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,

@@ -140,13 +140,14 @@ def _alive(pid, name):
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads processes from Linux /proc")
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_path, capsys, signum):
-    """`plan --planner milp --time-limit 120` signalled (SIGINT, SIGTERM) once CBC runs: the process ends within
-    15 s, its CBC process is gone, and the TMPDIR it was given holds no .mps/.mst/.sol files (is empty). (The
-    limit is long so that CBC starts even on a loaded machine: the model build now stops at the limit.) The exit
-    status is the signal's (130, 143), so the signal came while the plan ran, not after CBC had finished: on
-    these 12 regions CBC is still 6 % off its bound after 36 s."""
+def test_a_terminated_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_path, capsys):
+    """`plan --planner milp --time-limit 120` sent SIGTERM once CBC runs: the process ends within 15 s with the
+    one line 'terminated', its CBC process is gone, nothing is written, and the TMPDIR it was given holds no
+    .mps/.mst/.sol files (is empty). (The limit is long so that CBC starts even on a loaded machine: the model
+    build now stops at the limit.) The exit status is SIGTERM's (143), so the signal came while the plan ran, not
+    after CBC had finished: on these 12 regions CBC is still 6 % off its bound after 36 s. (Ctrl-C, the same path
+    with its own exception, is sent to `best` in tests/mission/test_interrupts.py.)"""
+    signum = signal.SIGTERM
     scenario = tmp_path / "hard.yaml"
     assert main(["generate", "--regions", "12", "--uavs", "4", "--seed", "1"]) == 0
     scenario.write_text(capsys.readouterr().out)
@@ -167,11 +168,14 @@ def test_an_interrupted_milp_plan_leaves_no_solver_and_no_temporary_files(tmp_pa
         time.sleep(0.5)
         child.send_signal(signum)
         code = child.wait(timeout=15)
+        stderr = child.stderr.read().decode()
     finally:
         child.kill()
         child.wait()
         child.stderr.close()
     assert code == 128 + signum
+    assert stderr == "terminated\n"
+    assert not (tmp_path / "out").exists()
     assert not any(_alive(pid, "cbc") for pid in solvers)
     assert list(temp.iterdir()) == []
 
