@@ -20,8 +20,10 @@ REGION = {"id": "R1", "center": [100, 0], "area": 10000, "drag": {"A": 0.8}}
 
 
 def scenario(**changes) -> str:
-    """A small valid scenario's YAML with top-level fields replaced."""
-    return yaml.safe_dump({"uavs": [UAV], "regions": [REGION], **changes})
+    """A small valid scenario's YAML with top-level fields replaced (written by libyaml: the cases are built
+    when the module is collected, in every test process)."""
+    return yaml.dump({"uavs": [UAV], "regions": [REGION], **changes},
+                     Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper))
 
 
 def alias_bomb() -> str:
