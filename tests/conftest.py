@@ -67,6 +67,6 @@ def peers_args(**changes):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Run the flights on ArduCopter SITL (the tests using the ``vehicles`` fixture, the longest by far) first,
-    so that the other tests fill the cores around them instead of the run ending on one of them."""
-    items.sort(key=lambda item: "vehicles" not in getattr(item, "fixturenames", ()))
+    """Run the flights on ArduCopter SITL (the tests using the ``vehicles`` or ``fleet`` fixture, the longest by
+    far) first, so that the other tests fill the cores around them instead of the run ending on one of them."""
+    items.sort(key=lambda item: not {"vehicles", "fleet"} & set(getattr(item, "fixturenames", ())))

@@ -36,11 +36,14 @@ def sitl_binary() -> str:
 
 @dataclass
 class Instance:
-    """A running SITL vehicle: its process, folder and MAVLink URL."""
+    """A running SITL vehicle: its process, folder and MAVLink URL, the speed-up it runs at and whether it
+    has been handed to a flight (``flown``)."""
 
     process: subprocess.Popen
     folder: Path
     number: int
+    speedup: int = SPEEDUP
+    flown: bool = False
 
     @property
     def url(self) -> str:
@@ -50,6 +53,15 @@ class Instance:
         if self.process.poll() is None:
             os.killpg(self.process.pid, signal.SIGKILL)
             self.process.wait(10)
+
+    def pause(self) -> None:
+        """Freeze it (SIGSTOP): it costs no CPU and its clock stands still until :meth:`resume`."""
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGSTOP)
+
+    def resume(self) -> None:
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGCONT)
 
 
 def _port_free(port: int) -> bool:
@@ -89,7 +101,7 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
     log = open(folder / "sitl.log", "wb")
     process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     log.close()
-    instance = Instance(process, folder, number)
+    instance = Instance(process, folder, number, speedup)
     deadline = time.monotonic() + 30
     while _port_free(5760 + 10 * number):
         if process.poll() is not None or time.monotonic() > deadline:
@@ -102,3 +114,29 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
 def remove(instance: Instance) -> None:
     instance.stop()
     shutil.rmtree(instance.folder, ignore_errors=True)
+
+
+def standing(instance: Instance, speedup: int, timeout_s: float = 30.0) -> bool:
+    """Whether ``instance`` answers on its MAVLink port disarmed (landed after an earlier flight, or never
+    flown); if so its simulated clock is set to run ``speedup`` times the wall clock (``SIM_SPEEDUP``). (A
+    fresh instance starts its clock at this first connection.)"""
+    from pymavlink import mavutil
+
+    if instance.process.poll() is not None:
+        return False
+    link = mavutil.mavlink_connection(instance.url, source_system=250)
+    try:
+        heartbeat = link.wait_heartbeat(timeout=timeout_s)
+        if heartbeat is None or heartbeat.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED:
+            return False
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            link.mav.param_set_send(link.target_system, link.target_component, b"SIM_SPEEDUP", float(speedup),
+                                    mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+            value = link.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
+            if value is not None and value.param_id == "SIM_SPEEDUP" and value.param_value == speedup:
+                instance.speedup = speedup
+                return True
+        return False
+    finally:
+        link.close()

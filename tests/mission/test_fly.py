@@ -80,10 +80,42 @@ def vehicles(request):
             sitl.remove(instance)
 
 
+@pytest.fixture(scope="module")
+def fleet():
+    """Three SITL copters at the base, shared by the flights that start there, since each costs 42 s of its
+    clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A flight takes them with :func:`_take`, which
+    boots a fresh one for any that an earlier flight left gone or armed; stopped after the module."""
+    binary = sitl.sitl_binary()
+    started = []
+    try:
+        for n in sitl.free_instance_numbers(3):
+            started.append(sitl.start(binary, n, BASE))
+        yield binary, started
+    finally:
+        for instance in started:
+            sitl.remove(instance)
+
+
+def _take(fleet, speedup: int) -> list[sitl.Instance]:
+    """The fleet's three vehicles, each disarmed at the base with its clock at ``speedup``. A fresh one is left
+    waiting for the flight's connection (its clock starts then); one that has flown is resumed, checked and
+    set to ``speedup``, and replaced by a fresh one if an earlier flight left it gone or armed."""
+    binary, instances = fleet
+    for k, instance in enumerate(instances):
+        if instance.flown or instance.speedup != speedup:
+            instance.resume()
+            if not sitl.standing(instance, speedup):
+                sitl.remove(instance)
+                instance = instances[k] = sitl.start(binary, instance.number, BASE, speedup=speedup)
+        instance.flown = True
+    return list(instances)
+
+
 def _fly(folder: Path, args: list[str], vehicles: dict[str, sitl.Instance]) -> subprocess.CompletedProcess:
     """``python -m mission fly FOLDER --yes ARGS``; each vehicle's simulator in ``vehicles`` (UAV id -> instance)
-    is stopped once the command says that vehicle is done (landed for good, or refused before arming), so
-    that the vehicles still flying get the machine's cores (a SITL costs as much CPU standing as flying)."""
+    is paused once the command says that vehicle is done (landed for good, or refused before arming), so
+    that the vehicles still flying get the machine's cores (a SITL costs as much CPU standing as flying); a
+    paused one stays paused until the next flight takes it."""
     done = re.compile(r"^(\w+): (landed and disarmed|OUT: refused before arming)")
     command = [sys.executable, "-m", "mission", "fly", str(folder), "--yes", "--speedup", str(sitl.SPEEDUP), *args]
     with tempfile.TemporaryFile("w+") as err, subprocess.Popen(
@@ -96,7 +128,7 @@ def _fly(folder: Path, args: list[str], vehicles: dict[str, sitl.Instance]) -> s
                 lines.append(line)
                 match = done.match(line)
                 if match and match.group(1) in vehicles:
-                    vehicles[match.group(1)].stop()
+                    vehicles[match.group(1)].pause()
             process.wait(timeout=60)
         finally:
             watchdog.cancel()
@@ -107,14 +139,14 @@ def _fly(folder: Path, args: list[str], vehicles: dict[str, sitl.Instance]) -> s
         return subprocess.CompletedProcess(command, process.returncode, "".join(lines), err.read())
 
 
-@pytest.mark.parametrize("vehicles", [[BASE, BASE, BASE]], indirect=True)
-def test_three_vehicles_fly_the_plan_end_to_end(planned_in_sorties, tmp_path, vehicles):
+def test_three_vehicles_fly_the_plan_end_to_end(planned_in_sorties, tmp_path, fleet):
     """Three SITL copters fly the three-UAV plan from the command line, A in two sorties: every mission uploads
     and verifies (A's second while it stands at the base after its first landing), A waits its 20 s battery
     swap and takes off again, every region is covered >= 99 % by the flown tracks, each UAV's flown landing is
     within 10 % of the simulated one (A's per sortie, take-off to landing: arming at a 100x speed-up takes
     simulated seconds the plan does not have), and flight.json, flight.rrd and one .tlog per vehicle are
     written (exit 0)."""
+    vehicles = _take(fleet, sitl.SPEEDUP)
     folder = _fresh(planned_in_sorties, tmp_path)
     plan = json.loads((folder / "plan.json").read_text())
     args = [a for uav, v in zip("ABC", vehicles) for a in ("--vehicle", f"{uav}={v.url}")]
@@ -154,8 +186,7 @@ def test_three_vehicles_fly_the_plan_end_to_end(planned_in_sorties, tmp_path, ve
 RECOVERY_SPEEDUP = 10
 
 
-@pytest.mark.parametrize("vehicles", [([BASE, BASE, BASE], RECOVERY_SPEEDUP)], indirect=True)
-def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
+def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, fleet):
     """One vehicle is killed 6 m before the end of the first sweep line of its first region: it is marked out
     (link lost), the others take over the rest of that region (that line's last metres too) and its other region
     in flight, and every region still ends >= 99 % covered. (Recovery once dropped the unflown end of a line as
@@ -166,6 +197,7 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
     from mission.plan_file import read_plan_json
     from mission.scenario import load_scenario
 
+    vehicles = _take(fleet, RECOVERY_SPEEDUP)
     scenario = load_scenario(SCENARIO)
     document = read_plan_json(planned / "plan.json")
     missions = replay_plan(document, scenario)
@@ -190,7 +222,7 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, vehicles):
             killed.append(v.t())
         for s in state:
             if s.status == "landed":  # done: its simulator's CPU goes to those still flying
-                instances[s.id].stop()
+                instances[s.id].pause()
 
     result = fly(scenario, document, missions, endpoints, Options(speedup=RECOVERY_SPEEDUP, yes=True, table=False),
                  tlog_dir=tmp_path, on_tick=kill_near_the_end_of_the_first_line)
@@ -253,9 +285,11 @@ def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_pla
     """B's autopilot stands 1.1 km from the base: it is refused before arming, naming the distance, and never
     armed. A and C have no vehicle, and --no-recover keeps every region unflown (nobody flies here: the other
     flight tests fly): the survey ends incomplete (exit 3), flight.json lists every region as under-covered
-    and --refly writes a plan of exactly those gaps, whole regions, into DIR/refly."""
+    and --refly writes a plan of exactly those gaps, whole regions, into DIR/refly (without its pictures:
+    --no-pictures)."""
     folder = _fresh(planned, tmp_path)
-    run = _fly(folder, ["--vehicle", f"B={vehicles[0].url}", "--no-recover", "--refly"], {"B": vehicles[0]})
+    run = _fly(folder, ["--vehicle", f"B={vehicles[0].url}", "--no-recover", "--refly", "--no-pictures"],
+               {"B": vehicles[0]})
     assert run.returncode == 3, run.stdout[-3000:] + run.stderr[-3000:]
     assert "B: OUT: refused before arming: home 111" in run.stdout
     assert "armed" not in run.stdout.replace("refused before arming", "")
@@ -267,6 +301,7 @@ def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_pla
     assert sorted(document["under_covered"]) == ["F1", "F2", "F3", "F4", "F5"]
     assert document["recovered"] == []
     plan = json.loads((folder / "refly" / "plan.json").read_text())
+    assert not list((folder / "refly").glob("*.png"))  # --no-pictures
     gaps = sorted(r for u in plan["uavs"] for r in u["order"])
     assert gaps == [f"F{k}~gap1" for k in range(1, 6)]
     scenario = yaml.safe_load((folder / "refly" / "refly.yaml").read_text())
