@@ -12,6 +12,7 @@ import sys
 import threading
 import traceback
 import warnings
+from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -566,7 +567,10 @@ def run_view(args) -> int:
     return 0
 
 
+@lru_cache(maxsize=1)
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser, built once per process (about 20 ms: every verb and benchmark; a refly plan
+    and callers of :func:`main` in one process parse with it again). Parsing leaves it unchanged."""
     parser = argparse.ArgumentParser(prog="python -m mission",
                                      description="Plan, simulate, record, export and benchmark surveys of "
                                                  "separated fields by fleets of heterogeneous UAVs.")
