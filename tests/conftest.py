@@ -67,6 +67,18 @@ def peers_args(**changes):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Run the flights on ArduCopter SITL (the tests using the ``vehicles`` or ``fleet`` fixture, the longest by
-    far) first, so that the other tests fill the cores around them instead of the run ending on one of them."""
-    items.sort(key=lambda item: not {"vehicles", "fleet"} & set(getattr(item, "fixturenames", ())))
+    """Order the run for ``--dist loadfile`` (each test file runs whole on one worker, so its module fixtures
+    are built once) with ``--no-loadscope-reorder``: the file of the flights on ArduCopter SITL (the tests using
+    the ``vehicles`` or ``fleet`` fixture, the longest by far) first and those flights first in it, so that
+    the other files fill the cores around them instead of the run ending on them; then the other files, the
+    ones with more tests first (xdist's own order), so that the last ones to start are short."""
+    def flight(item) -> bool:
+        return bool({"vehicles", "fleet"} & set(getattr(item, "fixturenames", ())))
+
+    files: dict[str, list] = {}
+    for item in items:
+        files.setdefault(item.nodeid.split("::", 1)[0], []).append(item)
+    for tests in files.values():
+        tests.sort(key=lambda item: not flight(item))
+    ordered = sorted(files.values(), key=lambda tests: (not flight(tests[0]), -len(tests)))
+    items[:] = [item for tests in ordered for item in tests]
