@@ -795,6 +795,9 @@ def _recover(scenario: Scenario, gone: Vehicle, vehicles: Sequence[Vehicle], opt
         try:
             _upload_verified(v, clear=False)
             seq = max(seq, v.seq)  # it may have reached an item during the upload: never send it back
+            # unless it flew on past the items it keeps (a slow link): its index then counts the old mission's
+            # rows, and the autopilot would skip that many of the new ones; the new work starts after the kept
+            seq = min(seq, len(keep[v.id]) + 1)
             v.conn.mav.mission_set_current_send(*ml._ts(v.conn), seq)
         except ml.LinkError as exc:
             print(f"RECOVERY: {v.id} did not take its amended mission ({exc}); restoring its own", file=out)

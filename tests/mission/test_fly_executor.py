@@ -598,3 +598,35 @@ def test_a_connection_the_vehicle_closed_is_a_lost_link_at_once(monkeypatch):
     assert not fly_module._link_alive(v, Options(), io.StringIO())
     assert v.status == "out" and v.reason == "link lost (the vehicle closed the connection)"
     assert closed and v.conn is None
+
+
+class SlowLinkCopter(FakeCopter):
+    """A FakeCopter on a slow link: an upload while it flies lets ``upload_s`` of its clock pass first (it
+    flies on with the mission it has)."""
+
+    upload_s = 0.0
+
+    def mission_count_send(self, ts, tc, count, mission_type=0):
+        if self.running:
+            self.skip(self.upload_s)
+        super().mission_count_send(ts, tc, count, mission_type)
+
+
+@pytest.mark.parametrize("upload_s", [30.0, 60.0])
+def test_a_vehicle_that_flies_on_during_its_amendment_upload_flies_all_it_was_given(planned, upload_s):
+    """The survivors' links are slow: each amended mission's upload lets ``upload_s`` of their clocks pass, so a
+    survivor flies on past the items it keeps (the end of its current region) on its old mission. It then
+    resumes at the first new item, not at its old mission's index (which numbers other rows in the new one,
+    and skipped the start of the work it was given: F1 ended 92 % covered), and every region ends >= 99 %
+    covered. (A vehicle that lands meanwhile is marked out and its work handed on.)"""
+    _, _, missions = planned
+    victim, halfway = _victim(missions)
+    fakes = {m.uav.id: (FakeCopter(k + 1, rtl_after=halfway) if m is victim else SlowLinkCopter(k + 1))
+             for k, m in enumerate(missions)}
+    for fake in fakes.values():
+        fake.upload_s = upload_s
+    result, said = _fly(planned, fakes)
+    assert result.document["recovered"], said
+    assert any(len(fakes[r["to"]].uploads) > 1 and fakes[r["to"]].uploads[-1].flying
+               for r in result.document["recovered"]), said
+    assert result.document["complete"], (result.coverage, said)
