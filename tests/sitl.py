@@ -9,6 +9,7 @@ import socket
 import subprocess
 import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -109,6 +110,20 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
             raise RuntimeError(f"SITL {number} did not start: {(folder / 'sitl.log').read_text()[-500:]}")
         time.sleep(0.1)
     return instance
+
+
+@contextmanager
+def started(binary: str, homes, *, speedup: int = SPEEDUP):
+    """Instances standing at ``homes`` (lat, lon, alt m AMSL) on free instance numbers: the list, whose members
+    (also any put in it meanwhile) are removed on leaving."""
+    instances: list[Instance] = []
+    try:
+        for n, home in zip(free_instance_numbers(len(homes)), homes):
+            instances.append(start(binary, n, home, speedup=speedup))
+        yield instances
+    finally:
+        for instance in instances:
+            remove(instance)
 
 
 def remove(instance: Instance) -> None:

@@ -65,19 +65,9 @@ def _fresh(planned: Path, tmp_path: Path) -> Path:
 
 @pytest.fixture
 def vehicles(request):
-    """Start ``request.param`` SITL instances (homes: the base, or the given (lat, lon, alt); or ``(homes,
-    speedup)``); stopped after."""
-    binary = sitl.sitl_binary()
-    homes, speedup = request.param if isinstance(request.param, tuple) else (request.param, sitl.SPEEDUP)
-    numbers = sitl.free_instance_numbers(len(homes))
-    started = []
-    try:
-        for n, home in zip(numbers, homes):
-            started.append(sitl.start(binary, n, home, speedup=speedup))
-        yield started
-    finally:
-        for instance in started:
-            sitl.remove(instance)
+    """Start SITL instances standing at the homes ``request.param`` lists ((lat, lon, alt)); stopped after."""
+    with sitl.started(sitl.sitl_binary(), request.param) as instances:
+        yield instances
 
 
 @pytest.fixture(scope="module")
@@ -86,14 +76,8 @@ def fleet():
     clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A flight takes them with :func:`_take`, which
     boots a fresh one for any that an earlier flight left gone or armed; stopped after the module."""
     binary = sitl.sitl_binary()
-    started = []
-    try:
-        for n in sitl.free_instance_numbers(3):
-            started.append(sitl.start(binary, n, BASE))
-        yield binary, started
-    finally:
-        for instance in started:
-            sitl.remove(instance)
+    with sitl.started(binary, [BASE] * 3) as instances:
+        yield binary, instances
 
 
 def _take(fleet, speedup: int) -> list[sitl.Instance]:

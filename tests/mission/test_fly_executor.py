@@ -604,7 +604,7 @@ class SlowLinkCopter(FakeCopter):
     """A FakeCopter on a slow link: an upload while it flies lets ``upload_s`` of its clock pass first (it
     flies on with the mission it has)."""
 
-    upload_s = 0.0
+    upload_s = 30.0
 
     def mission_count_send(self, ts, tc, count, mission_type=0):
         if self.running:
@@ -618,13 +618,10 @@ def test_a_vehicle_that_flies_on_during_its_amendment_upload_flies_all_it_was_gi
     resumes at the first new item, not at its old mission's index (which numbers other rows in the new one,
     and skipped the start of the work it was given: F1 ended 92 % covered), and every region ends >= 99 %
     covered."""
-    upload_s = 30.0
     _, _, missions = planned
     victim, halfway = _victim(missions)
     fakes = {m.uav.id: (FakeCopter(k + 1, rtl_after=halfway) if m is victim else SlowLinkCopter(k + 1))
              for k, m in enumerate(missions)}
-    for fake in fakes.values():
-        fake.upload_s = upload_s
     result, said = _fly(planned, fakes)
     assert result.document["recovered"], said
     assert any(len(fakes[r["to"]].uploads) > 1 and fakes[r["to"]].uploads[-1].flying
