@@ -246,16 +246,18 @@ class FlightResult:
 
 def fly(scenario: Scenario, document: Mapping, missions: Sequence[UAVMission], endpoints: Mapping[str, ml.Endpoint],
         options: Options, *, recorder=None, tlog_dir=None, on_tick: Callable | None = None,
-        out=sys.stdout, ask=input, connect: Callable | None = None) -> FlightResult:
+        out=None, ask=input, connect: Callable | None = None) -> FlightResult:
     """Fly ``missions`` (one per UAV of the plan; those with items and an endpoint fly) and return what happened.
 
     ``endpoints`` maps UAV ids to their links; ``recorder`` (:class:`viz.flight.FlightRecorder`) records live;
     ``tlog_dir`` receives one ``<uav>.tlog`` per vehicle; ``on_tick(vehicles)`` is called every monitor round
-    (tests use it to fail a vehicle); ``ask`` asks the operator (skipped with ``options.yes``); ``connect(endpoint,
+    (tests use it to fail a vehicle); ``out`` gets the progress lines (default: ``sys.stdout`` when called, not
+    the one there was at import); ``ask`` asks the operator (skipped with ``options.yes``); ``connect(endpoint,
     timeout_s=...)`` opens a link (default :func:`mission.mavlink_link.connect`; tests give in-memory vehicles).
     """
     from mission.export import file_stem, require_origin
 
+    out = sys.stdout if out is None else out
     origin = require_origin(scenario)
     started = time.monotonic()
     vehicles = []

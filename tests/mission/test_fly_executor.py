@@ -3,6 +3,7 @@ that leaves its mission, one that refuses to arm, and what recovery does about t
 
 from __future__ import annotations
 
+import contextlib
 import io
 import math
 import struct
@@ -302,6 +303,16 @@ def _victim(missions):
     sweeps = [k + 1 for k, item in enumerate(victim.items) if item.kind == "sweep"
               and item.region == victim.passes[0].region]
     return victim, sweeps[len(sweeps) // 2]
+
+
+def test_progress_goes_to_the_stdout_of_the_call_not_of_the_import(planned):
+    """``fly`` without ``out`` writes its lines to ``sys.stdout`` as it is when called (a caller's redirection,
+    pytest's capture), not to the stream there was when ``mission.fly`` was imported."""
+    scenario, document, missions = planned
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        fly(scenario, document, missions, {}, Options(speedup=SPEEDUP, yes=True, table=False, planner="appa"))
+    assert buffer.getvalue().startswith("not flown: F"), buffer.getvalue()
 
 
 def test_vehicle_switching_to_rtl_is_marked_out_and_its_regions_flown_by_the_others(planned):
