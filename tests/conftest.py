@@ -69,11 +69,11 @@ def peers_args(**changes):
 def pytest_collection_modifyitems(config, items):
     """Order the run for ``--dist loadfile`` (each test file runs whole on one worker, so its module fixtures
     are built once) with ``--no-loadscope-reorder``: the file of the flights on ArduCopter SITL (the tests using
-    the ``vehicles`` or ``fleet`` fixture, the longest by far) first and those flights first in it, so that
+    the ``fleet`` fixture, the longest by far) first and those flights first in it, so that
     the other files fill the cores around them instead of the run ending on them; then the other files, the
     ones with more tests first (xdist's own order), so that the last ones to start are short."""
     def flight(item) -> bool:
-        return bool({"vehicles", "fleet"} & set(getattr(item, "fixturenames", ())))
+        return "fleet" in getattr(item, "fixturenames", ())
 
     files: dict[str, list] = {}
     for item in items:

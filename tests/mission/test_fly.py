@@ -63,36 +63,33 @@ def _fresh(planned: Path, tmp_path: Path) -> Path:
     return folder
 
 
-@pytest.fixture
-def vehicles(request):
-    """Start SITL instances standing at the homes ``request.param`` lists ((lat, lon, alt)); stopped after."""
-    with sitl.started(sitl.sitl_binary(), request.param) as instances:
-        yield instances
-
-
 @pytest.fixture(scope="module")
 def fleet():
-    """Three SITL copters at the base, shared by the flights that start there, since each costs 42 s of its
-    clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A flight takes them with :func:`_take`, which
+    """Three SITL copters at the base, shared by every test here that needs an autopilot, since each costs 42 s
+    of its clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A flight takes them with :func:`_take`, which
     boots a fresh one for any that an earlier flight left gone or armed; stopped after the module."""
     binary = sitl.sitl_binary()
     with sitl.started(binary, [BASE] * 3) as instances:
         yield binary, instances
 
 
-def _take(fleet, speedup: int) -> list[sitl.Instance]:
-    """The fleet's three vehicles, each disarmed at the base with its clock at ``speedup``. A fresh one is left
-    waiting for the flight's connection (its clock starts then); one that has flown is resumed, checked and
-    set to ``speedup``, and replaced by a fresh one if an earlier flight left it gone or armed."""
+def _take(fleet, speedup: int, count: int = 3) -> list[sitl.Instance]:
+    """``count`` of the fleet's vehicles (those still running first), each disarmed at the base with its clock at
+    ``speedup``. A fresh one is left waiting for the flight's connection (its clock starts then); one that has
+    flown is resumed, checked and set to ``speedup``, and replaced by a fresh one if an earlier flight left it
+    gone or armed."""
     binary, instances = fleet
-    for k, instance in enumerate(instances):
+    taken = []
+    for k in sorted(range(len(instances)), key=lambda k: instances[k].process.poll() is not None)[:count]:
+        instance = instances[k]
         if instance.flown or instance.speedup != speedup:
             instance.resume()
             if not sitl.standing(instance, speedup):
                 sitl.remove(instance)
                 instance = instances[k] = sitl.start(binary, instance.number, BASE, speedup=speedup)
         instance.flown = True
-    return list(instances)
+        taken.append(instance)
+    return taken
 
 
 def _fly(folder: Path, args: list[str], vehicles: dict[str, sitl.Instance]) -> subprocess.CompletedProcess:
@@ -226,13 +223,13 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, fleet):
     assert all(u["status"] == "landed" for uid, u in out.items() if uid != victim.uav.id), said
 
 
-@pytest.mark.parametrize("vehicles", [[BASE]], indirect=True)
-def test_rejected_upload_is_reported_with_its_ack_code(vehicles):
+def test_rejected_upload_is_reported_with_its_ack_code(fleet):
     """A mission the autopilot refuses (a latitude of 95 degrees) ends the upload with the autopilot's
     MAV_MISSION_RESULT code and name."""
     from mission import mavlink_link as ml
 
-    conn = ml.connect(ml.parse_endpoint(vehicles[0].url), timeout_s=30)
+    (vehicle,) = _take(fleet, sitl.SPEEDUP, count=1)
+    conn = ml.connect(ml.parse_endpoint(vehicle.url), timeout_s=30)
     ml.request_streams(conn)
     booted = ml.wait_for(conn, ["SYSTEM_TIME"], 60, lambda m: m.time_boot_ms > 10_000)  # its mission store is up
     assert booted is not None
@@ -264,20 +261,36 @@ def test_same_uav_twice_is_refused(planned, tmp_path, capsys):
     assert "A given twice" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("vehicles", [[(46.5025, 6.7340, 520.0)]], indirect=True)
-def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_plan(planned, tmp_path, vehicles):
-    """B's autopilot stands 1.1 km from the base: it is refused before arming, naming the distance, and never
-    armed. A and C have no vehicle, and --no-recover keeps every region unflown (nobody flies here: the other
-    flight tests fly): the survey ends incomplete (exit 3), flight.json lists every region as under-covered
-    and --refly writes a plan of exactly those gaps, whole regions, into DIR/refly (without its pictures:
-    --no-pictures)."""
-    folder = _fresh(planned, tmp_path)
-    run = _fly(folder, ["--vehicle", f"B={vehicles[0].url}", "--no-recover", "--refly", "--no-pictures"],
-               {"B": vehicles[0]})
-    assert run.returncode == 3, run.stdout[-3000:] + run.stderr[-3000:]
-    assert "B: OUT: refused before arming: home 111" in run.stdout
-    assert "armed" not in run.stdout.replace("refused before arming", "")
-    assert "A has a mission but no --vehicle: its regions stay unflown (--no-recover)" in run.stderr
+@pytest.fixture(scope="module")
+def planned_far(tmp_path_factory) -> Path:
+    """The tiny scenario with its origin (its base) 0.01 degrees of latitude (1.1 km) south of where the fleet
+    stands, planned once."""
+    folder = tmp_path_factory.mktemp("fly-far")
+    document = yaml.safe_load(SCENARIO.read_text())
+    document["origin"]["lat"] = BASE[0] - 0.01
+    scenario = folder / "far.yaml"
+    scenario.write_text(yaml.safe_dump(document))
+    out = folder / "plan"
+    assert main(["plan", str(scenario), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
+    return out
+
+
+def test_far_vehicle_refused_and_unflown_regions_end_incomplete_with_a_refly_plan(planned_far, tmp_path, fleet,
+                                                                                 capsys, caplog):
+    """B's autopilot stands 1.1 km from the plan's base: it is refused before arming, naming the distance, and
+    never armed. A and C have no vehicle, and --no-recover keeps every region unflown (nobody flies here: the
+    other flight tests fly): the survey ends incomplete (exit 3), flight.json lists every region as
+    under-covered and --refly writes a plan of exactly those gaps, whole regions, into DIR/refly (without its
+    pictures: --no-pictures)."""
+    (vehicle,) = _take(fleet, sitl.SPEEDUP, count=1)
+    folder = _fresh(planned_far, tmp_path)
+    code = main(["fly", str(folder), "--yes", "--speedup", str(sitl.SPEEDUP), "--vehicle", f"B={vehicle.url}",
+                 "--no-recover", "--refly", "--no-pictures"])
+    out = capsys.readouterr().out
+    assert code == 3, out[-3000:] + caplog.text[-3000:]
+    assert "B: OUT: refused before arming: home 111" in out
+    assert "armed" not in out.replace("refused before arming", "")
+    assert "A has a mission but no --vehicle: its regions stay unflown (--no-recover)" in caplog.text
     document = json.loads((folder / "flight.json").read_text())
     b = next(u for u in document["uavs"] if u["id"] == "B")
     assert b["status"] == "out" and b["landed_s"] is None and b["regions_done"] == []
