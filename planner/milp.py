@@ -127,8 +127,9 @@ class MILPParams:
         relative optimality gap at which the solver stops and reports ``"optimal"``.
     warm_start
         the plan the solver starts from, whose makespan bounds ``C`` and eliminates arcs: ``"best"`` (APPA
-        improved by ``warm_iterations`` rounds of the ``best`` planner's local search, about a second at 15
-        regions), ``"appa"`` or ``"none"``. It gets at most a fifth of ``time_limit``.
+        improved by ``warm_iterations`` rounds of the ``best`` planner's local search: 3-8 s of CPU at 10-20
+        regions on the development machine, where 300 rounds take 1-2.5 s), ``"appa"`` or ``"none"``. It gets
+        at most a fifth of ``time_limit``.
     symmetry
         add the symmetry-breaking constraints for identical UAVs.
     threads
