@@ -66,8 +66,8 @@ def _fresh(planned: Path, tmp_path: Path) -> Path:
 @pytest.fixture(scope="module")
 def fleet():
     """Three SITL copters at the base, shared by every test here that needs an autopilot, since each costs 42 s
-    of its clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A flight takes them with :func:`_take`, which
-    boots a fresh one for any that an earlier flight left gone or armed; stopped after the module."""
+    of its clock (and 2 s of CPU) before its EKF uses GPS and it can arm. A test takes them with :func:`_take`,
+    which boots a fresh one for any that an earlier test left gone or armed; stopped after the module."""
     binary = sitl.sitl_binary()
     with sitl.started(binary, [BASE] * 3) as instances:
         yield binary, instances
