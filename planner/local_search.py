@@ -40,12 +40,12 @@ arc back to the base: the last region's successor is node 0 and the moves price 
 empty route still costs 0).
 
 Budget: ``time_limit`` seconds of wall time (anytime). When it is None the run has no clock at all: it
-stops after ``iterations`` perturbations, :attr:`LocalSearchParams.default_iterations` (300, about a second
-at 50 regions) if that is 0, so the same seed gives the same plan on any machine. The search also stops
-after ``patience`` perturbations without a new best (``200 + 50 m`` by default, fewer when the instance has
-fewer plans: it ends early only on small instances, where it has long converged). APPA gets ``appa_share``
-of a time budget (its generations are cut when it runs out); with no clock it runs in full with the same
-seed, so the result is never worse than ``appa``'s.
+stops after ``iterations`` perturbations, :attr:`LocalSearchParams.default_iterations` (300, 4-5 s of CPU
+at 50 regions on the 2-core development machine) if that is 0, so the same seed gives the same plan on any
+machine. The search also stops after ``patience`` perturbations without a new best (``200 + 50 m`` by default,
+fewer when the instance has fewer plans: it ends early only on small instances, where it has long converged).
+APPA gets ``appa_share`` of a time budget (its generations are cut when it runs out); with no clock it runs in
+full with the same seed, so the result is never worse than ``appa``'s.
 
 **Anytime to the end.** With a ``time_limit`` the search never stops early: when ``patience`` perturbations
 (``diversify`` when it is given, else the same default) bring no new best, it *diversifies*: it ruins
