@@ -511,11 +511,11 @@ def add_bench_parser(verbs) -> None:
     from bench import EXPERIMENTS
 
     p = verbs.add_parser("bench", help="run a benchmark and print its table",
-                         description="Benchmarks: " + "; ".join(f"{k}: {_literal(v.summary)}"
+                         description="Benchmarks: " + "; ".join(f"{k}: {v.summary}"
                                                               for k, v in EXPERIMENTS.items()))
     experiments = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
     for name, experiment in EXPERIMENTS.items():
-        q = experiments.add_parser(name, help=_literal(experiment.summary), description=_literal(experiment.summary))
+        q = experiments.add_parser(name, help=_literal(experiment.summary), description=experiment.summary)
         experiment.add_arguments(q)
         q.set_defaults(run=experiment.run)
 

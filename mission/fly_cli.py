@@ -25,7 +25,7 @@ def add_fly_parser(verbs) -> None:
                     "back, ask for confirmation, arm and start AUTO, then monitor every vehicle until it has "
                     "landed and disarmed. A vehicle that does not arm, loses its link or leaves its mission is "
                     "marked out and its unfinished work re-planned onto the others. Writes DIR/flight.json, "
-                    "DIR/flight.rrd and DIR/<uav>.tlog. Exit status 0 when every region is covered >= 99 %% by the "
+                    "DIR/flight.rrd and DIR/<uav>.tlog. Exit status 0 when every region is covered >= 99 % by the "
                     f"flown tracks, {EXIT_INCOMPLETE} when the survey ended incomplete, 2 for bad input.")
     p.add_argument("directory", type=Path, metavar="DIR", help="folder holding plan.json (from `plan`)")
     p.add_argument("--vehicle", action="append", default=[], metavar="UAV=URL",

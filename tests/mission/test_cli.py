@@ -200,12 +200,15 @@ def _verbs() -> list[list[str]]:
 
 @pytest.mark.parametrize("verb", _verbs(), ids=lambda v: " ".join(v) or "program")
 def test_help_explains_every_verb(verb, capsys):
-    """`--help` works for the program, each verb and each benchmark (a help text with a bare ``%`` would
-    crash argparse's formatting)."""
+    """`--help` works for the program, each verb and each benchmark, and shows a per cent as ``%``: argparse
+    %-formats an option's help (a bare ``%`` there would crash it) but a description only when it holds
+    ``%(prog)``, so an escaped ``%%`` in a description is printed as it is."""
     with pytest.raises(SystemExit) as info:
         main([*verb, "--help"])
     assert info.value.code == 0
-    assert "usage:" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "usage:" in out
+    assert "%%" not in out
 
 
 def test_generated_scenario_plans(tmp_path, capsys):
