@@ -18,12 +18,18 @@ class Command(IntEnum):
     NAV_RETURN_TO_LAUNCH = 20
     NAV_LAND = 21
     NAV_TAKEOFF = 22
+    NAV_LOITER_TO_ALT = 31
+    NAV_VTOL_TAKEOFF = 84
+    NAV_VTOL_LAND = 85
     DO_CHANGE_SPEED = 178
+    DO_LAND_START = 189
     DO_SET_CAM_TRIGG_DIST = 206
+    DO_VTOL_TRANSITION = 3000
 
 
 NAV_COMMANDS = frozenset({Command.NAV_WAYPOINT, Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND,
-                          Command.NAV_TAKEOFF})
+                          Command.NAV_TAKEOFF, Command.NAV_LOITER_TO_ALT, Command.NAV_VTOL_TAKEOFF,
+                          Command.NAV_VTOL_LAND})
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,338 @@
+"""Fly one fixed wing's or VTOL's mission items: a kinematic aircraft steered as ArduPlane steers it.
+
+The aircraft flies at its airspeed (no wind: ground speed), between ``min_speed`` and ``max_speed``, and turns
+by banking: the L1 guidance of ArduPlane's ``AP_L1_Control`` gives a lateral acceleration towards a point one
+L1 distance ahead on the track from the previous waypoint to the next, the bank follows its demand with a
+first-order lag and is limited to ``roll_limit``, and the heading turns at ``g tan(bank) / v``. A waypoint is
+reached as ArduPlane reaches it: within ``min(wp_radius, L1) * min(1, turn / 90 degrees)`` of it, or once past
+the line through it square to the track. So a line is captured with the overshoot the guidance shows, and
+a turn is flown with the radius the bank allows, not on the spot. Altitude moves towards each waypoint's in
+proportion to the leg flown, within the climb and sink rates.
+
+Take-off: NAV_TAKEOFF rolls along the take-off heading to ``min_speed`` and climbs straight ahead at
+``takeoff_pitch`` (at most ``climb_rate``) to its altitude; NAV_VTOL_TAKEOFF climbs vertically at
+``hover_climb``, then the aircraft turns on the spot to its next waypoint and accelerates to flying speed
+(the transition). Landing: NAV_LAND glides from the previous waypoint's altitude to the touch-down point
+and rolls out; NAV_VTOL_LAND brakes to a hover over its point (the back transition) and descends. Times
+count from the take-off command, every step ``dt`` long (the integration step, 0.1 s).
+
+The camera counts (track state ``"scanning"``) only on a sweep leg flown with less than
+:data:`sim.wing.LEVEL_BANK_DEG` of bank; a banked sweep leg is ``"turning"`` like the turns between lines.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from sim.flight import SAMPLE_DT, Flight, Track, finish_time, visits_of
+from sim.items import Command, MissionItem
+from sim.wing import LEVEL_BANK_DEG, G, Wing
+
+#: integration step, s
+DT = 0.1
+#: a flight longer than this, s, is refused (a waypoint the guidance never reaches)
+MAX_FLIGHT_S = 48 * 3600.0
+#: leg kinds (MissionItem.kind) of a fixed wing -> state of the track while flying them
+WING_STATE_OF_KIND = {"takeoff": "takeoff", "transit": "transit", "sweep": "scanning", "turn": "turning",
+                      "wing_turn": "turning", "return": "returning", "land": "landing", "": "transit"}
+_LEVEL = math.tan(math.radians(LEVEL_BANK_DEG))
+
+
+class _Aircraft:
+    """The integrated state and the sampled track of one flight."""
+
+    def __init__(self, wing: Wing, home, heading: float, speed: float, dt: float):
+        self.wing, self.dt = wing, dt
+        self.x, self.y, self.z = float(home[0]), float(home[1]), 0.0
+        self.psi, self.v, self.bank = float(heading), 0.0, 0.0
+        self.commanded = wing.speed(speed)
+        self.t = 0.0
+        self.samples: list[tuple] = []
+        self.state, self.region = "takeoff", ""
+        self.alpha = 1.0 - math.exp(-dt / wing.roll_tau)
+
+    def record(self, vertical: float = 0.0) -> None:
+        state = self.state
+        if state == "scanning" and abs(math.tan(self.bank)) >= _LEVEL:
+            state = "turning"
+        self.samples.append((self.t, self.x, self.y, self.z, math.hypot(self.v, vertical), state, self.region))
+
+    def _advance(self, turn_accel: float, climb: float) -> None:
+        wing, dt = self.wing, self.dt
+        limit = math.radians(wing.roll_limit)
+        demand = max(-limit, min(limit, math.atan(turn_accel / G)))
+        self.bank += (demand - self.bank) * self.alpha
+        self.psi += G * math.tan(self.bank) / max(self.v, 1.0) * dt
+        self.psi = (self.psi + math.pi) % (2 * math.pi) - math.pi
+        step = wing.speed_accel * dt
+        self.v += max(-step, min(step, self.commanded - self.v))
+        self.x += self.v * math.cos(self.psi) * dt
+        self.y += self.v * math.sin(self.psi) * dt
+        self.z = max(self.z + climb * dt, 0.0)
+        self.t += dt
+        self.record(climb)
+        if self.t > MAX_FLIGHT_S:
+            raise ValueError(f"the aircraft did not reach its waypoint in {MAX_FLIGHT_S / 3600:g} h of flight")
+
+    def _climb(self, target_z: float) -> float:
+        w = self.wing
+        return max(-w.sink_rate, min(w.climb_rate, (target_z - self.z) / max(self.dt, 1.0)))
+
+    def l1_accel(self, a, b) -> float:
+        """Lateral acceleration m/s^2 (positive turns left) tracking the leg ``a -> b`` (ArduPlane's
+        ``update_waypoint``)."""
+        wing, v = self.wing, max(self.v, 1.0)
+        l1 = wing.l1_distance(v)
+        vx, vy = v * math.cos(self.psi), v * math.sin(self.psi)
+        abx, aby = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(abx, aby)
+        if length < 0.1:
+            return self._towards(b, vx, vy, l1)
+        ux, uy = abx / length, aby / length
+        rx, ry = self.x - a[0], self.y - a[1]
+        from_a = math.hypot(rx, ry)
+        along = rx * ux + ry * uy
+        if from_a > l1 and along / max(from_a, 1.0) < -0.7071:
+            return self._towards(a, vx, vy, l1)
+        if along > length + 3 * v:
+            return self._towards(b, vx, vy, l1)
+        cross = ux * ry - uy * rx                      # left of the track, m
+        nu2 = math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
+        nu1 = math.asin(max(-0.7071, min(0.7071, cross / l1)))
+        nu = max(-math.pi / 2, min(math.pi / 2, -(nu1 + nu2)))
+        return 4 * wing.l1_damping ** 2 * v * v / l1 * math.sin(nu)
+
+    def _towards(self, point, vx, vy, l1) -> float:
+        dx, dy = point[0] - self.x, point[1] - self.y
+        nu = math.atan2(vx * dy - vy * dx, vx * dx + vy * dy)
+        nu = max(-math.pi / 2, min(math.pi / 2, nu))
+        v2 = vx * vx + vy * vy
+        return 4 * self.wing.l1_damping ** 2 * v2 / l1 * math.sin(nu)
+
+    # -- phases ------------------------------------------------------------------------------------------
+    def leg(self, a, b, after) -> None:
+        """Fly from waypoint ``a`` (x, y, z) to ``b`` until it counts as reached; ``after`` is the waypoint
+        flown to next (None: an unknown turn, counted as 90 degrees)."""
+        wing = self.wing
+        abx, aby = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(abx, aby)
+        turn = math.pi / 2
+        if after is not None and length > 0.1:
+            bcx, bcy = after[0] - b[0], after[1] - b[1]
+            if math.hypot(bcx, bcy) > 0.1:
+                turn = abs(math.atan2(abx * bcy - aby * bcx, abx * bcx + aby * bcy))
+        while True:
+            accept = min(wing.wp_radius, wing.l1_distance(max(self.v, 1.0))) * min(1.0, turn / (math.pi / 2))
+            dx, dy = self.x - b[0], self.y - b[1]
+            if math.hypot(dx, dy) <= accept or (length > 0.1 and dx * abx + dy * aby > 0):
+                return
+            progress = 1.0 if length <= 0.1 else min(max(((self.x - a[0]) * abx + (self.y - a[1]) * aby)
+                                                         / length ** 2, 0.0), 1.0)
+            self._advance(self.l1_accel(a, b), self._climb(a[2] + (b[2] - a[2]) * progress))
+
+    def wait(self, seconds: float) -> None:
+        end = self.t + seconds
+        while self.t < end - 1e-9:
+            self.t = min(self.t + self.dt, end)
+            self.record()
+
+    def runway_takeoff(self, z: float) -> None:
+        wing = self.wing
+        self.wait(wing.takeoff_delay)
+        while self.v < wing.min_speed - 1e-9:
+            self.v = min(self.v + wing.takeoff_accel * self.dt, wing.min_speed)
+            self.x += self.v * math.cos(self.psi) * self.dt
+            self.y += self.v * math.sin(self.psi) * self.dt
+            self.t += self.dt
+            self.record()
+        pitch = math.radians(wing.takeoff_pitch)
+        while self.z < z - 1e-6:
+            self._advance(0.0, min(wing.climb_rate, self.v * math.sin(pitch), (z - self.z) / self.dt))
+
+    def vertical(self, z: float, rate: float) -> None:
+        while abs(self.z - z) > 1e-6:
+            step = max(-rate * self.dt, min(rate * self.dt, z - self.z))
+            self.z = z if abs(z - self.z - step) < 1e-9 else self.z + step
+            self.t += self.dt
+            self.record(step / self.dt)
+
+    def transition(self, towards) -> None:
+        """From a hover, face ``towards`` and accelerate to flying speed along it."""
+        self.psi = math.atan2(towards[1] - self.y, towards[0] - self.x)
+        self.bank = 0.0
+        while self.v < self.wing.min_speed - 1e-9:
+            gain = self.wing.transition_accel * self.dt
+            self.v = min(self.v + gain, self.wing.min_speed)
+            self.x += self.v * math.cos(self.psi) * self.dt
+            self.y += self.v * math.sin(self.psi) * self.dt
+            self.t += self.dt
+            self.record()
+
+    def runway_landing(self, a, point) -> None:
+        """Glide from ``a`` (x, y, z) down to ``point`` (x, y) and roll out to a stop."""
+        wing = self.wing
+        self.commanded = wing.min_speed
+        length = max(math.hypot(point[0] - a[0], point[1] - a[1]), 1.0)
+        while self.z > 1e-6:
+            along = ((self.x - a[0]) * (point[0] - a[0]) + (self.y - a[1]) * (point[1] - a[1])) / length
+            left = max(length - along, 0.0)
+            target = a[2] * left / length
+            climb = max(-wing.sink_rate, min(0.0, (target - self.z) / self.dt))
+            if left <= 0.0:
+                climb = -min(wing.sink_rate, self.z / self.dt)
+            self._advance(self.l1_accel(a, point), climb)
+        self.bank = 0.0
+        while self.v > 1e-9:
+            self.v = max(self.v - wing.landing_decel * self.dt, 0.0)
+            self.x += self.v * math.cos(self.psi) * self.dt
+            self.y += self.v * math.sin(self.psi) * self.dt
+            self.t += self.dt
+            self.record()
+        self.wait(wing.disarm_delay)
+
+    def vtol_landing(self, a, point) -> None:
+        """Fly towards ``point`` (x, y), brake to a hover over it and descend vertically."""
+        wing = self.wing
+        while True:
+            gap = math.hypot(point[0] - self.x, point[1] - self.y)
+            if gap <= self.v ** 2 / (2 * wing.transition_decel) or gap < 1.0:
+                break
+            self._advance(self.l1_accel(a, point), self._climb(a[2]))
+        self.bank = 0.0
+        while self.v > 1e-9:
+            gap = math.hypot(point[0] - self.x, point[1] - self.y)
+            decel = max(self.v ** 2 / (2 * max(gap, 0.5)), 0.0) if gap > 0.5 else wing.transition_decel * 4
+            self.v = max(self.v - min(decel, 4 * wing.transition_decel) * self.dt, 0.0)
+            self.psi = math.atan2(point[1] - self.y, point[0] - self.x) if gap > 0.5 else self.psi
+            self.x += self.v * math.cos(self.psi) * self.dt
+            self.y += self.v * math.sin(self.psi) * self.dt
+            self.t += self.dt
+            self.record()
+        if self.z > wing.hover_land_alt:
+            self.vertical(wing.hover_land_alt, wing.hover_descent)
+        self.vertical(0.0, wing.hover_land_speed)
+        self.wait(wing.disarm_delay)
+
+
+def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.0, 0.0), heading: float = 0.0,
+             uav: str = "", sample_dt: float = SAMPLE_DT, start=None, dt: float = DT) -> Flight:
+    """Fly ``items`` (local metres, altitudes above home) with the fixed-wing model.
+
+    Parameters
+    ----------
+    items
+        the mission: take-off (NAV_TAKEOFF or NAV_VTOL_TAKEOFF), waypoints, speed changes, landing.
+    wing
+        the aircraft's parameters.
+    speed
+        the airspeed flown until the first DO_CHANGE_SPEED, m/s.
+    home
+        take-off point, local m.
+    heading
+        the heading the aircraft stands at (and takes off along), radians counter-clockwise from east.
+    start
+        ``(x, y, z, heading rad, speed m/s)`` to start in flight instead (how a pass is timed on its own):
+        the items then begin with the leg from there.
+    sample_dt
+        spacing of the track samples, s.
+    """
+    craft = _Aircraft(wing, home, heading, speed, dt)
+    hovering, airborne, landed = False, False, False
+    if start is not None:
+        craft.x, craft.y, craft.z, craft.psi, craft.v = (float(v) for v in start)
+        airborne = True
+    here = (craft.x, craft.y, craft.z)
+    craft.record()
+    nav = [k for k, item in enumerate(items) if item.is_nav]
+    times = np.full(len(items), math.nan)
+    land_start = next((k for k, item in enumerate(items) if item.command == Command.DO_LAND_START), None)
+    index = 0
+    visited_rtl = False
+    while index < len(items):
+        item = items[index]
+        command = item.command
+        craft.state = WING_STATE_OF_KIND.get(item.kind, "transit")
+        craft.region = (item.region or "") if craft.state in ("scanning", "turning") else ""
+        if command == Command.DO_CHANGE_SPEED:
+            if item.params[1] > 0:
+                craft.commanded = wing.speed(float(item.params[1]))
+        elif command == Command.NAV_TAKEOFF:
+            craft.state = "takeoff"
+            if not airborne:
+                craft.runway_takeoff(item.z)
+                airborne = True
+            here = (craft.x, craft.y, craft.z)
+        elif command == Command.NAV_VTOL_TAKEOFF:
+            craft.state = "takeoff"
+            if not airborne:
+                craft.wait(wing.takeoff_delay)
+                craft.vertical(item.z, wing.hover_climb)
+                airborne, hovering = True, True
+            here = (craft.x, craft.y, craft.z)
+        elif command == Command.NAV_WAYPOINT:
+            target = (item.x, item.y, item.z if item.z != 0 else craft.z)
+            if not airborne:
+                craft.runway_takeoff(target[2])
+                airborne = True
+                here = (craft.x, craft.y, craft.z)
+            if hovering:
+                craft.transition(target)
+                hovering = False
+                here = (craft.x, craft.y, craft.z)
+            following = next((items[k] for k in nav if k > index), None)
+            after = None
+            if following is not None and following.command in (Command.NAV_WAYPOINT, Command.NAV_LAND,
+                                                               Command.NAV_VTOL_LAND):
+                after = (following.x, following.y)
+            craft.leg(here, target, after)
+            here = target
+        elif command in (Command.NAV_LAND, Command.NAV_VTOL_LAND):
+            craft.state = "landing"
+            if airborne:
+                if hovering:
+                    craft.transition((item.x, item.y))
+                    hovering = False
+                if command == Command.NAV_LAND:
+                    craft.runway_landing(here, (item.x, item.y))
+                else:
+                    craft.vtol_landing(here, (item.x, item.y))
+                landed = True
+            times[index] = craft.t
+            break
+        elif command == Command.NAV_RETURN_TO_LAUNCH:
+            craft.state = "returning"
+            if airborne and land_start is not None and not visited_rtl:
+                times[index] = craft.t
+                visited_rtl = True
+                index = land_start
+                continue
+            if airborne:
+                target = (float(home[0]), float(home[1]), craft.z)
+                craft.leg(here, target, None)
+            times[index] = craft.t
+            break
+        times[index] = craft.t
+        index += 1
+    return _flight(items, craft, times, landed, uav, sample_dt)
+
+
+def _flight(items, craft: _Aircraft, times: np.ndarray, landed: bool, uav: str, sample_dt: float) -> Flight:
+    t, x, y, z, speed, state, region = (np.array(v) for v in zip(*craft.samples))
+    t, x, y, z, speed = (v.astype(float) for v in (t, x, y, z, speed))
+    bucket = np.floor(t / max(sample_dt, craft.dt) + 1e-9)
+    changed = np.ones(len(t), bool)
+    changed[1:] = (bucket[1:] != bucket[:-1]) | (state[1:] != state[:-1]) | (region[1:] != region[:-1])
+    changed[:-1] |= (state[:-1] != state[1:]) | (region[:-1] != region[1:])
+    changed[-1] = True
+    keep = np.flatnonzero(changed)
+    track = Track(t=t[keep], x=x[keep], y=y[keep], z=z[keep], speed=speed[keep], state=state[keep].astype(str),
+                  region=region[keep].astype(str))
+    takeoff = next((float(tt) for item, tt in zip(items, times)
+                    if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF) and np.isfinite(tt)), 0.0)
+    return Flight(uav=uav, item_times=times, takeoff_s=takeoff, finish_s=finish_time(items, times),
+                  landed_s=float(craft.t) if landed else math.nan,
+                  distance_m=float(np.hypot(np.diff(x), np.diff(y)).sum()), regions=visits_of(items, times),
+                  track=track)

@@ -1,0 +1,117 @@
+"""The fixed-wing and VTOL model (sim.fixed_wing): it turns by banking, reaches waypoints as ArduPlane does,
+captures lines, takes off and lands as its airframe does, and its camera only counts level."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sim.fixed_wing import fly_wing
+from sim.items import Command, MissionItem
+from sim.wing import G, Wing
+
+WING = Wing(min_speed=13.0, max_speed=24.0, max_bank=35.0)
+
+
+def waypoint(x, y, z=60.0, kind="transit", region=None):
+    return MissionItem(Command.NAV_WAYPOINT, x, y, z, kind=kind, region=region)
+
+
+def test_a_turn_is_flown_banked_on_a_radius_no_tighter_than_the_roll_limit_allows():
+    """A right-angle corner at 20 m/s: the heading turns gradually, and the track's curvature never exceeds
+    g tan(roll_limit) / v^2 (a multirotor would turn on the spot)."""
+    items = [waypoint(600, 0), waypoint(600, 600)]
+    flight = fly_wing(items, WING, speed=20.0, start=(0, 0, 60, 0.0, 20.0), sample_dt=0.1)
+    t = flight.track
+    heading = np.unwrap(np.arctan2(np.diff(t.y), np.diff(t.x)))
+    step = np.hypot(np.diff(t.x), np.diff(t.y))
+    moving = step > 0.5
+    curvature = np.abs(np.diff(heading)) / step[1:]
+    tightest = G * math.tan(math.radians(WING.roll_limit)) / 20.0 ** 2
+    assert curvature[moving[1:]].max() <= tightest * 1.05
+    assert heading[-1] - heading[0] == pytest.approx(math.pi / 2, abs=0.15)
+
+
+def test_a_collinear_waypoint_counts_when_passed_and_a_corner_one_early():
+    """ArduPlane's rule: a waypoint on a straight line is reached at its finish line; one at a 90-degree corner
+    up to min(wp_radius, L1 distance) before it."""
+    straight = fly_wing([waypoint(500, 0), waypoint(1000, 0)], WING, speed=20.0, start=(0, 0, 60, 0.0, 20.0),
+                        sample_dt=0.1)
+    corner = fly_wing([waypoint(500, 0), waypoint(500, 500)], WING, speed=20.0, start=(0, 0, 60, 0.0, 20.0),
+                      sample_dt=0.1)
+    assert straight.item_times[0] == pytest.approx(500 / 20.0, abs=0.15)
+    early = min(WING.wp_radius, WING.l1_distance(20.0))
+    assert corner.item_times[0] == pytest.approx((500 - early) / 20.0, abs=0.3)
+
+
+def test_a_line_is_captured_from_an_offset_with_an_overshoot_and_then_held():
+    """Starting 40 m beside a line heading along it, the guidance crosses the line (overshoot) and then holds
+    it within 0.5 m."""
+    flight = fly_wing([waypoint(1, 0), waypoint(3000, 0)], WING, speed=20.0, start=(0, 40, 60, 0.0, 20.0),
+                      sample_dt=0.1)
+    t = flight.track
+    assert t.y.min() < 0.0                       # it overshoots the line
+    assert np.abs(t.y[t.x > 1500]).max() < 0.5   # and settles on it
+
+
+def test_the_camera_counts_only_on_level_flight():
+    """A sweep leg entered across its line is flown banked at first: those samples are 'turning', the level
+    ones 'scanning'."""
+    items = [waypoint(0, 300, kind="sweep", region="a")]
+    flight = fly_wing(items, WING, speed=20.0, start=(-200, 0, 60, 0.0, 20.0), sample_dt=0.1)
+    states = set(flight.track.state)
+    assert {"scanning", "turning"} <= states
+
+
+def test_a_runway_take_off_climbs_straight_ahead_and_a_landing_ends_on_the_ground_at_its_point():
+    """NAV_TAKEOFF climbs along the standing heading without turning; NAV_LAND glides to its point, rolls out
+    and disarms."""
+    heading = math.radians(30.0)
+    items = [MissionItem(Command.NAV_TAKEOFF, 0, 0, 60, params=(15, 0, 0, 0), kind="takeoff"),
+             waypoint(1500, 1500), waypoint(-600 * math.cos(heading), -600 * math.sin(heading), 30, kind="return"),
+             MissionItem(Command.NAV_LAND, 0, 0, 0, kind="land")]
+    flight = fly_wing(items, WING, speed=20.0, heading=heading, sample_dt=0.1)
+    t = flight.track
+    climb = t.state == "takeoff"
+    bearing = np.arctan2(t.y[climb][-1], t.x[climb][-1])
+    assert bearing == pytest.approx(heading, abs=1e-6)
+    assert t.z[climb].max() == pytest.approx(60.0, abs=0.5)
+    assert math.isfinite(flight.landed_s) and t.z[-1] == 0.0
+    assert math.hypot(t.x[-1], t.y[-1]) < 250.0   # touched down near its point and rolled out
+
+
+def test_a_vtol_climbs_vertically_transitions_and_lands_vertically_on_its_point():
+    """NAV_VTOL_TAKEOFF rises without moving sideways; the aircraft then flies as a wing; NAV_VTOL_LAND brakes to
+    a hover over the point and descends onto it."""
+    items = [MissionItem(Command.NAV_VTOL_TAKEOFF, 0, 0, 50, kind="takeoff"), waypoint(800, 0, 50),
+             waypoint(800, 800, 50), waypoint(0, 300, 50, kind="return"),
+             MissionItem(Command.NAV_VTOL_LAND, 0, 0, 0, kind="land")]
+    flight = fly_wing(items, WING, speed=20.0, sample_dt=0.1)
+    t = flight.track
+    rising = (t.state == "takeoff") & (t.z > 0)
+    assert np.abs(t.x[rising]).max() < 1e-9 and np.abs(t.y[rising]).max() < 1e-9
+    assert flight.item_times[0] == pytest.approx(WING.takeoff_delay + 50 / WING.hover_climb, abs=0.2)
+    assert math.hypot(t.x[-1], t.y[-1]) < 2.0 and t.z[-1] == 0.0
+    assert math.isfinite(flight.landed_s)
+
+
+def test_commanded_speeds_are_clipped_to_the_airspeed_range():
+    """DO_CHANGE_SPEED below min_speed flies at min_speed (a wing cannot fly slower)."""
+    items = [MissionItem(Command.DO_CHANGE_SPEED, params=(0, 5.0, -1, 0)), waypoint(3000, 0)]
+    flight = fly_wing(items, WING, speed=20.0, start=(0, 0, 60, 0.0, 20.0), sample_dt=0.1)
+    assert flight.track.speed[-1] == pytest.approx(WING.min_speed, abs=1e-6)
+
+
+@pytest.mark.parametrize("bank", [0.0, 75.0, -5.0])
+def test_a_bank_outside_0_to_75_degrees_is_refused(bank):
+    """max_bank must lie in (0, 75) degrees."""
+    with pytest.raises(ValueError, match="max_bank"):
+        Wing(min_speed=12.0, max_speed=20.0, max_bank=bank)
+
+
+def test_the_turn_radius_follows_the_bank_or_is_given():
+    """r = v^2 / (g tan(bank)); a given turn_radius replaces it."""
+    assert Wing(max_bank=30.0).radius(20.0) == pytest.approx(400 / (G * math.tan(math.radians(30))))
+    assert Wing(turn_radius=90.0).radius(20.0) == 90.0
