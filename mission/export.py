@@ -39,7 +39,8 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
                   dji: bool = False) -> dict[str, str | bytes]:
     """File name -> text of every mission file (``.waypoints`` and ``.plan`` per flying UAV, ``mission.geojson``),
     and the bytes of ``<uav>.kmz`` (DJI WPML, :mod:`mission.formats.wpml`) for every flying UAV marked ``format: dji``
-    (every one with ``dji``; each needs a DJI camera, :func:`dji_refusal`).
+    (every multirotor with ``dji``; each needs a DJI camera, :func:`dji_refusal`). DJI waylines fly multirotors
+    only: a fixed wing or VTOL never gets one.
 
     A UAV with an ``endurance`` gets one pair per sortie, ``<uav>-<k>.waypoints`` / ``.plan`` (k = 1, 2, ...).
 
@@ -55,7 +56,7 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
         for name, flight in mission_flights(m):
             files[f"{name}.waypoints"] = wpl_text(origin, flight.items, home=m.home)
             files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware), indent=4) + "\n"
-            if dji or getattr(m.uav, "format", None) == "dji":
+            if (dji or getattr(m.uav, "format", None) == "dji") and not m.uav.fixed_wing:
                 from mission.formats.wpml import kmz_bytes
 
                 files[f"{name}.kmz"] = kmz_bytes(origin, flight)
@@ -201,12 +202,15 @@ def write_files(directory: Path, files: dict[str, str | bytes]) -> list[Path]:
 
 
 def dji_refusal(scenario: Scenario) -> str | None:
-    """Why ``--dji`` cannot write every UAV's KMZ (a UAV without a DJI camera of :data:`mission.model.camera.CAMERAS`
+    """Why ``--dji`` cannot write every multirotor's KMZ (a multirotor without a DJI camera of
+    :data:`mission.model.camera.CAMERAS`
     or faster than DJI's wayline speeds), or None."""
     from mission.model.camera import CAMERAS, MAX_WAYLINE_SPEED
 
     djis = ", ".join(name for name, camera in CAMERAS.items() if camera.dji is not None)
     for uav in scenario.uavs:
+        if uav.fixed_wing:
+            continue
         if uav.camera is None or getattr(uav.camera, "dji", None) is None:
             return f"{uav.id} has no DJI camera ({djis}): mark the DJI UAVs with format: dji instead"
         if uav.max_speed > MAX_WAYLINE_SPEED:
@@ -266,7 +270,7 @@ def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict,
     """The lines of every region whose ``pattern`` plan.json records (flight-time costs chose it with the
     route), rebuilt from its recorded sweep angle: ``{region id: (angle deg, lines [k, 2, 2])}``."""
     from mission.stages.costs import pattern_lines
-    from mission.stages.missions import crosshatch_sweeps
+    from mission.stages.missions import crosshatch_sweeps, wing_pass_patterns
     from mission.stages.sweeps import region_sweeps, sweep_direction
 
     owner = {scenario.regions[k].id: scenario.uavs[i] for i, route in enumerate(routes) for k in route}
@@ -279,8 +283,11 @@ def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict,
             raise PlanFileError(source, f"regions: {str(rid)[:40]!r}", "a pattern needs the region's "
                                                                        "sweep_angle_deg and a UAV flying it")
         region = next(r for r in scenario.regions if r.id == rid)
-        sweeps = region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid]))
-        orders = pattern_lines(sweeps, crosshatch_sweeps(region, owner[rid], sweeps))
+        if owner[rid].fixed_wing:
+            _, orders = wing_pass_patterns(region, owner[rid], sweep_angle=angles[rid])
+        else:
+            sweeps = region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid]))
+            orders = pattern_lines(sweeps, crosshatch_sweeps(region, owner[rid], sweeps))
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(orders):
             raise PlanFileError(source, f"regions: {str(rid)[:40]!r}: pattern",
                                 f"expected 0..{len(orders) - 1}, got {str(index)[:20]}")

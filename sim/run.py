@@ -15,6 +15,7 @@ import numpy as np
 from sim import COVERAGE_MIN
 from sim.airframe import Airframe
 from sim.coverage import coverage_of
+from sim.fixed_wing import fly_wing
 from sim.flight import SAMPLE_DT, Flight, Track, finish_time, fly, visits_of
 
 #: the track's state while a UAV waits on the ground between two sorties
@@ -79,9 +80,10 @@ class SimResult:
 
 
 def airframe_for(scenario, uav) -> Airframe:
-    """The airframe of ``uav``: defaults, overridden by the scenario's ``sim:`` and then the UAV's ``sim:``."""
-    values = {**dict(getattr(scenario, "sim", None) or {}), **dict(getattr(uav, "sim", None) or {})}
-    return Airframe(**values)
+    """The multirotor airframe of ``uav``: defaults, overridden by the scenario's ``sim:`` and then the UAV's
+    ``sim:`` (a fixed wing's ``sim:`` is its wing's)."""
+    own = {} if getattr(uav, "wing", None) is not None else dict(getattr(uav, "sim", None) or {})
+    return Airframe(**{**dict(getattr(scenario, "sim", None) or {}), **own})
 
 
 def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE_DT) -> SimResult:
@@ -93,12 +95,21 @@ def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE
         if getattr(mission, "sorties", ()):
             flights.append(fly_sorties(mission, airframe, sample_dt=sample_dt))
             continue
-        flights.append(fly(mission.items, airframe, max_speed=mission.uav.max_speed, home=mission.home,
-                           uav=mission.uav.id, sample_dt=sample_dt))
+        flights.append(fly_mission(mission.items, mission, airframe, sample_dt=sample_dt))
     widths = {m.uav.id: m.uav.scan_width for m in missions}
     coverage = coverage_of(((f.track, widths[f.uav]) for f in flights), {r.id: r.polygon for r in scenario.regions})
     makespan = max((f.finish_s for f in flights), default=0.0)
     return SimResult(flights=tuple(flights), coverage=coverage, makespan_s=float(makespan), airframes=airframes)
+
+
+def fly_mission(items: Sequence, mission, airframe: Airframe, *, sample_dt: float = SAMPLE_DT) -> Flight:
+    """Fly ``items`` as ``mission``'s UAV flies them: a multirotor with ``airframe``, a fixed wing or VTOL
+    with its wing (:func:`sim.fixed_wing.fly_wing`, standing at the mission's ``heading``)."""
+    uav = mission.uav
+    if getattr(uav, "wing", None) is not None:
+        return fly_wing(items, uav.wing, speed=uav.max_speed, home=mission.home,
+                        heading=getattr(mission, "heading", 0.0), uav=uav.id, sample_dt=sample_dt)
+    return fly(items, airframe, max_speed=uav.max_speed, home=mission.home, uav=uav.id, sample_dt=sample_dt)
 
 
 def fly_sorties(mission, airframe: Airframe, *, sample_dt: float = SAMPLE_DT) -> Flight:
@@ -116,8 +127,7 @@ def fly_sorties(mission, airframe: Airframe, *, sample_dt: float = SAMPLE_DT) ->
                 tracks.append(Track(t=gap, x=np.full(2, mission.home[0]), y=np.full(2, mission.home[1]),
                                     z=np.zeros(2), speed=np.zeros(2), state=np.array([SWAP_STATE] * 2),
                                     region=np.array(["", ""])))
-        flight = fly(sortie.mission.items, airframe, max_speed=uav.max_speed, home=mission.home, uav=uav.id,
-                     sample_dt=sample_dt)
+        flight = fly_mission(sortie.mission.items, mission, airframe, sample_dt=sample_dt)
         items += sortie.mission.items
         times.append(flight.item_times + clock)
         t = flight.track

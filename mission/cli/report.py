@@ -17,6 +17,8 @@ def plan_table(plan: PlanFile | Mapping) -> str:
     columns = [("UAV", "<", lambda u: u.id),
                ("regions in order", "<", lambda u: " -> ".join(u.order) or "(stays at base)"),
                ("finish [min]", ">", lambda u: f"{u.finish_s / 60:.1f}")]
+    if any(u.airframe is not None for u in plan.uavs):
+        columns.insert(1, ("airframe", "<", lambda u: (u.airframe or "multirotor").replace("_", " ")))
     if all(u.waypoints is not None for u in plan.uavs):
         columns += [("items", ">", lambda u: str(u.waypoints)),
                     ("flight [km]", ">", lambda u: f"{u.flight_distance_m / 1000:.2f}"),

@@ -74,11 +74,12 @@ class SortiePlan(DocumentPart):
 class UAVPlan(DocumentPart):
     """One UAV of ``uavs``: its ``order`` of region ids and predicted ``finish_s``; from the mission layer its
     mission item count (``waypoints``), ``flight_distance_m``, ``scan_distance_m``, camera ``survey`` and,
-    with endurances, its ``sorties``."""
+    with endurances, its ``sorties``; ``airframe`` for a fixed wing or VTOL (absent: a multirotor)."""
 
     id: str = required_field()
     order: tuple[str, ...] = required_field(items_of())
     finish_s: float | None = optional_field()
+    airframe: str | None = optional_field()
     waypoints: int | None = optional_field()
     flight_distance_m: float | None = optional_field()
     scan_distance_m: float | None = optional_field()
@@ -272,8 +273,10 @@ class PlanFile(DocumentPart):
         uavs = list(self.uavs)
         for k, (entry, mission) in enumerate(zip(self.uavs, missions)):
             survey = getattr(mission.uav, "survey", None)
+            airframe = getattr(mission.uav, "airframe", "multirotor")
             uavs[k] = dataclasses.replace(
-                entry, waypoints=len(mission.items), flight_distance_m=round(mission.flight_distance_m, 2),
+                entry, airframe=airframe if airframe != "multirotor" else None, waypoints=len(mission.items),
+                flight_distance_m=round(mission.flight_distance_m, 2),
                 scan_distance_m=round(mission.scan_distance_m, 2),
                 survey=Survey.from_document(survey.document()) if survey is not None else entry.survey,
                 sorties=tuple(SortiePlan(regions=tuple(p.name for p in s.parts),

@@ -13,6 +13,7 @@ from mission.errors import PlanFileError
 from mission.inputs.files import read_text
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.limits import MAX_COORDINATE, MAX_ID_LENGTH, MAX_SWEEP_ANGLE, short
+from sim.wing import AIRFRAMES
 
 PLAN_ANGLE_RANGE = (-int(MAX_SWEEP_ANGLE), int(MAX_SWEEP_ANGLE))  # ints: messages say [-360, 360]
 _ID = {"type": "string", "minLength": 1, "maxLength": MAX_ID_LENGTH}
@@ -81,7 +82,8 @@ PLAN_SCHEMA = {
         "uavs": {"type": "array", "items": {
             "type": "object", "required": ["id", "order"],
             "properties": {"id": _ID, "order": {"type": "array", "items": _ID}, "finish_s": _TIME,
-                           "waypoints": _COUNT, "flight_distance_m": _LENGTH, "scan_distance_m": _LENGTH,
+                           "airframe": {"enum": list(AIRFRAMES[1:])}, "waypoints": _COUNT,
+                           "flight_distance_m": _LENGTH, "scan_distance_m": _LENGTH,
                            "survey": _SURVEY,
                            "sorties": {"type": "array", "items": {
                                "type": "object", "required": ["regions"],

@@ -12,11 +12,16 @@ from sim.items import Command, MissionItem
 
 #: ``MAV_TYPE_QUADROTOR``: the generic multirotor QGroundControl plans for
 VEHICLE_QUADROTOR = 2
+#: ``MAV_TYPE`` of each airframe: ``MAV_TYPE_FIXED_WING`` 1, ``MAV_TYPE_VTOL_QUADROTOR`` 20 (QGroundControl's
+#: ``QGCMAVLink::isVTOL`` plans every VTOL type alike), and the generic quadrotor for a multirotor
+VEHICLE_TYPES = {"fixed_wing": 1, "vtol": 20, "multirotor": VEHICLE_QUADROTOR}
 #: ``MAV_FRAME_MISSION``: the frame QGroundControl gives commands without a position
 FRAME_MISSION = 2
 #: QGroundControl altitude mode 1: relative to home
 ALTITUDE_RELATIVE = 1
-_POSITIONED = {Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.NAV_LAND}
+_POSITIONED = {Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.NAV_LAND, Command.NAV_VTOL_TAKEOFF,
+               Command.NAV_VTOL_LAND, Command.NAV_LOITER_TO_ALT}
+_AT_HOME = {Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF}
 
 
 def qgc_plan(origin: Origin, mission: UAVMission, *, firmware: str = "px4") -> dict:
@@ -35,7 +40,7 @@ def qgc_plan(origin: Origin, mission: UAVMission, *, firmware: str = "px4") -> d
             "hoverSpeed": mission.uav.max_speed,
             "items": [_simple_item(origin, item, seq, mission.home) for seq, item in enumerate(mission.items, 1)],
             "plannedHomePosition": [round(home_lat, 8), round(home_lon, 8), round(home_alt, 3)],
-            "vehicleType": VEHICLE_QUADROTOR,
+            "vehicleType": VEHICLE_TYPES[getattr(mission.uav, "airframe", "multirotor")],
             "version": 2,
         },
         "rallyPoints": {"points": [], "version": 2},
@@ -47,7 +52,7 @@ def _simple_item(origin: Origin, item: MissionItem, seq: int, home) -> dict:
     p1, p2, p3, p4 = (float(v) for v in item.params)
     out = {"autoContinue": True, "command": int(item.command), "doJumpId": seq}
     if item.command in _POSITIONED:
-        x, y = (home if item.command == Command.NAV_TAKEOFF else (item.x, item.y))
+        x, y = (home if item.command in _AT_HOME else (item.x, item.y))
         lat, lon, _ = origin.to_geodetic(x, y, 0.0)
         # param4 is yaw: null lets the autopilot keep its heading, as QGroundControl writes it
         out.update({"AMSLAltAboveTerrain": None, "Altitude": float(item.z), "AltitudeMode": ALTITUDE_RELATIVE,

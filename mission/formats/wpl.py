@@ -71,16 +71,18 @@ def wpl_rows(origin: Origin, items: Sequence[MissionItem],
     ``home``: ``(seq, current, frame, command, (p1, p2, p3, p4), lat deg, lon deg, alt m)``, row 0 home
     (absolute altitude). They are what the file holds and what :mod:`mission.fly.link` uploads.
 
-    Take-off is written without a position (the autopilot climbs where it stands), as Mission Planner does.
+    Take-off (NAV_TAKEOFF, NAV_VTOL_TAKEOFF) is written without a position (the autopilot climbs where it
+    stands, a fixed wing along its heading), as Mission Planner does.
     """
     home_lat, home_lon, home_alt = (float(v) for v in origin.to_geodetic(home[0], home[1], 0.0))
     rows = [(0, 1, FRAME_GLOBAL, int(Command.NAV_WAYPOINT), (0.0, 0.0, 0.0, 0.0), home_lat, home_lon, home_alt)]
     for seq, item in enumerate(items, start=1):
-        if item.command in _POSITIONLESS or item.command == Command.NAV_TAKEOFF:
+        if item.command in _POSITIONLESS or item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
             lat = lon = 0.0
         else:
             lat, lon, _ = origin.to_geodetic(item.x, item.y, 0.0)
-        z = 0.0 if item.command in (Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST) else item.z
+        z = 0.0 if item.command in (Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.DO_LAND_START) \
+            else item.z
         rows.append((seq, 0, FRAME_GLOBAL_RELATIVE_ALT, int(item.command), tuple(float(v) for v in item.params),
                      float(lat), float(lon), float(z)))
     return rows
@@ -137,7 +139,9 @@ def read_wpl(path: str | Path) -> WaypointFile:
             x, y = east, north
         if row.command == Command.NAV_RETURN_TO_LAUNCH:
             x, y = 0.0, 0.0
-        kind = {Command.NAV_TAKEOFF: "takeoff", Command.NAV_RETURN_TO_LAUNCH: "return"}.get(row.command, "")
+        kind = {Command.NAV_TAKEOFF: "takeoff", Command.NAV_VTOL_TAKEOFF: "takeoff",
+                Command.NAV_RETURN_TO_LAUNCH: "return", Command.NAV_LAND: "land",
+                Command.NAV_VTOL_LAND: "land"}.get(row.command, "")
         items.append(MissionItem(command=row.command, x=x, y=y, z=_height(row, home), params=row.params, kind=kind))
     return WaypointFile(home=home, items=tuple(items), rows=tuple(rows))
 

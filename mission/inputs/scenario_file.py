@@ -89,6 +89,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
     regions = _cap_scan_speeds(reader, regions, uavs)
+    _check_wing_speeds(reader, regions, uavs)
     _check_sweep_lines(reader, regions, by_id)
     objective = doc.get("objective")
     if objective is not None and objective not in OBJECTIVES:
@@ -106,6 +107,8 @@ def _check_airframes(reader: Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> Non
     from sim.airframe import Airframe
 
     for i, uav in enumerate(uavs):
+        if uav.fixed_wing:  # its wing was checked with it; the scenario's sim: is the multirotors' model
+            continue
         values = {**sim, **uav.sim}
         where = f"uavs[{i}].sim" if uav.sim else "sim"
         try:
@@ -117,6 +120,19 @@ def _check_airframes(reader: Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> Non
             where = f"uavs[{i}].sim.wind" if "wind" in uav.sim else "sim.wind"
             raise reader.fail(where, f"wind of {wind:g} m/s is as strong as or stronger than {uav.id}'s "
                                      f"max_speed {uav.max_speed:g} m/s: it could not fly against it")
+
+
+def _check_wing_speeds(reader: Reader, regions, uavs: tuple[UAV, ...]) -> None:
+    """Refuse a scan speed below a fixed wing's or VTOL's ``min_speed``: it would stall over the field."""
+    for uav in uavs:
+        if not uav.fixed_wing:
+            continue
+        for k, region in enumerate(regions):
+            speed = region.scan_speed.get(uav.id)
+            if speed is not None and speed < uav.wing.min_speed - 1e-9:
+                raise reader.fail(f"regions[{k}].scan_speed.{uav.id}",
+                                  f"{speed:g} m/s over {short(region.id)} is below {uav.id}'s min_speed "
+                                  f"{uav.wing.min_speed:g} m/s (a {uav.airframe} cannot fly slower)")
 
 
 def _check_sweep_lines(reader: Reader, regions, uavs: Mapping[str, UAV]) -> None:
@@ -288,10 +304,31 @@ def _uav_document(u: UAV) -> dict:
         entry["sim"] = _sim_document(u.sim)
     if u.format is not None:
         entry["format"] = u.format
+    if u.fixed_wing:
+        entry.update(_wing_document(u))
     if u.endurance is not None:
         entry.update(endurance=u.endurance, reserve=u.reserve, swap_time=u.swap_time)
         if u.batteries is not None:
             entry["batteries"] = u.batteries
+    return entry
+
+
+def _wing_document(u: UAV) -> dict:
+    """A fixed wing's or VTOL's ``airframe`` and wing keys, as :func:`mission.inputs.uavs.parse_uavs` reads them."""
+    from sim.wing import Wing
+
+    wing, default = u.wing, Wing()
+    entry: dict = {"airframe": u.airframe, "min_speed": wing.min_speed}
+    if wing.turn_radius is not None:
+        entry["turn_radius"] = wing.turn_radius
+    elif wing.max_bank != default.max_bank:
+        entry["max_bank"] = wing.max_bank
+    for key in ("climb_rate", "sink_rate"):
+        if getattr(wing, key) != getattr(default, key):
+            entry[key] = getattr(wing, key)
+    if u.landing_heading is not None:
+        entry["landing_heading"] = u.landing_heading
+    entry["approach_distance"] = u.approach_distance
     return entry
 
 

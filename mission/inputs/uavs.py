@@ -17,13 +17,24 @@ from mission.model.limits import (
     MIN_SPEED,
     short,
 )
-from mission.model.scenario import DEFAULT_RESERVE_SHARE, DEFAULT_SWAP_TIME, UAV, UAV_FORMATS
+from mission.model.scenario import (
+    DEFAULT_APPROACH_DISTANCE,
+    DEFAULT_RESERVE_SHARE,
+    DEFAULT_SWAP_TIME,
+    UAV,
+    UAV_FORMATS,
+)
+from sim.wing import AIRFRAMES, WING_FIELDS, Wing
 
+WING_KEYS = ("min_speed", "max_bank", "turn_radius", "climb_rate", "sink_rate", "landing_heading",
+             "approach_distance")
 UAV_KEYS = {"id", "max_speed", "altitude", "scan_width", "trigger_spacing", "turnaround", "sim", "camera", "survey",
-            "format", "endurance", "reserve", "swap_time", "batteries"}
+            "format", "endurance", "reserve", "swap_time", "batteries", "airframe", *WING_KEYS}
 UAV_REQUIRED = ("altitude", "id", "max_speed", "scan_width")
 #: most ``batteries`` a UAV may list
 MAX_BATTERIES = 1000
+#: largest turn radius a fixed wing may turn with at its max_speed, m
+MAX_TURN_RADIUS = 2000.0
 
 
 def parse_uavs(reader: Reader, value, survey: Mapping | None = None) -> tuple[UAV, ...]:
@@ -42,16 +53,19 @@ def parse_uavs(reader: Reader, value, survey: Mapping | None = None) -> tuple[UA
         fmt = item.get("format")
         if fmt is not None and fmt not in UAV_FORMATS:
             raise reader.fail(f"{where}.format", f"expected one of {', '.join(UAV_FORMATS)}, got {short(fmt)}")
-        uavs.append(UAV(id=uid, max_speed=reader.number(item["max_speed"], f"{where}.max_speed", minimum=MIN_SPEED,
-                                                         maximum=MAX_SPEED),
+        max_speed = reader.number(item["max_speed"], f"{where}.max_speed", minimum=MIN_SPEED, maximum=MAX_SPEED)
+        uavs.append(UAV(id=uid, max_speed=max_speed,
                         altitude=altitude,
                         scan_width=width,
                         trigger_spacing=trigger,
                         turnaround=reader.number(item.get("turnaround", 0.0), f"{where}.turnaround", minimum=0.0,
                                                  maximum=MAX_LENGTH),
-                        sim=parse_sim(reader, item["sim"], f"{where}.sim") if "sim" in item else {},
+                        sim=_parse_uav_sim(reader, item, where),
                         camera=camera, survey=geometry, format=fmt,
-                        **_parse_battery(reader, item, where)))
+                        **_parse_battery(reader, item, where), **_parse_airframe(reader, item, where, max_speed)))
+        if fmt == "dji" and uavs[-1].fixed_wing:
+            raise reader.fail(f"{where}.format", f"dji: DJI waylines fly multirotors only, and {short(uid)} is a "
+                                                 f"{uavs[-1].airframe}")
         if fmt == "dji":
             _check_dji(reader, uavs[-1], where)
     if survey is not None and not any(u.camera is not None for u in uavs):
@@ -145,3 +159,68 @@ def _parse_battery(reader: Reader, item: Mapping, where: str) -> dict:
     return {"endurance": endurance, "reserve": reserve, "swap_time": swap, "batteries": batteries}
 
 
+
+
+def _parse_uav_sim(reader: Reader, item: Mapping, where: str) -> dict:
+    """A UAV's ``sim:`` overrides: multirotor model fields (:class:`sim.airframe.Airframe`), or for a fixed
+    wing or VTOL the fixed-wing model's (:class:`sim.wing.Wing`; checked with the UAV's wing)."""
+    if "sim" not in item:
+        return {}
+    if item.get("airframe", "multirotor") == "multirotor":
+        return parse_sim(reader, item["sim"], f"{where}.sim")
+    own = set(WING_FIELDS) - {"min_speed", "max_speed", "max_bank", "turn_radius", "climb_rate", "sink_rate"}
+    values = reader.mapping(item["sim"], f"{where}.sim", own)
+    return {key: reader.number(raw, f"{where}.sim.{key}", minimum=0.0, maximum=MAX_SIM_VALUE)
+            for key, raw in values.items()}
+
+
+def _parse_airframe(reader: Reader, item: Mapping, where: str, max_speed: float) -> dict:
+    """``airframe`` and, for a fixed wing or VTOL, its :class:`sim.wing.Wing` and landing: ``min_speed``
+    (required), ``max_bank`` (degrees, default 30) or ``turn_radius`` (m), ``climb_rate`` and ``sink_rate``
+    (m/s), ``landing_heading`` (degrees clockwise from north) and ``approach_distance`` (m, default 300)."""
+    airframe = item.get("airframe", "multirotor")
+    if airframe not in AIRFRAMES:
+        raise reader.fail(f"{where}.airframe", f"expected one of {', '.join(AIRFRAMES)}, got {short(airframe)}")
+    if airframe == "multirotor":
+        for key in WING_KEYS:
+            if key in item:
+                raise reader.fail(f"{where}.{key}", "is for a fixed wing or VTOL: give airframe: fixed_wing or vtol")
+        return {}
+    if "min_speed" not in item:
+        raise reader.fail(f"{where}.min_speed", f"missing: a {airframe} needs its slowest safe airspeed (m/s)")
+    min_speed = reader.number(item["min_speed"], f"{where}.min_speed", minimum=MIN_SPEED, maximum=MAX_SPEED)
+    if min_speed > max_speed:
+        raise reader.fail(f"{where}.min_speed", f"{min_speed:g} m/s exceeds max_speed {max_speed:g} m/s")
+    if "max_bank" in item and "turn_radius" in item:
+        raise reader.fail(f"{where}.turn_radius", "give max_bank or turn_radius, not both")
+    values: dict = {"min_speed": min_speed, "max_speed": max_speed}
+    if "max_bank" in item:
+        bank = reader.number(item["max_bank"], f"{where}.max_bank")
+        if not 0 < bank < 75:
+            raise reader.fail(f"{where}.max_bank", f"{bank:g} degrees: a bank must be in (0, 75) degrees")
+        values["max_bank"] = bank
+    if "turn_radius" in item:
+        values["turn_radius"] = reader.number(item["turn_radius"], f"{where}.turn_radius", positive=True,
+                                              maximum=MAX_TURN_RADIUS)
+    for key in ("climb_rate", "sink_rate"):
+        if key in item:
+            values[key] = reader.number(item[key], f"{where}.{key}", minimum=MIN_SPEED, maximum=MAX_SPEED)
+    sim = item.get("sim") if isinstance(item.get("sim"), Mapping) else {}
+    try:
+        wing = Wing(**values, **{k: v for k, v in sim.items() if k in WING_FIELDS})
+    except ValueError as exc:
+        raise reader.fail(f"{where}.sim", str(exc)) from None
+    radius = wing.radius(max_speed)
+    if radius > MAX_TURN_RADIUS:
+        raise reader.fail(f"{where}.{'turn_radius' if 'turn_radius' in item else 'max_bank'}",
+                          f"turns on a {radius:.0f} m radius at max_speed {max_speed:g} m/s: no region is flown with "
+                          f"turns wider than {MAX_TURN_RADIUS:g} m")
+    heading = None
+    if "landing_heading" in item:
+        heading = reader.number(item["landing_heading"], f"{where}.landing_heading", minimum=0.0)
+        if heading >= 360:
+            raise reader.fail(f"{where}.landing_heading", f"{heading:g}: a heading in [0, 360) degrees clockwise from "
+                                                          "north")
+    approach = reader.number(item.get("approach_distance", DEFAULT_APPROACH_DISTANCE), f"{where}.approach_distance",
+                             positive=True, maximum=MAX_LENGTH)
+    return {"airframe": airframe, "wing": wing, "landing_heading": heading, "approach_distance": approach}

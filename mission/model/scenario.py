@@ -22,6 +22,8 @@ DEFAULT_RESERVE_SHARE = 0.2
 DEFAULT_SWAP_TIME = 120.0
 #: mission file formats a UAV may ask for beyond the MAVLink ones every UAV gets
 UAV_FORMATS = ("dji",)
+#: ``approach_distance`` when not given, m
+DEFAULT_APPROACH_DISTANCE = 300.0
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,11 @@ class UAV:
     route in sorties of at most ``endurance - reserve`` s (``reserve`` s kept unused, default 20 % of the
     endurance), with ``swap_time`` s on the ground between them and at most ``batteries`` sorties (None:
     unlimited).
+
+    ``airframe`` is ``multirotor`` (the default), ``fixed_wing`` or ``vtol``. A fixed wing or VTOL has a
+    ``wing`` (:class:`sim.wing.Wing`: its airspeed range, the bank or radius it turns with, its climb and sink
+    rates) and lands along ``landing_heading`` (degrees clockwise from north, None: the mission layer's
+    default) from ``approach_distance`` m out.
     """
 
     id: str
@@ -56,6 +63,15 @@ class UAV:
     reserve: float = 0.0
     swap_time: float = DEFAULT_SWAP_TIME
     batteries: int | None = None
+    airframe: str = "multirotor"
+    wing: object | None = None
+    landing_heading: float | None = None
+    approach_distance: float = DEFAULT_APPROACH_DISTANCE
+
+    @property
+    def fixed_wing(self) -> bool:
+        """True for a fixed wing or a VTOL (it flies its survey and transits as a fixed wing)."""
+        return self.airframe != "multirotor"
 
     @property
     def budget(self) -> float:

@@ -24,6 +24,13 @@ import shapely
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.sweeps import CoverageTime, Sweeps, best_sweeps, flying_order, region_sweeps, sweep_direction
+from mission.stages.wing_missions import (
+    WingCoverageTime,
+    landing_heading,
+    mission_ends,
+    wing_patterns,
+    wing_route_items,
+)
 from planner import Plan
 from sim import profile
 from sim.airframe import Airframe
@@ -98,6 +105,9 @@ class UAVMission:
     flight_distance_m: float
     scan_distance_m: float
     sorties: tuple = ()
+    heading: float = 0.0
+    """the heading a fixed wing stands at before its take-off (it takes off along it), radians
+    counter-clockwise from east."""
 
 
 def build_missions(scenario: Scenario, plan: Plan, *, sweep_angle: float | Mapping[str, float] | None = None,
@@ -124,16 +134,22 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     if angle is not None:
         return region_sweeps(region.polygon, uav.scan_width, sweep_direction(angle))
-    return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), float(region.scan_speed[uav.id]))
+    speed = float(region.scan_speed[uav.id])
+    if uav.fixed_wing:
+        return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
+                               uav.wing.run_in(speed))
+    return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), speed)
 
 
 @lru_cache(maxsize=128)
-def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float) -> Sweeps:
+def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float, radius: float | None = None,
+                    run: float = 0.0) -> Sweeps:
     """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed, lines read-only.
     Kept for the next asks (at most 128, about 80 MB with the largest regions the limits allow): a plan costs
     every UAV on every region, then builds the missions of the pairs it chose, and a re-plan in flight, a
     ``refly`` or a benchmark's next planner asks for the same pairs again; the direction search is slow."""
-    sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, CoverageTime(speed))
+    objective = CoverageTime(speed) if radius is None else WingCoverageTime(speed, radius, run)
+    sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, objective)
     for cell in sweeps.cells:
         cell.flags.writeable = False
     return sweeps
@@ -171,6 +187,8 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
     home = (float(scenario.base[0]), float(scenario.base[1]))
     if len(route) == 0:
         return UAVMission(uav=uav, home=home, items=(), passes=(), flight_distance_m=0.0, scan_distance_m=0.0)
+    if uav.fixed_wing:
+        return _wing_mission(scenario, uav, route, sweep_angle=sweep_angle, lines_for=lines_for)
     z, airframe = uav.altitude, airframe_for(scenario, uav)
     items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), speed_item(uav.max_speed, home, z)]
     passes, here = [], home
@@ -197,6 +215,49 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan)
+
+
+def wing_pass_patterns(region: Region, uav: UAV, *, sweep_angle: float | None = None) -> tuple[float, tuple]:
+    """``(sweep angle deg, flying orders [k, 2, 2])`` a fixed wing or VTOL may fly ``region``'s pass in
+    (:func:`mission.stages.wing_missions.wing_patterns`); a crosshatch region's orders go on with the second
+    pass's fastest order from where the first ends."""
+    sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle)
+    speed = float(region.scan_speed[uav.id])
+    radius, run = uav.wing.radius(speed), uav.wing.run_in(speed)
+    orders = wing_patterns(sweeps.cells, radius, run)
+    second = crosshatch_sweeps(region, uav, sweeps)
+    if second is not None and len(second.lines):
+        follow = wing_patterns(second.cells, radius, run)
+        orders = tuple(np.concatenate([o, min(follow, key=lambda f: float(np.linalg.norm(f[0, 0] - o[-1, 1])))])
+                       for o in orders)
+    return float(sweeps.angle_deg), orders
+
+
+def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for) -> UAVMission:
+    """A fixed wing's or VTOL's :class:`UAVMission` (:mod:`mission.stages.wing_missions`): each region's
+    order from ``lines_for`` or, else, the one whose first run-in is nearest to where the aircraft comes from."""
+    home = (float(scenario.base[0]), float(scenario.base[1]))
+    chosen, here = [], np.asarray(mission_ends(scenario, uav).climbed.plane[:2])
+    angles = {}
+    for j in route:
+        region = scenario.regions[j]
+        if lines_for is not None and region.id in lines_for:
+            angle, lines = lines_for[region.id]
+        else:
+            angle, orders = wing_pass_patterns(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
+            lines = min(orders, key=lambda o: float(np.linalg.norm(o[0, 0] - here)))
+        chosen.append((region, lines))
+        angles[region.id] = float(angle)
+        here = lines[-1, 1]
+    items, _ = wing_route_items(scenario, uav, chosen)
+    passes = tuple(RegionPass(region=region.id, angle_deg=angles[region.id], entry=_point(lines[0, 0]),
+                              exit=_point(lines[-1, 1]),
+                              sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
+                              turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id]))
+                   for region, lines in chosen)
+    flight, scan = path_distances(items, home)
+    return UAVMission(uav=uav, home=home, items=tuple(items), passes=passes, flight_distance_m=flight,
+                      scan_distance_m=scan, heading=landing_heading(scenario, uav))
 
 
 def pass_items(region: Region, uav: UAV, lines: np.ndarray,
@@ -287,7 +348,7 @@ def path_distances(items, home: tuple[float, float]) -> tuple[float, float]:
         there = np.asarray(home if item.command == Command.NAV_RETURN_TO_LAUNCH else (item.x, item.y), float)
         leg = float(np.linalg.norm(there - here))
         flight += leg
-        if item.kind in ("sweep", "turn"):
+        if item.kind in ("sweep", "turn", "wing_turn"):
             scan += leg
         here = there
     return flight, scan

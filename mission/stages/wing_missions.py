@@ -1,0 +1,371 @@
+"""Missions a turn-limited aircraft can fly: the fixed wing's and the VTOL's take-off, passes, transits, landing.
+
+Stage 3 of ``polygon -> cells -> sweeps -> route -> items`` for a UAV whose ``airframe`` is ``fixed_wing`` or
+``vtol``, local metres and altitudes above home. Such an aircraft neither stops nor turns on the spot:
+
+- every sweep line is flown level and at speed: it starts a *run-in* after the turn that leads onto it ends
+  and a *run-out* before the next turn starts (:meth:`sim.wing.Wing.run_in`), both outside the camera's
+  part of the line;
+- between lines it turns on Dubins paths of the radius its bank gives at the scan speed (a U-turn where the
+  lines are at least two radii apart, else a bulb turn); where the spacing is under two radii the lines
+  may be flown out of order, every ``k``-th line first (:func:`line_orders`), whichever order flies
+  fastest;
+- transits are Dubins paths at ``Vmax_i`` from the pose the aircraft is in to the next region's first run-in,
+  written as waypoints every :data:`ARC_STEP_DEG` degrees along their arcs;
+- a fixed wing takes off along its runway heading (NAV_TAKEOFF, its climb pitch) and lands straight in on
+  ``landing_heading``: DO_LAND_START, a waypoint where the glide starts, another ``approach_distance``
+  before the touch-down and NAV_LAND at the base. A VTOL takes off vertically (NAV_VTOL_TAKEOFF), flies as
+  a fixed wing and lands vertically at the base (NAV_VTOL_LAND) after a straight braking leg.
+
+The camera runs on the lines only (DO_SET_CAM_TRIGG_DIST on at each line's start, 0 at its end) and the speed
+changes are airspeeds (DO_CHANGE_SPEED speed type 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from mission.model.scenario import UAV, Region, Scenario
+from sim.dubins import path_lengths, shortest_path
+from sim.fixed_wing import fly_wing
+from sim.items import Command, MissionItem
+from sim.wing import Wing
+
+#: DO_CHANGE_SPEED speed type 0 = airspeed
+SPEED_TYPE_AIRSPEED = 0.0
+#: most degrees of arc between two waypoints of a turn
+ARC_STEP_DEG = 30.0
+#: most lines skipped between two flown one after the other (alternate transects)
+MAX_SKIP = 8
+#: the VTOL's braking leg before its vertical landing, s of flight beyond the braking distance
+BRAKE_MARGIN_S = 3.0
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Where an aircraft is and where it heads: local m, altitude m above home, heading radians
+    counter-clockwise from east."""
+
+    x: float
+    y: float
+    z: float
+    heading: float
+
+    @property
+    def plane(self) -> np.ndarray:
+        """``[3]`` ``(x, y, heading)``, the Dubins pose."""
+        return np.array([self.x, self.y, self.heading])
+
+
+def landing_heading(scenario: Scenario, uav: UAV) -> float:
+    """The heading ``uav`` lands along (and takes off along), radians counter-clockwise from east: its
+    ``landing_heading`` (degrees clockwise from north), else from the base towards the middle of the fields."""
+    if uav.landing_heading is not None:
+        return math.radians(90.0 - uav.landing_heading)
+    base = np.asarray(scenario.base, float)
+    centres = np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]
+    towards = centres.mean(axis=0) - base
+    return float(math.atan2(towards[1], towards[0])) if np.hypot(*towards) > 1.0 else 0.0
+
+
+def speed_item(speed: float, at, z: float, region: str | None = None) -> MissionItem:
+    """DO_CHANGE_SPEED to an airspeed, m/s."""
+    return MissionItem(Command.DO_CHANGE_SPEED, at[0], at[1], z, params=(SPEED_TYPE_AIRSPEED, float(speed), -1.0, 0.0),
+                       region=region)
+
+
+def _trigger(spacing: float, at, z: float, region: str) -> MissionItem:
+    return MissionItem(Command.DO_SET_CAM_TRIGG_DIST, at[0], at[1], z,
+                       params=(float(spacing), 0.0, 1.0 if spacing > 0 else 0.0, 0.0), region=region)
+
+
+def dubins_waypoints(start: Pose, end: Pose, radius: float, *, kind: str, region: str | None = None,
+                     include_end: bool = True) -> list[MissionItem]:
+    """The waypoints of the shortest Dubins path ``start -> end`` of ``radius`` m: every :data:`ARC_STEP_DEG`
+    along its arcs and at the end of its straight part; altitude from ``start.z`` to ``end.z`` in proportion
+    to the distance flown."""
+    path = shortest_path(start.plane, end.plane, radius)
+    marks, at = [], 0.0
+    for letter, length in zip(path.word, path.segments):
+        if length <= 1e-6:
+            continue
+        if letter == "S":
+            marks.append(at + length)
+        else:
+            steps = max(1, math.ceil(length / radius / math.radians(ARC_STEP_DEG) - 1e-9))
+            marks.extend(at + length * np.arange(1, steps + 1) / steps)
+        at += length
+    if not include_end and marks:
+        marks = marks[:-1]
+    if not marks:
+        return []
+    poses = path.pose_at(np.array(marks))
+    total = max(path.length, 1e-9)
+    return [MissionItem(Command.NAV_WAYPOINT, float(p[0]), float(p[1]), float(start.z + (end.z - start.z) * d / total),
+                        kind=kind, region=region) for p, d in zip(poses, marks)]
+
+
+@dataclass(frozen=True)
+class WingCoverageTime:
+    """Objective: seconds a fixed wing takes over a region's sweeps at ``speed`` m/s, turning on ``radius`` m
+    with ``run`` m of run-in and run-out per line: the lines, their runs and per turn a U-turn (spacing at
+    least two radii), else the shorter of a bulb turn and a turn over every ``k``-th line."""
+
+    speed: float
+    radius: float
+    run: float
+
+    def __call__(self, sweeps) -> float:
+        total = 0.0
+        for lines in sweeps.cells:
+            if not len(lines):
+                continue
+            length = float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum())
+            total += length + 2 * self.run * len(lines) + (len(lines) - 1) * self.turn(_spacing(lines))
+        return total / self.speed
+
+    def turn(self, spacing: float) -> float:
+        """Length m of one turn between lines ``spacing`` m apart."""
+        r = self.radius
+        if not math.isfinite(spacing):
+            return 0.0
+        if spacing >= 2 * r:
+            return math.pi * r + spacing - 2 * r
+        bulb = float(path_lengths(np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, spacing, math.pi]]), r)[0, 0])
+        skip = math.ceil(2 * r / max(spacing, 1e-9))
+        return min(bulb, math.pi * r + skip * spacing - 2 * r)
+
+
+# -- the lines ----------------------------------------------------------------------------------------------
+
+def line_orders(count: int, skip: int) -> list[list[int]]:
+    """Orders that fly each of ``count`` parallel lines once, consecutive lines ``skip`` apart where they can:
+    for ``skip = 1`` the plain serpentine; else every ``skip``-th line first, then the next phase, phases
+    alternately back and forth (``0, 2, 4, 5, 3, 1``) or all forwards (``0, 2, 4, 1, 3, 5``)."""
+    if skip <= 1 or count <= 2:
+        return [list(range(count))]
+    phases = [list(range(p, count, skip)) for p in range(skip)]
+    zigzag = [line for p, phase in enumerate(phases) for line in (phase if p % 2 == 0 else phase[::-1])]
+    forwards = [line for phase in phases for line in phase]
+    return [zigzag, forwards] if zigzag != forwards else [zigzag]
+
+
+def _line_poses(lines: np.ndarray, run: float) -> tuple[np.ndarray, np.ndarray]:
+    """``[k, 3]`` run-in poses (a ``run`` before each line's start, heading along it) and ``[k, 3]`` run-out
+    poses (``run`` past its end) of lines ``[k, 2, 2]`` as flown."""
+    d = lines[:, 1] - lines[:, 0]
+    length = np.linalg.norm(d, axis=1)
+    unit = np.divide(d, length[:, None], out=np.tile([1.0, 0.0], (len(d), 1)), where=length[:, None] > 0)
+    heading = np.arctan2(unit[:, 1], unit[:, 0])
+    entry = np.column_stack([lines[:, 0] - run * unit, heading])
+    leave = np.column_stack([lines[:, 1] + run * unit, heading])
+    return entry, leave
+
+
+def turn_length(lines: np.ndarray, radius: float, run: float) -> float:
+    """Length m of the turns between consecutive ``lines`` ``[k, 2, 2]`` (flying order): Dubins paths from
+    each run-out to the next run-in."""
+    if len(lines) < 2:
+        return 0.0
+    entry, leave = _line_poses(lines, run)
+    pairs = path_lengths(leave[:-1], entry[1:], radius)
+    return float(np.trace(pairs))
+
+
+def cell_order(lines: np.ndarray, radius: float, run: float) -> np.ndarray:
+    """One cell's lines ``[k, 2, 2]`` (across the sweep direction, each along it) in the flying order with the
+    shortest turns: of :func:`line_orders` for every skip up to :data:`MAX_SKIP`, each line flown the other
+    way from the one before. Ties go to the smaller skip."""
+    best, best_length = None, math.inf
+    for skip in range(1, min(MAX_SKIP, max(len(lines) - 1, 1)) + 1):
+        for order in line_orders(len(lines), skip):
+            flown = lines[order].copy()
+            flown[1::2] = flown[1::2, ::-1]
+            length = turn_length(flown, radius, run)
+            if length < best_length - 1e-6:
+                best, best_length = flown, length
+        if skip > 1 and skip * _spacing(lines) > 2 * radius + 1e-6:
+            break
+    return best if best is not None else lines.copy()
+
+
+def _spacing(lines: np.ndarray) -> float:
+    if len(lines) < 2:
+        return math.inf
+    return float(np.linalg.norm(np.mean(lines[1:, 0] - lines[:-1, 0], axis=0)))
+
+
+def wing_patterns(cells: Sequence[np.ndarray], radius: float, run: float) -> tuple[np.ndarray, ...]:
+    """The flying orders ``[k, 2, 2]`` a fixed wing's pass over a region may take: each cell in its fastest
+    turn order (:func:`cell_order`), the cells one after another, and that whole order backwards, from
+    each end and each way (up to four, duplicates dropped)."""
+    ordered = [cell_order(c, radius, run) for c in cells if len(c)]
+    if not ordered:
+        return ()
+    variants = []
+    for cells_order in (ordered, [c[::-1, ::-1] for c in ordered[::-1]]):
+        for flip in (False, True):
+            chain = [c[:, ::-1] if flip else c for c in cells_order]
+            variants.append(np.concatenate(chain))
+    out, seen = [], set()
+    for v in variants:
+        key = v.round(6).tobytes()
+        if key not in seen:
+            seen.add(key)
+            out.append(np.ascontiguousarray(v))
+    return tuple(out)
+
+
+# -- the items ----------------------------------------------------------------------------------------------
+
+def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[MissionItem], Pose, Pose]:
+    """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), from its first run-in
+    point (the transit's end, not among the items) to its last run-out point, and the poses there."""
+    wing: Wing = uav.wing
+    speed = float(region.scan_speed[uav.id])
+    z, rid, run, radius = uav.altitude, region.id, wing.run_in(speed), wing.radius(speed)
+    entry, leave = _line_poses(lines, run)
+    items = [speed_item(speed, entry[0, :2], z, rid)]
+    for k, (start, end) in enumerate(lines):
+        if k:
+            items += dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]), Pose(*entry[k, :2], z, entry[k, 2]),
+                                      radius, kind="wing_turn", region=rid)
+        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn", region=rid))
+        if uav.trigger_spacing:
+            items.append(_trigger(uav.trigger_spacing, start, z, rid))
+        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, end), z, kind="sweep", region=rid))
+        if uav.trigger_spacing:
+            items.append(_trigger(0.0, end, z, rid))
+        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=rid))
+    items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid))
+    return items, Pose(*map(float, entry[0, :2]), z, float(entry[0, 2])), Pose(*map(float, leave[-1, :2]), z,
+                                                                               float(leave[-1, 2]))
+
+
+@dataclass(frozen=True)
+class Ends:
+    """How one aircraft leaves the ground and comes back to it.
+
+    Attributes
+    ----------
+    takeoff
+        the items up to the end of the climb (and the speed change to ``Vmax_i``).
+    climbed
+        the pose the climb ends in (a VTOL's heading is free: the heading of its first transit).
+    takeoff_s
+        the climb's duration from the take-off command, s.
+    climbed_speed
+        the airspeed at the climb's end, m/s (0 for a VTOL's hover).
+    approach
+        the pose the landing sequence starts from (DO_LAND_START's first waypoint).
+    landing
+        the landing items from that pose on (DO_LAND_START first).
+    landing_s
+        their duration from the approach pose to disarmed, s.
+    """
+
+    takeoff: tuple[MissionItem, ...]
+    climbed: Pose
+    takeoff_s: float
+    climbed_speed: float
+    approach: Pose
+    landing: tuple[MissionItem, ...]
+    landing_s: float
+
+
+def mission_ends(scenario: Scenario, uav: UAV) -> Ends:
+    """The take-off and landing of ``uav`` at the scenario's base (computed once per aircraft)."""
+    return _ends(uav, tuple(float(v) for v in scenario.base), landing_heading(scenario, uav))
+
+
+@lru_cache(maxsize=64)
+def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
+    wing: Wing = uav.wing
+    z, vmax = uav.altitude, uav.max_speed
+    unit = np.array([math.cos(heading), math.sin(heading)])
+    if uav.airframe == "vtol":
+        takeoff = (MissionItem(Command.NAV_VTOL_TAKEOFF, *home, z, kind="takeoff"),)
+        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading)
+        climbed = Pose(*home, z, heading)
+        brake = wing.speed(vmax) ** 2 / (2 * wing.transition_decel) + BRAKE_MARGIN_S * wing.speed(vmax)
+        start = np.asarray(home) - unit * brake
+        approach = Pose(*map(float, start), z, heading)
+        landing = (MissionItem(Command.DO_LAND_START, *home, 0.0),
+                   MissionItem(Command.NAV_WAYPOINT, *approach.plane[:2], z, kind="return"),
+                   MissionItem(Command.NAV_VTOL_LAND, *home, 0.0, kind="land"))
+    else:
+        takeoff = (MissionItem(Command.NAV_TAKEOFF, *home, z, params=(wing.takeoff_pitch, 0.0, 0.0, 0.0),
+                               kind="takeoff"),)
+        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading)
+        end = flight.track
+        climbed = Pose(float(end.x[-1]), float(end.y[-1]), z, heading)
+        slope = math.tan(math.radians(wing.glide_slope))
+        glide = max(uav.approach_distance, z / slope)
+        start = np.asarray(home) - unit * glide
+        final = np.asarray(home) - unit * uav.approach_distance
+        approach = Pose(*map(float, start), z, heading)
+        landing = (MissionItem(Command.DO_LAND_START, *home, 0.0),
+                   MissionItem(Command.NAV_WAYPOINT, *approach.plane[:2], z, kind="return"),
+                   MissionItem(Command.NAV_WAYPOINT, *map(float, final), z * uav.approach_distance / glide,
+                               kind="return"),
+                   MissionItem(Command.NAV_LAND, *home, 0.0, kind="land"))
+    takeoff = (*takeoff, speed_item(vmax, home, z))
+    down = fly_wing(landing, wing, speed=vmax, home=home, start=(approach.x, approach.y, z, heading, wing.speed(vmax)))
+    return Ends(takeoff=takeoff, climbed=climbed, takeoff_s=float(flight.item_times[0]),
+                climbed_speed=0.0 if uav.airframe == "vtol" else float(flight.track.speed[-1]), approach=approach,
+                landing=landing, landing_s=float(down.landed_s))
+
+
+def first_pose(ends: Ends, uav: UAV, target: Pose) -> Pose:
+    """Where the first transit starts: a fixed wing's climb-out end; a VTOL faces ``target`` and starts
+    from its transition's end (:meth:`sim.wing.Wing` ``min_speed`` reached)."""
+    if uav.airframe != "vtol":
+        return ends.climbed
+    c = ends.climbed
+    dx, dy = target.x - c.x, target.y - c.y
+    heading = math.atan2(dy, dx) if math.hypot(dx, dy) > 1 else c.heading
+    run = uav.wing.min_speed ** 2 / (2 * uav.wing.transition_accel)
+    return Pose(c.x + run * math.cos(heading), c.y + run * math.sin(heading), c.z, heading)
+
+
+def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]]
+                     ) -> tuple[list[MissionItem], list[tuple[Pose, Pose]]]:
+    """The whole mission of a fixed wing or VTOL flying ``passes`` (region, lines in flying order) in order:
+    take-off, per pass a Dubins transit to its first run-in and the pass, a Dubins transit to the landing's
+    approach, the landing. Also each pass's (entry, exit) pose."""
+    ends = mission_ends(scenario, uav)
+    wing: Wing = uav.wing
+    radius = wing.radius(uav.max_speed)
+    items = list(ends.takeoff)
+    poses = []
+    here: Pose | None = None
+    for region, lines in passes:
+        flown, entry, leave = wing_pass_items(region, uav, lines)
+        if here is None:
+            here = first_pose(ends, uav, entry)
+            if uav.airframe == "vtol":
+                items.append(MissionItem(Command.NAV_WAYPOINT, here.x, here.y, here.z, kind="transit"))
+        items += dubins_waypoints(here, entry, radius, kind="transit")
+        items += flown
+        poses.append((entry, leave))
+        here = leave
+    if here is None:
+        return [], []
+    items += dubins_waypoints(here, ends.approach, radius, kind="return", include_end=False)
+    items += ends.landing
+    return items, poses
+
+
+def pattern_pose_arrays(lines_list: Sequence[np.ndarray], run: float) -> tuple[np.ndarray, np.ndarray]:
+    """``[P, 3]`` entry (first run-in) and ``[P, 3]`` exit (last run-out) Dubins poses of patterns."""
+    entries, exits = [], []
+    for lines in lines_list:
+        entry, leave = _line_poses(lines, run)
+        entries.append(entry[0])
+        exits.append(leave[-1])
+    return np.array(entries).reshape(-1, 3), np.array(exits).reshape(-1, 3)

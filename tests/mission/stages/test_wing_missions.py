@@ -1,0 +1,150 @@
+"""Fixed-wing and VTOL missions (mission.stages.wing_missions) and their costs: flyable lines and turns, the
+airframe's own take-off and landing, and predicted times that are the simulated ones."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import SCENARIOS
+
+from mission.inputs.scenario_file import load_scenario
+from mission.pipeline import plan_mission
+from mission.stages.wing_missions import cell_order, line_orders, turn_length
+from sim.items import Command
+
+MIXED = SCENARIOS / "mixed-fleet.yaml"
+
+
+@pytest.fixture(scope="module")
+def planned():
+    return plan_mission(load_scenario(MIXED))
+
+
+@pytest.mark.parametrize("count, skip", [(1, 3), (2, 2), (7, 1), (7, 2), (9, 3), (10, 4)])
+def test_line_orders_fly_every_line_once(count, skip):
+    """Every order of alternate transects visits each line exactly once."""
+    for order in line_orders(count, skip):
+        assert sorted(order) == list(range(count))
+
+
+def test_lines_closer_than_two_radii_are_flown_out_of_order_when_that_turns_shorter():
+    """Ten lines 30 m apart for a 60 m radius: the chosen order skips lines and its turns are shorter than the
+    serpentine's bulb turns (compared on the same Dubins lengths)."""
+    lines = np.array([[[0.0, 30.0 * k], [800.0, 30.0 * k]] for k in range(10)])
+    chosen = cell_order(lines, radius=60.0, run=100.0)
+    serpentine = lines.copy()
+    serpentine[1::2] = serpentine[1::2, ::-1]
+    assert turn_length(chosen, 60.0, 100.0) < turn_length(serpentine, 60.0, 100.0)
+    gaps = np.abs(np.diff(chosen[:, 0, 1]))
+    assert gaps.max() > 30.0 + 1e-6
+    assert sorted(chosen[:, 0, 1].round(6)) == sorted(lines[:, 0, 1].round(6))
+
+
+def test_lines_wider_apart_than_two_radii_keep_the_serpentine():
+    """Lines 200 m apart for a 60 m radius are flown in order with U-turns."""
+    lines = np.array([[[0.0, 200.0 * k], [800.0, 200.0 * k]] for k in range(6)])
+    chosen = cell_order(lines, radius=60.0, run=100.0)
+    assert np.allclose(np.diff(chosen[:, 0, 1]), 200.0)
+
+
+def test_a_fixed_wing_takes_off_on_its_runway_and_lands_along_its_landing_heading(planned):
+    """The fixed wing's mission: NAV_TAKEOFF with its climb pitch first; DO_LAND_START, two approach waypoints on
+    the line through the base along landing_heading (60 degrees from north), NAV_LAND at the base last."""
+    mission = next(m for m in planned.missions if m.uav.id == "Wing")
+    items = mission.items
+    assert items[0].command == Command.NAV_TAKEOFF and items[0].params[0] > 0
+    start = [k for k, i in enumerate(items) if i.command == Command.DO_LAND_START]
+    assert len(start) == 1
+    tail = items[start[0]:]
+    assert [i.command for i in tail] == [Command.DO_LAND_START, Command.NAV_WAYPOINT, Command.NAV_WAYPOINT,
+                                         Command.NAV_LAND]
+    heading = math.radians(90 - 60)
+    for item in tail[1:3]:
+        bearing = math.atan2(-item.y, -item.x)   # from the approach point to the base
+        assert bearing == pytest.approx(heading, abs=1e-6)
+    assert tail[1].z > tail[2].z > 0 and (tail[3].x, tail[3].y) == pytest.approx(mission.home)
+
+
+def test_a_vtol_takes_off_and_lands_vertically_at_the_base(planned):
+    """The VTOL's mission starts with NAV_VTOL_TAKEOFF and ends with NAV_VTOL_LAND at the base."""
+    mission = next(m for m in planned.missions if m.uav.id == "VTOL")
+    assert mission.items[0].command == Command.NAV_VTOL_TAKEOFF
+    assert mission.items[-1].command == Command.NAV_VTOL_LAND
+    assert (mission.items[-1].x, mission.items[-1].y) == pytest.approx(mission.home)
+
+
+def test_turn_waypoints_keep_within_the_aircraft_s_turn_radius(planned):
+    """Every waypoint triple of a turn between lines bends no tighter than the turn radius at the scan speed (the
+    Dubins arcs are sampled every 30 degrees: a chord of an arc of radius r)."""
+    for mission in planned.missions:
+        if not mission.uav.fixed_wing:
+            continue
+        for p in mission.passes:
+            r = mission.uav.wing.radius(p.scan_speed)
+            turn = np.array([(i.x, i.y) for i in mission.items
+                             if i.region == p.region and i.command == Command.NAV_WAYPOINT])
+            a, b, c = turn[:-2], turn[1:-1], turn[2:]
+            ab, bc, ca = (np.linalg.norm(u - v, axis=1) for u, v in ((a, b), (b, c), (c, a)))
+            area = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) / 2
+            bent = area > 1e-3
+            circumradius = ab[bent] * bc[bent] * ca[bent] / (4 * area[bent])
+            assert circumradius.min() >= r * (1 - 1e-6)
+
+
+def test_the_camera_triggers_on_the_lines_only():
+    """With a trigger spacing, DO_SET_CAM_TRIGG_DIST switches on right after each line's start waypoint and off
+    right after its end: never during a turn."""
+    from dataclasses import replace
+
+    from mission.stages.missions import uav_mission
+
+    scenario = load_scenario(MIXED)
+    wing = replace(scenario.uavs[0], trigger_spacing=40.0)
+    scenario = replace(scenario, uavs=(wing, *scenario.uavs[1:]))
+    items = uav_mission(scenario, wing, [0]).items
+    on = False
+    for previous, item in zip(items, items[1:]):
+        if item.command == Command.DO_SET_CAM_TRIGG_DIST:
+            starting = item.params[0] > 0
+            assert starting != on
+            assert previous.command == Command.NAV_WAYPOINT
+            assert previous.kind == ("wing_turn" if starting else "sweep")
+            on = starting
+        elif item.command == Command.NAV_WAYPOINT and item.kind == "sweep":
+            assert on
+        elif item.command == Command.NAV_WAYPOINT:
+            assert not on
+
+
+def test_the_predicted_makespan_of_a_mixed_fleet_is_within_2_percent_of_the_simulated(planned):
+    """Fixed wing, VTOL and two multirotors: every UAV's predicted finish is within 2 % of the simulator's, and
+    every region is seen at least 99 % from the simulated tracks."""
+    predicted = {u.id: u.finish_s for u in planned.plan_file.uavs}
+    for flight in planned.simulation.flights:
+        assert flight.finish_s == pytest.approx(predicted[flight.uav], rel=0.02)
+    assert planned.simulation.makespan_s == pytest.approx(planned.plan_file.makespan_s, rel=0.02)
+    assert min(planned.simulation.coverage.values()) >= 0.99
+
+
+def test_no_sweep_line_is_flown_banked(planned):
+    """Over the camera part of every fixed-wing and VTOL sweep line (line start to end, within half a swath of
+    it) under 1 % of the track's samples are banked ('turning'): the run-ins leave the turns behind."""
+    flights = {f.uav: f for f in planned.simulation.flights}
+    for mission in planned.missions:
+        if not mission.uav.fixed_wing:
+            continue
+        t = flights[mission.uav.id].track
+        banked = total = 0
+        for p in mission.passes:
+            for start, end in p.lines:
+                length = float(np.linalg.norm(end - start))
+                u = (end - start) / length
+                rel = np.column_stack([t.x - start[0], t.y - start[1]])
+                along, across = rel @ u, rel @ np.array([-u[1], u[0]])
+                on = (along >= 0) & (along <= length) & (np.abs(across) < mission.uav.scan_width / 2) & (t.z > 1)
+                on &= np.isin(t.state, ("scanning", "turning"))
+                total += int(on.sum())
+                banked += int((on & (t.state == "turning")).sum())
+        assert total > 0 and banked / total < 0.01, (mission.uav.id, banked, total)
