@@ -101,7 +101,7 @@ def state_label(state: str, region: str) -> str:
         return state
     if state == "transit":
         return f"transit to {region}"
-    if state == "turn":
+    if state in ("turn", "turning"):
         return f"turning in {region}"
     return f"{state} {region}"
 

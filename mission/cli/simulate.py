@@ -21,11 +21,12 @@ from sim import COVERAGE_MIN
 def add_simulate_parser(verbs) -> None:
     p = verbs.add_parser(
         "simulate", help="fly a saved plan (DIR/plan.json) or any QGC WPL 110 file through the simulator",
-        description="Fly the missions of DIR/plan.json through the kinematic multirotor model (ArduCopter-like "
-                    "defaults, the scenario's sim: parameters), print model time vs simulated time and coverage, "
-                    "and update the plan.json 'sim' fields; a DIR/<uav>.waypoints that is not the mission plan.json "
-                    "gives is refused, naming its first differing line. With --waypoints FILE, fly one QGC WPL 110 "
-                    f"mission (Mission Planner, QGroundControl, ours) and print the time each item is reached. Exit "
+        description="Fly the missions of DIR/plan.json through the kinematic models (multirotors: ArduCopter-like "
+                    "defaults and the scenario's sim: parameters; fixed wings and VTOLs: ArduPlane-like), print "
+                    "model time vs simulated time and coverage, and update the plan.json 'sim' fields; a "
+                    "DIR/<uav>.waypoints that is not the mission plan.json gives is refused, naming its first "
+                    "differing line. With --waypoints FILE, fly one QGC WPL 110 multirotor mission (Mission Planner, "
+                    "QGroundControl, ours) and print the time each item is reached. Exit "
                     f"status {EXIT_UNDER_COVERED} with --strict when a region is covered less than {COVERAGE_MIN:.0%}.")
     p.add_argument("directory", type=Path, nargs="?", metavar="DIR", help="folder holding plan.json")
     p.add_argument("--scenario", type=Path, default=None,
