@@ -40,11 +40,11 @@ from mission.stages.missions import (
     region_pass_sweeps,
     wing_pass_patterns,
 )
+from mission.stages.patterns import Patterns, Vehicle
 from mission.stages.sweeps import Sweeps, flying_order, serpentine
-from mission.stages.wing_missions import Ends, mission_ends
+from mission.stages.wing_missions import mission_ends
 from planner import Problem
 from sim import profile
-from sim.airframe import Airframe
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
 from sim.items import Command, MissionItem
 from sim.run import airframe_for
@@ -56,59 +56,6 @@ _BLOCK = 64
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
 #: direction search takes a fraction of a second per pair); beyond, pairs are estimated until a plan uses them
 EXACT_PAIRS = 40
-
-
-@dataclass(frozen=True)
-class Patterns:
-    """The ways one UAV can fly one region, ``P`` patterns; points local m, times s.
-
-    Attributes
-    ----------
-    approach, leave
-        ``[P, 2]`` where the transit into the pattern ends and where the transit out starts.
-    time
-        ``[P]`` from the start of the first pattern leg to the end of the last (internal corner blends
-        included).
-    first, last
-        ``[P, 2]`` duration and lost time of the first and the last pattern leg (they blend with the transits).
-    lines
-        per pattern the sweep lines ``[k, 2, 2]`` in flying order (empty for an estimate).
-    angle_deg
-        the sweep direction, degrees counter-clockwise from east.
-    exact
-        True when timed on the exported sweeps, False for the rectangle estimate.
-    """
-
-    approach: np.ndarray
-    leave: np.ndarray
-    time: np.ndarray
-    first: np.ndarray
-    last: np.ndarray
-    lines: tuple[np.ndarray, ...] = ()
-    angle_deg: float = math.nan
-    exact: bool = False
-    entry_heading: np.ndarray | None = None
-    """``[P]`` a fixed wing's heading at ``approach`` and (``exit_heading``) at ``leave``, radians
-    counter-clockwise from east (None for a multirotor)."""
-    exit_heading: np.ndarray | None = None
-
-    def poses(self) -> tuple[np.ndarray, np.ndarray]:
-        """``[P, 3]`` entry and exit Dubins poses ``(x, y, heading)`` of a fixed wing's patterns."""
-        return (np.column_stack([self.approach, self.entry_heading]),
-                np.column_stack([self.leave, self.exit_heading]))
-
-
-@dataclass(frozen=True)
-class Vehicle:
-    """What the cost model needs of one UAV: its scenario entry, airframe, take-off and landing times, s."""
-
-    uav: UAV
-    airframe: Airframe
-    takeoff: float
-    landing: float
-    home: np.ndarray
-    ends: Ends | None = None
-    """a fixed wing's or VTOL's take-off and landing (None for a multirotor)."""
 
 
 @dataclass
@@ -154,10 +101,8 @@ class FlightCosts:
             r, vehicle = self.scenario.regions[region], self.vehicles[uav]
             angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
             if vehicle.ends is not None:
-                angle, orders = wing_pass_patterns(r, vehicle.uav, sweep_angle=angle)
-                none = np.zeros((len(orders), 2))
-                current = Patterns(**wing_costs.pattern_arrays(r, vehicle.uav, orders), first=none, last=none,
-                                   lines=tuple(orders), angle_deg=angle, exact=True)
+                current = wing_costs.exact_patterns(r, vehicle.uav, *wing_pass_patterns(r, vehicle.uav,
+                                                                                          sweep_angle=angle))
             else:
                 sweeps = region_pass_sweeps(r, vehicle.uav, sweep_angle=angle)
                 current = time_patterns(r, vehicle, sweeps)
@@ -199,7 +144,7 @@ class FlightCosts:
         """``([m + 1, m + 1] arc costs with the pattern of the target included, [m] fastest pattern)`` of one UAV
         over the nearest pattern ends (an optimistic estimate where two arcs would need different patterns)."""
         if uav not in self._matrices:
-            build = _wing_arc_matrix if self.vehicles[uav].ends is not None else _arc_matrix
+            build = wing_costs.arc_matrix if self.vehicles[uav].ends is not None else _arc_matrix
             self._matrices[uav] = build(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav])
         return self._matrices[uav]
 
@@ -219,9 +164,9 @@ class FlightCosts:
             return RouteTiming([], {}, 0.0, 0.0)
         patterns = [self.make_exact(uav, k) for k in route]
         if vehicle.ends is not None:
-            steps, returns = _wing_steps(vehicle, patterns, [float(self.scan_speed[uav, k]) for k in route])
+            steps, returns = wing_costs.route_steps(vehicle, patterns, [float(self.scan_speed[uav, k]) for k in route])
         else:
-            steps, returns = _steps(vehicle, patterns, [float(self.scan_speed[uav, k]) for k in route])
+            steps, returns = route_steps(vehicle, patterns, [float(self.scan_speed[uav, k]) for k in route])
         return _route_timing(steps, returns, route, objective)
 
     def chosen_patterns(self, routes: Sequence[Sequence[int]],
@@ -236,7 +181,7 @@ class FlightCosts:
         return out
 
 
-def _steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
+def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
     """A multirotor route's ``steps[s][v, w]`` (pattern ``v`` of the region before, the base for ``s = 0``, to
     the end of pattern ``w``) and the returns ``[P]`` from the last region's patterns."""
     # steps[s][v, w]: from pattern v of the region before (the base for s = 0) to the end of pattern w
@@ -246,21 +191,8 @@ def _steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[floa
     return steps, _return_times(vehicle, patterns[-1].leave)
 
 
-def _wing_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
-    """:func:`_steps` of a fixed wing or VTOL: Dubins transits between the patterns' poses."""
-    uav, ends = vehicle.uav, vehicle.ends
-    entries, _ = patterns[0].poses()
-    steps = [(wing_costs.from_base(uav, ends, entries) + patterns[0].time)[None, :]]
-    for a, b, speed in zip(patterns[:-1], patterns[1:], speeds):
-        _, exits = a.poses()
-        entries, _ = b.poses()
-        steps.append(wing_costs.transit_times(uav, exits[:, None, :], entries[None, :, :], speed) + b.time[None, :])
-    _, exits = patterns[-1].poses()
-    return steps, wing_costs.returns(uav, ends, exits, speeds[-1])
-
-
 def _route_timing(steps, returns, route: Sequence[int], objective: str) -> RouteTiming:
-    """The best pattern per region of a route by dynamic programming over ``steps`` (see :func:`_steps`)."""
+    """The best pattern per region of a route by dynamic programming over ``steps`` (see :func:`route_steps`)."""
     cost, back = steps[0][0], []
     for step in steps[1:]:
         total = cost[:, None] + step
@@ -396,75 +328,6 @@ def pattern_lines(sweeps: Sweeps, second: Sweeps | None = None) -> tuple[np.ndar
     return tuple(orders[:MAX_PATTERNS])
 
 
-def _wing_estimates(scenario: Scenario, vehicle: Vehicle, corners, u, v, long_len, short_len, chord
-                    ) -> list[Patterns]:
-    """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle (lines along the long
-    side, from each corner), timed by :func:`mission.stages.wing_costs.estimate`."""
-    uav = vehicle.uav
-    out = []
-    for k, region in enumerate(scenario.regions):
-        speed = region.scan_speed.get(uav.id, uav.max_speed)
-        speed = max(speed, uav.wing.min_speed)
-        width, run = uav.scan_width, uav.wing.run_in(speed)
-        lines = 1 if short_len[k] <= width else math.ceil((short_len[k] - width) / width - 1e-9) + 1
-        spacing = (short_len[k] - width) / (lines - 1) if lines > 1 else math.inf
-        near = width / 2 if lines > 1 else short_len[k] / 2
-        far = short_len[k] - width / 2 if lines > 1 else short_len[k] / 2
-        offset = (long_len[k] - chord[k]) / 2
-        heading = math.atan2(u[k, 1], u[k, 0])
-        entries, exits = [], []
-        for end_side in (0, 1):
-            for stack_side in (0, 1):
-                across_in, across_out = (near, far) if stack_side == 0 else (far, near)
-                out_end = (1 - end_side) if lines % 2 == 1 else end_side
-                sign_in = 1 if end_side == 0 else -1
-                sign_out = 1 if out_end == 1 else -1
-                start = corners[k, 0] + u[k] * (offset + end_side * chord[k] - sign_in * run) + v[k] * across_in
-                stop = corners[k, 0] + u[k] * (offset + out_end * chord[k] + sign_out * run) + v[k] * across_out
-                entries.append([*start, heading if sign_in > 0 else heading + math.pi])
-                exits.append([*stop, heading if sign_out > 0 else heading + math.pi])
-        entries, exits = np.array(entries), np.array(exits)
-        time = wing_costs.estimate(uav, lines, chord[k], spacing, speed) * (2.0 if region.crosshatch else 1.0)
-        out.append(Patterns(approach=entries[:, :2], leave=exits[:, :2], time=np.full(4, time),
-                            first=np.zeros((4, 2)), last=np.zeros((4, 2)), entry_heading=entries[:, 2],
-                            exit_heading=exits[:, 2]))
-    return out
-
-
-def _wing_arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
-    """:func:`_arc_matrix` of a fixed wing or VTOL: every arc the fastest over the pairs of patterns (Dubins
-    transits between their poses), the fastest pattern times."""
-    m, uav, ends = len(patterns), vehicle.uav, vehicle.ends
-    size = max(len(p.time) for p in patterns)
-    entry = np.full((m, size, 3), np.nan)
-    exit_ = np.full((m, size, 3), np.nan)
-    time = np.full((m, size), np.inf)
-    for k, p in enumerate(patterns):
-        c = len(p.time)
-        entry[k, :c], exit_[k, :c] = p.poses()
-        time[k, :c] = p.time
-    fastest = time.min(axis=1)
-    arcs = np.zeros((m + 1, m + 1))
-    valid = np.isfinite(entry[..., 0])
-    flat_entry = np.where(valid[..., None], entry, 0.0).reshape(-1, 3)
-    takeoff = wing_costs.from_base(uav, ends, flat_entry).reshape(m, size)
-    arcs[0, 1:] = np.where(valid, takeoff + time, np.inf).min(axis=1)
-    speed = np.where(scan_speed > 0, scan_speed, uav.wing.min_speed)
-    flat_exit = np.where(valid[..., None], exit_, 0.0)
-    back = wing_costs.returns(uav, ends, flat_exit.reshape(-1, 3), np.repeat(speed, size)).reshape(m, size)
-    arcs[1:, 0] = np.where(valid, back, np.inf).min(axis=1)
-    block = max(1, _BLOCK * _BLOCK // max(1, m * size * size))
-    safe_entry = np.where(valid[..., None], entry, 0.0)
-    for lo in range(0, m, block):
-        hi = min(lo + block, m)
-        transit = wing_costs.transit_times(uav, flat_exit[lo:hi, :, None, None, :], safe_entry[None, None, :, :, :],
-                                           speed[lo:hi, None, None, None])           # [b, P, m, P]
-        total = transit + time[None, None, :, :]
-        total = np.where(valid[lo:hi, :, None, None] & valid[None, None], total, np.inf)
-        arcs[lo + 1:hi + 1, 1:] = total.min(axis=(1, 3))
-    return arcs, fastest
-
-
 def _rectangle_estimates(scenario: Scenario, vehicles: Sequence[Vehicle]) -> list[list[Patterns]]:
     """Per UAV and region, four patterns estimated on the region's minimum rotated rectangle: lines along its
     long side, spaced as the sweeps are (at most ``W`` apart, the outer ones ``W / 2`` inside), of the mean
@@ -483,7 +346,7 @@ def _rectangle_estimates(scenario: Scenario, vehicles: Sequence[Vehicle]) -> lis
     out = []
     for vehicle in vehicles:
         if vehicle.ends is not None:
-            out.append(_wing_estimates(scenario, vehicle, corners, u, v, long_len, short_len, chord))
+            out.append(wing_costs.estimates(scenario, vehicle, corners, u, v, long_len, short_len, chord))
             continue
         uav, a = vehicle.uav, vehicle.airframe
         width, turn = uav.scan_width, uav.turnaround

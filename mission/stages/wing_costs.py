@@ -10,12 +10,19 @@ flown once.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 
-from mission.model.scenario import UAV, Region
-from mission.stages.wing_missions import Ends, first_pose, pattern_pose_arrays, wing_pass_items
+from mission.model.scenario import UAV, Region, Scenario
+from mission.stages.patterns import Patterns, Vehicle
+from mission.stages.wing_missions import Ends, first_poses, pattern_pose_arrays, wing_pass_items
 from sim.dubins import pair_lengths
 from sim.fixed_wing import fly_wing
+
+#: (exit, entry) pattern pairs whose Dubins transits are computed at once in :func:`arc_matrix`
+_PAIRS = 4096
 
 
 def speed_lag(uav: UAV, from_speed) -> np.ndarray:
@@ -42,30 +49,27 @@ def pass_time(region: Region, uav: UAV, lines: np.ndarray) -> float:
     return float(np.nanmax(flight.item_times)) if len(items) else 0.0
 
 
-def pattern_arrays(region: Region, uav: UAV, orders) -> dict[str, np.ndarray]:
-    """The arrays of :class:`mission.stages.costs.Patterns` for a fixed wing's exact orders ``orders``:
-    entry and exit points and headings, and each order's simulated time."""
+def exact_patterns(region: Region, uav: UAV, angle: float, orders) -> Patterns:
+    """The exact :class:`~mission.stages.patterns.Patterns` of a fixed wing's flying orders ``orders`` at sweep
+    direction ``angle`` (degrees): entry and exit poses, and each order's time as the model flies it."""
     speed = float(region.scan_speed[uav.id])
     entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed))
-    times = np.array([pass_time(region, uav, lines) for lines in orders])
-    return {"approach": entries[:, :2], "leave": exits[:, :2], "time": times, "entry_heading": entries[:, 2],
-            "exit_heading": exits[:, 2]}
+    none = np.zeros((len(orders), 2))
+    return Patterns(approach=entries[:, :2], leave=exits[:, :2],
+                    time=np.array([pass_time(region, uav, lines) for lines in orders]), first=none, last=none,
+                    lines=tuple(orders), angle_deg=angle, exact=True, entry_heading=entries[:, 2],
+                    exit_heading=exits[:, 2])
 
 
 def from_base(uav: UAV, ends: Ends, entries: np.ndarray) -> np.ndarray:
-    """``[P]`` seconds from the take-off command to each entry pose ``[P, 3]``: the climb, the first transit
-    (a VTOL's from its transition towards the entry) and the speed-up."""
-    wing = uav.wing
-    out = np.empty(len(entries))
-    for p, entry in enumerate(entries):
-        if uav.airframe == "vtol":
-            target = type(ends.climbed)(float(entry[0]), float(entry[1]), ends.climbed.z, float(entry[2]))
-            start = first_pose(ends, uav, target)
-            out[p] = ends.takeoff_s + wing.min_speed / wing.transition_accel + float(
-                transit_times(uav, start.plane, entry, wing.min_speed))
-        else:
-            out[p] = ends.takeoff_s + float(transit_times(uav, ends.climbed.plane, entry, ends.climbed_speed))
-    return out
+    """``[P]`` seconds from the take-off command to each entry pose ``[P, 3]``: the climb, a VTOL's transition,
+    the first transit and the speed-up."""
+    starts = first_poses(ends, uav, entries)
+    if uav.airframe == "vtol":
+        wing = uav.wing
+        return ends.takeoff_s + wing.min_speed / wing.transition_accel + transit_times(uav, starts, entries,
+                                                                                       wing.min_speed)
+    return ends.takeoff_s + transit_times(uav, starts, entries, ends.climbed_speed)
 
 
 def returns(uav: UAV, ends: Ends, exits: np.ndarray, from_speed: float) -> np.ndarray:
@@ -93,3 +97,86 @@ def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float)
     objective = WingCoverageTime(speed, wing.radius(speed), wing.run_in(speed))
     turn = objective.turn(spacing) if lines > 1 else 0.0
     return (lines * (chord + 2 * objective.run) + max(lines - 1, 0) * turn) / speed
+
+
+def estimates(scenario: Scenario, vehicle: Vehicle, corners, u, v, long_len, short_len, chord
+                    ) -> list[Patterns]:
+    """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle (lines along the long
+    side, from each corner), timed by :func:`estimate`."""
+    uav = vehicle.uav
+    out = []
+    for k, region in enumerate(scenario.regions):
+        speed = region.scan_speed.get(uav.id, uav.max_speed)
+        speed = max(speed, uav.wing.min_speed)
+        width, run = uav.scan_width, uav.wing.run_in(speed)
+        lines = 1 if short_len[k] <= width else math.ceil((short_len[k] - width) / width - 1e-9) + 1
+        spacing = (short_len[k] - width) / (lines - 1) if lines > 1 else math.inf
+        near = width / 2 if lines > 1 else short_len[k] / 2
+        far = short_len[k] - width / 2 if lines > 1 else short_len[k] / 2
+        offset = (long_len[k] - chord[k]) / 2
+        heading = math.atan2(u[k, 1], u[k, 0])
+        entries, exits = [], []
+        for end_side in (0, 1):
+            for stack_side in (0, 1):
+                across_in, across_out = (near, far) if stack_side == 0 else (far, near)
+                out_end = (1 - end_side) if lines % 2 == 1 else end_side
+                sign_in = 1 if end_side == 0 else -1
+                sign_out = 1 if out_end == 1 else -1
+                start = corners[k, 0] + u[k] * (offset + end_side * chord[k] - sign_in * run) + v[k] * across_in
+                stop = corners[k, 0] + u[k] * (offset + out_end * chord[k] + sign_out * run) + v[k] * across_out
+                entries.append([*start, heading if sign_in > 0 else heading + math.pi])
+                exits.append([*stop, heading if sign_out > 0 else heading + math.pi])
+        entries, exits = np.array(entries), np.array(exits)
+        time = estimate(uav, lines, chord[k], spacing, speed) * (2.0 if region.crosshatch else 1.0)
+        out.append(Patterns(approach=entries[:, :2], leave=exits[:, :2], time=np.full(4, time),
+                            first=np.zeros((4, 2)), last=np.zeros((4, 2)), entry_heading=entries[:, 2],
+                            exit_heading=exits[:, 2]))
+    return out
+
+
+def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
+    """A fixed wing's or VTOL's route as :func:`mission.stages.costs.route_steps` gives a multirotor's: Dubins
+    transits between the patterns' poses."""
+    uav, ends = vehicle.uav, vehicle.ends
+    entries, _ = patterns[0].poses()
+    steps = [(from_base(uav, ends, entries) + patterns[0].time)[None, :]]
+    for a, b, speed in zip(patterns[:-1], patterns[1:], speeds):
+        _, exits = a.poses()
+        entries, _ = b.poses()
+        steps.append(transit_times(uav, exits[:, None, :], entries[None, :, :], speed) + b.time[None, :])
+    _, exits = patterns[-1].poses()
+    return steps, returns(uav, ends, exits, speeds[-1])
+
+
+def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
+    """A fixed wing's or VTOL's ``[m + 1, m + 1]`` arc costs (node 0 the base, column 0 the return; the pattern
+    of the target included), each the fastest over every pair of patterns (Dubins transits between their
+    poses), and its ``[m]`` fastest pattern times."""
+    m, uav, ends = len(patterns), vehicle.uav, vehicle.ends
+    size = max(len(p.time) for p in patterns)
+    entry = np.full((m, size, 3), np.nan)
+    exit_ = np.full((m, size, 3), np.nan)
+    time = np.full((m, size), np.inf)
+    for k, p in enumerate(patterns):
+        c = len(p.time)
+        entry[k, :c], exit_[k, :c] = p.poses()
+        time[k, :c] = p.time
+    fastest = time.min(axis=1)
+    arcs = np.zeros((m + 1, m + 1))
+    valid = np.isfinite(entry[..., 0])
+    safe_entry = np.where(valid[..., None], entry, 0.0)
+    takeoff = from_base(uav, ends, safe_entry.reshape(-1, 3)).reshape(m, size)
+    arcs[0, 1:] = np.where(valid, takeoff + time, np.inf).min(axis=1)
+    speed = np.where(scan_speed > 0, scan_speed, uav.wing.min_speed)
+    flat_exit = np.where(valid[..., None], exit_, 0.0)
+    back = returns(uav, ends, flat_exit.reshape(-1, 3), np.repeat(speed, size)).reshape(m, size)
+    arcs[1:, 0] = np.where(valid, back, np.inf).min(axis=1)
+    block = max(1, _PAIRS // max(1, m * size * size))
+    for lo in range(0, m, block):
+        hi = min(lo + block, m)
+        transit = transit_times(uav, flat_exit[lo:hi, :, None, None, :], safe_entry[None, None, :, :, :],
+                                           speed[lo:hi, None, None, None])           # [b, P, m, P]
+        total = transit + time[None, None, :, :]
+        total = np.where(valid[lo:hi, :, None, None] & valid[None, None], total, np.inf)
+        arcs[lo + 1:hi + 1, 1:] = total.min(axis=(1, 3))
+    return arcs, fastest

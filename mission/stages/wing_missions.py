@@ -321,16 +321,18 @@ def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
                 landing=landing, landing_s=float(down.landed_s))
 
 
-def first_pose(ends: Ends, uav: UAV, target: Pose) -> Pose:
-    """Where the first transit starts: a fixed wing's climb-out end; a VTOL faces ``target`` and starts
-    from its transition's end (:meth:`sim.wing.Wing` ``min_speed`` reached)."""
-    if uav.airframe != "vtol":
-        return ends.climbed
+def first_poses(ends: Ends, uav: UAV, targets: np.ndarray) -> np.ndarray:
+    """``[P, 3]`` Dubins poses where the first transit towards each of ``targets`` ``[P, 3]`` starts: a fixed
+    wing's climb-out end; a VTOL faces the target (its own heading when over it) and starts where its
+    transition reaches ``min_speed``."""
     c = ends.climbed
-    dx, dy = target.x - c.x, target.y - c.y
-    heading = math.atan2(dy, dx) if math.hypot(dx, dy) > 1 else c.heading
+    targets = np.asarray(targets, float).reshape(-1, 3)
+    if uav.airframe != "vtol":
+        return np.tile(c.plane, (len(targets), 1))
+    dx, dy = targets[:, 0] - c.x, targets[:, 1] - c.y
+    heading = np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
     run = uav.wing.min_speed ** 2 / (2 * uav.wing.transition_accel)
-    return Pose(c.x + run * math.cos(heading), c.y + run * math.sin(heading), c.z, heading)
+    return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
 
 
 def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]]
@@ -347,7 +349,8 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     for region, lines in passes:
         flown, entry, leave = wing_pass_items(region, uav, lines)
         if here is None:
-            here = first_pose(ends, uav, entry)
+            x, y, heading = first_poses(ends, uav, entry.plane)[0]
+            here = Pose(float(x), float(y), ends.climbed.z, float(heading))
             if uav.airframe == "vtol":
                 items.append(MissionItem(Command.NAV_WAYPOINT, here.x, here.y, here.z, kind="transit"))
         items += dubins_waypoints(here, entry, radius, kind="transit")

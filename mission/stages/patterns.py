@@ -1,0 +1,67 @@
+"""What the flight-time cost model knows of one UAV and of the ways it can fly one region: the
+:class:`Vehicle` and its :class:`Patterns`, shared by the multirotor's timing (:mod:`mission.stages.costs`)
+and the fixed wing's (:mod:`mission.stages.wing_costs`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mission.model.scenario import UAV
+from mission.stages.wing_missions import Ends
+from sim.airframe import Airframe
+
+
+@dataclass(frozen=True)
+class Patterns:
+    """The ways one UAV can fly one region, ``P`` patterns; points local m, times s.
+
+    Attributes
+    ----------
+    approach, leave
+        ``[P, 2]`` where the transit into the pattern ends and where the transit out starts.
+    time
+        ``[P]`` from the start of the first pattern leg to the end of the last (internal corner blends
+        included).
+    first, last
+        ``[P, 2]`` duration and lost time of the first and the last pattern leg (they blend with the transits).
+    lines
+        per pattern the sweep lines ``[k, 2, 2]`` in flying order (empty for an estimate).
+    angle_deg
+        the sweep direction, degrees counter-clockwise from east.
+    exact
+        True when timed on the exported sweeps, False for the rectangle estimate.
+    """
+
+    approach: np.ndarray
+    leave: np.ndarray
+    time: np.ndarray
+    first: np.ndarray
+    last: np.ndarray
+    lines: tuple[np.ndarray, ...] = ()
+    angle_deg: float = math.nan
+    exact: bool = False
+    entry_heading: np.ndarray | None = None
+    """``[P]`` a fixed wing's heading at ``approach`` and (``exit_heading``) at ``leave``, radians
+    counter-clockwise from east (None for a multirotor)."""
+    exit_heading: np.ndarray | None = None
+
+    def poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """``[P, 3]`` entry and exit Dubins poses ``(x, y, heading)`` of a fixed wing's patterns."""
+        return (np.column_stack([self.approach, self.entry_heading]),
+                np.column_stack([self.leave, self.exit_heading]))
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """What the cost model needs of one UAV: its scenario entry, airframe, take-off and landing times, s."""
+
+    uav: UAV
+    airframe: Airframe
+    takeoff: float
+    landing: float
+    home: np.ndarray
+    ends: Ends | None = None
+    """a fixed wing's or VTOL's take-off and landing (None for a multirotor)."""
