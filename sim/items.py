@@ -66,3 +66,22 @@ class MissionItem:
     @property
     def is_nav(self) -> bool:
         return self.command in NAV_COMMANDS
+
+
+#: DO_CHANGE_SPEED speed types: 0 airspeed (what a fixed wing flies), 1 ground speed (a multirotor's)
+SPEED_TYPE_AIRSPEED = 0.0
+SPEED_TYPE_GROUND = 1.0
+
+
+def speed_item(speed: float, at, z: float, region: str | None = None, *,
+               speed_type: float = SPEED_TYPE_GROUND) -> MissionItem:
+    """DO_CHANGE_SPEED to ``speed`` m/s (throttle -1: unchanged, as Mission Planner writes it) at local ``at``."""
+    return MissionItem(Command.DO_CHANGE_SPEED, at[0], at[1], z, params=(speed_type, float(speed), -1.0, 0.0),
+                       region=region)
+
+
+def trigger_item(spacing: float, at, z: float, region: str | None) -> MissionItem:
+    """DO_SET_CAM_TRIGG_DIST: param1 distance m (0 stops), param2 shutter (0 = default), param3 1 = trigger
+    once at once."""
+    return MissionItem(Command.DO_SET_CAM_TRIGG_DIST, at[0], at[1], z,
+                       params=(float(spacing), 0.0, 1.0 if spacing > 0 else 0.0, 0.0), region=region)

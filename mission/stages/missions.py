@@ -34,11 +34,9 @@ from mission.stages.wing_missions import (
 from planner import Plan
 from sim import profile
 from sim.airframe import Airframe
-from sim.items import Command, MissionItem
+from sim.items import Command, MissionItem, speed_item, trigger_item
 from sim.run import airframe_for
 
-#: DO_CHANGE_SPEED speed type 1 = ground speed; throttle -1 = unchanged (as Mission Planner writes it)
-SPEED_TYPE_GROUND = 1.0
 #: share of a region's area its entry and exit corners may leave unseen before its end lines are run out
 END_LOSS_MAX = 0.005
 
@@ -294,7 +292,7 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray,
     items = [MissionItem(Command.NAV_WAYPOINT, *approach, z, kind="transit", region=region.id),
              speed_item(speed, approach, z, region.id)]
     if trigger:
-        items.append(_trigger(trigger, approach, z, region.id))
+        items.append(trigger_item(trigger, approach, z, region.id))
     for k, (start, end) in enumerate(lines):
         legs = [lines[k - 1, 1] + ahead[k - 1], start - ahead[k]] if k and uav.turnaround else []
         if k or uav.turnaround:
@@ -307,7 +305,7 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray,
         leave = _point(lines[-1, 1] + ahead[-1])
         items.append(MissionItem(Command.NAV_WAYPOINT, *leave, z, kind="turn", region=region.id))
     if trigger:
-        items.append(_trigger(0.0, leave, z, region.id))
+        items.append(trigger_item(0.0, leave, z, region.id))
     items.append(speed_item(uav.max_speed, leave, z, region.id))
     return items, leave
 
@@ -369,15 +367,3 @@ def _angle_for(sweep_angle, region: str) -> float | None:
 
 def _point(p) -> tuple[float, float]:
     return float(p[0]), float(p[1])
-
-
-def speed_item(speed: float, at, z: float, region: str | None = None) -> MissionItem:
-    return MissionItem(Command.DO_CHANGE_SPEED, at[0], at[1], z, params=(SPEED_TYPE_GROUND, float(speed), -1.0, 0.0),
-                       region=region)
-
-
-def _trigger(spacing: float, at, z: float, region: str | None) -> MissionItem:
-    """DO_SET_CAM_TRIGG_DIST: param1 distance m (0 stops), param2 shutter (0 = default), param3 1 = trigger
-    once at once."""
-    return MissionItem(Command.DO_SET_CAM_TRIGG_DIST, at[0], at[1], z,
-                       params=(float(spacing), 0.0, 1.0 if spacing > 0 else 0.0, 0.0), region=region)

@@ -21,9 +21,9 @@ import numpy as np
 
 from mission.errors import ScenarioError
 from mission.model.scenario import Scenario
-from mission.stages.missions import RegionPass, UAVMission, pass_items, path_distances, speed_item
+from mission.stages.missions import RegionPass, UAVMission, pass_items, path_distances
 from sim.flight import chain_timing
-from sim.items import Command, MissionItem
+from sim.items import Command, MissionItem, speed_item
 from sim.run import airframe_for
 
 

@@ -33,11 +33,9 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from sim.dubins import path_lengths, shortest_path
 from sim.fixed_wing import fly_wing
-from sim.items import Command, MissionItem
+from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
 from sim.wing import Wing
 
-#: DO_CHANGE_SPEED speed type 0 = airspeed
-SPEED_TYPE_AIRSPEED = 0.0
 #: most degrees of arc between two waypoints of a turn
 ARC_STEP_DEG = 30.0
 #: most lines skipped between two flown one after the other (alternate transects)
@@ -71,17 +69,6 @@ def landing_heading(scenario: Scenario, uav: UAV) -> float:
     centres = np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]
     towards = centres.mean(axis=0) - base
     return float(math.atan2(towards[1], towards[0])) if np.hypot(*towards) > 1.0 else 0.0
-
-
-def speed_item(speed: float, at, z: float, region: str | None = None) -> MissionItem:
-    """DO_CHANGE_SPEED to an airspeed, m/s."""
-    return MissionItem(Command.DO_CHANGE_SPEED, at[0], at[1], z, params=(SPEED_TYPE_AIRSPEED, float(speed), -1.0, 0.0),
-                       region=region)
-
-
-def _trigger(spacing: float, at, z: float, region: str) -> MissionItem:
-    return MissionItem(Command.DO_SET_CAM_TRIGG_DIST, at[0], at[1], z,
-                       params=(float(spacing), 0.0, 1.0 if spacing > 0 else 0.0, 0.0), region=region)
 
 
 def dubins_waypoints(start: Pose, end: Pose, radius: float, *, kind: str, region: str | None = None,
@@ -230,19 +217,19 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[M
     speed = float(region.scan_speed[uav.id])
     z, rid, run, radius = uav.altitude, region.id, wing.run_in(speed), wing.radius(speed)
     entry, leave = _line_poses(lines, run)
-    items = [speed_item(speed, entry[0, :2], z, rid)]
+    items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
     for k, (start, end) in enumerate(lines):
         if k:
             items += dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]), Pose(*entry[k, :2], z, entry[k, 2]),
                                       radius, kind="wing_turn", region=rid)
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn", region=rid))
         if uav.trigger_spacing:
-            items.append(_trigger(uav.trigger_spacing, start, z, rid))
+            items.append(trigger_item(uav.trigger_spacing, start, z, rid))
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, end), z, kind="sweep", region=rid))
         if uav.trigger_spacing:
-            items.append(_trigger(0.0, end, z, rid))
+            items.append(trigger_item(0.0, end, z, rid))
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=rid))
-    items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid))
+    items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
     return items, Pose(*map(float, entry[0, :2]), z, float(entry[0, 2])), Pose(*map(float, leave[-1, :2]), z,
                                                                                float(leave[-1, 2]))
 
@@ -314,7 +301,7 @@ def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
                    MissionItem(Command.NAV_WAYPOINT, *map(float, final), z * uav.approach_distance / glide,
                                kind="return"),
                    MissionItem(Command.NAV_LAND, *home, 0.0, kind="land"))
-    takeoff = (*takeoff, speed_item(vmax, home, z))
+    takeoff = (*takeoff, speed_item(vmax, home, z, speed_type=SPEED_TYPE_AIRSPEED))
     down = fly_wing(landing, wing, speed=vmax, home=home, start=(approach.x, approach.y, z, heading, wing.speed(vmax)))
     return Ends(takeoff=takeoff, climbed=climbed, takeoff_s=float(flight.item_times[0]),
                 climbed_speed=0.0 if uav.airframe == "vtol" else float(flight.track.speed[-1]), approach=approach,
