@@ -39,6 +39,8 @@ MAX_FLIGHT_S = 48 * 3600.0
 WING_STATE_OF_KIND = {"takeoff": "takeoff", "transit": "transit", "sweep": "scanning", "turn": "turning",
                       "wing_turn": "turning", "return": "returning", "land": "landing", "": "transit"}
 _LEVEL = math.tan(math.radians(LEVEL_BANK_DEG))
+#: the next items whose direction sets how early a waypoint counts as reached (others: as a 90-degree turn)
+_TURN_TARGETS = frozenset({Command.NAV_WAYPOINT, Command.NAV_LAND, Command.NAV_VTOL_LAND})
 
 
 class _Aircraft:
@@ -139,15 +141,19 @@ class _Aircraft:
             self.t = min(self.t + self.dt, end)
             self.record()
 
+    def _straight(self, speed: float) -> None:
+        """One step straight along the heading at ``speed`` m/s, unbanked (on the ground or hovering)."""
+        self.v = speed
+        self.x += speed * math.cos(self.psi) * self.dt
+        self.y += speed * math.sin(self.psi) * self.dt
+        self.t += self.dt
+        self.record()
+
     def runway_takeoff(self, z: float) -> None:
         wing = self.wing
         self.wait(wing.takeoff_delay)
         while self.v < wing.min_speed - 1e-9:
-            self.v = min(self.v + wing.takeoff_accel * self.dt, wing.min_speed)
-            self.x += self.v * math.cos(self.psi) * self.dt
-            self.y += self.v * math.sin(self.psi) * self.dt
-            self.t += self.dt
-            self.record()
+            self._straight(min(self.v + wing.takeoff_accel * self.dt, wing.min_speed))
         pitch = math.radians(wing.takeoff_pitch)
         while self.z < z - 1e-6:
             self._advance(0.0, min(wing.climb_rate, self.v * math.sin(pitch), (z - self.z) / self.dt))
@@ -164,12 +170,7 @@ class _Aircraft:
         self.psi = math.atan2(towards[1] - self.y, towards[0] - self.x)
         self.bank = 0.0
         while self.v < self.wing.min_speed - 1e-9:
-            gain = self.wing.transition_accel * self.dt
-            self.v = min(self.v + gain, self.wing.min_speed)
-            self.x += self.v * math.cos(self.psi) * self.dt
-            self.y += self.v * math.sin(self.psi) * self.dt
-            self.t += self.dt
-            self.record()
+            self._straight(min(self.v + self.wing.transition_accel * self.dt, self.wing.min_speed))
 
     def runway_landing(self, a, point) -> None:
         """Glide from ``a`` (x, y, z) down to ``point`` (x, y) and roll out to a stop."""
@@ -186,11 +187,7 @@ class _Aircraft:
             self._advance(self.l1_accel(a, point), climb)
         self.bank = 0.0
         while self.v > 1e-9:
-            self.v = max(self.v - wing.landing_decel * self.dt, 0.0)
-            self.x += self.v * math.cos(self.psi) * self.dt
-            self.y += self.v * math.sin(self.psi) * self.dt
-            self.t += self.dt
-            self.record()
+            self._straight(max(self.v - wing.landing_decel * self.dt, 0.0))
         self.wait(wing.disarm_delay)
 
     def vtol_landing(self, a, point) -> None:
@@ -204,13 +201,10 @@ class _Aircraft:
         self.bank = 0.0
         while self.v > 1e-9:
             gap = math.hypot(point[0] - self.x, point[1] - self.y)
-            decel = max(self.v ** 2 / (2 * max(gap, 0.5)), 0.0) if gap > 0.5 else wing.transition_decel * 4
-            self.v = max(self.v - min(decel, 4 * wing.transition_decel) * self.dt, 0.0)
-            self.psi = math.atan2(point[1] - self.y, point[0] - self.x) if gap > 0.5 else self.psi
-            self.x += self.v * math.cos(self.psi) * self.dt
-            self.y += self.v * math.sin(self.psi) * self.dt
-            self.t += self.dt
-            self.record()
+            decel = min(self.v ** 2 / (2 * gap) if gap > 0.5 else math.inf, 4 * wing.transition_decel)
+            if gap > 0.5:
+                self.psi = math.atan2(point[1] - self.y, point[0] - self.x)
+            self._straight(max(self.v - decel * self.dt, 0.0))
         if self.z > wing.hover_land_alt:
             self.vertical(wing.hover_land_alt, wing.hover_descent)
         self.vertical(0.0, wing.hover_land_speed)
@@ -246,7 +240,12 @@ def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.
         airborne = True
     here = (craft.x, craft.y, craft.z)
     craft.record()
-    nav = [k for k, item in enumerate(items) if item.is_nav]
+    after_of = [None] * len(items)  # the position of the waypoint or landing flown after each item
+    following = None
+    for k in range(len(items) - 1, -1, -1):
+        after_of[k] = following
+        if items[k].is_nav:
+            following = (items[k].x, items[k].y) if items[k].command in _TURN_TARGETS else None
     times = np.full(len(items), math.nan)
     land_start = next((k for k, item in enumerate(items) if item.command == Command.DO_LAND_START), None)
     index = 0
@@ -282,12 +281,7 @@ def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.
                 craft.transition(target)
                 hovering = False
                 here = (craft.x, craft.y, craft.z)
-            following = next((items[k] for k in nav if k > index), None)
-            after = None
-            if following is not None and following.command in (Command.NAV_WAYPOINT, Command.NAV_LAND,
-                                                               Command.NAV_VTOL_LAND):
-                after = (following.x, following.y)
-            craft.leg(here, target, after)
+            craft.leg(here, target, after_of[index])
             here = target
         elif command in (Command.NAV_LAND, Command.NAV_VTOL_LAND):
             craft.state = "landing"
