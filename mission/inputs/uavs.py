@@ -54,15 +54,16 @@ def parse_uavs(reader: Reader, value, survey: Mapping | None = None) -> tuple[UA
         if fmt is not None and fmt not in UAV_FORMATS:
             raise reader.fail(f"{where}.format", f"expected one of {', '.join(UAV_FORMATS)}, got {short(fmt)}")
         max_speed = reader.number(item["max_speed"], f"{where}.max_speed", minimum=MIN_SPEED, maximum=MAX_SPEED)
+        sim = _parse_uav_sim(reader, item, where)
         uavs.append(UAV(id=uid, max_speed=max_speed,
                         altitude=altitude,
                         scan_width=width,
                         trigger_spacing=trigger,
                         turnaround=reader.number(item.get("turnaround", 0.0), f"{where}.turnaround", minimum=0.0,
                                                  maximum=MAX_LENGTH),
-                        sim=_parse_uav_sim(reader, item, where),
+                        sim=sim,
                         camera=camera, survey=geometry, format=fmt,
-                        **_parse_battery(reader, item, where), **_parse_airframe(reader, item, where, max_speed)))
+                        **_parse_battery(reader, item, where), **_parse_airframe(reader, item, where, max_speed, sim)))
         if fmt == "dji" and uavs[-1].fixed_wing:
             raise reader.fail(f"{where}.format", f"dji: DJI waylines fly multirotors only, and {short(uid)} is a "
                                                  f"{uavs[-1].airframe}")
@@ -177,10 +178,11 @@ def _parse_uav_sim(reader: Reader, item: Mapping, where: str) -> dict:
             for key, raw in values.items()}
 
 
-def _parse_airframe(reader: Reader, item: Mapping, where: str, max_speed: float) -> dict:
+def _parse_airframe(reader: Reader, item: Mapping, where: str, max_speed: float, sim: Mapping) -> dict:
     """``airframe`` and, for a fixed wing or VTOL, its :class:`sim.wing.Wing` and landing: ``min_speed``
     (required), ``max_bank`` (degrees, default 30) or ``turn_radius`` (m), ``climb_rate`` and ``sink_rate``
-    (m/s), ``landing_heading`` (degrees clockwise from north) and ``approach_distance`` (m, default 300)."""
+    (m/s), ``landing_heading`` (degrees clockwise from north) and ``approach_distance`` (m, default 300);
+    ``sim`` is the UAV's parsed ``sim:`` (:func:`_parse_uav_sim`), the rest of its wing."""
     airframe = item.get("airframe", "multirotor")
     if airframe not in AIRFRAMES:
         raise reader.fail(f"{where}.airframe", f"expected one of {', '.join(AIRFRAMES)}, got {short(airframe)}")
@@ -208,9 +210,8 @@ def _parse_airframe(reader: Reader, item: Mapping, where: str, max_speed: float)
     for key in ("climb_rate", "sink_rate"):
         if key in item:
             values[key] = reader.number(item[key], f"{where}.{key}", minimum=MIN_SPEED, maximum=MAX_SPEED)
-    sim = item.get("sim") if isinstance(item.get("sim"), Mapping) else {}
     try:
-        wing = Wing(**values, **{k: v for k, v in sim.items() if k in WING_FIELDS})
+        wing = Wing(**values, **sim)
     except ValueError as exc:
         raise reader.fail(f"{where}.sim", str(exc)) from None
     radius = wing.radius(max_speed)
