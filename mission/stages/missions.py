@@ -205,10 +205,7 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
                 lines = crosshatched(flying_order(sweeps, here), second, following)
         flown, here = pass_items(region, uav, lines, airframe)
         items += flown
-        passes.append(RegionPass(region=region.id, angle_deg=float(angle), entry=_point(lines[0, 0]),
-                                 exit=_point(lines[-1, 1]),
-                                 sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
-                                 turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id])))
+        passes.append(_region_pass(region, uav, angle, lines))
     items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
@@ -235,8 +232,7 @@ def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for
     """A fixed wing's or VTOL's :class:`UAVMission` (:mod:`mission.stages.wing_missions`): each region's
     order from ``lines_for`` or, else, the one whose first run-in is nearest to where the aircraft comes from."""
     home = (float(scenario.base[0]), float(scenario.base[1]))
-    chosen, here = [], np.asarray(mission_ends(scenario, uav).climbed.plane[:2])
-    angles = {}
+    passes, here = [], np.asarray(mission_ends(scenario, uav).climbed.plane[:2])
     for j in route:
         region = scenario.regions[j]
         if lines_for is not None and region.id in lines_for:
@@ -244,18 +240,20 @@ def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for
         else:
             angle, orders = wing_pass_patterns(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
             lines = min(orders, key=lambda o: float(np.linalg.norm(o[0, 0] - here)))
-        chosen.append((region, lines))
-        angles[region.id] = float(angle)
+        passes.append(_region_pass(region, uav, angle, lines))
         here = lines[-1, 1]
-    items, _ = wing_route_items(scenario, uav, chosen)
-    passes = tuple(RegionPass(region=region.id, angle_deg=angles[region.id], entry=_point(lines[0, 0]),
-                              exit=_point(lines[-1, 1]),
-                              sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
-                              turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id]))
-                   for region, lines in chosen)
+    items = wing_route_items(scenario, uav, [(scenario.regions[j], p.lines) for j, p in zip(route, passes)])
     flight, scan = path_distances(items, home)
-    return UAVMission(uav=uav, home=home, items=tuple(items), passes=passes, flight_distance_m=flight,
+    return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan, heading=landing_heading(scenario, uav))
+
+
+def _region_pass(region: Region, uav: UAV, angle: float, lines: np.ndarray) -> RegionPass:
+    """The :class:`RegionPass` of ``uav`` flying ``region``'s ``lines`` ``[k, 2, 2]`` (flying order) at sweep
+    direction ``angle`` degrees."""
+    return RegionPass(region=region.id, angle_deg=float(angle), entry=_point(lines[0, 0]), exit=_point(lines[-1, 1]),
+                      sweep_length_m=float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
+                      turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id]))
 
 
 def pass_items(region: Region, uav: UAV, lines: np.ndarray,

@@ -322,16 +322,14 @@ def first_poses(ends: Ends, uav: UAV, targets: np.ndarray) -> np.ndarray:
     return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
 
 
-def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]]
-                     ) -> tuple[list[MissionItem], list[tuple[Pose, Pose]]]:
+def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]]) -> list[MissionItem]:
     """The whole mission of a fixed wing or VTOL flying ``passes`` (region, lines in flying order) in order:
     take-off, per pass a Dubins transit to its first run-in and the pass, a Dubins transit to the landing's
-    approach, the landing. Also each pass's (entry, exit) pose."""
+    approach, the landing (nothing without a pass)."""
     ends = mission_ends(scenario, uav)
     wing: Wing = uav.wing
     radius = wing.radius(uav.max_speed)
     items = list(ends.takeoff)
-    poses = []
     here: Pose | None = None
     for region, lines in passes:
         flown, entry, leave = wing_pass_items(region, uav, lines)
@@ -342,13 +340,12 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
                 items.append(MissionItem(Command.NAV_WAYPOINT, here.x, here.y, here.z, kind="transit"))
         items += dubins_waypoints(here, entry, radius, kind="transit")
         items += flown
-        poses.append((entry, leave))
         here = leave
     if here is None:
-        return [], []
+        return []
     items += dubins_waypoints(here, ends.approach, radius, kind="return", include_end=False)
     items += ends.landing
-    return items, poses
+    return items
 
 
 def pattern_pose_arrays(lines_list: Sequence[np.ndarray], run: float) -> tuple[np.ndarray, np.ndarray]:
