@@ -31,7 +31,7 @@ from functools import lru_cache
 import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
-from sim.dubins import path_lengths, shortest_path
+from sim.dubins import pair_lengths, shortest_path
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
 from sim.wing import Wing
@@ -123,7 +123,7 @@ class WingCoverageTime:
             return 0.0
         if spacing >= 2 * r:
             return math.pi * r + spacing - 2 * r
-        bulb = float(path_lengths(np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, spacing, math.pi]]), r)[0, 0])
+        bulb = float(pair_lengths([0.0, 0.0, 0.0], [0.0, spacing, math.pi], r))
         skip = math.ceil(2 * r / max(spacing, 1e-9))
         return min(bulb, math.pi * r + skip * spacing - 2 * r)
 
@@ -160,8 +160,7 @@ def turn_length(lines: np.ndarray, radius: float, run: float) -> float:
     if len(lines) < 2:
         return 0.0
     entry, leave = _line_poses(lines, run)
-    pairs = path_lengths(leave[:-1], entry[1:], radius)
-    return float(np.trace(pairs))
+    return float(pair_lengths(leave[:-1], entry[1:], radius).sum())
 
 
 def cell_order(lines: np.ndarray, radius: float, run: float) -> np.ndarray:
