@@ -269,8 +269,8 @@ def replay_plan(plan: PlanFile | Mapping, scenario: Scenario, *,
 def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict, source) -> dict | None:
     """The lines of every region whose ``pattern`` plan.json records (flight-time costs chose it with the
     route), rebuilt from its recorded sweep angle: ``{region id: (angle deg, lines [k, 2, 2])}``."""
-    from mission.stages.costs import pattern_lines
     from mission.stages.missions import crosshatch_sweeps, wing_pass_patterns
+    from mission.stages.multirotor_costs import pattern_lines
     from mission.stages.sweeps import region_sweeps, sweep_direction
 
     owner = {scenario.regions[k].id: scenario.uavs[i] for i, route in enumerate(routes) for k in route}

@@ -268,7 +268,8 @@ class PlanFile(DocumentPart):
         its predicted ``takeoff_s``, ``landed_s`` and ``flight_s``, s from the UAV's first take-off command); a
         ``regions`` list gives per region (scenario order) its ``uav``, ``sweep_angle_deg``, ``turns``,
         ``sweep_length_m``, ``entry`` and ``exit`` (local m), and with flight-time costs the ``pattern`` flown
-        (index into :func:`mission.stages.costs.pattern_lines`).
+        (index into :func:`mission.stages.multirotor_costs.pattern_lines`, or a fixed wing's
+        :func:`mission.stages.missions.wing_pass_patterns`).
         """
         uavs = list(self.uavs)
         for k, (entry, mission) in enumerate(zip(self.uavs, missions)):

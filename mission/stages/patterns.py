@@ -1,6 +1,7 @@
-"""What the flight-time cost model knows of one UAV and of the ways it can fly one region: the
-:class:`Vehicle` and its :class:`Patterns`, shared by the multirotor's timing (:mod:`mission.stages.costs`)
-and the fixed wing's (:mod:`mission.stages.wing_costs`)."""
+"""What the flight-time cost model knows of one UAV, of the ways it can fly one region and of the regions'
+shapes: the :class:`Vehicle`, its :class:`Patterns` and the :class:`Rectangles` the estimates are built on,
+shared by the multirotor's timing (:mod:`mission.stages.multirotor_costs`) and the fixed wing's
+(:mod:`mission.stages.wing_costs`)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
-from mission.model.scenario import UAV
+from mission.model.scenario import UAV, Scenario
 from mission.stages.wing_missions import Ends
 from sim.airframe import Airframe
 
@@ -65,3 +67,30 @@ class Vehicle:
     home: np.ndarray
     ends: Ends | None = None
     """a fixed wing's or VTOL's take-off and landing (None for a multirotor)."""
+
+
+@dataclass(frozen=True)
+class Rectangles:
+    """Every region's minimum rotated rectangle, ``m`` regions: ``corners [m, 4, 2]`` (local m), the unit
+    vectors ``u`` along its long side and ``v`` along its short side ``[m, 2]`` (from ``corners[:, 0]``), the
+    side lengths ``long_len``, ``short_len`` and the mean chord ``A / short_len`` (at most ``long_len``) ``[m]``, m."""
+
+    corners: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    long_len: np.ndarray
+    short_len: np.ndarray
+    chord: np.ndarray
+
+    @classmethod
+    def of(cls, scenario: Scenario) -> Rectangles:
+        rects = shapely.minimum_rotated_rectangle(np.array([r.polygon for r in scenario.regions], dtype=object))
+        corners = np.array([np.asarray(r.exterior.coords)[:4] for r in rects])            # [m, 4, 2]
+        area = np.array([r.area for r in scenario.regions])
+        side_a, side_b = corners[:, 1] - corners[:, 0], corners[:, 3] - corners[:, 0]
+        swap = np.linalg.norm(side_a, axis=1) < np.linalg.norm(side_b, axis=1)
+        side_a, side_b = np.where(swap[:, None], side_b, side_a), np.where(swap[:, None], side_a, side_b)
+        long_len, short_len = np.linalg.norm(side_a, axis=1), np.linalg.norm(side_b, axis=1)
+        return cls(corners=corners, u=side_a / np.maximum(long_len, 1e-9)[:, None],
+                   v=side_b / np.maximum(short_len, 1e-9)[:, None], long_len=long_len, short_len=short_len,
+                   chord=np.minimum(area / np.maximum(short_len, 1e-9), long_len))

@@ -6,6 +6,9 @@ aircraft leaves one place and enters the next in (heading matters: the cost of a
 heading at its entry), plus the time the aircraft loses speeding up to ``Vmax_i`` from the speed it had. The
 take-off and the landing are the aircraft's own sequences (:func:`mission.stages.wing_missions.mission_ends`),
 flown once.
+
+The same interface as :mod:`mission.stages.multirotor_costs`: :func:`vehicle`, :func:`exact_patterns`,
+:func:`estimates`, :func:`arc_matrix`, :func:`route_steps`, :func:`from_point`.
 """
 
 from __future__ import annotations
@@ -16,10 +19,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
-from mission.stages.patterns import Patterns, Vehicle
-from mission.stages.wing_missions import Ends, first_poses, pattern_pose_arrays, wing_pass_items
+from mission.stages.missions import wing_pass_patterns
+from mission.stages.patterns import Patterns, Rectangles, Vehicle
+from mission.stages.wing_missions import Ends, first_poses, mission_ends, pattern_pose_arrays, wing_pass_items
 from sim.dubins import pair_lengths
 from sim.fixed_wing import fly_wing
+from sim.run import airframe_for
 
 #: (exit, entry) pattern pairs whose Dubins transits are computed at once in :func:`arc_matrix`
 _PAIRS = 4096
@@ -49,9 +54,19 @@ def pass_time(region: Region, uav: UAV, lines: np.ndarray) -> float:
     return float(np.nanmax(flight.item_times)) if len(items) else 0.0
 
 
-def exact_patterns(region: Region, uav: UAV, angle: float, orders) -> Patterns:
-    """The exact :class:`~mission.stages.patterns.Patterns` of a fixed wing's flying orders ``orders`` at sweep
-    direction ``angle`` (degrees): entry and exit poses, and each order's time as the model flies it."""
+def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
+    """A fixed wing's or VTOL's :class:`Vehicle`: its take-off and landing sequences, flown once."""
+    ends = mission_ends(scenario, uav)
+    return Vehicle(uav=uav, airframe=airframe_for(scenario, uav), takeoff=ends.takeoff_s, landing=ends.landing_s,
+                   home=np.asarray(scenario.base, float), ends=ends)
+
+
+def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
+    """The exact patterns of ``region`` for a fixed wing or VTOL: the flying orders of
+    :func:`mission.stages.missions.wing_pass_patterns` (``sweep_angle`` degrees, None: the fastest), with
+    their entry and exit poses and each order's time as the model flies it."""
+    uav = vehicle.uav
+    angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle)
     speed = float(region.scan_speed[uav.id])
     entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed))
     none = np.zeros((len(orders), 2))
@@ -78,13 +93,15 @@ def returns(uav: UAV, ends: Ends, exits: np.ndarray, from_speed: float) -> np.nd
     return transit_times(uav, exits, ends.approach.plane, from_speed) + ends.landing_s
 
 
-def from_point(uav: UAV, point, entries: np.ndarray) -> np.ndarray:
-    """``[P]`` seconds from ``point`` (local m, at altitude, heading free: towards each entry) to each entry
-    pose ``[P, 3]``, at ``Vmax_i``."""
-    point = np.asarray(point, float)
+def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
+    """Seconds from ``point`` (local m, at altitude, heading free: towards each entry) to the end of the fastest
+    of ``patterns``: the transit at ``Vmax_i`` and the pattern."""
+    uav = vehicle.uav
+    entries, _ = patterns.poses()
+    point = np.asarray(point, float)[:2]
     heading = np.arctan2(entries[:, 1] - point[1], entries[:, 0] - point[0])
     starts = np.column_stack([np.broadcast_to(point, (len(entries), 2)), heading])
-    return transit_times(uav, starts, entries, uav.wing.speed(uav.max_speed))
+    return float((transit_times(uav, starts, entries, uav.wing.speed(uav.max_speed)) + patterns.time).min())
 
 
 def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float) -> float:
@@ -99,11 +116,12 @@ def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float)
     return (lines * (chord + 2 * objective.run) + max(lines - 1, 0) * turn) / speed
 
 
-def estimates(scenario: Scenario, vehicle: Vehicle, corners, u, v, long_len, short_len, chord
-                    ) -> list[Patterns]:
-    """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle (lines along the long
-    side, from each corner), timed by :func:`estimate`."""
+def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
+    """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle ``rect`` (lines along
+    the long side, from each corner), timed by :func:`estimate`."""
     uav = vehicle.uav
+    corners, u, v, long_len, short_len, chord = (rect.corners, rect.u, rect.v, rect.long_len, rect.short_len,
+                                                 rect.chord)
     out = []
     for k, region in enumerate(scenario.regions):
         speed = region.scan_speed.get(uav.id, uav.max_speed)

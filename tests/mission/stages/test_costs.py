@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from mission.inputs.scenario_file import parse_scenario
-from mission.stages.costs import FlightCosts, pattern_lines
+from mission.stages.costs import FlightCosts
 from mission.stages.missions import uav_mission
+from mission.stages.multirotor_costs import pattern_lines
 from mission.stages.sweeps import region_sweeps
 from sim.flight import fly
 from sim.run import airframe_for

@@ -1,0 +1,245 @@
+"""Flight-time costs of a multirotor, with the simulator's own leg model (:mod:`sim.flight`, closed form):
+the take-off climb, a stop-and-go or a rounded corner at every line end, speed changes that take effect late,
+entries and exits at the corners of each field, the return and the landing.
+
+The same interface as :mod:`mission.stages.wing_costs` (a fixed wing's): :func:`vehicle`,
+:func:`exact_patterns`, :func:`estimates`, :func:`arc_matrix`, :func:`route_steps`, :func:`from_point`;
+:class:`mission.stages.costs.FlightCosts` calls the one of each UAV's airframe.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from mission.model.scenario import UAV, Region, Scenario
+from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
+from mission.stages.patterns import Patterns, Rectangles, Vehicle
+from mission.stages.sweeps import Sweeps, flying_order, serpentine
+from sim import profile
+from sim.flight import chain_timing, ground_speed_cap, junction_blend
+from sim.items import Command, MissionItem
+from sim.run import airframe_for
+
+#: patterns tried per region: four corners, forwards and backwards
+MAX_PATTERNS = 8
+#: regions per block when the estimate compares every pattern end with every pattern start
+_BLOCK = 64
+
+
+def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
+    """A multirotor's :class:`Vehicle`: its airframe, and its take-off and its return and landing timed by the
+    leg model."""
+    airframe = airframe_for(scenario, uav)
+    home = np.asarray(scenario.base, float)
+    up = [MissionItem(Command.NAV_TAKEOFF, *home, uav.altitude, kind="takeoff")]
+    timing, _ = chain_timing(up, airframe, max_speed=uav.max_speed, home=tuple(home))
+    takeoff = float(timing.end[-1])
+    down = [*up, MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return")]
+    timing, _ = chain_timing(down, airframe, max_speed=uav.max_speed, home=tuple(home))
+    return Vehicle(uav=uav, airframe=airframe, takeoff=takeoff, landing=float(timing.end[-1]) - takeoff, home=home)
+
+
+def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
+    """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
+    fastest) flown in every order :func:`pattern_lines` gives, timed by the leg model."""
+    return time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle))
+
+
+def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
+    """Seconds from ``point`` (local m, at altitude) to the end of the fastest of ``patterns``: the transit at
+    ``Vmax_i`` and the pattern."""
+    return float(_arcs(vehicle, np.asarray([point], float), np.full((1, 2), np.nan), math.nan, patterns).min())
+
+
+def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
+    """A multirotor route's ``steps[s][v, w]`` (pattern ``v`` of the region before, the base for ``s = 0``, to
+    the end of pattern ``w``) and the returns ``[P]`` from the last region's patterns."""
+    # steps[s][v, w]: from pattern v of the region before (the base for s = 0) to the end of pattern w
+    steps = [vehicle.takeoff + _arcs(vehicle, vehicle.home[None, :], np.full((1, 2), np.nan), math.nan,
+                                     patterns[0])]
+    steps += [_arcs(vehicle, a.leave, a.last, speed, b) for a, b, speed in zip(patterns[:-1], patterns[1:], speeds)]
+    return steps, _return_times(vehicle, patterns[-1].leave)
+
+
+def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
+    """Four patterns per region estimated on its minimum rotated rectangle ``rect``: lines along its long side,
+    spaced as the sweeps are (at most ``W`` apart, the outer ones ``W / 2`` inside), of the mean chord ``A / h``,
+    flown from each corner. Vectorised over the regions."""
+    zero, corner = np.zeros_like(rect.u), rect.corners[:, 0]
+    uav, a = vehicle.uav, vehicle.airframe
+    width, turn = uav.scan_width, uav.turnaround
+    lines = np.where(rect.short_len <= width, 1, np.ceil((rect.short_len - width) / width - 1e-9) + 1)
+    spacing = np.where(lines > 1, (rect.short_len - width) / np.maximum(lines - 1, 1), 0.0)
+    run = rect.chord + 2 * turn
+    offset = (rect.long_len - rect.chord) / 2 - turn
+    speed = np.array([r.scan_speed.get(uav.id, uav.max_speed) for r in scenario.regions])
+    near = np.where(lines > 1, width / 2, rect.short_len / 2)
+    far = np.where(lines > 1, rect.short_len - width / 2, rect.short_len / 2)
+    odd = lines % 2 == 1
+    approach, leave = [], []
+    for end_side in (0, 1):
+        for stack_side in (0, 1):
+            across_in, across_out = (near, far) if stack_side == 0 else (far, near)
+            out_end = np.where(odd, 1 - end_side, end_side)
+            approach.append(corner + rect.u * (offset + end_side * run)[:, None] + rect.v * across_in[:, None])
+            leave.append(corner + rect.u * (offset + out_end * run)[:, None] + rect.v * across_out[:, None])
+    approach, leave = np.stack(approach, axis=1), np.stack(leave, axis=1)          # [m, 4, 2]
+    along = rect.u * run[:, None]
+    d_fwd, l_fwd = _legs(vehicle, zero, along, speed, math.nan)
+    d_back, l_back = _legs(vehicle, along, zero, speed, math.nan)
+    d_line, lost_line = (d_fwd + d_back) / 2, (l_fwd + l_back) / 2
+    d_first, lost_first = _legs(vehicle, zero, along, speed, uav.max_speed)
+    d_cross, lost_cross = _legs(vehicle, zero, rect.v * spacing[:, None], speed, math.nan)
+    blend = junction_blend(a.corner_blend, d_line, lost_line, d_cross, lost_cross)
+    time = d_first + (lines - 1) * (d_cross + d_line - 2 * blend)
+    many = lines > 1
+    first = np.stack([d_first, lost_first], axis=1)
+    last = np.stack([np.where(many, d_line, d_first), np.where(many, lost_line, lost_first)], axis=1)
+    # a crosshatch region flies a second pass across the first: about as long again (its exact pattern,
+    # computed once a plan uses the pair, replaces the estimate)
+    time = time * np.array([2.0 if getattr(r, "crosshatch", False) else 1.0 for r in scenario.regions])
+    return [Patterns(approach=approach[k], leave=leave[k], time=np.full(4, time[k]),
+                     first=np.tile(first[k], (4, 1)), last=np.tile(last[k], (4, 1)))
+            for k in range(len(scenario.regions))]
+
+
+def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
+    """One UAV's ``[m + 1, m + 1]`` costs (node 0 the base; column 0 the return) over the nearest pattern
+    ends, and its ``[m]`` fastest pattern times."""
+    m = len(patterns)
+    size = max(len(p.time) for p in patterns)
+    approach = np.full((m, size, 2), np.nan)
+    leave = np.full((m, size, 2), np.nan)
+    time = np.full((m, size), np.inf)
+    first = np.full((m, size, 2), np.nan)
+    last = np.full((m, size, 2), np.nan)
+    for k, p in enumerate(patterns):
+        c = len(p.time)
+        approach[k, :c], leave[k, :c], time[k, :c], first[k, :c], last[k, :c] = (p.approach, p.leave, p.time,
+                                                                                 p.first, p.last)
+    fastest = np.min(time, axis=1)
+    cb = vehicle.airframe.corner_blend
+    arcs = np.zeros((m + 1, m + 1))
+    # from the base: the nearest pattern start of each region
+    gap = np.linalg.norm(approach - vehicle.home, axis=2)
+    gap = np.where(np.isfinite(gap), gap, np.inf)
+    w = gap.argmin(axis=1)
+    rows = np.arange(m)
+    d, lost = _legs(vehicle, np.broadcast_to(vehicle.home, (m, 2)), approach[rows, w], vehicle.uav.max_speed, math.nan)
+    arcs[0, 1:] = vehicle.takeoff + d - junction_blend(cb, d, lost, first[rows, w, 0], first[rows, w, 1]) \
+        + time[rows, w]
+    # returns: from the nearest pattern end
+    gap = np.linalg.norm(leave - vehicle.home, axis=2)
+    v = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
+    arcs[1:, 0] = _return_times(vehicle, leave[rows, v])
+    # between regions, block by block: the closest (end of j, start of k) pair
+    for lo in range(0, m, _BLOCK):
+        hi = min(lo + _BLOCK, m)
+        gap = np.hypot(leave[lo:hi, :, None, None, 0] - approach[None, None, :, :, 0],
+                       leave[lo:hi, :, None, None, 1] - approach[None, None, :, :, 1])            # [b, P, m, P]
+        gap = np.where(np.isfinite(gap), gap, np.inf).transpose(0, 2, 1, 3).reshape(hi - lo, m, size * size)
+        pick = gap.argmin(axis=2)
+        pv, pw = np.divmod(pick, size)
+        j = np.arange(lo, hi)[:, None]
+        k = np.arange(m)[None, :]
+        start, end = leave[j, pv], approach[k, pw]
+        speed_j = np.where(scan_speed[lo:hi] > 0, scan_speed[lo:hi], np.nan)[:, None]
+        d, lost = _legs(vehicle, start, end, vehicle.uav.max_speed, np.broadcast_to(speed_j, start.shape[:2]))
+        cost = (d - junction_blend(cb, last[j, pv, 0], last[j, pv, 1], d, lost)
+                - junction_blend(cb, d, lost, first[k, pw, 0], first[k, pw, 1]) + time[k, pw])
+        arcs[lo + 1:hi + 1, 1:] = cost
+    return arcs, fastest
+
+
+# -- timing primitives ---------------------------------------------------------------------------------------
+
+def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_speed, *, rtl: bool = False):
+    """Duration and lost time ``[K]`` of horizontal legs ``start -> end`` (``[K, 2]``) at ``speed`` (m/s,
+    before the wind cap), planned with ``first_speed`` in force (NaN: none), as :mod:`sim.flight` flies them."""
+    a = vehicle.airframe
+    delta = end - start
+    length = np.linalg.norm(delta, axis=-1)
+    cap = ground_speed_cap(delta, a.wind, vehicle.uav.max_speed)
+    speed = np.broadcast_to(np.asarray(speed, float), length.shape)
+    first = np.broadcast_to(np.asarray(first_speed, float), length.shape)
+    first = np.where(np.isfinite(first) & (first != speed) & ~rtl, np.minimum(first, cap), np.nan)
+    limit = np.minimum(speed, cap)
+    duration = profile.leg_durations(length, limit, a.accel, a.jerk_times()[0], first_speed=first,
+                                     switch=a.speed_change_lag)
+    lost = duration - length / np.fmax(limit, first)
+    moving = length >= 1e-6
+    return np.where(moving, duration, 0.0), np.where(moving, lost, 0.0)
+
+
+def _arcs(vehicle: Vehicle, leave: np.ndarray, last: np.ndarray, scan_speed: float, target: Patterns) -> np.ndarray:
+    """``[A, P]`` cost from ``A`` pattern ends (points ``leave [A, 2]`` whose last legs are ``last [A, 2]``,
+    NaN rows for the base) to the end of each of ``target``'s ``P`` patterns: transit, both corner blends and
+    the pattern."""
+    cb = vehicle.airframe.corner_blend
+    shape = (len(leave), len(target.approach), 2)
+    d, lost = _legs(vehicle, np.broadcast_to(leave[:, None, :], shape),
+                    np.broadcast_to(target.approach[None, :, :], shape), vehicle.uav.max_speed, scan_speed)
+    from_pattern = np.isfinite(last[:, 0])[:, None]
+    exit_blend = np.where(from_pattern, junction_blend(cb, last[:, None, 0], last[:, None, 1], d, lost), 0.0)
+    entry_blend = junction_blend(cb, d, lost, target.first[None, :, 0], target.first[None, :, 1])
+    return d - np.nan_to_num(exit_blend) - entry_blend + target.time[None, :]
+
+
+def _return_times(vehicle: Vehicle, leave: np.ndarray) -> np.ndarray:
+    """``[K]`` times from pattern ends ``leave [K, 2]`` (full stops) to disarmed at home: RTL climb, flight
+    home, loiter, landing, s."""
+    d, _ = _legs(vehicle, leave, np.broadcast_to(vehicle.home, leave.shape),
+                 min(vehicle.airframe.rtl_speed, vehicle.uav.max_speed), math.nan, rtl=True)
+    return vehicle.landing + d
+
+
+def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
+    """Exact :class:`Patterns` of ``sweeps``: each flying order timed by the simulator's leg model."""
+    orders = pattern_lines(sweeps, crosshatch_sweeps(region, vehicle.uav, sweeps))
+    uav, z = vehicle.uav, vehicle.uav.altitude
+    approach, leave, time, first, last = [], [], [], [], []
+    for lines in orders:
+        items, out = pass_items(region, uav, lines, vehicle.airframe)
+        entry = np.array([items[0].x, items[0].y])
+        pre = entry + np.array([30.0, 0.0])
+        mission = [MissionItem(Command.NAV_TAKEOFF, *pre, z, kind="takeoff"), *items]
+        timing, reached = chain_timing(mission, vehicle.airframe, max_speed=uav.max_speed, home=tuple(pre))
+        transit = int(reached[1])
+        final = int(reached.max())
+        approach.append(entry)
+        leave.append(np.asarray(out, float))
+        if final <= transit:  # the pass does not move beyond its entry
+            time.append(0.0), first.append((0.0, 0.0)), last.append((0.0, 0.0))
+            continue
+        lo, hi = transit + 1, final
+        time.append(float(timing.end[hi] - timing.start[lo]))
+        first.append((float(timing.duration[lo]), float(timing.lost[lo])))
+        last.append((float(timing.duration[hi]), float(timing.lost[hi])))
+    return Patterns(approach=np.array(approach), leave=np.array(leave), time=np.array(time), first=np.array(first),
+                    last=np.array(last), lines=tuple(orders), angle_deg=float(sweeps.angle_deg), exact=True)
+
+
+def pattern_lines(sweeps: Sweeps, second: Sweeps | None = None) -> tuple[np.ndarray, ...]:
+    """The flying orders a region's pass may take, deterministic for given sweeps: a one-cell region's four
+    serpentines; for several cells the best chain from each corner of the lines' bounding box and each
+    chain backwards (duplicates dropped). With a ``second`` pass (a crosshatch region), each order goes on
+    with the second pass's lines flown from where it ends (:func:`mission.stages.missions.crosshatched`)."""
+    if second is not None:
+        return tuple(crosshatched(lines, second) for lines in pattern_lines(sweeps))
+    cells = [c for c in sweeps.cells if len(c)]
+    if len(cells) == 1:
+        return tuple(serpentine(cells[0], reverse=r, flip=f) for r in (False, True) for f in (False, True))
+    points = sweeps.lines.reshape(-1, 2)
+    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    orders, seen = [], set()
+    for corner in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+        chain = flying_order(sweeps, corner)
+        for lines in (chain, chain[::-1, ::-1]):
+            key = lines.round(6).tobytes()
+            if key not in seen:
+                seen.add(key)
+                orders.append(np.ascontiguousarray(lines))
+    return tuple(orders[:MAX_PATTERNS])
