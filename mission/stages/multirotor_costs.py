@@ -68,25 +68,13 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
     """Four patterns per region estimated on its minimum rotated rectangle ``rect``: lines along its long side,
     spaced as the sweeps are (at most ``W`` apart, the outer ones ``W / 2`` inside), of the mean chord ``A / h``,
     flown from each corner. Vectorised over the regions."""
-    zero, corner = np.zeros_like(rect.u), rect.corners[:, 0]
+    zero = np.zeros_like(rect.u)
     uav, a = vehicle.uav, vehicle.airframe
     width, turn = uav.scan_width, uav.turnaround
-    lines = np.where(rect.short_len <= width, 1, np.ceil((rect.short_len - width) / width - 1e-9) + 1)
-    spacing = np.where(lines > 1, (rect.short_len - width) / np.maximum(lines - 1, 1), 0.0)
+    lines, spacing = rect.line_layout(width)
     run = rect.chord + 2 * turn
-    offset = (rect.long_len - rect.chord) / 2 - turn
     speed = np.array([r.scan_speed.get(uav.id, uav.max_speed) for r in scenario.regions])
-    near = np.where(lines > 1, width / 2, rect.short_len / 2)
-    far = np.where(lines > 1, rect.short_len - width / 2, rect.short_len / 2)
-    odd = lines % 2 == 1
-    approach, leave = [], []
-    for end_side in (0, 1):
-        for stack_side in (0, 1):
-            across_in, across_out = (near, far) if stack_side == 0 else (far, near)
-            out_end = np.where(odd, 1 - end_side, end_side)
-            approach.append(corner + rect.u * (offset + end_side * run)[:, None] + rect.v * across_in[:, None])
-            leave.append(corner + rect.u * (offset + out_end * run)[:, None] + rect.v * across_out[:, None])
-    approach, leave = np.stack(approach, axis=1), np.stack(leave, axis=1)          # [m, 4, 2]
+    approach, leave, _, _ = rect.pattern_ends(width, lines, (rect.long_len - rect.chord) / 2 - turn, run)
     along = rect.u * run[:, None]
     d_fwd, l_fwd = _legs(vehicle, zero, along, speed, math.nan)
     d_back, l_back = _legs(vehicle, along, zero, speed, math.nan)

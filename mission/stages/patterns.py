@@ -94,3 +94,32 @@ class Rectangles:
         return cls(corners=corners, u=side_a / np.maximum(long_len, 1e-9)[:, None],
                    v=side_b / np.maximum(short_len, 1e-9)[:, None], long_len=long_len, short_len=short_len,
                    chord=np.minimum(area / np.maximum(short_len, 1e-9), long_len))
+
+    def line_layout(self, width: float) -> tuple[np.ndarray, np.ndarray]:
+        """``[m]`` line counts and spacings (m, 0 for one line) of sweeps ``width`` m apart at most across each
+        rectangle, the outer lines ``width / 2`` inside, as :func:`mission.stages.sweeps.sweep_lines` lays them."""
+        lines = np.where(self.short_len <= width, 1, np.ceil((self.short_len - width) / width - 1e-9) + 1)
+        return lines, np.where(lines > 1, (self.short_len - width) / np.maximum(lines - 1, 1), 0.0)
+
+    def pattern_ends(self, width: float, lines: np.ndarray, offset: np.ndarray, length: np.ndarray, extra=0.0):
+        """Where the four corner patterns of each rectangle start and end: lines of ``length`` m (``[m]``) from
+        ``offset`` m along ``u``, ``lines`` of them across, each run ``extra`` m further out at both ends.
+        Returns ``[m, 4, 2]`` entry and exit points and ``[m, 4]`` whether the first (last) line runs along ``u``
+        (else against it)."""
+        near = np.where(lines > 1, width / 2, self.short_len / 2)
+        far = np.where(lines > 1, self.short_len - width / 2, self.short_len / 2)
+        odd = lines % 2 == 1
+        corner, extra = self.corners[:, 0], np.broadcast_to(np.asarray(extra, float), lines.shape)
+        approach, leave, along_in, along_out = [], [], [], []
+        for end_side in (0, 1):
+            for stack_side in (0, 1):
+                across_in, across_out = (near, far) if stack_side == 0 else (far, near)
+                out_end = np.where(odd, 1 - end_side, end_side)
+                start = offset + end_side * length - (1 - 2 * end_side) * extra
+                stop = offset + out_end * length + (2 * out_end - 1) * extra
+                approach.append(corner + self.u * start[:, None] + self.v * across_in[:, None])
+                leave.append(corner + self.u * stop[:, None] + self.v * across_out[:, None])
+                along_in.append(np.full(len(lines), end_side == 0))
+                along_out.append(out_end == 1)
+        return (np.stack(approach, axis=1), np.stack(leave, axis=1), np.stack(along_in, axis=1),
+                np.stack(along_out, axis=1))

@@ -118,38 +118,22 @@ def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float)
 
 def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
     """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle ``rect`` (lines along
-    the long side, from each corner), timed by :func:`estimate`."""
+    the long side, from each corner, with their run-ins and run-outs), timed by :func:`estimate`."""
     uav = vehicle.uav
-    corners, u, v, long_len, short_len, chord = (rect.corners, rect.u, rect.v, rect.long_len, rect.short_len,
-                                                 rect.chord)
-    out = []
-    for k, region in enumerate(scenario.regions):
-        speed = region.scan_speed.get(uav.id, uav.max_speed)
-        speed = max(speed, uav.wing.min_speed)
-        width, run = uav.scan_width, uav.wing.run_in(speed)
-        lines = 1 if short_len[k] <= width else math.ceil((short_len[k] - width) / width - 1e-9) + 1
-        spacing = (short_len[k] - width) / (lines - 1) if lines > 1 else math.inf
-        near = width / 2 if lines > 1 else short_len[k] / 2
-        far = short_len[k] - width / 2 if lines > 1 else short_len[k] / 2
-        offset = (long_len[k] - chord[k]) / 2
-        heading = math.atan2(u[k, 1], u[k, 0])
-        entries, exits = [], []
-        for end_side in (0, 1):
-            for stack_side in (0, 1):
-                across_in, across_out = (near, far) if stack_side == 0 else (far, near)
-                out_end = (1 - end_side) if lines % 2 == 1 else end_side
-                sign_in = 1 if end_side == 0 else -1
-                sign_out = 1 if out_end == 1 else -1
-                start = corners[k, 0] + u[k] * (offset + end_side * chord[k] - sign_in * run) + v[k] * across_in
-                stop = corners[k, 0] + u[k] * (offset + out_end * chord[k] + sign_out * run) + v[k] * across_out
-                entries.append([*start, heading if sign_in > 0 else heading + math.pi])
-                exits.append([*stop, heading if sign_out > 0 else heading + math.pi])
-        entries, exits = np.array(entries), np.array(exits)
-        time = estimate(uav, lines, chord[k], spacing, speed) * (2.0 if region.crosshatch else 1.0)
-        out.append(Patterns(approach=entries[:, :2], leave=exits[:, :2], time=np.full(4, time),
-                            first=np.zeros((4, 2)), last=np.zeros((4, 2)), entry_heading=entries[:, 2],
-                            exit_heading=exits[:, 2]))
-    return out
+    speed = np.array([max(r.scan_speed.get(uav.id, uav.max_speed), uav.wing.min_speed) for r in scenario.regions])
+    run = np.array([uav.wing.run_in(s) for s in speed])
+    lines, spacing = rect.line_layout(uav.scan_width)
+    approach, leave, along_in, along_out = rect.pattern_ends(uav.scan_width, lines, (rect.long_len - rect.chord) / 2,
+                                                             rect.chord, run)
+    heading = np.arctan2(rect.u[:, 1], rect.u[:, 0])[:, None]
+    entry_heading = np.where(along_in, heading, heading + math.pi)
+    exit_heading = np.where(along_out, heading, heading + math.pi)
+    none = np.zeros((4, 2))
+    return [Patterns(approach=approach[k], leave=leave[k],
+                     time=np.full(4, estimate(uav, lines[k], rect.chord[k], spacing[k], speed[k])
+                                  * (2.0 if region.crosshatch else 1.0)),
+                     first=none, last=none, entry_heading=entry_heading[k], exit_heading=exit_heading[k])
+            for k, region in enumerate(scenario.regions)]
 
 
 def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
