@@ -21,7 +21,14 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
 from mission.stages.patterns import Patterns, Rectangles, Vehicle
-from mission.stages.wing_missions import Ends, first_poses, mission_ends, pattern_pose_arrays, wing_pass_items
+from mission.stages.wing_missions import (
+    Ends,
+    WingCoverageTime,
+    first_poses,
+    mission_ends,
+    pattern_pose_arrays,
+    wing_pass_items,
+)
 from sim.dubins import pair_lengths
 from sim.fixed_wing import fly_wing
 from sim.run import airframe_for
@@ -105,15 +112,11 @@ def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
 
 
 def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float) -> float:
-    """Seconds of a pass estimated from its line count, mean line length and spacing (m) at ``speed`` m/s:
-    lines and their runs, and U-turns or bulb turns between them
-    (:class:`mission.stages.wing_missions.WingCoverageTime`)."""
-    from mission.stages.wing_missions import WingCoverageTime
-
+    """Seconds of a pass estimated from its line count, mean line length and spacing (m) at ``speed`` m/s, as
+    :class:`mission.stages.wing_missions.WingCoverageTime` times one cell."""
     wing = uav.wing
     objective = WingCoverageTime(speed, wing.radius(speed), wing.run_in(speed))
-    turn = objective.turn(spacing) if lines > 1 else 0.0
-    return (lines * (chord + 2 * objective.run) + max(lines - 1, 0) * turn) / speed
+    return objective.flown(lines, lines * chord, spacing) / speed
 
 
 def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
@@ -137,7 +140,8 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
 
 
 def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
-    """A fixed wing's or VTOL's route as :func:`mission.stages.costs.route_steps` gives a multirotor's: Dubins
+    """A fixed wing's or VTOL's route as :func:`mission.stages.multirotor_costs.route_steps` gives a
+    multirotor's: Dubins
     transits between the patterns' poses."""
     uav, ends = vehicle.uav, vehicle.ends
     entries, _ = patterns[0].poses()

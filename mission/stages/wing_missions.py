@@ -110,11 +110,16 @@ class WingCoverageTime:
     def __call__(self, sweeps) -> float:
         total = 0.0
         for lines in sweeps.cells:
-            if not len(lines):
-                continue
-            length = float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum())
-            total += length + 2 * self.run * len(lines) + (len(lines) - 1) * self.turn(_spacing(lines))
+            if len(lines):
+                total += self.flown(len(lines), float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
+                                    _spacing(lines))
         return total / self.speed
+
+    def flown(self, count: int, length: float, spacing: float) -> float:
+        """Metres flown over one cell of ``count`` lines ``length`` m long together, ``spacing`` m apart: the
+        lines, their runs and the turns between them."""
+        flown = length + 2 * self.run * count
+        return flown + (count - 1) * self.turn(spacing) if count > 1 else flown
 
     def turn(self, spacing: float) -> float:
         """Length m of one turn between lines ``spacing`` m apart."""
