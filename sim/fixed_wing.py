@@ -33,6 +33,8 @@ from sim.wing import LEVEL_BANK_DEG, G, Wing
 
 #: integration step, s
 DT = 0.1
+#: the altitude's time constant towards its target, s
+ALTITUDE_TAU = 1.0
 #: a flight longer than this, s, is refused (a waypoint the guidance never reaches)
 MAX_FLIGHT_S = 48 * 3600.0
 #: leg kinds (MissionItem.kind) of a fixed wing -> state of the track while flying them
@@ -80,8 +82,10 @@ class _Aircraft:
             raise ValueError(f"the aircraft did not reach its waypoint in {MAX_FLIGHT_S / 3600:g} h of flight")
 
     def _climb(self, target_z: float) -> float:
+        """Vertical speed towards ``target_z``: closing the gap in :data:`ALTITUDE_TAU` seconds (one step if the
+        step is longer), within the climb and sink rates."""
         w = self.wing
-        return max(-w.sink_rate, min(w.climb_rate, (target_z - self.z) / max(self.dt, 1.0)))
+        return max(-w.sink_rate, min(w.climb_rate, (target_z - self.z) / max(self.dt, ALTITUDE_TAU)))
 
     def l1_accel(self, a, b) -> float:
         """Lateral acceleration m/s^2 (positive turns left) tracking the leg ``a -> b`` (ArduPlane's
@@ -104,14 +108,16 @@ class _Aircraft:
         cross = ux * ry - uy * rx                      # left of the track, m
         nu2 = math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
         nu1 = math.asin(max(-0.7071, min(0.7071, cross / l1)))
-        nu = max(-math.pi / 2, min(math.pi / 2, -(nu1 + nu2)))
-        return 4 * wing.l1_damping ** 2 * v * v / l1 * math.sin(nu)
+        return self._lateral(-(nu1 + nu2), v * v, l1)
 
     def _towards(self, point, vx, vy, l1) -> float:
+        """The L1 acceleration flying straight at ``point``."""
         dx, dy = point[0] - self.x, point[1] - self.y
-        nu = math.atan2(vx * dy - vy * dx, vx * dx + vy * dy)
+        return self._lateral(math.atan2(vx * dy - vy * dx, vx * dx + vy * dy), vx * vx + vy * vy, l1)
+
+    def _lateral(self, nu: float, v2: float, l1: float) -> float:
+        """``K_L1 v^2 / L1 sin(nu)``, the angle ``nu`` to the L1 point clipped to a right angle either way."""
         nu = max(-math.pi / 2, min(math.pi / 2, nu))
-        v2 = vx * vx + vy * vy
         return 4 * self.wing.l1_damping ** 2 * v2 / l1 * math.sin(nu)
 
     # -- phases ------------------------------------------------------------------------------------------
