@@ -27,7 +27,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sim.flight import SAMPLE_DT, Flight, Track, finish_time, visits_of
+from sim.flight import SAMPLE_DT, Flight, Track, finish_time, takeoff_time, visits_of
 from sim.items import Command, MissionItem
 from sim.wing import LEVEL_BANK_DEG, G, Wing
 
@@ -57,6 +57,11 @@ class _Aircraft:
         self.samples: list[tuple] = []
         self.state, self.region = "takeoff", ""
         self.alpha = 1.0 - math.exp(-dt / wing.roll_tau)
+
+    @property
+    def at(self) -> tuple[float, float, float]:
+        """Where the aircraft is: local m, altitude m."""
+        return self.x, self.y, self.z
 
     def record(self, vertical: float = 0.0) -> None:
         state = self.state
@@ -244,7 +249,7 @@ def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.
     if start is not None:
         craft.x, craft.y, craft.z, craft.psi, craft.v = (float(v) for v in start)
         airborne = True
-    here = (craft.x, craft.y, craft.z)
+    here = craft.at
     craft.record()
     after_of = [None] * len(items)  # the position of the waypoint or landing flown after each item
     following = None
@@ -269,24 +274,24 @@ def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.
             if not airborne:
                 craft.runway_takeoff(item.z)
                 airborne = True
-            here = (craft.x, craft.y, craft.z)
+            here = craft.at
         elif command == Command.NAV_VTOL_TAKEOFF:
             craft.state = "takeoff"
             if not airborne:
                 craft.wait(wing.takeoff_delay)
                 craft.vertical(item.z, wing.hover_climb)
                 airborne, hovering = True, True
-            here = (craft.x, craft.y, craft.z)
+            here = craft.at
         elif command == Command.NAV_WAYPOINT:
             target = (item.x, item.y, item.z if item.z != 0 else craft.z)
             if not airborne:
                 craft.runway_takeoff(target[2])
                 airborne = True
-                here = (craft.x, craft.y, craft.z)
+                here = craft.at
             if hovering:
                 craft.transition(target)
                 hovering = False
-                here = (craft.x, craft.y, craft.z)
+                here = craft.at
             craft.leg(here, target, after_of[index])
             here = target
         elif command in (Command.NAV_LAND, Command.NAV_VTOL_LAND):
@@ -330,9 +335,7 @@ def _flight(items, craft: _Aircraft, times: np.ndarray, landed: bool, uav: str, 
     keep = np.flatnonzero(changed)
     track = Track(t=t[keep], x=x[keep], y=y[keep], z=z[keep], speed=speed[keep], state=state[keep].astype(str),
                   region=region[keep].astype(str))
-    takeoff = next((float(tt) for item, tt in zip(items, times)
-                    if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF) and np.isfinite(tt)), 0.0)
-    return Flight(uav=uav, item_times=times, takeoff_s=takeoff, finish_s=finish_time(items, times),
+    return Flight(uav=uav, item_times=times, takeoff_s=takeoff_time(items, times), finish_s=finish_time(items, times),
                   landed_s=float(craft.t) if landed else math.nan,
                   distance_m=float(np.hypot(np.diff(x), np.diff(y)).sum()), regions=visits_of(items, times),
                   track=track)

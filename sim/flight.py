@@ -377,15 +377,16 @@ def _evaluate(items, legs: _Legs, timing: Timing, reached_by: np.ndarray, landed
     track = Track(t=t, x=position[:, 0], y=position[:, 1], z=position[:, 2],
                   speed=np.linalg.norm(velocity, axis=1), state=np.array(legs.state)[current],
                   region=np.array(legs.region)[current])
-    return Flight(uav=uav, item_times=item_times, takeoff_s=_takeoff_time(items, item_times),
+    return Flight(uav=uav, item_times=item_times, takeoff_s=takeoff_time(items, item_times),
                   finish_s=finish_time(items, item_times), landed_s=float(end[-1]) if landed else math.nan,
                   distance_m=float(np.hypot(np.diff(track.x), np.diff(track.y)).sum()),
                   regions=visits_of(items, item_times), track=track)
 
 
-def _takeoff_time(items, times) -> float:
+def takeoff_time(items, times) -> float:
+    """When the first take-off item (NAV_TAKEOFF or NAV_VTOL_TAKEOFF) was reached, s (0 without one)."""
     for item, t in zip(items, times):
-        if item.command == Command.NAV_TAKEOFF and np.isfinite(t):
+        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF) and np.isfinite(t):
             return float(t)
     return 0.0
 
@@ -396,7 +397,7 @@ def finish_time(items, times) -> float:
     if regional:
         return float(max(regional))
     waypoints = [t for item, t in zip(items, times) if item.command == Command.NAV_WAYPOINT and np.isfinite(t)]
-    return float(max(waypoints)) if waypoints else _takeoff_time(items, times)
+    return float(max(waypoints)) if waypoints else takeoff_time(items, times)
 
 
 def visits_of(items, times) -> tuple[RegionVisit, ...]:
