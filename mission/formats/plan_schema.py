@@ -82,7 +82,7 @@ PLAN_SCHEMA = {
         "uavs": {"type": "array", "items": {
             "type": "object", "required": ["id", "order"],
             "properties": {"id": _ID, "order": {"type": "array", "items": _ID}, "finish_s": _TIME,
-                           "airframe": {"enum": list(AIRFRAMES[1:])}, "waypoints": _COUNT,
+                           "airframe": {"enum": [a for a in AIRFRAMES if a != "multirotor"]}, "waypoints": _COUNT,
                            "flight_distance_m": _LENGTH, "scan_distance_m": _LENGTH,
                            "survey": _SURVEY,
                            "sorties": {"type": "array", "items": {
