@@ -61,6 +61,14 @@ class Wing:
         a VTOL's acceleration from hover to forward flight and its braking back to a hover, m/s^2. Fitted.
     takeoff_delay, disarm_delay
         arming to moving, and stopped on the ground to disarmed, s. Fitted.
+    edge_margin
+        how far past a region's edges its sweeps reach, m: the outermost lines' swaths and the lines' ends
+        (ArduPlane SITL comes out of a turn 1.5 to 10 m off the next line, and settles on it over the first
+        100 m: without a margin that strip of the region's edge goes unseen).
+    eas2tas
+        the true airspeed over the (equivalent) airspeed the autopilot holds: above 1 in thin air, so every
+        commanded airspeed is flown that much faster over the ground. 1.03 at 600 m AMSL in the standard
+        atmosphere; ArduPlane SITL's atmosphere gives 1.056 at 580 m (its ground speed over its airspeed).
     """
 
     min_speed: float = 12.0
@@ -87,6 +95,8 @@ class Wing:
     transition_decel: float = 1.5
     takeoff_delay: float = 2.0
     disarm_delay: float = 2.0
+    edge_margin: float = 10.0
+    eas2tas: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -99,13 +109,16 @@ class Wing:
                                  f"got {value!r}")
         if self.min_speed > self.max_speed:
             raise ValueError(f"min_speed {self.min_speed:g} exceeds max_speed {self.max_speed:g}")
+        if not 0.9 <= self.eas2tas <= 1.5:
+            raise ValueError(f"eas2tas must be in [0.9, 1.5] (true over equivalent airspeed), got {self.eas2tas!r}")
         for name in ("max_bank", "roll_limit"):
             if not 0 < getattr(self, name) < 75:
                 raise ValueError(f"{name} must be in (0, 75) degrees, got {getattr(self, name)!r}")
 
     def speed(self, commanded: float) -> float:
-        """The airspeed flown for a commanded one, m/s: clipped to ``[min_speed, max_speed]``."""
-        return min(max(float(commanded), self.min_speed), self.max_speed)
+        """The true airspeed flown for a commanded one, m/s: clipped to ``[min_speed, max_speed]``, times
+        ``eas2tas``."""
+        return min(max(float(commanded), self.min_speed), self.max_speed) * self.eas2tas
 
     def radius(self, speed: float) -> float:
         """The planning turn radius at ``speed`` m/s, m."""
@@ -127,5 +140,5 @@ class Wing:
         return max(self.l1_distance(v), RUN_IN_PERIODS * self.l1_period * v)
 
 
-NON_NEGATIVE = ("takeoff_delay", "disarm_delay")
+NON_NEGATIVE = ("takeoff_delay", "disarm_delay", "edge_margin")
 WING_FIELDS = tuple(f.name for f in fields(Wing))

@@ -15,7 +15,7 @@ the transit's rounded corners do not cut its ends.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -130,13 +130,23 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     else the fastest one. A fixed direction is rounded to 0.001 degrees like a searched one
     (:func:`mission.stages.sweeps.sweep_direction`), so the direction plan.json records replays the same lines."""
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
+    polygon = swept_polygon(region, uav)
     if angle is not None:
-        return region_sweeps(region.polygon, uav.scan_width, sweep_direction(angle))
+        return region_sweeps(polygon, uav.scan_width, sweep_direction(angle))
     speed = float(region.scan_speed[uav.id])
     if uav.fixed_wing:
-        return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
+        return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
                                uav.wing.run_in(speed))
-    return _fastest_sweeps(region.polygon.wkb, float(uav.scan_width), speed)
+    return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed)
+
+
+def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
+    """What ``uav``'s sweeps of ``region`` cover (local m): the region, grown by a fixed wing's or VTOL's
+    ``edge_margin`` (mitred: a field's corners stay corners) since it cannot hold its line exactly."""
+    margin = uav.wing.edge_margin if uav.fixed_wing else 0.0
+    if margin <= 0:
+        return region.polygon
+    return region.polygon.buffer(margin, join_style="mitre", mitre_limit=2.0)
 
 
 @lru_cache(maxsize=128)
@@ -163,7 +173,7 @@ def crosshatch_sweeps(region: Region, uav: UAV, sweeps: Sweeps) -> Sweeps | None
     flown once)."""
     if not getattr(region, "crosshatch", False):
         return None
-    return region_sweeps(region.polygon, uav.scan_width, sweep_direction(sweeps.angle_deg + 90.0))
+    return region_sweeps(swept_polygon(region, uav), uav.scan_width, sweep_direction(sweeps.angle_deg + 90.0))
 
 
 def crosshatched(lines: np.ndarray, second: Sweeps | None, end=None) -> np.ndarray:
@@ -232,9 +242,20 @@ def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for
     """A fixed wing's or VTOL's :class:`UAVMission` (:mod:`mission.stages.wing_missions`): each region's
     order from ``lines_for`` or, else, the one whose first run-in is nearest to where the aircraft comes from."""
     home = (float(scenario.base[0]), float(scenario.base[1]))
-    passes, here = [], np.asarray(mission_ends(scenario, uav).climbed.plane[:2])
-    for j in route:
-        region = scenario.regions[j]
+    passes = wing_passes([scenario.regions[j] for j in route], uav, mission_ends(scenario, uav).climbed.plane[:2],
+                         sweep_angle=sweep_angle, lines_for=lines_for)
+    items = wing_route_items(scenario, uav, [(scenario.regions[j], p.lines) for j, p in zip(route, passes)])
+    flight, scan = path_distances(items, home)
+    return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
+                      scan_distance_m=scan, heading=landing_heading(scenario, uav))
+
+
+def wing_passes(regions: Sequence[Region], uav: UAV, here, *, sweep_angle=None, lines_for=None) -> list[RegionPass]:
+    """The passes of a fixed wing or VTOL flying ``regions`` in order from ``here`` (local m): each region's
+    lines from ``lines_for`` (region id: (angle, lines)) or, else, the order of its best sweep direction whose
+    first run-in is nearest to where the aircraft comes from."""
+    passes, here = [], np.asarray(here, float)[:2]
+    for region in regions:
         if lines_for is not None and region.id in lines_for:
             angle, lines = lines_for[region.id]
         else:
@@ -242,10 +263,7 @@ def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for
             lines = min(orders, key=lambda o: float(np.linalg.norm(o[0, 0] - here)))
         passes.append(_region_pass(region, uav, angle, lines))
         here = lines[-1, 1]
-    items = wing_route_items(scenario, uav, [(scenario.regions[j], p.lines) for j, p in zip(route, passes)])
-    flight, scan = path_distances(items, home)
-    return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
-                      scan_distance_m=scan, heading=landing_heading(scenario, uav))
+    return passes
 
 
 def _region_pass(region: Region, uav: UAV, angle: float, lines: np.ndarray) -> RegionPass:

@@ -326,20 +326,25 @@ def first_poses(ends: Ends, uav: UAV, targets: np.ndarray) -> np.ndarray:
     return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
 
 
-def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]]) -> list[MissionItem]:
+def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]], *,
+                     start: Pose | None = None, heading: float | None = None) -> list[MissionItem]:
     """The whole mission of a fixed wing or VTOL flying ``passes`` (region, lines in flying order) in order:
     take-off, per pass a Dubins transit to its first run-in and the pass, a Dubins transit to the landing's
-    approach, the landing (nothing without a pass)."""
-    ends = mission_ends(scenario, uav)
+    approach, the landing (nothing without a pass). From ``start`` (an amendment in flight: the pose it flies on
+    from) there is no take-off, and the landing comes even without a pass; ``heading``: the landing heading,
+    radians (default :func:`landing_heading`: the one its mission was planned with must be kept, since the
+    default depends on the scenario's regions)."""
+    home = tuple(float(v) for v in scenario.base)
+    ends = _ends(uav, home, landing_heading(scenario, uav) if heading is None else float(heading))
     wing: Wing = uav.wing
     radius = wing.radius(uav.max_speed)
-    items = list(ends.takeoff)
-    here: Pose | None = None
+    items = [] if start is not None else list(ends.takeoff)
+    here: Pose | None = start
     for region, lines in passes:
         flown, entry, leave = wing_pass_items(region, uav, lines)
         if here is None:
-            x, y, heading = first_poses(ends, uav, entry.plane)[0]
-            here = Pose(float(x), float(y), ends.climbed.z, float(heading))
+            x, y, course = first_poses(ends, uav, entry.plane)[0]
+            here = Pose(float(x), float(y), ends.climbed.z, float(course))
             if uav.airframe == "vtol":
                 items.append(MissionItem(Command.NAV_WAYPOINT, here.x, here.y, here.z, kind="transit"))
         items += dubins_waypoints(here, entry, radius, kind="transit")
