@@ -130,10 +130,6 @@ def run_fly(args) -> int:
     if not values:
         raise OptionError("--vehicle", "give at least one UAV=URL (or --vehicles FILE)")
     endpoints = parse_vehicles(values, uav_ids, source)
-    wings = [u for u in scenario.uavs if u.fixed_wing and u.id in endpoints]
-    if wings:
-        raise OptionError("--vehicle", f"{wings[0].id} is a {wings[0].airframe}: fly flies multirotors (ArduCopter) "
-                                       "so far; upload its exported .waypoints to ArduPlane with a ground station")
     from mission.model.scenario import require_origin
 
     require_origin(scenario)

@@ -192,6 +192,8 @@ def _connect(run: _Run, v: Vehicle, endpoint: ml.Endpoint, connect: Callable) ->
         v.mark_out(f"no link: {exc}", run.out)
         return
     v.sysid = getattr(conn, "target_system", None)
+    heartbeat = getattr(conn, "messages", {}).get("HEARTBEAT")
+    v.link.vehicle_type = int(heartbeat.type) if heartbeat is not None else None
     telemetry.attach(run, v, conn)
     v.move(Phase.CONNECTED)
 
@@ -226,9 +228,10 @@ def _confirmed(run: _Run, uploaded: list[Vehicle]) -> list[Vehicle]:
 
 
 def _arm_and_start(run: _Run, v: Vehicle) -> None:
-    """GUIDED, arm (retried while the autopilot is not ready), AUTO, MISSION_START; marks ``v`` out otherwise."""
-    conn, out = v.link.conn, run.out
-    if not ml.set_mode(conn, "GUIDED"):
+    """GUIDED (a multirotor; a plane arms in the mode it stands in), arm (retried while the autopilot is not
+    ready), AUTO (a plane's take-off starts here), MISSION_START; marks ``v`` out otherwise."""
+    conn, out, kind = v.link.conn, run.out, v.link.vehicle_type
+    if not v.uav.fixed_wing and not ml.set_mode(conn, "GUIDED", vehicle_type=kind):
         v.mark_out("did not switch to GUIDED", out)
         return
     clock = VehicleClock(v, run.options, 30.0)
@@ -243,7 +246,7 @@ def _arm_and_start(run: _Run, v: Vehicle) -> None:
         v.mark_out(f"did not arm (MAV_RESULT {result}){said}", out)
         return
     v.move(Phase.ARMED, sortie=v.sortie)
-    if not ml.set_mode(conn, "AUTO"):
+    if not ml.set_mode(conn, "AUTO", vehicle_type=kind):
         v.mark_out("did not switch to AUTO", out)
         return
     if v.t0_ms is None:

@@ -28,6 +28,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import wraps
 
+from pymavlink import mavutil
+
 from mission.fly.vehicle import LinkState, Vehicle
 from sim.items import Command
 
@@ -54,18 +56,30 @@ MSG_HOME_POSITION = 242
 #: MAV_MODE_FLAG_SAFETY_ARMED, MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
 ARMED_FLAG = 128
 CUSTOM_MODE_FLAG = 1
-#: ArduCopter custom modes
-COPTER_MODES = {0: "STABILIZE", 1: "ACRO", 2: "ALT_HOLD", 3: "AUTO", 4: "GUIDED", 5: "LOITER", 6: "RTL",
-                7: "CIRCLE", 9: "LAND", 11: "DRIFT", 13: "SPORT", 14: "FLIP", 15: "AUTOTUNE", 16: "POSHOLD",
-                17: "BRAKE", 18: "THROW", 19: "AVOID_ADSB", 20: "GUIDED_NOGPS", 21: "SMART_RTL", 27: "AUTO_RTL"}
+#: MAV_TYPE_QUADROTOR: the type assumed before a vehicle's heartbeat says which it is
+MAV_TYPE_QUADROTOR = 2
+#: the MAV_TYPEs ArduPlane flies (a fixed wing, and every VTOL type; ArduPlane reports a QuadPlane as 1 too)
+PLANE_TYPES = frozenset({1, 19, 20, 21, 22, 23, 24, 25})
+#: ArduCopter custom modes (pymavlink's table for a quadrotor)
+COPTER_MODES = mavutil.mode_mapping_bynumber(MAV_TYPE_QUADROTOR)
 MODE_NUMBERS = {name: number for number, name in COPTER_MODES.items()}
+
+
+def modes_of(vehicle_type: int | None) -> dict[int, str]:
+    """Custom mode numbers to names of an ArduPilot vehicle of ``MAV_TYPE`` ``vehicle_type`` (pymavlink's
+    tables: ArduPlane's for a fixed wing or VTOL, ArduCopter's otherwise)."""
+    return (mavutil.mode_mapping_bynumber(vehicle_type) if vehicle_type in PLANE_TYPES else None) or COPTER_MODES
+
+
 _POSITIONED = {Command.NAV_WAYPOINT, Command.NAV_LAND}
 #: frames compared as equal (the ``_INT`` variants mean the same)
 _SAME_FRAME = {5: 0, 6: 3, 11: 10}
 #: DO_CHANGE_SPEED: only the speed type and speed are stored by every autopilot (the throttle may come back as
 #: the current setting), so only those are compared
 _COMPARED_PARAMS = {int(Command.DO_CHANGE_SPEED): (0, 1), int(Command.NAV_TAKEOFF): (), int(Command.NAV_WAYPOINT): (0,),
-                    int(Command.NAV_RETURN_TO_LAUNCH): (), int(Command.DO_SET_CAM_TRIGG_DIST): (0,)}
+                    int(Command.NAV_RETURN_TO_LAUNCH): (), int(Command.DO_SET_CAM_TRIGG_DIST): (0,),
+                    # ArduPlane answers NAV_LAND's param4 (the yaw, unused by a plane) with 1 for the 0 sent
+                    int(Command.NAV_LAND): (0, 1, 2)}
 
 Row = tuple  # (seq, current, frame, command, (p1, p2, p3, p4), lat deg, lon deg, alt m)
 
@@ -151,7 +165,6 @@ def connect(endpoint: Endpoint, *, timeout_s: float = 10.0, source_system: int =
     """Open ``endpoint`` with pymavlink and wait for a vehicle's heartbeat (wall ``timeout_s``); raises
     :class:`LinkError`. The connection's target is the first autopilot heard. ``retries``: how many more times
     (a second apart) a refused TCP connection is tried."""
-    from pymavlink import mavutil
 
     kwargs = {"source_system": source_system, "autoreconnect": False, "retries": retries}
     if endpoint.baud is not None:
@@ -337,9 +350,11 @@ def command(conn, number: int, *params: float, timeout_s: float = 2.0, retries: 
 
 
 @link_operation
-def set_mode(conn, mode: str, *, timeout_s: float = 2.0, retries: int = 3) -> bool:
-    """Switch to ArduCopter flight mode ``mode`` (``SET_MODE``); True once a heartbeat shows it."""
-    number = MODE_NUMBERS[mode]
+def set_mode(conn, mode: str, *, vehicle_type: int | None = MAV_TYPE_QUADROTOR, timeout_s: float = 2.0,
+             retries: int = 3) -> bool:
+    """Switch to flight mode ``mode`` (``SET_MODE``; the mode numbers of ``vehicle_type``'s firmware,
+    :func:`modes_of`); True once a heartbeat shows it."""
+    number = next(n for n, name in modes_of(vehicle_type).items() if name == mode)
     for _ in range(retries):
         conn.mav.set_mode_send(conn.target_system, CUSTOM_MODE_FLAG, number)
         beat = wait_for(conn, ["HEARTBEAT"], timeout_s,
@@ -352,22 +367,24 @@ def set_mode(conn, mode: str, *, timeout_s: float = 2.0, retries: int = 3) -> bo
 #: message ids (mavlink common.xml) the monitor reads, and their rate relative to the position's
 TELEMETRY = {"GLOBAL_POSITION_INT": (33, 1.0), "MISSION_CURRENT": (42, 0.5), "SYS_STATUS": (1, 0.2),
              "GPS_RAW_INT": (24, 0.2), "SYSTEM_TIME": (2, 0.2), "HOME_POSITION": (242, 0.1)}
+ATTITUDE = (30, 1.0)
 
 
 @link_operation
-def request_streams(conn, position_hz: float = 5.0) -> None:
+def request_streams(conn, position_hz: float = 5.0, *, attitude: bool = False) -> None:
     """Ask for exactly the telemetry the monitor reads (``SET_MESSAGE_INTERVAL``), the position at
     ``position_hz`` of the autopilot's clock, the rest slower, after stopping the default streams (so a
-    simulated vehicle at a high speed-up does not flood the link)."""
+    simulated vehicle at a high speed-up does not flood the link); ``attitude``: ``ATTITUDE`` at the position's
+    rate too (a fixed wing's bank tells where its camera looks)."""
     conn.mav.request_data_stream_send(*_ts(conn), 0, 0, 0)  # MAV_DATA_STREAM_ALL off
-    for msg_id, share in TELEMETRY.values():
+    for msg_id, share in [*TELEMETRY.values(), *([ATTITUDE] if attitude else [])]:
         interval_us = 1e6 / max(position_hz * share, 0.05)
         command(conn, CMD_SET_MESSAGE_INTERVAL, float(msg_id), float(interval_us), timeout_s=1.0, retries=2)
 
 
 def mode_name(heartbeat) -> str:
-    """The ArduCopter mode name of a ``HEARTBEAT``."""
-    return COPTER_MODES.get(int(heartbeat.custom_mode), f"MODE{heartbeat.custom_mode}")
+    """The mode name of a ``HEARTBEAT`` (ArduPlane's or ArduCopter's, by its ``type``)."""
+    return modes_of(int(heartbeat.type)).get(int(heartbeat.custom_mode), f"MODE{heartbeat.custom_mode}")
 
 
 def is_armed(heartbeat) -> bool:
@@ -378,14 +395,15 @@ def is_armed(heartbeat) -> bool:
 
 
 @link_operation
-def listen(conn, hook: Callable, *, tlog: str | None = None, append: bool = False, position_hz: float = 5.0) -> None:
+def listen(conn, hook: Callable, *, tlog: str | None = None, append: bool = False, position_hz: float = 5.0,
+           attitude: bool = False) -> None:
     """Save every message of ``conn`` to the file ``tlog`` (if given; ``append``: after what it holds, as for a
     vehicle's new connection), pass each to ``hook(conn, msg)``, and ask for the telemetry the monitor reads
     (:func:`request_streams`)."""
     if tlog is not None:
         conn.setup_logfile(tlog, mode="ab" if append else "wb")
     conn.message_hooks.append(hook)
-    request_streams(conn, position_hz=position_hz)
+    request_streams(conn, position_hz=position_hz, attitude=attitude)
 
 
 @link_operation
@@ -437,3 +455,24 @@ def upload_verified(conn, rows: Sequence[Row], *, clear: bool = True) -> None:
 def set_current(conn, seq: int) -> None:
     """Make row ``seq`` the mission item the vehicle flies to (``MISSION_SET_CURRENT``)."""
     conn.mav.mission_set_current_send(*_ts(conn), seq)
+
+
+@link_operation
+def read_params(conn, names: Sequence[str], *, timeout_s: float = 3.0) -> dict[str, float]:
+    """The values of the parameters ``names`` the vehicle has (``PARAM_REQUEST_READ`` by name, asked again each
+    second), within wall ``timeout_s``; a name the vehicle does not have is missing from the result."""
+    wanted, got = set(names), {}
+    deadline = time.monotonic() + timeout_s
+    while wanted - set(got) and time.monotonic() < deadline:
+        for name in sorted(wanted - set(got)):
+            conn.mav.param_request_read_send(*_ts(conn), name.encode(), -1)
+        until = min(deadline, time.monotonic() + 1.0)
+        while wanted - set(got) and time.monotonic() < until:
+            msg = wait_for(conn, ["PARAM_VALUE"], until - time.monotonic())
+            if msg is None:
+                break
+            name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
+            name = name.rstrip("\x00")
+            if name in wanted:
+                got[name] = float(msg.param_value)
+    return got

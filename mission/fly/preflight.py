@@ -1,5 +1,6 @@
-"""Before a vehicle may fly: a 3-D GPS fix, its autopilot's pre-arm checks passing, and its home near the
-scenario's base, waited for on the vehicle's own clock; a vehicle that fails is marked out with the reason."""
+"""Before a vehicle may fly: a 3-D GPS fix, its autopilot's pre-arm checks passing, its home near the scenario's
+base, waited for on the vehicle's own clock, and an autopilot that flies the UAV's airframe as planned (a fixed
+wing's or VTOL's ArduPlane parameters); a vehicle that fails is marked out with the reason."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import time
 from mission.fly import link as ml
 from mission.fly.vehicle import Phase, Vehicle
 from mission.model.geodesy import geodesic_distance_m
+from sim.items import Command
 
 #: ``GPS_RAW_INT.fix_type`` of a 3-D fix
 GPS_3D = 3
@@ -39,6 +41,8 @@ def preflight(run, v: Vehicle) -> bool:
                            f"{options.home_radius_m:g} m, --home-radius)", run.out)
                 return False
         if link.fix >= GPS_3D and where is not None and _prearm_ok(v):
+            if not _airframe_ok(run, v):
+                return False
             if v.status is Phase.CONNECTED:
                 v.move(Phase.CHECKED)
             return True
@@ -48,6 +52,83 @@ def preflight(run, v: Vehicle) -> bool:
     said = f" (it says: {last_text(v)})" if link.texts else ""
     v.mark_out(f"refused before arming: {', '.join(missing)} after {options.preflight_timeout_s:g} s{said}", run.out)
     return False
+
+
+#: the ArduPlane parameters the checks read, by what they hold: the current name first, then the legacy one and
+#: the factor that turns its value into the current one's unit
+PLANE_PARAMS = {"roll_limit": (("ROLL_LIMIT_DEG", 1.0), ("LIM_ROLL_CD", 0.01)),
+                "airspeed_min": (("AIRSPEED_MIN", 1.0), ("ARSPD_FBW_MIN", 1.0)),
+                "airspeed_max": (("AIRSPEED_MAX", 1.0), ("ARSPD_FBW_MAX", 1.0)),
+                "q_enable": (("Q_ENABLE", 1.0),), "rtl_autoland": (("RTL_AUTOLAND", 1.0),),
+                "l1_period": (("NAVL1_PERIOD", 1.0),), "wp_radius": (("WP_RADIUS", 1.0),)}
+
+
+def _airframe_ok(run, v: Vehicle) -> bool:
+    """Whether ``v``'s autopilot flies its UAV's airframe as planned (:func:`airframe_problems`, on the ArduPlane
+    parameters of a fixed wing or VTOL); marked out with the first refusal otherwise, the warnings said."""
+    params = plane_params(v.link.conn) if v.uav.fixed_wing and v.link.vehicle_type in ml.PLANE_TYPES else {}
+    refusals, warnings = airframe_problems(v.uav, v.link.vehicle_type, params, v.items)
+    for warning in warnings:
+        print(f"{v.id}: warning: {warning}", file=run.out)
+    if refusals:
+        v.mark_out(f"refused before arming: {refusals[0]}", run.out)
+        return False
+    return True
+
+
+def plane_params(conn) -> dict[str, float]:
+    """:data:`PLANE_PARAMS` the vehicle has, by what they hold, in the current names' units (a legacy name read
+    only where the current one is missing)."""
+    values = {}
+    for legacy in (0, 1):
+        asked = {names[legacy][0]: (key, names[legacy][1]) for key, names in PLANE_PARAMS.items()
+                 if key not in values and len(names) > legacy}
+        if asked:
+            got = ml.read_params(conn, list(asked), timeout_s=3.0 if legacy == 0 else 2.0)
+            values.update((asked[name][0], value * asked[name][1]) for name, value in got.items())
+    return values
+
+
+def airframe_problems(uav, vehicle_type: int | None, params: dict, items) -> tuple[list[str], list[str]]:
+    """Why the autopilot (``vehicle_type``: its ``MAV_TYPE``; ``params``: :func:`plane_params`) may not fly
+    ``uav``'s mission ``items`` as planned, and what it will fly differently from the plan: (refusals,
+    warnings), each a sentence."""
+    kind = {"multirotor": "a multirotor", "fixed_wing": "a fixed wing", "vtol": "a VTOL"}[uav.airframe]
+    if vehicle_type is None:
+        return [], []
+    plane = vehicle_type in ml.PLANE_TYPES
+    if plane != uav.fixed_wing:
+        flies = "ArduPlane (a fixed wing or VTOL)" if plane else "a multirotor"
+        return [f"planned as {kind} but its autopilot flies {flies} (MAV_TYPE {vehicle_type})"], []
+    if not plane:
+        return [], []
+    refusals, warnings = [], []
+    hovers = params.get("q_enable", 0.0) >= 1
+    if uav.airframe == "vtol" and not hovers:
+        refusals.append("planned as a VTOL but Q_ENABLE is not 1 (a plane without lift motors cannot take off "
+                        "vertically)")
+    if uav.airframe == "fixed_wing" and hovers:
+        refusals.append("planned as a fixed wing (runway take-off) but Q_ENABLE is 1: plan it as airframe: vtol")
+    if any(i.command == Command.DO_LAND_START for i in items) and params.get("rtl_autoland", 1.0) == 0:
+        refusals.append("RTL_AUTOLAND is 0: ArduPlane does not arm a mission holding DO_LAND_START without it; set "
+                        "it to 2 (an RTL then flies the planned landing)")
+    speeds = [float(i.params[1]) for i in items if i.command == Command.DO_CHANGE_SPEED]
+    if speeds and "airspeed_min" in params and min(speeds) < params["airspeed_min"] - 1e-6:
+        refusals.append(f"its AIRSPEED_MIN {params['airspeed_min']:g} m/s is above the plan's slowest airspeed "
+                        f"{min(speeds):g} m/s")
+    if speeds and "airspeed_max" in params and max(speeds) > params["airspeed_max"] + 1e-6:
+        refusals.append(f"its AIRSPEED_MAX {params['airspeed_max']:g} m/s is below the plan's fastest airspeed "
+                        f"{max(speeds):g} m/s")
+    wing = uav.wing
+    if "roll_limit" in params and params["roll_limit"] < wing.max_bank:
+        refusals.append(f"its roll limit {params['roll_limit']:g} deg is below the plan's max_bank "
+                        f"{wing.max_bank:g} deg: it could not fly the planned turns")
+    for key, name, planned in (("l1_period", "NAVL1_PERIOD", wing.l1_period), ("wp_radius", "WP_RADIUS",
+                                                                                  wing.wp_radius)):
+        if key in params and abs(params[key] - planned) > 1e-3 * max(planned, 1.0):
+            warnings.append(f"its {name} is {params[key]:g}, the plan's simulator assumed {planned:g} (sim: "
+                            f"{key}): its turns and times will differ from the predicted ones")
+    return refusals, warnings
 
 
 def last_text(v: Vehicle) -> str:

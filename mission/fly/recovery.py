@@ -11,6 +11,7 @@ at the head of the queue, planned again from their state then (:data:`ATTEMPTS` 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -20,13 +21,13 @@ import numpy as np
 from mission.fly import link as ml
 from mission.fly.vehicle import Phase, Vehicle, item_regions, simulated_end
 from mission.model.scenario import Region, Scenario
-from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
+from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps, wing_passes
 from mission.stages.sweeps import flying_order, sweep_direction
+from mission.stages.wing_missions import Pose, wing_route_items
 from sim.coverage import CAMERA_STATES, footprints, unseen_parts
 from sim.flight import Track
-from sim.flight import fly as simulate_flight
 from sim.items import Command, MissionItem
-from sim.run import airframe_for
+from sim.run import airframe_for, fly_mission
 
 #: a region's piece left unseen below this share of its area is not re-flown by recovery
 REST_MIN_SHARE = 0.003
@@ -34,6 +35,8 @@ REST_MIN_SHARE = 0.003
 RETURN_CRUISE_SHARE = 0.8
 #: how many times one vehicle's work is planned, when takers fly on past the items they keep meanwhile
 ATTEMPTS = 3
+#: the items whose position is a point of the path flown (a course runs between two of them)
+_POSITIONED_NAV = frozenset({Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF})
 
 
 @dataclass
@@ -155,9 +158,16 @@ def can_take_more(v: Vehicle) -> bool:
     link = v.link
     if v.status is not Phase.FLYING or link.conn is None or not link.armed:
         return False
+    if v.uav.fixed_wing and link.seq > _landing_start(v):
+        return False  # in its landing sequence: an amendment now would break the approach it flies
     if returning(v):
         return link.local is not None and link.local[2] >= RETURN_CRUISE_SHARE * v.uav.altitude
     return link.seq < len(v.rows) - 1
+
+
+def _landing_start(v: Vehicle) -> int:
+    """The row of ``v``'s ``DO_LAND_START`` (past the end: none)."""
+    return next((k + 1 for k, i in enumerate(v.items) if i.command == Command.DO_LAND_START), len(v.items) + 1)
 
 
 def returning(v: Vehicle) -> bool:
@@ -323,13 +333,16 @@ def _amend(taker: Vehicle, lost: Vehicle, u, route: Sequence[int], sub: Scenario
     """Give ``taker`` (UAV ``u`` of ``sub``) its amended mission: its kept items, ``route``'s regions, RTL;
     uploaded in flight, and the take-over recorded."""
     airframe = airframe_for(sub, u)
-    items, here = list(free.keep), free.at
-    for s, k in enumerate(route):
-        region = sub.regions[k]
-        following = sub.regions[route[s + 1]].center if s + 1 < len(route) else taker.mission.home
-        flown, here = pass_items(region, u, region_lines(region, u, here, following), airframe)
-        items += flown
-    items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *taker.mission.home, 0.0, kind="return"))
+    if u.fixed_wing:
+        items = list(free.keep) + _wing_route(taker, u, route, sub, free)
+    else:
+        items, here = list(free.keep), free.at
+        for s, k in enumerate(route):
+            region = sub.regions[k]
+            following = sub.regions[route[s + 1]].center if s + 1 < len(route) else taker.mission.home
+            flown, here = pass_items(region, u, region_lines(region, u, here, following), airframe)
+            items += flown
+        items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *taker.mission.home, 0.0, kind="return"))
     taken = [sub.regions[k].id for k in route if sub.regions[k].id in {r.id for r in todo}]
     if items == taker.items:
         return
@@ -341,8 +354,7 @@ def _amend(taker: Vehicle, lost: Vehicle, u, route: Sequence[int], sub: Scenario
     if seq is None:
         return
     # the amended mission as the simulator flies it from the ground (its flown prefix unchanged)
-    taker.sim_flight = simulate_flight(taker.items, airframe, max_speed=u.max_speed, home=taker.mission.home,
-                                       uav=u.id)
+    taker.sim_flight = fly_mission(taker.items, taker.mission, airframe)
     taker.simulated_s = simulated_end(taker.sim_flight, options.objective)
     takeovers.pieces.update((r.id, r) for r in todo if r.id not in known)
     if taken:
@@ -350,6 +362,27 @@ def _amend(taker: Vehicle, lost: Vehicle, u, route: Sequence[int], sub: Scenario
                                     "at_s": lost.t(lost.state.at_ms)})
         print(f"RECOVERY: {taker.id} takes {', '.join(taken)} from {lost.id} "
               f"(amended mission of {len(taker.rows)} items uploaded, continuing at item {seq})", file=out)
+
+
+def _wing_route(taker: Vehicle, u, route: Sequence[int], sub: Scenario, free: Handover) -> list[MissionItem]:
+    """The items a fixed wing or VTOL flies after the ones it keeps: Dubins transits and ``route``'s passes
+    from the pose it is free in (it flies on: it cannot stop for the upload), then its planned landing."""
+    start = Pose(*free.at, u.altitude, _course_after(taker, free))
+    passes = wing_passes([sub.regions[k] for k in route], u, free.at)
+    return wing_route_items(sub, u, [(sub.regions[k], p.lines) for k, p in zip(route, passes)], start=start,
+                            heading=taker.mission.heading)
+
+
+def _course_after(v: Vehicle, free: Handover) -> float:
+    """The course, radians counter-clockwise from east, ``v`` flies at its handover: along its last kept leg
+    (the run-out of a line), or where it flies now when it keeps no leg of its own there (on its way home)."""
+    points = [(i.x, i.y) for i in free.keep if i.command in _POSITIONED_NAV]
+    if free.keep and returning(v) and v.link.course is not None:
+        return v.link.course
+    for a, b in zip(reversed(points[:-1]), reversed(points)):
+        if math.hypot(b[0] - a[0], b[1] - a[1]) > 1.0:
+            return math.atan2(b[1] - a[1], b[0] - a[0])
+    return v.mission.heading if v.link.course is None else v.link.course
 
 
 def region_lines(region: Region, u, here, following) -> np.ndarray:

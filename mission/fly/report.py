@@ -68,6 +68,8 @@ def flight_entry(v: Vehicle) -> dict:
              "regions_done": v.regions_done, "predicted_s": v.predicted_s, "simulated_s": v.simulated_s}
     if v.reason:
         entry["reason"] = v.reason
+    if v.level_bank is not None:
+        entry["banked_line_s"] = v.banked_line_s()
     if v.sortie:
         flown = [(f.takeoff_ms, f.landed_ms) for f in v.flown]
         if v.takeoff_ms is not None:

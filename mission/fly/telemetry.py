@@ -38,11 +38,13 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
             link.clock_ms = int(msg.time_boot_ms) + link.clock_offset_ms
             measure_rate(link)
         if kind == "HEARTBEAT" and msg.get_srcComponent() == 1:
-            link.mode, link.armed = mode_name(msg), is_armed(msg)
+            link.mode, link.armed, link.vehicle_type = mode_name(msg), is_armed(msg), int(msg.type)
             link.ever_armed |= link.armed
         elif kind == "GLOBAL_POSITION_INT":
             link.position = (msg.lat / 1e7, msg.lon / 1e7, msg.relative_alt / 1000.0)
             link.speed = math.sqrt(msg.vx ** 2 + msg.vy ** 2 + msg.vz ** 2) / 100.0
+            link.course = math.atan2(msg.vx, msg.vy) if math.hypot(msg.vx, msg.vy) > 100 else link.course
+            link.velocity, link.position_ms = (msg.vy / 100.0, msg.vx / 100.0), link.clock_ms
             x, y, _ = origin.to_local(msg.lat / 1e7, msg.lon / 1e7)
             link.local = (float(x), float(y), msg.relative_alt / 1000.0)
             t = vehicle.t()
@@ -51,12 +53,14 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
                         vehicle.state.at_ms if vehicle.state.at_ms is not None else -1):
                     # back after a silence: what it saw meanwhile is unknown, so the track breaks (camera off
                     # from where it was last heard to where it is now) instead of a swath across the gap
-                    link.samples += [(*link.samples[-1][:5], 0), (t, *link.local, link.speed, 0)]
-                link.samples.append((t, *link.local, link.speed, link.seq))
+                    link.samples += [(*link.samples[-1][:5], 0, 0.0), (t, *link.local, link.speed, 0, 0.0)]
+                link.samples.append((t, *link.local, link.speed, link.seq, link.roll))
                 if recorder is not None:
                     item = vehicle.items[link.seq - 1] if 1 <= link.seq <= len(vehicle.items) else None
                     recorder.position(vehicle.id, t, link.local, link.speed,
                                       LEG_STATE.get(item.kind, "") if item else "", link.mode)
+        elif kind == "ATTITUDE":
+            link.roll = math.degrees(msg.roll)
         elif kind == "MISSION_CURRENT":
             link.seq = int(msg.seq)
         elif kind == "MISSION_ITEM_REACHED":
@@ -64,6 +68,7 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
             # the autopilot heads for the next navigation item at once; MISSION_CURRENT says so only at its
             # stream rate, which would file up to a second of the new leg's samples under the old one
             link.seq = vehicle.next_nav_seq(int(msg.seq))
+            _leg_boundary(vehicle)
             if link.clock_ms is not None:
                 link.reached_ms.setdefault(int(msg.seq), link.clock_ms)
         elif kind == "GPS_RAW_INT":
@@ -86,6 +91,22 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
     return hook
 
 
+def _leg_boundary(v: Vehicle) -> None:
+    """For a fixed wing or VTOL, a track sample where it is as it reaches an item, its last position moved on
+    by its velocity to now (at most a second): its new leg starts there, not at the next position sample (up
+    to a sample's flight later: at 20 m/s and 4 Hz, 5 m of every sweep line's ends left out of the coverage).
+    Only for an aircraft that flies through its waypoints at a steady speed: a multirotor stops at them."""
+    link, t = v.link, v.t()
+    if not v.uav.fixed_wing or t is None or not link.samples or t <= link.samples[-1][0] \
+            or v.status not in (Phase.FLYING, Phase.BACK) or link.mode != "AUTO" \
+            or link.local is None or link.position_ms is None or link.clock_ms is None:
+        return
+    dt = min(max((link.clock_ms - link.position_ms) / 1000.0, 0.0), 1.0)
+    x, y, z = link.local
+    link.samples.append((t, x + link.velocity[0] * dt, y + link.velocity[1] * dt, z, link.speed, link.seq,
+                         link.roll))
+
+
 def attach(run, v: Vehicle, conn, *, append: bool = False) -> None:
     """Make ``conn`` ``v``'s link: its telemetry into ``v.link`` (and ``run.recorder``), its messages into
     ``run.tlog_dir/<uav>.tlog`` (``append``: after those of its earlier connections), its streams asked for."""
@@ -94,7 +115,7 @@ def attach(run, v: Vehicle, conn, *, append: bool = False) -> None:
     v.link.conn, v.link.last_wall = conn, time.monotonic()
     tlog = None if run.tlog_dir is None else str(run.tlog_dir / f"{file_stem(v.id)}.tlog")
     listen(conn, message_hook(v, run.origin, run.recorder), tlog=tlog, append=append,
-              position_hz=float(min(max(200.0 / run.options.speedup, 2.0), 10.0)))
+              position_hz=float(min(max(200.0 / run.options.speedup, 2.0), 10.0)), attitude=v.uav.fixed_wing)
 
 
 def measure_rate(link: LinkState) -> None:

@@ -32,11 +32,13 @@ from mission.model.scenario import UAV
 from mission.stages.missions import UAVMission
 from sim.flight import Track
 from sim.items import MissionItem
+from sim.wing import LEVEL_BANK_DEG
 
 #: MAVLink's navigation commands are numbered below it, DO and condition commands above
 MAV_CMD_NAV_LAST = 95
 #: the track state of a sample by the kind of the item flown (:class:`sim.flight.Track`)
-LEG_STATE = {"takeoff": "takeoff", "transit": "transit", "sweep": "scanning", "turn": "turn", "return": "returning"}
+LEG_STATE = {"takeoff": "takeoff", "transit": "transit", "sweep": "scanning", "turn": "turn", "return": "returning",
+             "wing_turn": "turning", "land": "landing"}
 
 
 class Phase(enum.StrEnum):
@@ -138,13 +140,18 @@ class LinkState:
     position: tuple | None = None  # lat, lon, rel alt
     local: tuple | None = None  # x, y, z local m
     speed: float = 0.0  # m/s
+    velocity: tuple = (0.0, 0.0)  # east, north m/s, at position_ms
+    position_ms: int | None = None  # its clock when its position (local, velocity) was last heard
+    course: float | None = None  # rad counter-clockwise from east, of its ground velocity (None: standing)
+    roll: float = 0.0  # deg, right wing down positive (ATTITUDE, asked of fixed wings and VTOLs)
+    vehicle_type: int | None = None  # its autopilot's MAV_TYPE, from its heartbeat
     texts: deque = field(default_factory=lambda: deque(maxlen=3))
     prearm: deque = field(default_factory=lambda: deque(maxlen=1))  # the last PreArm:/Arm: text
     last_wall: float = 0.0  # wall s (time.monotonic) of its last message
     lost_wall: float | None = None  # wall s it was marked out for silence (heard after it: it is back)
     clock_rate: float | None = None  # autopilot s per wall s, as measured (a simulation's real speed-up)
     rate_mark: tuple | None = None  # (wall s, clock ms) the next measure of the rate starts from
-    samples: list = field(default_factory=list)  # its mission's track: (t s, x, y, z, speed, seq)
+    samples: list = field(default_factory=list)  # its mission's track: (t s, x, y, z, speed, seq, roll deg)
 
     def relinked(self, now_wall: float, speedup: float) -> LinkState:
         """The state of a new connection to the same vehicle, not yet open (after its link was lost in a battery
@@ -240,6 +247,19 @@ class Vehicle:
         """Whether it was armed when last heard (in the air, or about to be)."""
         return self.link.armed and self.status is not Phase.LANDED
 
+    @property
+    def level_bank(self) -> float | None:
+        """The bank, degrees, from which a fixed wing's or VTOL's camera looks off its strip (None: a
+        multirotor's gimbal holds it level)."""
+        return LEVEL_BANK_DEG if self.uav.fixed_wing else None
+
+    def banked_line_s(self) -> float:
+        """Seconds of its mission's sweep lines it flew banked :attr:`level_bank` or more (its camera off the
+        strip), from its telemetry over all its sorties."""
+        track = self.track()
+        banked = (track.state[:-1] == "turning") & (track.region[:-1] != "")  # a sweep leg's sample, banked
+        return float(np.diff(track.t)[banked].sum())
+
     def t(self, ms: int | None = None) -> float | None:
         """Seconds since its first take-off command on its own clock (``ms`` default: now)."""
         ms = self.link.clock_ms if ms is None else ms
@@ -301,7 +321,7 @@ class Vehicle:
     def track(self) -> Track:
         """Its flown track over all its sorties (local m, autopilot s) with the state of the leg each sample
         was on."""
-        tracks = [f.track for f in self.flown] + [track_of(self.link.samples, self.items)]
+        tracks = [f.track for f in self.flown] + [track_of(self.link.samples, self.items, self.level_bank)]
         if len(tracks) == 1:
             return tracks[0]
         return Track(*(np.concatenate([getattr(t, name) for t in tracks]) for name in
@@ -309,7 +329,8 @@ class Vehicle:
 
     def end_sortie(self, origin) -> None:
         """Keep the sortie it landed from (:class:`FlownSortie`) and load the next one's mission."""
-        self.flown.append(FlownSortie(track_of(self.link.samples, self.items), item_regions(self.items),
+        self.flown.append(FlownSortie(track_of(self.link.samples, self.items, self.level_bank),
+                                      item_regions(self.items),
                                       tuple(self.done_regions()), self.takeoff_ms, self.landed_ms))
         self.set_items(self.queue.pop(0).items, origin)
         self.sortie += 1
@@ -322,16 +343,22 @@ def item_regions(items: Sequence[MissionItem]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(i.region for i in items if i.region))
 
 
-def track_of(samples: Sequence[tuple], items: Sequence[MissionItem]) -> Track:
-    """The track of telemetry ``samples`` ``(t s, x, y, z, speed, seq)`` flying ``items``."""
+def track_of(samples: Sequence[tuple], items: Sequence[MissionItem], level_bank: float | None = None) -> Track:
+    """The track of telemetry ``samples`` ``(t s, x, y, z, speed, seq, roll deg)`` flying ``items``; with
+    ``level_bank`` (degrees) a sweep sample banked that much or more is ``"turning"``, its camera off the strip,
+    as the fixed-wing simulator counts it (:mod:`sim.fixed_wing`)."""
     if not samples:
         empty = np.zeros(0)
         return Track(empty, empty, empty, empty, empty, np.zeros(0, dtype="<U10"), np.zeros(0, dtype="<U64"))
     s = np.asarray([row[:5] for row in samples], float)
     state, region = [], []
-    for seq in (row[5] for row in samples):
+    for row in samples:
+        seq = row[5]
         item = items[seq - 1] if 1 <= seq <= len(items) else None
-        state.append(LEG_STATE.get(item.kind, "transit") if item else "takeoff")
+        leg = LEG_STATE.get(item.kind, "transit") if item else "takeoff"
+        if leg == "scanning" and level_bank is not None and abs(row[6]) >= level_bank:
+            leg = "turning"
+        state.append(leg)
         region.append(item.region or "" if item and item.kind in ("sweep", "turn") else "")
     return Track(s[:, 0], s[:, 1], s[:, 2], s[:, 3], s[:, 4], np.asarray(state), np.asarray(region, dtype=object))
 

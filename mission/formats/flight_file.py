@@ -6,7 +6,8 @@ Contract (README, "Flying real vehicles"): ``{"uavs": [{"id", "status": "landed"
 happen). Additive fields: per UAV ``reason`` (why it is out), ``predicted_s`` and ``simulated_s`` (the plan's
 finish times by its ``objective``, also given: the last sweep point for ``scanned``, the landing for
 ``landed``), ``tlog``, ``sorties`` (for a plan in sorties, each flown one's ``takeoff_s``, ``landed_s`` and
-``flight_s``, the landing null where it did not land); ``under_covered``, ``coverage_min``, ``complete``,
+``flight_s``, the landing null where it did not land), ``banked_line_s`` (a fixed wing or VTOL: the seconds
+it flew its sweep lines banked, its camera off the strip); ``under_covered``, ``coverage_min``, ``complete``,
 ``scenario``.
 
 :class:`FlightFile` is the document typed (:class:`FlightUAV`, :class:`FlightSortie`, :class:`Recovery`), with
@@ -45,7 +46,7 @@ SCHEMA = {
             "properties": {"id": {"type": "string"}, "status": {"enum": ["landed", "out"]},
                            "finish_s": _TIME, "landed_s": _TIME, "predicted_s": _TIME, "simulated_s": _TIME,
                            "regions_done": {"type": "array", "items": {"type": "string"}},
-                           "reason": {"type": "string"},
+                           "reason": {"type": "string"}, "banked_line_s": {"type": "number", "minimum": 0},
                            "sorties": {"type": "array", "items": {
                                "type": "object", "required": ["takeoff_s", "landed_s", "flight_s"],
                                "properties": {"takeoff_s": _TIME, "landed_s": _TIME, "flight_s": _TIME}}}}}},
@@ -69,7 +70,7 @@ def flight_document(scenario: str, uavs: list[dict], coverage: dict[str, float],
                     coverage_min: float, objective: str = "scanned") -> dict:
     """The ``flight.json`` document; ``uavs`` entries carry the contract's keys (times s or None)."""
     for entry in uavs:
-        for key in ("finish_s", "landed_s", "predicted_s", "simulated_s"):
+        for key in ("finish_s", "landed_s", "predicted_s", "simulated_s", "banked_line_s"):
             if key in entry:
                 entry[key] = _seconds(entry[key])
         for sortie in entry.get("sorties", []):
@@ -116,7 +117,8 @@ class FlightSortie(_FlightPart):
 class FlightUAV(_FlightPart):
     """One UAV of ``uavs``: ``landed`` or ``out``, its last sweep point reached and its landing, s (None where it
     did not happen), the regions it finished, the plan's and the simulator's finish times (null without them),
-    why it is out, its telemetry log and, for a plan in sorties, its flown sorties."""
+    why it is out, its telemetry log, for a plan in sorties its flown sorties, and for a fixed wing or VTOL the
+    seconds it flew its sweep lines banked."""
 
     id: str = required_field()
     status: str = required_field()
@@ -128,6 +130,7 @@ class FlightUAV(_FlightPart):
     reason: str | None = optional_field()
     tlog: str | None = optional_field()
     sorties: tuple[FlightSortie, ...] | None = optional_field(items_of(part_of(FlightSortie)))
+    banked_line_s: float | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)
