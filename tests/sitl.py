@@ -1,136 +1,35 @@
-"""Start and stop ArduCopter SITL instances for the flight tests (the binary comes only from ``MISSION_SITL``)."""
+"""SITL instances for the flight tests (started by :mod:`bench.sitl`): ArduCopter from ``MISSION_SITL``,
+ArduPlane (a fixed wing, or a QuadPlane VTOL) from ``MISSION_SITL_PLANE``; the binaries come only from there."""
 
 from __future__ import annotations
 
 import os
-import shutil
-import signal
 import socket
 import struct
-import subprocess
-import tempfile
 import threading
 import time
-from contextlib import contextmanager
-from dataclasses import dataclass
-from pathlib import Path
 
 import pytest
 
+from bench.sitl import SPEEDUP, Instance, free_instance_numbers, remove, start, started
+
+__all__ = ["SPEEDUP", "Instance", "free_instance_numbers", "remove", "start", "started", "sitl_binary", "standing",
+           "ResettingProxy", "ENV", "ENV_PLANE"]
+
 ENV = "MISSION_SITL"
-#: the simulated clock's speed-up the tests fly at
-SPEEDUP = 100
-#: the physics model's steps per simulated second (``--rate``; the copter model's default is 1200): the autopilot
-#: and its parameters stay as shipped, but a SITL costs about a sixth less CPU. ArduCopter refuses to arm below
-#: 1.8 times its 400 Hz loop ("PreArm: Gyro 0 rate 400Hz < loop ratex1.8"). Measured on the three-copter
-#: flight, each vehicle landed within 3 s of its time at the default rate (the runs of one rate differ by as much).
-FRAME_RATE_HZ = 800
+ENV_PLANE = "MISSION_SITL_PLANE"
 
 
-def sitl_binary() -> str:
-    """The SITL binary named by ``MISSION_SITL``, or skip the test naming the variable."""
-    path = os.environ.get(ENV)
+def sitl_binary(env: str = ENV) -> str:
+    """The SITL binary named by ``env`` (``MISSION_SITL``: ArduCopter; ``MISSION_SITL_PLANE``: ArduPlane), or
+    skip the test naming the variable."""
+    path = os.environ.get(env)
+    what = "ArduPlane" if env == ENV_PLANE else "ArduCopter"
     if not path:
-        pytest.skip(f"{ENV} is not set (the path of an ArduCopter SITL binary; .ci/run sets it)")
+        pytest.skip(f"{env} is not set (the path of an {what} SITL binary; .ci/run sets it)")
     if not os.access(path, os.X_OK):
-        pytest.fail(f"{ENV}={path} is not an executable file")
+        pytest.fail(f"{env}={path} is not an executable file")
     return path
-
-
-@dataclass
-class Instance:
-    """A running SITL vehicle: its process, folder and MAVLink URL, the speed-up it runs at and whether it
-    has been handed to a flight (``flown``)."""
-
-    process: subprocess.Popen
-    folder: Path
-    number: int
-    speedup: int = SPEEDUP
-    flown: bool = False
-
-    @property
-    def url(self) -> str:
-        return f"tcp:127.0.0.1:{5760 + 10 * self.number}"
-
-    def stop(self) -> None:
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGKILL)
-            self.process.wait(10)
-
-    def pause(self) -> None:
-        """Freeze it (SIGSTOP): it costs no CPU and its clock stands still until :meth:`resume`."""
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGSTOP)
-
-    def resume(self) -> None:
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGCONT)
-
-
-def _port_free(port: int) -> bool:
-    with socket.socket() as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
-
-
-def free_instance_numbers(count: int, first: int | None = None) -> list[int]:
-    """``count`` instance numbers whose TCP ports (5760 + 10 N .. + 3) are free (other developers fly too).
-    Each pytest-xdist worker searches its own range (gw0 from 20, gw1 from 50, ...): two workers starting
-    vehicles at once would otherwise both find the same ports free, and one test would talk to the other's
-    vehicles."""
-    if first is None:
-        worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
-        first = 20 + 30 * int(worker.removeprefix("gw") or 0)
-    numbers, n = [], first
-    while len(numbers) < count and n < first + 30:
-        if all(_port_free(5760 + 10 * n + k) for k in range(4)):
-            numbers.append(n)
-        n += 1
-    return numbers
-
-
-def start(binary: str, number: int, home: tuple[float, float, float], *, speedup: int = SPEEDUP) -> Instance:
-    """Start instance ``number`` (``--sysid number + 1``) standing at ``home`` (lat, lon, alt m AMSL) in its own
-    temporary folder; returns once its MAVLink port accepts connections."""
-    folder = Path(tempfile.mkdtemp(prefix=f"sitl-{number}-"))
-    parm = os.path.join(os.path.dirname(binary), "copter.parm")
-    command = [binary, "--model", "+", "--speedup", str(speedup), "-w", "--defaults", parm, "-I", str(number),
-               "--sysid", str(number + 1), "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0",
-               "--rate", str(FRAME_RATE_HZ)]
-    log = open(folder / "sitl.log", "wb")
-    process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    log.close()
-    instance = Instance(process, folder, number, speedup)
-    deadline = time.monotonic() + 30
-    while _port_free(5760 + 10 * number):
-        if process.poll() is not None or time.monotonic() > deadline:
-            instance.stop()
-            raise RuntimeError(f"SITL {number} did not start: {(folder / 'sitl.log').read_text()[-500:]}")
-        time.sleep(0.1)
-    return instance
-
-
-@contextmanager
-def started(binary: str, homes, *, speedup: int = SPEEDUP):
-    """Instances standing at ``homes`` (lat, lon, alt m AMSL) on free instance numbers: the list, whose members
-    (also any put in it meanwhile) are removed on leaving."""
-    instances: list[Instance] = []
-    try:
-        for n, home in zip(free_instance_numbers(len(homes)), homes):
-            instances.append(start(binary, n, home, speedup=speedup))
-        yield instances
-    finally:
-        for instance in instances:
-            remove(instance)
-
-
-def remove(instance: Instance) -> None:
-    instance.stop()
-    shutil.rmtree(instance.folder, ignore_errors=True)
 
 
 def standing(instance: Instance, speedup: int, timeout_s: float = 30.0) -> bool:

@@ -289,7 +289,8 @@ def test_link_loss_is_counted_on_the_vehicles_measured_clock(monkeypatch, rate, 
     hook = message_hook(v, origin=None, recorder=None)
     for k in range(31):  # 3 s of ATTITUDE messages at 10 Hz of wall
         wall[0] = k * 0.1
-        hook(SimpleNamespace(target_system=0), Message(kind="ATTITUDE", src=1, time_boot_ms=int(1000 * rate * wall[0])))
+        hook(SimpleNamespace(target_system=0),
+             Message(kind="ATTITUDE", src=1, time_boot_ms=int(1000 * rate * wall[0]), roll=0.0))
     assert v.link.clock_rate == pytest.approx(rate)
     options, out = Options(speedup=nominal), io.StringIO()
     wall[0] = 3.0 + alive_after

@@ -75,10 +75,3 @@ def test_dji_never_writes_a_kmz_for_a_fixed_wing(tmp_path):
     assert (out / "Mavic.kmz").is_file() and (out / "Wing.waypoints").is_file()
     assert not (out / "Wing.kmz").exists()
 
-
-def test_fly_refuses_a_fixed_wing_before_connecting(folder, capsys):
-    """fly flies ArduCopter multirotors: given the fixed wing it stops with one line naming it (exit 2) before
-    opening any link."""
-    assert main(["fly", str(folder), "--vehicle", "Wing=tcp:127.0.0.1:9"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "Wing is a fixed_wing" in err

@@ -1,0 +1,132 @@
+"""Start and stop ArduPilot SITL autopilots (the real flight code on a physics model, speaking MAVLink on TCP):
+ArduCopter quadcopters and ArduPlane fixed wings and QuadPlanes, each in its own folder on free ports, for the
+flights of ``bench sitl`` and of the tests. The binaries are given by path; nothing here finds them."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+#: the simulated clock's speed-up, unless told
+SPEEDUP = 100
+#: the physics model's steps per simulated second of a quadcopter (``--rate``; the copter model's default is
+#: 1200): the autopilot and its parameters stay as shipped, but a SITL costs about a sixth less CPU. ArduCopter
+#: refuses to arm below 1.8 times its 400 Hz loop ("PreArm: Gyro 0 rate 400Hz < loop ratex1.8"). Measured on
+#: the three-copter flight, each vehicle landed within 3 s of its time at the default rate (the runs of one rate
+#: differ by as much).
+FRAME_RATE_HZ = 800
+#: the SITL airframe of each of the scenario's airframes (``--model``)
+MODELS = {"multirotor": "+", "fixed_wing": "plane", "vtol": "quadplane"}
+
+
+@dataclass
+class Instance:
+    """A running SITL vehicle: its process, folder and MAVLink URL, the speed-up it runs at and whether it
+    has been handed to a flight (``flown``)."""
+
+    process: subprocess.Popen
+    folder: Path
+    number: int
+    speedup: int = SPEEDUP
+    flown: bool = False
+
+    @property
+    def url(self) -> str:
+        return f"tcp:127.0.0.1:{5760 + 10 * self.number}"
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait(10)
+
+    def pause(self) -> None:
+        """Freeze it (SIGSTOP): it costs no CPU and its clock stands still until :meth:`resume`."""
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGSTOP)
+
+    def resume(self) -> None:
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGCONT)
+
+
+def _port_free(port: int) -> bool:
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
+def free_instance_numbers(count: int, first: int | None = None) -> list[int]:
+    """``count`` instance numbers whose TCP ports (5760 + 10 N .. + 3) are free (other developers fly too).
+    Each pytest-xdist worker searches its own range (gw0 from 20, gw1 from 50, ...): two workers starting
+    vehicles at once would otherwise both find the same ports free, and one test would talk to the other's
+    vehicles."""
+    if first is None:
+        worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+        first = 20 + 30 * int(worker.removeprefix("gw") or 0)
+    numbers, n = [], first
+    while len(numbers) < count and n < first + 30:
+        if all(_port_free(5760 + 10 * n + k) for k in range(4)):
+            numbers.append(n)
+        n += 1
+    return numbers
+
+
+def start(binary: str, number: int, home: tuple[float, float, float], *, speedup: int = SPEEDUP,
+          model: str = "+", params: dict | None = None) -> Instance:
+    """Start instance ``number`` (``--sysid number + 1``) standing at ``home`` (lat, lon, alt m AMSL) in its own
+    temporary folder; returns once its MAVLink port accepts connections. ``model``: ``+`` (ArduCopter's
+    quadcopter, ``copter.parm``), ``plane`` or ``quadplane`` (ArduPlane, ``plane.parm`` or ``quadplane.parm``);
+    ``params``: parameters set over those defaults, as an operator's own parameter file would."""
+    folder = Path(tempfile.mkdtemp(prefix=f"sitl-{number}-"))
+    parms = [os.path.join(os.path.dirname(binary), "copter.parm" if model == "+" else f"{model}.parm")]
+    if params:
+        (folder / "own.parm").write_text("".join(f"{name} {value}\n" for name, value in params.items()))
+        parms.append(str(folder / "own.parm"))
+    command = [binary, "--model", model, "--speedup", str(speedup), "-w", "--defaults", ",".join(parms),
+               "-I", str(number), "--sysid", str(number + 1),
+               "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0",
+               *(["--rate", str(FRAME_RATE_HZ)] if model == "+" else [])]
+    log = open(folder / "sitl.log", "wb")
+    process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    log.close()
+    instance = Instance(process, folder, number, speedup)
+    deadline = time.monotonic() + 30
+    while _port_free(5760 + 10 * number):
+        if process.poll() is not None or time.monotonic() > deadline:
+            instance.stop()
+            raise RuntimeError(f"SITL {number} did not start: {(folder / 'sitl.log').read_text()[-500:]}")
+        time.sleep(0.1)
+    return instance
+
+
+@contextmanager
+def started(binary: str, homes, *, speedup: int = SPEEDUP, models: list | None = None, params: dict | None = None):
+    """Instances standing at ``homes`` (lat, lon, alt m AMSL) on free instance numbers (of ``models``, default
+    quadcopters; ``params`` over every one's defaults): the list, whose members (also any put in it meanwhile)
+    are removed on leaving."""
+    instances: list[Instance] = []
+    models = models or ["+"] * len(homes)
+    try:
+        for n, home, model in zip(free_instance_numbers(len(homes)), homes, models):
+            instances.append(start(binary, n, home, speedup=speedup, model=model, params=params))
+        yield instances
+    finally:
+        for instance in instances:
+            remove(instance)
+
+
+def remove(instance: Instance) -> None:
+    instance.stop()
+    shutil.rmtree(instance.folder, ignore_errors=True)
