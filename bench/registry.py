@@ -16,6 +16,7 @@ def _experiments() -> dict[str, Experiment]:
         recording,
         scale,
         sim_runtime,
+        sitl_flights,
         sorties,
         startup,
         sweeps,
@@ -26,7 +27,8 @@ def _experiments() -> dict[str, Experiment]:
     return {"appa": appa_runtime.EXPERIMENT, "flight-costs": flight_costs.EXPERIMENT,
             "milp": milp_optimality.EXPERIMENT, "mtsplib": mtsplib.EXPERIMENT, "peers": peers.EXPERIMENT,
             "recording": recording.EXPERIMENT, "limits": limits.EXPERIMENT, "scale": scale.EXPERIMENT,
-            "sim": sim_runtime.EXPERIMENT, "sorties": sorties.EXPERIMENT, "startup": startup.EXPERIMENT,
+            "sim": sim_runtime.EXPERIMENT, "sitl": sitl_flights.EXPERIMENT,
+            "sorties": sorties.EXPERIMENT, "startup": startup.EXPERIMENT,
             "sweeps": sweeps.EXPERIMENT, "viewer": viewer.EXPERIMENT,
             **paper.EXPERIMENTS}
 

@@ -1,0 +1,168 @@
+"""Flown against predicted: each scenario planned, simulated and flown through ``fly`` on ArduPilot SITL.
+
+Every UAV gets one SITL autopilot at the scenario's base, by its airframe (:data:`bench.sitl.MODELS`):
+ArduCopter for a multirotor, ArduPlane for a fixed wing, ArduPlane's QuadPlane for a VTOL, each with its
+shipped default parameters (``copter.parm``, ``plane.parm``, ``quadplane.parm`` beside the binary) and, for a
+plane, ``RTL_AUTOLAND 2`` (which a mission with a landing sequence needs to arm). ``python -m mission plan``
+writes the missions, ``python -m mission fly --yes`` flies them at ``--speedup``. Per UAV the table gives the
+predicted, simulated and flown times of its last sweep point and of its landing, the flown time's error against
+the prediction, the seconds of its lines flown banked (fixed wings and VTOLs), and the coverage of its regions
+from the flown tracks. The default scenario, ``bench/data/mixed-sitl.yaml``, is a mixed fleet whose aircraft
+are these SITL airframes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bench.experiment import Experiment
+from mission.errors import MissionError, OptionError
+
+DATA = Path(__file__).resolve().parent / "data"
+#: the targets of a fixed wing's or VTOL's flight (issue 27): its last sweep point within 5 % of the predicted
+#: time, every region at least 99 % covered
+TARGET_ERROR_PCT, TARGET_COVERAGE = 5.0, 0.99
+#: what a plane needs beyond its defaults to arm a mission with a landing sequence
+PLANE_PARAMS = {"RTL_AUTOLAND": 2}
+#: a flight that takes longer than this, wall s, is stopped (its SITLs too)
+FLIGHT_TIMEOUT_S = 1800
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("scenarios", type=Path, nargs="*", default=[DATA / "mixed-sitl.yaml"], metavar="FILE",
+                        help="scenarios to fly (default bench/data/mixed-sitl.yaml); each needs an origin")
+    parser.add_argument("--copter", default=os.environ.get("MISSION_SITL"), metavar="PATH",
+                        help="the ArduCopter SITL binary (default $MISSION_SITL)")
+    parser.add_argument("--plane", default=os.environ.get("MISSION_SITL_PLANE"), metavar="PATH",
+                        help="the ArduPlane SITL binary, for fixed wings and VTOLs (default $MISSION_SITL_PLANE)")
+    parser.add_argument("--keep", type=Path, default=None, metavar="DIR",
+                        help="keep each flight's folder (plan, mission files, flight.json, tlogs) in DIR/<scenario>")
+    parser.add_argument("--speedup", type=int, default=30, metavar="K",
+                        help="the SITLs' speed-up (default 30: four SITLs keep up on two cores)")
+
+
+def _binaries(args, scenario) -> dict[str, str]:
+    """The SITL binary of each airframe the scenario flies; an :class:`OptionError` for one not given."""
+    need = {"multirotor": ("--copter", args.copter), "fixed_wing": ("--plane", args.plane),
+            "vtol": ("--plane", args.plane)}
+    out = {}
+    for uav in scenario.uavs:
+        option, path = need[uav.airframe]
+        if not path:
+            raise OptionError(option, f"needed for {uav.id} (a {uav.airframe}): the SITL binary's path")
+        if not os.access(path, os.X_OK):
+            raise OptionError(option, f"{path} is not an executable file")
+        out[uav.airframe] = path
+    return out
+
+
+def _mission(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    root = Path(__file__).resolve().parent.parent
+    return subprocess.run([sys.executable, "-m", "mission", *args], capture_output=True, text=True, cwd=root,
+                          timeout=timeout, env={**os.environ, "PYTHONPATH": str(root)})
+
+
+def fly_scenario(path: Path, args) -> list[dict]:
+    """Plan ``path``, fly it on one SITL per UAV with work, and return a row per UAV flown."""
+    from bench import sitl
+    from mission.inputs.scenario_file import load_scenario
+    from mission.model.scenario import require_origin
+
+    scenario = load_scenario(path)
+    origin = require_origin(scenario)
+    binaries = _binaries(args, scenario)
+    home = tuple(float(v) for v in origin.to_geodetic(*scenario.base, 0.0))
+    with tempfile.TemporaryDirectory(prefix="bench-sitl-") as work:
+        folder = Path(work) / "plan"
+        planned = _mission("plan", str(path), "--out", str(folder), "--no-recording", "--no-pictures", timeout=600)
+        if planned.returncode != 0:
+            raise MissionError(f"{path}: plan failed: {planned.stderr.strip()[-300:]}")
+        plan = json.loads((folder / "plan.json").read_text())
+        orders = {u["id"]: u["order"] for u in plan["uavs"]}
+        flying = [u for u in scenario.uavs if orders.get(u.id)]
+        vehicles, instances = {}, []
+        numbers = sitl.free_instance_numbers(len(flying))
+        try:
+            for n, uav in zip(numbers, flying):
+                model = sitl.MODELS[uav.airframe]
+                instance = sitl.start(binaries[uav.airframe], n, home, speedup=args.speedup, model=model,
+                                      params=None if model == "+" else PLANE_PARAMS)
+                instances.append(instance)
+                vehicles[uav.id] = instance.url
+            started = time.perf_counter()
+            flown = _mission("fly", str(folder), "--yes", "--speedup", str(args.speedup),
+                             *(a for uav, url in vehicles.items() for a in ("--vehicle", f"{uav}={url}")),
+                             timeout=FLIGHT_TIMEOUT_S)
+            wall = time.perf_counter() - started
+        finally:
+            for instance in instances:
+                sitl.remove(instance)
+        if flown.returncode not in (0, 3) or not (folder / "flight.json").exists():
+            raise MissionError(f"{path}: fly failed (exit {flown.returncode}): {flown.stderr.strip()[-300:]}")
+        flight = json.loads((folder / "flight.json").read_text())
+        if args.keep is not None:
+            import shutil
+
+            shutil.copytree(folder, args.keep / scenario.name, dirs_exist_ok=True)
+    simulated = {u["id"]: u for u in plan["sim"]["uavs"]}
+    rows = []
+    for entry in flight["uavs"]:
+        uav = next(u for u in scenario.uavs if u.id == entry["id"])
+        sim = simulated.get(uav.id, {})
+        predicted, finish = entry.get("predicted_s"), entry["finish_s"]
+        rows.append({"scenario": scenario.name, "uav": uav.id, "airframe": uav.airframe, "status": entry["status"],
+                     "predicted_s": predicted, "simulated_s": sim.get("finish_s"), "flown_s": finish,
+                     "error_pct": None if predicted is None or finish is None else 100 * (finish / predicted - 1),
+                     "simulated_landed_s": sim.get("landed_s"), "flown_landed_s": entry["landed_s"],
+                     "banked_line_s": entry.get("banked_line_s"),
+                     "coverage": min((flight["coverage"][r] for r in entry["regions_done"]), default=None),
+                     "wall_s": wall, "reason": entry.get("reason", "")})
+    return rows
+
+
+def _s(value, digits: int = 1) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _pct(value) -> str:
+    return "-" if value is None else f"{value:+.1f} %"
+
+
+def run(args) -> int:
+    rows = []
+    for path in args.scenarios:
+        rows += fly_scenario(path, args)
+        print(f"{path}: flown in {rows[-1]['wall_s']:.0f} s wall" if rows else f"{path}: nothing flew",
+              file=sys.stderr)
+    head = ["scenario", "UAV", "airframe", "status", "predicted s", "simulated s", "SITL s", "SITL vs predicted",
+            "simulated landing s", "SITL landing s", "lines banked s", "coverage"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['status']} | {_s(r['predicted_s'])} | "
+                     f"{_s(r['simulated_s'])} | {_s(r['flown_s'])} | "
+                     f"{_pct(r['error_pct'])} | "
+                     f"{_s(r['simulated_landed_s'])} | {_s(r['flown_landed_s'])} | {_s(r['banked_line_s'])} | "
+                     f"{'-' if r['coverage'] is None else format(r['coverage'], '.1%')} |")
+    ok = True
+    for airframe in ("multirotor", "fixed_wing", "vtol"):
+        errors = [abs(r["error_pct"]) for r in rows if r["airframe"] == airframe and r["error_pct"] is not None]
+        if errors:
+            lines.append(f"{airframe}: {len(errors)} flown, |SITL - predicted| mean {np.mean(errors):.1f} %, "
+                         f"max {max(errors):.1f} % (target {TARGET_ERROR_PCT:g} %)")
+            ok &= max(errors) <= TARGET_ERROR_PCT
+    ok &= all(r["status"] == "landed" and (r["coverage"] or 0) >= TARGET_COVERAGE for r in rows)
+    lines += [f"{r['uav']}: {r['reason']}" for r in rows if r["reason"]]
+    print("\n".join(lines))
+    return 0 if ok and rows else 1
+
+
+EXPERIMENT = Experiment(summary="flown on ArduPilot SITL: predicted vs simulated vs flown times of a mixed fleet",
+                        add_arguments=add_arguments, run=run)
