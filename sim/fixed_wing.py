@@ -199,7 +199,7 @@ class _Aircraft:
         self.bank = 0.0
         while self.v > 1e-9:
             self._straight(max(self.v - wing.landing_decel * self.dt, 0.0))
-        self.wait(wing.disarm_delay)
+        self.wait(wing.land_disarm_delay)
 
     def vtol_landing(self, a, point) -> None:
         """Fly towards ``point`` (x, y), brake to a hover over it and descend vertically."""

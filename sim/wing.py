@@ -15,6 +15,11 @@ G = 9.80665
 AIRFRAMES = ("multirotor", "fixed_wing", "vtol")
 #: a sweep line's run-in and run-out, in L1 periods of flight (:meth:`Wing.run_in`)
 RUN_IN_PERIODS = 0.6
+#: the first line of a pass's run-in, in L1 periods of flight (:meth:`Wing.lead_in`): ArduPlane SITL comes out
+#: of a U-turn between lines 9-10 m off the next line after 0.6 periods (150 m at 21 m/s), but out of a transit's
+#: last arc 30 m wide (its dense arc waypoints are flown outside); 0.6 periods then left the field's corner at the
+#: start of a sortie's first line unseen (98.5 % covered), 0.9 (285 m at 21 m/s) settles it (99.4-99.8 %)
+LEAD_IN_PERIODS = 0.9
 #: a bank below this, degrees, counts as level: the camera points at the strip under the line
 LEVEL_BANK_DEG = 5.0
 
@@ -59,8 +64,12 @@ class Wing:
         speed m/s (Q_LAND_SPEED 0.5) and the altitude m it starts below (Q_LAND_FINAL_ALT 6).
     transition_accel, transition_decel
         a VTOL's acceleration from hover to forward flight and its braking back to a hover, m/s^2. Fitted.
-    takeoff_delay, disarm_delay
-        arming to moving, and stopped on the ground to disarmed, s. Fitted.
+    takeoff_delay
+        arming to moving, s. Fitted.
+    land_disarm_delay
+        a runway landing's stop to disarmed, s (ArduPlane's LAND_DISARMDELAY, 20 by default).
+    disarm_delay
+        a VTOL's touch-down to disarmed, s (QuadPlane SITL: 6.1 to 6.6 s).
     edge_margin
         how far past a region's edges its sweeps reach, m: the outermost lines' swaths and the lines' ends
         (ArduPlane SITL comes out of a turn 1.5 to 10 m off the next line, and settles on it over the first
@@ -94,7 +103,8 @@ class Wing:
     transition_accel: float = 1.5
     transition_decel: float = 1.5
     takeoff_delay: float = 2.0
-    disarm_delay: float = 2.0
+    disarm_delay: float = 6.0
+    land_disarm_delay: float = 20.0
     edge_margin: float = 10.0
     eas2tas: float = 1.0
 
@@ -139,6 +149,11 @@ class Wing:
         v = self.speed(speed)
         return max(self.l1_distance(v), RUN_IN_PERIODS * self.l1_period * v)
 
+    def lead_in(self, speed: float) -> float:
+        """The run-in of a pass's first line, m: :data:`LEAD_IN_PERIODS` of flight, at least :meth:`run_in`
+        (the transit before it ends wherever its corners were cut)."""
+        return max(self.run_in(speed), LEAD_IN_PERIODS * self.l1_period * self.speed(speed))
 
-NON_NEGATIVE = ("takeoff_delay", "disarm_delay", "edge_margin")
+
+NON_NEGATIVE = ("takeoff_delay", "disarm_delay", "land_disarm_delay", "edge_margin")
 WING_FIELDS = tuple(f.name for f in fields(Wing))

@@ -75,7 +75,7 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
     uav = vehicle.uav
     angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle)
     speed = float(region.scan_speed[uav.id])
-    entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed))
+    entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed), uav.wing.lead_in(speed))
     none = np.zeros((len(orders), 2))
     return Patterns(approach=entries[:, :2], leave=exits[:, :2],
                     time=np.array([pass_time(region, uav, lines) for lines in orders]), first=none, last=none,

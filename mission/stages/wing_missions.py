@@ -147,14 +147,17 @@ def line_orders(count: int, skip: int) -> list[list[int]]:
     return [zigzag, forwards] if zigzag != forwards else [zigzag]
 
 
-def _line_poses(lines: np.ndarray, run: float) -> tuple[np.ndarray, np.ndarray]:
-    """``[k, 3]`` run-in poses (a ``run`` before each line's start, heading along it) and ``[k, 3]`` run-out
-    poses (``run`` past its end) of lines ``[k, 2, 2]`` as flown."""
+def _line_poses(lines: np.ndarray, run: float, lead: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``[k, 3]`` run-in poses (a ``run`` before each line's start, heading along it; ``lead`` before the first
+    one's, if given) and ``[k, 3]`` run-out poses (``run`` past its end) of lines ``[k, 2, 2]`` as flown."""
     d = lines[:, 1] - lines[:, 0]
     length = np.linalg.norm(d, axis=1)
     unit = np.divide(d, length[:, None], out=np.tile([1.0, 0.0], (len(d), 1)), where=length[:, None] > 0)
     heading = np.arctan2(unit[:, 1], unit[:, 0])
-    entry = np.column_stack([lines[:, 0] - run * unit, heading])
+    back = np.full(len(lines), float(run))
+    if lead is not None and len(lines):
+        back[0] = lead
+    entry = np.column_stack([lines[:, 0] - back[:, None] * unit, heading])
     leave = np.column_stack([lines[:, 1] + run * unit, heading])
     return entry, leave
 
@@ -220,7 +223,7 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[M
     wing: Wing = uav.wing
     speed = float(region.scan_speed[uav.id])
     z, rid, run, radius = uav.altitude, region.id, wing.run_in(speed), wing.radius(speed)
-    entry, leave = _line_poses(lines, run)
+    entry, leave = _line_poses(lines, run, wing.lead_in(speed))
     items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
     for k, (start, end) in enumerate(lines):
         if k:
@@ -357,11 +360,13 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     return items
 
 
-def pattern_pose_arrays(lines_list: Sequence[np.ndarray], run: float) -> tuple[np.ndarray, np.ndarray]:
-    """``[P, 3]`` entry (first run-in) and ``[P, 3]`` exit (last run-out) Dubins poses of patterns."""
+def pattern_pose_arrays(lines_list: Sequence[np.ndarray], run: float,
+                        lead: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``[P, 3]`` entry (the first line's run-in, ``lead`` if given) and ``[P, 3]`` exit (last run-out) Dubins
+    poses of patterns."""
     entries, exits = [], []
     for lines in lines_list:
-        entry, leave = _line_poses(lines, run)
+        entry, leave = _line_poses(lines, run, lead)
         entries.append(entry[0])
         exits.append(leave[-1])
     return np.array(entries).reshape(-1, 3), np.array(exits).reshape(-1, 3)
