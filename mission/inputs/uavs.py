@@ -139,9 +139,6 @@ def _check_dji(reader: Reader, uav: UAV, where: str) -> None:
 def _parse_battery(reader: Reader, item: Mapping, where: str) -> dict:
     """A UAV's ``endurance``, ``reserve``, ``swap_time`` and ``batteries`` (all optional; the last three only
     with an endurance)."""
-    if "endurance" in item and item.get("airframe", "multirotor") != "multirotor":
-        raise reader.fail(f"{where}.endurance", f"sorties are planned for multirotors only so far: a "
-                                                f"{short(item.get('airframe'))} flies its route in one flight")
     if "endurance" not in item:
         for key in ("reserve", "swap_time", "batteries"):
             if key in item:

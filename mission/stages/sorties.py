@@ -3,7 +3,8 @@
 The planner (:mod:`planner.sorties`) chooses where each sortie ends, a region's share as a fraction of its
 scan time. Here the cuts become whole sweep lines of the pattern the mission flies: a sortie's end is the
 last line its planned share reaches, every sortie is a complete mission (take-off, transit, the sweeps of its
-parts, return to launch) and is timed exactly by the simulator's leg model (:func:`sim.flight.chain_timing`).
+parts, return to launch; a fixed wing's or VTOL's own take-off and landing) and is timed exactly by the
+simulator (a multirotor's leg model, :func:`sim.flight.chain_timing`; a wing flown by :func:`sim.run.fly_mission`).
 A sortie that the exact time puts over its budget ends earlier (the last line that fits, found by bisection),
 one that ends inside a region with time to spare flies on in it while the budget allows, and the next one
 starts there, so no sortie exceeds its budget, every line is flown exactly once, and the
@@ -22,9 +23,10 @@ import numpy as np
 from mission.errors import ScenarioError
 from mission.model.scenario import Scenario
 from mission.stages.missions import RegionPass, UAVMission, pass_items, path_distances
+from mission.stages.wing_missions import wing_route_items
 from sim.flight import chain_timing
 from sim.items import Command, MissionItem, speed_item
-from sim.run import airframe_for
+from sim.run import airframe_for, fly_mission
 
 
 @dataclass(frozen=True)
@@ -134,6 +136,9 @@ class _Cutter:
 
     def items(self, start: int, end: int) -> list[MissionItem]:
         uav, home, z = self.uav, self.mission.home, self.uav.altitude
+        if uav.fixed_wing:  # its own take-off and landing, Dubins transits, the planned landing heading
+            passes = [(self.regions[p.region], p.lines[lo:hi]) for p, lo, hi in self.segments(start, end)]
+            return wing_route_items(self.scenario, uav, passes, heading=self.mission.heading)
         items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), speed_item(uav.max_speed, home, z)]
         for p, lo, hi in self.segments(start, end):
             flown, _ = pass_items(self.regions[p.region], uav, p.lines[lo:hi], self.airframe)
@@ -143,6 +148,8 @@ class _Cutter:
 
     def flight_time(self, start: int, end: int) -> float:
         """Take-off command to disarmed, s, of the sortie flying lines ``[start, end)``."""
+        if self.uav.fixed_wing:
+            return float(fly_mission(self.items(start, end), self.mission, self.airframe).landed_s)
         timing, _ = chain_timing(self.items(start, end), self.airframe, max_speed=self.uav.max_speed,
                                  home=self.mission.home)
         return float(timing.end[-1])
@@ -173,7 +180,7 @@ def _assemble(scenario: Scenario, mission: UAVMission, cuts: Sequence[tuple[int,
                                               turns=len(lines) - 1, lines=lines))
         flight, scan = path_distances(items, mission.home)
         own = UAVMission(uav=uav, home=mission.home, items=tuple(items), passes=tuple(passes),
-                         flight_distance_m=flight, scan_distance_m=scan)
+                         flight_distance_m=flight, scan_distance_m=scan, heading=mission.heading)
         seconds = cutter.flight_time(start, end)
         sorties.append(Sortie(mission=own, parts=tuple(parts), takeoff_s=clock, flight_s=seconds))
         clock += seconds + uav.swap_time

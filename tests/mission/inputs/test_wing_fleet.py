@@ -27,7 +27,6 @@ CASES = [
     ("wing keys on a multirotor", {"uavs": [{"id": "W", "max_speed": 15, "altitude": 50, "scan_width": 20,
                                              "min_speed": 5}]}, ["uavs[0].min_speed", "fixed wing"]),
     ("dji for a fixed wing", {"uavs": [{**WING, "format": "dji"}]}, ["uavs[0].format", "multirotors only", "W"]),
-    ("endurance of a fixed wing", {"uavs": [{**WING, "endurance": 1200}]}, ["uavs[0].endurance", "multirotors only"]),
     ("landing heading of 360", {"uavs": [{**WING, "landing_heading": 360}]}, ["uavs[0].landing_heading"]),
 ]
 

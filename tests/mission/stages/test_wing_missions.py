@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import SCENARIOS
+from conftest import ROOT, SCENARIOS
 
 from mission.inputs.scenario_file import load_scenario
 from mission.pipeline import plan_mission
@@ -148,3 +148,38 @@ def test_no_sweep_line_is_flown_banked(planned):
                 total += int(on.sum())
                 banked += int((on & (t.state == "turning")).sum())
         assert total > 0 and banked / total < 0.01, (mission.uav.id, banked, total)
+
+
+def test_a_fixed_wing_and_a_vtol_on_batteries_fly_sorties_each_a_whole_mission_of_their_own(tmp_path):
+    """With an endurance, the fixed wing and the VTOL fly their fields in sorties: each sortie takes off
+    (NAV_TAKEOFF / NAV_VTOL_TAKEOFF) and ends with its landing sequence along the planned heading, fits
+    ``endurance - reserve`` as the simulator flies it, every line is flown exactly once over the sorties, and
+    the fields end >= 99 % covered; the sortie times the plan predicts are the simulated ones."""
+    import yaml
+
+    document = yaml.safe_load((ROOT / "tests" / "data" / "fly_wing.yaml").read_text())
+    document["uavs"][0].update(endurance=480.0, reserve=40.0, swap_time=60.0)
+    document["uavs"][1].update(endurance=420.0, reserve=40.0, swap_time=60.0)
+    path = tmp_path / "sorties.yaml"
+    path.write_text(yaml.safe_dump(document))
+    planned = plan_mission(load_scenario(path))
+    flights = {f.uav: f for f in planned.simulation.flights}
+    for mission in planned.missions:
+        assert len(mission.sorties) >= 2, mission.uav.id
+        takeoff = Command.NAV_TAKEOFF if mission.uav.airframe == "fixed_wing" else Command.NAV_VTOL_TAKEOFF
+        land = Command.NAV_LAND if mission.uav.airframe == "fixed_wing" else Command.NAV_VTOL_LAND
+        planned_landing = None
+        lines = []
+        for sortie in mission.sorties:
+            items = sortie.mission.items
+            assert items[0].command == takeoff and items[-1].command == land
+            landing = [(round(i.x, 6), round(i.y, 6)) for i in items[[i.command for i in items].index(
+                Command.DO_LAND_START):]]
+            assert planned_landing in (None, landing)  # every sortie lands the same way
+            planned_landing = landing
+            assert sortie.flight_s <= mission.uav.budget + 1e-6
+            lines += [tuple(np.round(line.ravel(), 6)) for p in sortie.mission.passes for line in p.lines]
+        assert len(lines) == len(set(lines))
+        simulated = [s.flight_s for s in flights[mission.uav.id].sorties]
+        assert simulated == pytest.approx([s.flight_s for s in mission.sorties], abs=0.5)
+    assert min(planned.simulation.coverage.values()) >= 0.99
