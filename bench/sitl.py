@@ -84,11 +84,12 @@ def free_instance_numbers(count: int, first: int | None = None) -> list[int]:
 
 
 def start(binary: str, number: int, home: tuple[float, float, float], *, speedup: int = SPEEDUP,
-          model: str = "+", params: dict | None = None) -> Instance:
+          model: str = "+", params: dict | None = None, heading: float = 0.0) -> Instance:
     """Start instance ``number`` (``--sysid number + 1``) standing at ``home`` (lat, lon, alt m AMSL) in its own
     temporary folder; returns once its MAVLink port accepts connections. ``model``: ``+`` (ArduCopter's
     quadcopter, ``copter.parm``), ``plane`` or ``quadplane`` (ArduPlane, ``plane.parm`` or ``quadplane.parm``);
-    ``params``: parameters set over those defaults, as an operator's own parameter file would."""
+    ``params``: parameters set over those defaults, as an operator's own parameter file would; ``heading``: the
+    way it points, degrees clockwise from north (a fixed wing on its runway)."""
     folder = Path(tempfile.mkdtemp(prefix=f"sitl-{number}-"))
     parms = [os.path.join(os.path.dirname(binary), "copter.parm" if model == "+" else f"{model}.parm")]
     if params:
@@ -96,7 +97,7 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
         parms.append(str(folder / "own.parm"))
     command = [binary, "--model", model, "--speedup", str(speedup), "-w", "--defaults", ",".join(parms),
                "-I", str(number), "--sysid", str(number + 1),
-               "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0",
+               "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},{heading:g}",
                *(["--rate", str(FRAME_RATE_HZ)] if model == "+" else [])]
     log = open(folder / "sitl.log", "wb")
     process = subprocess.Popen(command, cwd=folder, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
@@ -112,15 +113,17 @@ def start(binary: str, number: int, home: tuple[float, float, float], *, speedup
 
 
 @contextmanager
-def started(binary: str, homes, *, speedup: int = SPEEDUP, models: list | None = None, params: dict | None = None):
+def started(binary: str, homes, *, speedup: int = SPEEDUP, models: list | None = None, params: dict | None = None,
+            headings: list | None = None):
     """Instances standing at ``homes`` (lat, lon, alt m AMSL) on free instance numbers (of ``models``, default
-    quadcopters; ``params`` over every one's defaults): the list, whose members (also any put in it meanwhile)
-    are removed on leaving."""
+    quadcopters; ``params`` over every one's defaults; pointing ``headings``, degrees, default north): the list,
+    whose members (also any put in it meanwhile) are removed on leaving."""
     instances: list[Instance] = []
     models = models or ["+"] * len(homes)
+    headings = headings or [0.0] * len(homes)
     try:
-        for n, home, model in zip(free_instance_numbers(len(homes)), homes, models):
-            instances.append(start(binary, n, home, speedup=speedup, model=model, params=params))
+        for n, home, model, heading in zip(free_instance_numbers(len(homes)), homes, models, headings):
+            instances.append(start(binary, n, home, speedup=speedup, model=model, params=params, heading=heading))
         yield instances
     finally:
         for instance in instances:

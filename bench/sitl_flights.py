@@ -1,19 +1,21 @@
 """Flown against predicted: each scenario planned, simulated and flown through ``fly`` on ArduPilot SITL.
 
-Every UAV gets one SITL autopilot at the scenario's base, by its airframe (:data:`bench.sitl.MODELS`):
-ArduCopter for a multirotor, ArduPlane for a fixed wing, ArduPlane's QuadPlane for a VTOL, each with its
-shipped default parameters (``copter.parm``, ``plane.parm``, ``quadplane.parm`` beside the binary) and, for a
-plane, ``RTL_AUTOLAND 2`` (which a mission with a landing sequence needs to arm). ``python -m mission plan``
-writes the missions, ``python -m mission fly --yes`` flies them at ``--speedup``. Per UAV the table gives the
-predicted, simulated and flown times of its last sweep point and of its landing, the flown time's error against
-the prediction, the seconds of its lines flown banked (fixed wings and VTOLs), and the coverage of its regions
-from the flown tracks. The default scenario, ``bench/data/mixed-sitl.yaml``, is a mixed fleet whose aircraft
-are these SITL airframes.
+Every UAV gets one SITL autopilot at the scenario's base, by its airframe (:data:`bench.sitl.MODELS`): ArduCopter
+for a multirotor, ArduPlane for a fixed wing, ArduPlane's QuadPlane for a VTOL, each with its shipped default
+parameters (``copter.parm``, ``plane.parm``, ``quadplane.parm`` beside the binary) and, for a plane, ``RTL_AUTOLAND
+2`` (which a mission with a landing sequence needs to arm); a fixed wing points along its runway (its landing
+heading). ``python -m mission plan`` writes the missions, ``python -m mission fly --yes`` flies them at
+``--speedup``. Per UAV the table gives the predicted, simulated and flown times of the plan's objective (its last
+sweep point; its last landing for a plan in sorties) and of its landing, the flown time's error against the
+prediction, the seconds of its lines flown banked (fixed wings and VTOLs), and the coverage of its regions from the
+flown tracks. The default scenario, ``bench/data/mixed-sitl.yaml``, is a mixed fleet whose aircraft are these SITL
+airframes.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -75,6 +77,7 @@ def fly_scenario(path: Path, args) -> list[dict]:
     from bench import sitl
     from mission.inputs.scenario_file import load_scenario
     from mission.model.scenario import require_origin
+    from mission.stages.wing_missions import landing_heading
 
     scenario = load_scenario(path)
     origin = require_origin(scenario)
@@ -93,8 +96,10 @@ def fly_scenario(path: Path, args) -> list[dict]:
         try:
             for n, uav in zip(numbers, flying):
                 model = sitl.MODELS[uav.airframe]
+                # a fixed wing stands on its runway, pointing along its take-off (landing) heading
+                runway = (90.0 - math.degrees(landing_heading(scenario, uav))) % 360.0 if uav.fixed_wing else 0.0
                 instance = sitl.start(binaries[uav.airframe], n, home, speedup=args.speedup, model=model,
-                                      params=None if model == "+" else PLANE_PARAMS)
+                                      params=None if model == "+" else PLANE_PARAMS, heading=runway)
                 instances.append(instance)
                 vehicles[uav.id] = instance.url
             started = time.perf_counter()
@@ -117,9 +122,12 @@ def fly_scenario(path: Path, args) -> list[dict]:
     for entry in flight["uavs"]:
         uav = next(u for u in scenario.uavs if u.id == entry["id"])
         sim = simulated.get(uav.id, {})
-        predicted, finish = entry.get("predicted_s"), entry["finish_s"]
+        # the plan's predicted time is its objective's: the last sweep point, or (with sorties) the last landing
+        event = "landed_s" if flight.get("objective") == "landed" else "finish_s"
+        predicted, finish = entry.get("predicted_s"), entry[event]
         rows.append({"scenario": scenario.name, "uav": uav.id, "airframe": uav.airframe, "status": entry["status"],
-                     "predicted_s": predicted, "simulated_s": sim.get("finish_s"), "flown_s": finish,
+                     "objective": flight.get("objective", "scanned"),
+                     "predicted_s": predicted, "simulated_s": sim.get(event), "flown_s": finish,
                      "error_pct": None if predicted is None or finish is None else 100 * (finish / predicted - 1),
                      "simulated_landed_s": sim.get("landed_s"), "flown_landed_s": entry["landed_s"],
                      "banked_line_s": entry.get("banked_line_s"),
@@ -142,11 +150,13 @@ def run(args) -> int:
         rows += fly_scenario(path, args)
         print(f"{path}: flown in {rows[-1]['wall_s']:.0f} s wall" if rows else f"{path}: nothing flew",
               file=sys.stderr)
-    head = ["scenario", "UAV", "airframe", "status", "predicted s", "simulated s", "SITL s", "SITL vs predicted",
+    head = ["scenario", "UAV", "airframe", "status", "objective", "predicted s", "simulated s", "SITL s",
+            "SITL vs predicted",
             "simulated landing s", "SITL landing s", "lines banked s", "coverage"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['status']} | {_s(r['predicted_s'])} | "
+        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['status']} | {r['objective']} | "
+                     f"{_s(r['predicted_s'])} | "
                      f"{_s(r['simulated_s'])} | {_s(r['flown_s'])} | "
                      f"{_pct(r['error_pct'])} | "
                      f"{_s(r['simulated_landed_s'])} | {_s(r['flown_landed_s'])} | {_s(r['banked_line_s'])} | "

@@ -40,6 +40,9 @@ PREFLIGHT_TIMEOUT_S = 90.0
 MIN_WALL_WAIT_S = 5.0
 #: autopilot seconds past its swap time a vehicle whose link was lost in its battery swap may take to answer
 SWAP_MARGIN_S = 300.0
+#: the mode each airframe arms in before AUTO: one a pilot can take over in if AUTO is refused (a plane that
+#: landed from a sortie stands in RTL, which ArduPlane does not arm in)
+ARMING_MODE = {"multirotor": "GUIDED", "fixed_wing": "FBWA", "vtol": "QHOVER"}
 
 
 @dataclass
@@ -228,11 +231,12 @@ def _confirmed(run: _Run, uploaded: list[Vehicle]) -> list[Vehicle]:
 
 
 def _arm_and_start(run: _Run, v: Vehicle) -> None:
-    """GUIDED (a multirotor; a plane arms in the mode it stands in), arm (retried while the autopilot is not
-    ready), AUTO (a plane's take-off starts here), MISSION_START; marks ``v`` out otherwise."""
+    """The mode it arms in (:data:`ARMING_MODE`), arm (retried while the autopilot is not ready), AUTO (a
+    plane's take-off starts here), MISSION_START; marks ``v`` out otherwise."""
     conn, out, kind = v.link.conn, run.out, v.link.vehicle_type
-    if not v.uav.fixed_wing and not ml.set_mode(conn, "GUIDED", vehicle_type=kind):
-        v.mark_out("did not switch to GUIDED", out)
+    arming = ARMING_MODE[v.uav.airframe]
+    if not ml.set_mode(conn, arming, vehicle_type=kind):
+        v.mark_out(f"did not switch to {arming}", out)
         return
     clock = VehicleClock(v, run.options, 30.0)
     result = -1

@@ -4,6 +4,7 @@ wing's or VTOL's ArduPlane parameters); a vehicle that fails is marked out with 
 
 from __future__ import annotations
 
+import math
 import time
 
 from mission.fly import link as ml
@@ -54,24 +55,32 @@ def preflight(run, v: Vehicle) -> bool:
     return False
 
 
+#: how far a fixed wing may point off its planned take-off heading, degrees
+RUNWAY_TOLERANCE_DEG = 15.0
 #: the ArduPlane parameters the checks read, by what they hold: the current name first, then the legacy one and
 #: the factor that turns its value into the current one's unit
 PLANE_PARAMS = {"roll_limit": (("ROLL_LIMIT_DEG", 1.0), ("LIM_ROLL_CD", 0.01)),
                 "airspeed_min": (("AIRSPEED_MIN", 1.0), ("ARSPD_FBW_MIN", 1.0)),
                 "airspeed_max": (("AIRSPEED_MAX", 1.0), ("ARSPD_FBW_MAX", 1.0)),
                 "q_enable": (("Q_ENABLE", 1.0),), "rtl_autoland": (("RTL_AUTOLAND", 1.0),),
-                "l1_period": (("NAVL1_PERIOD", 1.0),), "wp_radius": (("WP_RADIUS", 1.0),)}
+                "l1_period": (("NAVL1_PERIOD", 1.0),), "wp_radius": (("WP_RADIUS", 1.0),),
+                "land_disarm_delay": (("LAND_DISARMDELAY", 1.0),)}
 
 
 def _airframe_ok(run, v: Vehicle) -> bool:
     """Whether ``v``'s autopilot flies its UAV's airframe as planned (:func:`airframe_problems`, on the ArduPlane
-    parameters of a fixed wing or VTOL); marked out with the first refusal otherwise, the warnings said."""
+    parameters of a fixed wing or VTOL); marked out with every refusal otherwise, the warnings said."""
     params = plane_params(v.link.conn) if v.uav.fixed_wing and v.link.vehicle_type in ml.PLANE_TYPES else {}
-    refusals, warnings = airframe_problems(v.uav, v.link.vehicle_type, params, v.items)
+    runway = (90.0 - math.degrees(v.mission.heading)) % 360.0
+    refusals, warnings = airframe_problems(v.uav, v.link.vehicle_type, params, v.items, pointing=v.link.yaw,
+                                           runway=runway)
+    if v.uav.airframe == "fixed_wing" and v.link.yaw is None:
+        warnings.append(f"its heading is unknown (no ATTITUDE heard): check that it points {runway:.0f} deg, its "
+                        "planned take-off heading")
     for warning in warnings:
         print(f"{v.id}: warning: {warning}", file=run.out)
     if refusals:
-        v.mark_out(f"refused before arming: {refusals[0]}", run.out)
+        v.mark_out(f"refused before arming: {'; '.join(refusals)}", run.out)
         return False
     return True
 
@@ -89,10 +98,12 @@ def plane_params(conn) -> dict[str, float]:
     return values
 
 
-def airframe_problems(uav, vehicle_type: int | None, params: dict, items) -> tuple[list[str], list[str]]:
-    """Why the autopilot (``vehicle_type``: its ``MAV_TYPE``; ``params``: :func:`plane_params`) may not fly
-    ``uav``'s mission ``items`` as planned, and what it will fly differently from the plan: (refusals,
-    warnings), each a sentence."""
+def airframe_problems(uav, vehicle_type: int | None, params: dict, items, *, pointing: float | None = None,
+                      runway: float | None = None) -> tuple[list[str], list[str]]:
+    """Why the autopilot (``vehicle_type``: its ``MAV_TYPE``; ``params``: :func:`plane_params`; ``pointing``:
+    where its nose points, degrees clockwise from north) may not fly ``uav``'s mission ``items`` as planned,
+    and what it will fly differently from the plan: (refusals, warnings), each a sentence. ``runway``: the
+    heading, degrees, a fixed wing's take-off is planned along (it rolls and climbs out the way it points)."""
     kind = {"multirotor": "a multirotor", "fixed_wing": "a fixed wing", "vtol": "a VTOL"}[uav.airframe]
     if vehicle_type is None:
         return [], []
@@ -112,6 +123,13 @@ def airframe_problems(uav, vehicle_type: int | None, params: dict, items) -> tup
     if any(i.command == Command.DO_LAND_START for i in items) and params.get("rtl_autoland", 1.0) == 0:
         refusals.append("RTL_AUTOLAND is 0: ArduPlane does not arm a mission holding DO_LAND_START without it; set "
                         "it to 2 (an RTL then flies the planned landing)")
+    runway_takeoff = any(i.command == Command.NAV_TAKEOFF for i in items)
+    if uav.airframe == "fixed_wing" and runway_takeoff and pointing is not None and runway is not None:
+        off = abs((pointing - runway + 180.0) % 360.0 - 180.0)
+        if off > RUNWAY_TOLERANCE_DEG:
+            refusals.append(f"it points {pointing:.0f} deg, its take-off is planned along {runway:.0f} deg "
+                            f"(landing_heading): it would roll and climb out {off:.0f} deg off; line it up on its "
+                            "runway")
     speeds = [float(i.params[1]) for i in items if i.command == Command.DO_CHANGE_SPEED]
     if speeds and "airspeed_min" in params and min(speeds) < params["airspeed_min"] - 1e-6:
         refusals.append(f"its AIRSPEED_MIN {params['airspeed_min']:g} m/s is above the plan's slowest airspeed "
@@ -123,8 +141,10 @@ def airframe_problems(uav, vehicle_type: int | None, params: dict, items) -> tup
     if "roll_limit" in params and params["roll_limit"] < wing.max_bank:
         refusals.append(f"its roll limit {params['roll_limit']:g} deg is below the plan's max_bank "
                         f"{wing.max_bank:g} deg: it could not fly the planned turns")
-    for key, name, planned in (("l1_period", "NAVL1_PERIOD", wing.l1_period), ("wp_radius", "WP_RADIUS",
-                                                                                  wing.wp_radius)):
+    guidance = [("l1_period", "NAVL1_PERIOD", wing.l1_period), ("wp_radius", "WP_RADIUS", wing.wp_radius)]
+    if uav.airframe == "fixed_wing":
+        guidance.append(("land_disarm_delay", "LAND_DISARMDELAY", wing.land_disarm_delay))
+    for key, name, planned in guidance:
         if key in params and abs(params[key] - planned) > 1e-3 * max(planned, 1.0):
             warnings.append(f"its {name} is {params[key]:g}, the plan's simulator assumed {planned:g} (sim: "
                             f"{key}): its turns and times will differ from the predicted ones")

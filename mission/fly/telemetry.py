@@ -60,7 +60,7 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
                     recorder.position(vehicle.id, t, link.local, link.speed,
                                       LEG_STATE.get(item.kind, "") if item else "", link.mode)
         elif kind == "ATTITUDE":
-            link.roll = math.degrees(msg.roll)
+            link.roll, link.yaw = math.degrees(msg.roll), math.degrees(getattr(msg, "yaw", 0.0)) % 360.0
         elif kind == "MISSION_CURRENT":
             link.seq = int(msg.seq)
         elif kind == "MISSION_ITEM_REACHED":

@@ -144,6 +144,7 @@ class LinkState:
     position_ms: int | None = None  # its clock when its position (local, velocity) was last heard
     course: float | None = None  # rad counter-clockwise from east, of its ground velocity (None: standing)
     roll: float = 0.0  # deg, right wing down positive (ATTITUDE, asked of fixed wings and VTOLs)
+    yaw: float | None = None  # deg clockwise from north, where its nose points (ATTITUDE)
     vehicle_type: int | None = None  # its autopilot's MAV_TYPE, from its heartbeat
     texts: deque = field(default_factory=lambda: deque(maxlen=3))
     prearm: deque = field(default_factory=lambda: deque(maxlen=1))  # the last PreArm:/Arm: text

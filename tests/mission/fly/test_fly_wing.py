@@ -24,6 +24,8 @@ BASE = (46.4925, 6.7340, 520.0)  # the scenario's origin, where its base is
 SPEEDUP = 50
 #: what a fixed-wing operator sets for a mission with a landing sequence (README, "Flying real vehicles")
 LANDING_PARAMS = {"RTL_AUTOLAND": 2}
+#: where the SITL aircraft point: the fixed wing on its runway, along the scenario's landing_heading (90)
+HEADINGS = [90.0, 0.0]
 
 
 @pytest.fixture(scope="module")
@@ -54,10 +56,13 @@ def _distance_at_20_m(tlog: Path) -> float:
     from mission.model.geodesy import geodesic_distance_m
 
     log = mavutil.mavlink_connection(str(tlog))
-    while (msg := log.recv_match(type="GLOBAL_POSITION_INT")) is not None:
-        if msg.relative_alt > 20_000:
-            return geodesic_distance_m(msg.lat / 1e7, msg.lon / 1e7, BASE[0], BASE[1])
-    return math.inf
+    try:
+        while (msg := log.recv_match(type="GLOBAL_POSITION_INT")) is not None:
+            if msg.relative_alt > 20_000:
+                return geodesic_distance_m(msg.lat / 1e7, msg.lon / 1e7, BASE[0], BASE[1])
+        return math.inf
+    finally:
+        log.close()
 
 
 def test_a_fixed_wing_and_a_vtol_fly_their_survey_on_arduplane(planned, tmp_path):
@@ -69,7 +74,7 @@ def test_a_fixed_wing_and_a_vtol_fly_their_survey_on_arduplane(planned, tmp_path
     binary = sitl.sitl_binary(sitl.ENV_PLANE)
     plan = json.loads((planned / "plan.json").read_text())
     with sitl.started(binary, [BASE, BASE], speedup=SPEEDUP, models=["plane", "quadplane"],
-                      params=LANDING_PARAMS) as (plane, quadplane):
+                      params=LANDING_PARAMS, headings=HEADINGS) as (plane, quadplane):
         run, folder = _fly(planned, tmp_path, {"Wing": plane.url, "VTOL": quadplane.url})
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert run.stdout.count("uploaded and verified") == 2, run.stdout[-3000:]
@@ -90,8 +95,8 @@ def test_a_fixed_wing_and_a_vtol_fly_their_survey_on_arduplane(planned, tmp_path
 def test_an_autopilot_that_would_not_fly_the_airframe_as_planned_is_refused_before_arming(planned, tmp_path):
     """The fixed wing given a QuadPlane (``Q_ENABLE`` 1) and the VTOL given a plane without lift motors are both
     refused before arming, each with its reason; so is the fixed wing on a plane whose ``RTL_AUTOLAND`` is 0
-    (ArduPlane would not arm its mission with ``DO_LAND_START``). Nothing flies: the survey ends incomplete
-    (exit 3) and flight.json says why."""
+    (ArduPlane would not arm its mission with ``DO_LAND_START``) and which points north, not along its planned
+    runway (east). Nothing flies: the survey ends incomplete (exit 3) and flight.json says why."""
     binary = sitl.sitl_binary(sitl.ENV_PLANE)
     with sitl.started(binary, [BASE, BASE], speedup=SPEEDUP, models=["quadplane", "plane"]) as (quadplane, plane):
         swapped, folder = _fly(planned, tmp_path / "swapped", {"Wing": quadplane.url, "VTOL": plane.url})
@@ -103,7 +108,7 @@ def test_an_autopilot_that_would_not_fly_the_airframe_as_planned_is_refused_befo
     assert "armed" not in swapped.stdout.replace("before arming", "")
     assert unset.returncode == 3, unset.stdout[-3000:] + unset.stderr[-3000:]
     wing = next(u for u in json.loads((again / "flight.json").read_text())["uavs"] if u["id"] == "Wing")
-    assert "RTL_AUTOLAND is 0" in wing["reason"], wing
+    assert "RTL_AUTOLAND is 0" in wing["reason"] and "it points 0 deg" in wing["reason"], wing
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +148,7 @@ def test_a_fixed_wing_takes_over_a_lost_vtol_s_field_with_a_mission_amended_in_f
         if path.is_file():
             (folder / path.name).write_bytes(path.read_bytes())
     with sitl.started(binary, [BASE, BASE], speedup=RECOVERY_SPEEDUP, models=["plane", "quadplane"],
-                      params=LANDING_PARAMS) as (plane, quadplane):
+                      params=LANDING_PARAMS, headings=HEADINGS) as (plane, quadplane):
         command = [sys.executable, "-m", "mission", "fly", str(folder), "--yes", "--speedup", str(RECOVERY_SPEEDUP),
                    "--vehicle", f"Wing={plane.url}", "--vehicle", f"VTOL={quadplane.url}"]
         with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,

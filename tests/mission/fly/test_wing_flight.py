@@ -68,6 +68,18 @@ def test_an_autopilot_that_would_not_fly_the_airframe_as_planned_is_refused(plan
     assert len(refusals) == 1 and refusal in refusals[0], refusals
 
 
+def test_a_fixed_wing_not_lined_up_on_its_runway_is_refused(planned):
+    """A fixed wing pointing 30 degrees off its planned take-off heading would roll and climb out that far off:
+    refused; 10 degrees off passes; a VTOL (vertical take-off) may point anywhere."""
+    wing, vtol = _mission(planned, "Wing"), _mission(planned, "VTOL")
+    refusals, _ = airframe_problems(wing.uav, 1, GOOD, wing.items, pointing=120.0, runway=90.0)
+    assert len(refusals) == 1 and "it points 120 deg, its take-off is planned along 90 deg" in refusals[0]
+    assert airframe_problems(wing.uav, 1, GOOD, wing.items, pointing=80.0, runway=90.0) == ([], [])
+    assert airframe_problems(wing.uav, 1, GOOD, wing.items, pointing=359.0, runway=5.0) == ([], [])
+    assert airframe_problems(vtol.uav, 1, {**GOOD, "q_enable": 1.0, "l1_period": 14.0, "wp_radius": 90.0},
+                             vtol.items, pointing=270.0, runway=90.0) == ([], [])
+
+
 def test_a_plane_whose_guidance_differs_from_the_simulated_one_flies_with_a_warning(planned):
     """NAVL1_PERIOD and WP_RADIUS other than the simulator's (``sim: l1_period, wp_radius``) only warn: the plane
     flies, its times differ from the predicted ones."""
