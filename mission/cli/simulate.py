@@ -25,8 +25,9 @@ def add_simulate_parser(verbs) -> None:
                     "defaults and the scenario's sim: parameters; fixed wings and VTOLs: ArduPlane-like), print "
                     "model time vs simulated time and coverage, and update the plan.json 'sim' fields; a "
                     "DIR/<uav>.waypoints that is not the mission plan.json gives is refused, naming its first "
-                    "differing line. With --waypoints FILE, fly one QGC WPL 110 multirotor mission (Mission Planner, "
-                    "QGroundControl, ours) and print the time each item is reached. Exit "
+                    "differing line. With --waypoints FILE, fly one QGC WPL 110 mission (Mission Planner, "
+                    "QGroundControl, ours; a multirotor's, or with --airframe a fixed wing's or VTOL's) and print the "
+                    "time each item is reached. Exit "
                     f"status {EXIT_UNDER_COVERED} with --strict when a region is covered less than {COVERAGE_MIN:.0%}.")
     p.add_argument("directory", type=Path, nargs="?", metavar="DIR", help="folder holding plan.json")
     p.add_argument("--scenario", type=Path, default=None,
@@ -37,7 +38,14 @@ def add_simulate_parser(verbs) -> None:
                    help="with --waypoints: the UAV's top speed, also its speed until the first DO_CHANGE_SPEED "
                         "(default: the fastest DO_CHANGE_SPEED in the file, at least WPNAV_SPEED 10 m/s)")
     p.add_argument("--sim", type=key_value, action="append", default=[], metavar="KEY=VALUE",
-                   help="with --waypoints: airframe parameter, repeatable, e.g. --sim accel=2 --sim corner_blend=0")
+                   help="with --waypoints: airframe parameter, repeatable, e.g. --sim accel=2 --sim corner_blend=0 "
+                        "(a fixed wing's: --sim min_speed=12 --sim l1_period=15 ...)")
+    p.add_argument("--airframe", choices=("multirotor", "fixed_wing", "vtol"), default="multirotor",
+                   help="with --waypoints: fly the file as this airframe (default multirotor; fixed_wing and vtol: "
+                        "the fixed-wing model, ArduPlane-like)")
+    p.add_argument("--heading", type=finite, default=None, metavar="DEG",
+                   help="with --waypoints and a fixed wing: the way it points on the ground, degrees clockwise from "
+                        "north (default: towards the file's first waypoint)")
     p.add_argument("--strict", action="store_true",
                    help=f"exit with status {EXIT_UNDER_COVERED} (after writing) when a region is under-covered")
     add_pictures_option(p)
@@ -50,7 +58,9 @@ def run_simulate(args) -> int:
             raise OptionError("simulate", "give DIR or --waypoints FILE, not both")
         for option, given, why in (("--no-pictures", not args.pictures, "--waypoints draws no pictures"),
                                    ("--scenario", args.scenario is not None, "--waypoints flies the file alone"),
-                                   ("--strict", args.strict, "--waypoints measures no coverage")):
+                                   ("--strict", args.strict, "--waypoints measures no coverage"),
+                                   ("--heading", args.heading is not None and args.airframe == "multirotor",
+                                    "--heading is a fixed wing's (--airframe fixed_wing or vtol)")):
             if given:
                 raise OptionError(option, why)
         return _simulate_waypoints(args)
@@ -108,18 +118,21 @@ def _simulate_waypoints(args) -> int:
             given[key] = [float(v) for v in text.split(",")] if key == "wind" else float(text)
         except ValueError:
             raise OptionError(f"--sim {key}", f"expected a number, got {text[:60]!r}") from None
-    airframe = Airframe(**parse_sim_options(given, "--sim"))
     speeds = [item.params[1] for item in mission.items if item.command == Command.DO_CHANGE_SPEED]
     top = args.speed if args.speed is not None else max([10.0, *speeds])
     if not 0 < top <= 100:
         source = "--speed" if args.speed is not None else f"{args.waypoints}: DO_CHANGE_SPEED"
         raise MissionError(f"{source}: the top speed must lie in (0, 100] m/s, got {top:g}")
-    wind = math.hypot(*airframe.wind)
-    if wind >= top:
-        raise OptionError("--sim wind", f"{wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
-    flight = fly(mission.items, airframe, max_speed=top)
+    if args.airframe != "multirotor":
+        flight = _fly_wing_file(args, mission.items, given, top)
+    else:
+        airframe = Airframe(**parse_sim_options(given, "--sim"))
+        wind = math.hypot(*airframe.wind)
+        if wind >= top:
+            raise OptionError("--sim wind", f"{wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
+        flight = fly(mission.items, airframe, max_speed=top)
     print(f"{args.waypoints}: {len(mission.items)} items, home {mission.home.lat:.7f}, {mission.home.lon:.7f}, "
-          f"top speed {top:g} m/s")
+          f"top speed {top:g} m/s, {args.airframe.replace('_', ' ')}")
     print(f"{'seq':>4}  {'command':<22}  {'reached [s]':>11}  {'leg [s]':>8}")
     previous = 0.0
     for seq, (item, t) in enumerate(zip(mission.items, flight.item_times), start=1):
@@ -131,3 +144,25 @@ def _simulate_waypoints(args) -> int:
     print(f"take-off at altitude {flight.takeoff_s:.1f} s, last waypoint {flight.finish_s:.1f} s, "
           f"landed {flight.landed_s:.1f} s, {flight.distance_m / 1000:.2f} km flown")
     return 0
+
+
+def _fly_wing_file(args, items, given: dict, top: float):
+    """``items`` (local m from the file's home) flown by the fixed-wing model with the ``--sim`` keys of
+    :class:`sim.wing.Wing`, standing at ``--heading`` (default: towards the first waypoint)."""
+    from sim.fixed_wing import fly_wing
+    from sim.items import Command
+    from sim.wing import WING_FIELDS, Wing
+
+    unknown = sorted(set(given) - set(WING_FIELDS) - {"max_speed"})
+    if unknown:
+        raise OptionError(f"--sim {unknown[0]}", f"not a fixed-wing parameter (one of {', '.join(WING_FIELDS)})")
+    try:
+        wing = Wing(**{"max_speed": top, **{k: v for k, v in given.items() if k != "max_speed"}})
+    except (TypeError, ValueError) as exc:
+        raise OptionError("--sim", str(exc)) from None
+    if args.heading is not None:
+        heading = math.radians(90.0 - args.heading)
+    else:
+        first = next((i for i in items if i.command == Command.NAV_WAYPOINT and math.hypot(i.x, i.y) > 1.0), None)
+        heading = math.atan2(first.y, first.x) if first is not None else math.pi / 2
+    return fly_wing(items, wing, speed=top, home=(0.0, 0.0), heading=heading)

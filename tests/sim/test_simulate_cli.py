@@ -188,3 +188,25 @@ def test_after_a_sim_change_that_moves_the_items_export_then_simulate(tmp_path, 
     assert main(["export", str(out)]) == 0
     assert main(["simulate", "--no-pictures", str(out)]) == 0
     assert json.loads((out / "plan.json").read_text())["sim"]["makespan_s"] > before
+
+
+def test_simulate_waypoints_flies_a_fixed_wing_file_as_the_plan_simulated_it(tmp_path, capsys):
+    """``simulate --waypoints FILE --airframe fixed_wing`` with the UAV's wing keys and runway heading flies the
+    fixed wing's exported .waypoints to the landing the plan's own simulation gives (within 0.5 s: the file
+    keeps positions to 1e-8 degrees); as a multirotor the same file lands at another time."""
+    scenario_path = Path(__file__).resolve().parents[1] / "data" / "fly_wing.yaml"
+    out = tmp_path / "plan"
+    assert main(["plan", str(scenario_path), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
+    landed = next(u["landed_s"] for u in json.loads((out / "plan.json").read_text())["sim"]["uavs"]
+                  if u["id"] == "Wing")
+    capsys.readouterr()
+    wing = ["--sim", "min_speed=12", "--sim", "max_bank=35", "--sim", "l1_period=15", "--sim", "wp_radius=50",
+            "--sim", "roll_limit=65", "--sim", "eas2tas=1.056"]
+    assert main(["simulate", "--waypoints", str(out / "Wing.waypoints"), "--airframe", "fixed_wing",
+                 "--heading", "90", "--speed", "22", *wing]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].endswith("top speed 22 m/s, fixed wing"), lines[0]
+    assert float(lines[-1].split("landed ")[1].split(" s")[0]) == pytest.approx(landed, abs=0.5)
+    assert main(["simulate", "--waypoints", str(out / "Wing.waypoints"), "--speed", "22"]) == 0
+    copter = capsys.readouterr().out.strip().splitlines()[-1]
+    assert abs(float(copter.split("landed ")[1].split(" s")[0]) - landed) > 10.0
