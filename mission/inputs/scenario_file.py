@@ -15,6 +15,7 @@ from pathlib import Path
 import yaml
 from shapely.geometry import Polygon, box
 
+from mission.inputs.airspace import airspace_document, check_airspace, cut_regions, parse_airspace
 from mission.inputs.files import load_yaml, read_text
 from mission.inputs.reader import Reader, parse_polygon, parse_sim, parse_speeds, with_holes
 from mission.inputs.uavs import parse_uavs
@@ -32,7 +33,7 @@ from mission.model.limits import (
 from mission.model.scenario import UAV, Region, Scenario
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective", "survey",
-                 "regions_kml", "defaults"}
+                 "regions_kml", "defaults", "no_fly", "airspace"}
 #: what ``defaults:`` may give every region that gives none of its own
 DEFAULTS_KEYS = {"scan_speed", "drag"}
 REGION_KEYS = {"id", "polygon", "holes", "center", "area", "scan_speed", "drag", "sweep_angle", "crosshatch"}
@@ -89,6 +90,14 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
     regions = _cap_scan_speeds(reader, regions, uavs)
+    airspace = parse_airspace(reader, doc)
+    if airspace is not None:
+        check_airspace(reader, airspace, base, uavs)
+        regions, cuts = cut_regions(reader, airspace, regions, by_id)
+        airspace = replace(airspace, cuts=cuts)
+        if len(regions) > MAX_REGIONS:
+            raise reader.fail("no_fly", f"the zones split the fields into {len(regions)} regions: at most "
+                                        f"{MAX_REGIONS}")
     _check_wing_speeds(reader, regions, uavs)
     _check_sweep_lines(reader, regions, by_id)
     objective = doc.get("objective")
@@ -98,7 +107,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         raise reader.fail("objective", "a scenario with endurances is planned to the last landing: give 'landed' "
                                        "or leave it out")
     return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim,
-                    objective=objective, geojson=geojson, kml=kml)
+                    objective=objective, geojson=geojson, kml=kml, airspace=airspace)
 
 
 def _check_airframes(reader: Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> None:
@@ -277,6 +286,8 @@ def scenario_document(scenario: Scenario) -> dict:
         document["sim"] = _sim_document(scenario.sim)
     document["uavs"] = [_uav_document(u) for u in scenario.uavs]
     document["regions"] = [_region_document(r) for r in scenario.regions]
+    if scenario.airspace is not None:
+        document.update(airspace_document(scenario.airspace))
     return document
 
 

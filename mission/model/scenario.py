@@ -98,6 +98,9 @@ class Region:
     """Fly a second pass at 90 degrees to the first (3D mapping)."""
     square: tuple[float, float, float] | None = field(default=None, compare=False)
     """``(center x, center y, area)`` as given for a ``from_center`` region, m and m^2 (written back as such)."""
+    keep_out: Polygon | None = field(default=None, compare=False)
+    """The no-fly zones (grown by their margins) that cut it, as one geometry, local m: its sweep lines stop at
+    them (None: none cut it)."""
 
     @property
     def area(self) -> float:
@@ -131,6 +134,9 @@ class Scenario:
     """The ``regions_geojson`` file the scenario was read with, if any."""
     kml: Path | None = field(default=None, compare=False)
     """The ``regions_kml`` file the scenario was read with, if any."""
+    airspace: object | None = None
+    """The no-fly zones and limits (:class:`mission.model.airspace.Airspace`), None without ``no_fly`` and
+    ``airspace`` (the regions are those the zones left)."""
 
     @property
     def files(self) -> tuple[Path, ...]:
