@@ -271,7 +271,7 @@ def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict,
     route), rebuilt from its recorded sweep angle: ``{region id: (angle deg, lines [k, 2, 2])}``."""
     from mission.stages.missions import crosshatch_sweeps, wing_pass_patterns
     from mission.stages.multirotor_costs import pattern_lines
-    from mission.stages.sweeps import region_sweeps, sweep_direction
+    from mission.stages.sweeps import clipped, region_sweeps, sweep_direction
 
     owner = {scenario.regions[k].id: scenario.uavs[i] for i, route in enumerate(routes) for k in route}
     out = {}
@@ -286,7 +286,8 @@ def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict,
         if owner[rid].fixed_wing:
             _, orders = wing_pass_patterns(region, owner[rid], sweep_angle=angles[rid])
         else:
-            sweeps = region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid]))
+            sweeps = clipped(region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid])),
+                             region.keep_out, region.polygon)
             orders = pattern_lines(sweeps, crosshatch_sweeps(region, owner[rid], sweeps))
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(orders):
             raise PlanFileError(source, f"regions: {str(rid)[:40]!r}: pattern",

@@ -16,9 +16,10 @@ from typing import Any
 import numpy as np
 
 from mission.errors import MissionError
-from mission.formats.plan_file import PlanFile
+from mission.formats.plan_file import PlanAirspace, PlanFile
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
+from mission.stages.detours import clearances
 from mission.stages.missions import UAVMission, build_missions
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions
@@ -144,9 +145,22 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     simulated = None
     if simulate:
         simulated = simulate_missions(scenario, missions)
+        _check_zones(scenario, simulated)
         plan_file = plan_file.with_sim(simulated, objective=objective)
+    if scenario.airspace is not None:
+        plan_file = dataclasses.replace(plan_file, airspace=PlanAirspace.of(
+            scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None))
     return MissionResult(scenario=scenario, problem=problem, plan=plan, missions=missions, simulation=simulated,
                          costs=costs, objective=objective, rounds=history, plan_file=plan_file)
+
+
+def _check_zones(scenario: Scenario, simulated: SimResult) -> None:
+    """Refuse a plan whose simulated flight enters a no-fly zone (its margin may be grazed where a corner is
+    blended, the zone itself never)."""
+    for c in clearances(scenario, simulated.flights):
+        if c.distance_m < 0:
+            raise MissionError(f"the simulated flight of {c.uav} enters no_fly zone {c.zone} by {-c.distance_m:.1f} m "
+                               f"at {c.t_s:.0f} s ({c.at[0]:.0f}, {c.at[1]:.0f}): the plan is not written")
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,

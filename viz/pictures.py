@@ -53,6 +53,10 @@ PHASE_NAMES = {"takeoff": "take-off", "transit": "transit", "scan": "scan (UAV c
 PHASE_SHADE = {"scan": 1.0, "sortie": 0.3}
 
 
+#: the colour no-fly zones and the fence are drawn in
+ZONE_COLOR = "#c0392b"
+
+
 def phase_face(phase: Phase, uav_color: str, *, model: bool) -> tuple[float, float, float, float]:
     """The RGBA fill of ``phase`` in the timeline: the UAV's colour for a scan, a pale one for a modelled sortie,
     the phase's own colour otherwise; a model row's fills are lighter (``model``)."""
@@ -208,6 +212,19 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
                                    zorder=1))
             ax.add_patch(PathPatch(_polygon_path(region.polygon), facecolor="none", edgecolor=color, linewidth=1.6,
                                    zorder=3))
+        airspace = getattr(scenario, "airspace", None)
+        for zone in airspace.zones if airspace is not None else ():
+            margin = zone.polygon.buffer(airspace.zone_margin(zone), join_style="mitre", mitre_limit=4.0)
+            ax.add_patch(PathPatch(_polygon_path(margin), facecolor="none", edgecolor=ZONE_COLOR, linewidth=0.8,
+                                   linestyle=(0, (2, 2)), zorder=2))
+            ax.add_patch(PathPatch(_polygon_path(zone.polygon), facecolor=ZONE_COLOR, alpha=0.3, hatch="//",
+                                   edgecolor=ZONE_COLOR, linewidth=1.2, zorder=2))
+            point = zone.polygon.representative_point()
+            ax.annotate(zone.id, (point.x, point.y), ha="center", va="center", fontsize=7, color=ZONE_COLOR,
+                        zorder=6)
+        if airspace is not None and airspace.fence is not None:
+            ax.add_patch(PathPatch(_polygon_path(airspace.fence), facecolor="none", edgecolor=ZONE_COLOR,
+                                   linewidth=1.4, zorder=2))
         for mission in missions:
             if not mission.items:
                 continue
@@ -254,6 +271,9 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         handles += [Line2D([], [], color="black", linewidth=0.6, label="sweeps"),
                     Line2D([], [], color="black", linewidth=1.3, linestyle=(0, (5, 2)), label="transit, return"),
                     Line2D([], [], marker="^", color="black", linestyle="none", markersize=9, label="base")]
+        if airspace is not None and airspace.zones:
+            handles.append(Patch(facecolor=ZONE_COLOR, alpha=0.3, hatch="//", edgecolor=ZONE_COLOR,
+                                 label="no-fly zone (dashed: its margin)"))
         fig.legend(handles=handles, loc="outside lower center", title="UAVs (finish times)", frameon=False, ncol=2,
                    alignment="left")
     return fig

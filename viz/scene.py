@@ -112,7 +112,7 @@ def planned_legs(mission) -> dict[str, list[np.ndarray]]:
     for item in mission.items:
         if not item.is_nav:
             continue
-        if item.kind == "return" or item.command == Command.NAV_RETURN_TO_LAUNCH:
+        if item.command == Command.NAV_RETURN_TO_LAUNCH:  # return waypoints before it fly to their own points
             targets = [np.array([*mission.home, point[2]]), home]
         else:
             targets = [np.array([item.x, item.y, item.z], dtype=float)]

@@ -85,6 +85,23 @@ def sim_table(plan: PlanFile | Mapping) -> str:
                       *_table(columns, rows), summary, *_sortie_lines(sim)])
 
 
+def airspace_table(plan: PlanFile | Mapping) -> str:
+    """What the no-fly zones cut from the regions (region, zone, m^2) and each UAV's closest approach to them in
+    the simulated flights (m outside the zone itself, and when); empty without an ``airspace`` block."""
+    airspace = as_plan_file(plan).airspace
+    if airspace is None:
+        return ""
+    lines = [f"no-fly zones: {', '.join(airspace.zones) or 'none'}"]
+    if airspace.cuts:
+        lines += _table((("region", "<", lambda c: c.region), ("cut by", "<", lambda c: c.zone),
+                         ("area [m^2]", ">", lambda c: f"{c.area_m2:.0f}")), airspace.cuts)
+    else:
+        lines.append("no region is cut by them")
+    for c in airspace.clearance or ():
+        lines.append(f"{c.uav}: closest to {c.zone}: {c.distance_m:.1f} m outside it, at {c.t_s:.0f} s")
+    return "\n".join(lines)
+
+
 def _sortie_lines(sim: PlanSim) -> list[str]:
     """Per UAV flown in sorties, each sortie's flight time and the endurance left at its landing."""
     out = []

@@ -190,6 +190,48 @@ class PlanSim(DocumentPart):
 
 
 @dataclass(frozen=True, kw_only=True)
+class AirspaceCut(DocumentPart):
+    """One cut of ``airspace.cuts``: what a no-fly zone (grown by its margin; ``fence``: outside the fence) took
+    from a region, m^2."""
+
+    region: str = required_field()
+    zone: str = required_field()
+    area_m2: float = required_field()
+
+
+@dataclass(frozen=True, kw_only=True)
+class ZoneClearance(DocumentPart):
+    """One UAV's entry of ``airspace.clearance``: the zone its simulated flight came closest to, how far outside
+    it (m) and when (s from its take-off command)."""
+
+    uav: str = required_field()
+    zone: str = required_field()
+    distance_m: float = required_field()
+    t_s: float = required_field()
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanAirspace(DocumentPart):
+    """``airspace``: the scenario's no-fly zones (ids), what they cut from the regions, and (once simulated)
+    each UAV's closest approach to them."""
+
+    zones: tuple[str, ...] = required_field(items_of())
+    cuts: tuple[AirspaceCut, ...] = required_field(items_of(part_of(AirspaceCut)))
+    clearance: tuple[ZoneClearance, ...] | None = optional_field(items_of(part_of(ZoneClearance)))
+
+    @classmethod
+    def of(cls, airspace, clearances=None) -> PlanAirspace:
+        """The block of a :class:`mission.model.airspace.Airspace` and the
+        :class:`mission.stages.detours.Clearance` of the simulated flights (None: not simulated)."""
+        return cls(zones=tuple(z.id for z in airspace.zones),
+                   cuts=tuple(AirspaceCut(region=c.region, zone=c.zone, area_m2=round(c.area_m2, 1))
+                              for c in airspace.cuts),
+                   clearance=None if clearances is None else tuple(
+                       ZoneClearance(uav=c.uav, zone=c.zone, distance_m=round(c.distance_m, 2), t_s=round(c.t_s, 1))
+                       for c in clearances))
+
+
+@dataclass(frozen=True, kw_only=True)
 class PlanFile(DocumentPart):
     """A whole ``plan.json``: every field it has, typed, in the file's order.
 
@@ -207,6 +249,8 @@ class PlanFile(DocumentPart):
         from :meth:`with_missions`: the scenario's absolute path, per region how it is flown.
     sim
         from :meth:`with_sim`: the simulated flights.
+    airspace
+        the no-fly zones, their cuts and the closest approaches (:class:`PlanAirspace`), with zones only.
 
     Every field but ``uavs`` is None when the file lacks it (and left out of :meth:`document` then).
     """
@@ -225,6 +269,7 @@ class PlanFile(DocumentPart):
     scenario_file: str | None = optional_field()
     regions: tuple[RegionPlan, ...] | None = optional_field(items_of(part_of(RegionPlan)))
     sim: PlanSim | None = optional_field(part_of(PlanSim))
+    airspace: PlanAirspace | None = optional_field(part_of(PlanAirspace))
 
     @classmethod
     def read(cls, path: Path) -> PlanFile:

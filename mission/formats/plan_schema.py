@@ -101,6 +101,14 @@ PLAN_SCHEMA = {
                            "turns": _COUNT, "sweep_length_m": _LENGTH, "entry": _POINT, "exit": _POINT,
                            "pattern": {"type": "integer", "minimum": 0, "maximum": 64}}}},
         "sim": _SIM,
+        "airspace": {"type": "object", "required": ["zones", "cuts"], "properties": {
+            "zones": {"type": "array", "items": _ID},
+            "cuts": {"type": "array", "items": {
+                "type": "object", "required": ["region", "zone", "area_m2"],
+                "properties": {"region": _ID, "zone": _ID, "area_m2": _LENGTH}}},
+            "clearance": {"type": "array", "items": {
+                "type": "object", "required": ["uav", "zone", "distance_m", "t_s"],
+                "properties": {"uav": _ID, "zone": _ID, "distance_m": {"type": "number"}, "t_s": _TIME}}}}},
     },
 }
 _VALIDATOR = jsonschema.Draft202012Validator(PLAN_SCHEMA)

@@ -23,7 +23,16 @@ import numpy as np
 import shapely
 
 from mission.model.scenario import UAV, Region, Scenario
-from mission.stages.sweeps import CoverageTime, Sweeps, best_sweeps, flying_order, region_sweeps, sweep_direction
+from mission.stages.detours import keep_out, routed_items, turn_detour
+from mission.stages.sweeps import (
+    CoverageTime,
+    Sweeps,
+    best_sweeps,
+    clipped,
+    flying_order,
+    region_sweeps,
+    sweep_direction,
+)
 from mission.stages.wing_missions import (
     WingCoverageTime,
     landing_heading,
@@ -132,12 +141,12 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     polygon = swept_polygon(region, uav)
     if angle is not None:
-        return region_sweeps(polygon, uav.scan_width, sweep_direction(angle))
+        return clipped(region_sweeps(polygon, uav.scan_width, sweep_direction(angle)), region.keep_out, polygon)
     speed = float(region.scan_speed[uav.id])
     if uav.fixed_wing:
         return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
                                uav.wing.run_in(speed))
-    return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed)
+    return clipped(_fastest_sweeps(polygon.wkb, float(uav.scan_width), speed), region.keep_out, polygon)
 
 
 def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
@@ -173,7 +182,9 @@ def crosshatch_sweeps(region: Region, uav: UAV, sweeps: Sweeps) -> Sweeps | None
     flown once)."""
     if not getattr(region, "crosshatch", False):
         return None
-    return region_sweeps(swept_polygon(region, uav), uav.scan_width, sweep_direction(sweeps.angle_deg + 90.0))
+    polygon = swept_polygon(region, uav)
+    return clipped(region_sweeps(polygon, uav.scan_width, sweep_direction(sweeps.angle_deg + 90.0)), region.keep_out,
+                   polygon)
 
 
 def crosshatched(lines: np.ndarray, second: Sweeps | None, end=None) -> np.ndarray:
@@ -213,10 +224,11 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
                 lines = flying_order(sweeps, here, following)
             else:
                 lines = crosshatched(flying_order(sweeps, here), second, following)
-        flown, here = pass_items(region, uav, lines, airframe)
+        flown, here = pass_items(region, uav, lines, airframe, keep_out(scenario, uav))
         items += flown
         passes.append(_region_pass(region, uav, angle, lines))
     items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
+    items = routed_items(items, home, keep_out(scenario, uav))
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan)
@@ -274,8 +286,8 @@ def _region_pass(region: Region, uav: UAV, angle: float, lines: np.ndarray) -> R
                       turns=len(lines) - 1, lines=lines, scan_speed=float(region.scan_speed[uav.id]))
 
 
-def pass_items(region: Region, uav: UAV, lines: np.ndarray,
-               airframe: Airframe | None = None) -> tuple[list[MissionItem], tuple[float, float]]:
+def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe | None = None,
+               obstacles=None) -> tuple[list[MissionItem], tuple[float, float]]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), and the point it leaves
     from (the last line's end, its run-out with a turnaround, or its automatic run-out), local m.
 
@@ -294,6 +306,9 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray,
       unseen (``end_run * W_i`` against its area: small and narrow fields), the first line starts and the last
       one ends ``end_run`` metres further out (the entry and the last sweep waypoint move; no extra
       waypoint), so those blends happen outside the field. Large fields keep their lines as they are.
+
+    ``obstacles`` (:class:`mission.stages.detours.Keepout`): a turn that would cross a no-fly zone (from one
+    cell of a region the zone cut to the next) goes round it, corner waypoints of the turn inserted.
     """
     airframe = airframe if airframe is not None else Airframe(**dict(uav.sim))
     z, speed, trigger = uav.altitude, region.scan_speed[uav.id], uav.trigger_spacing
@@ -314,6 +329,8 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray,
         if k or uav.turnaround:
             legs.append(start)
         for point in legs:
+            if obstacles is not None:
+                items += turn_detour(obstacles, _last_point(items), _point(point), z, region.id)
             items.append(MissionItem(Command.NAV_WAYPOINT, *_point(point), z, kind="turn", region=region.id))
         items.append(MissionItem(Command.NAV_WAYPOINT, *_point(end), z, kind="sweep", region=region.id))
     leave = _point(lines[-1, 1])
@@ -324,6 +341,10 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray,
         items.append(trigger_item(0.0, leave, z, region.id))
     items.append(speed_item(uav.max_speed, leave, z, region.id))
     return items, leave
+
+
+def _last_point(items: list[MissionItem]) -> tuple[float, float]:
+    return next((i.x, i.y) for i in reversed(items) if i.command == Command.NAV_WAYPOINT)
 
 
 def end_run(uav: UAV, airframe: Airframe) -> float:

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
+from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle
 from mission.stages.sweeps import Sweeps, flying_order, serpentine
@@ -39,7 +40,8 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
     takeoff = float(timing.end[-1])
     down = [*up, MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return")]
     timing, _ = chain_timing(down, airframe, max_speed=uav.max_speed, home=tuple(home))
-    return Vehicle(uav=uav, airframe=airframe, takeoff=takeoff, landing=float(timing.end[-1]) - takeoff, home=home)
+    return Vehicle(uav=uav, airframe=airframe, takeoff=takeoff, landing=float(timing.end[-1]) - takeoff, home=home,
+                   obstacles=keep_out(scenario, uav))
 
 
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
@@ -146,10 +148,19 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
 
 def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_speed, *, rtl: bool = False):
     """Duration and lost time ``[K]`` of horizontal legs ``start -> end`` (``[K, 2]``) at ``speed`` (m/s,
-    before the wind cap), planned with ``first_speed`` in force (NaN: none), as :mod:`sim.flight` flies them."""
+    before the wind cap), planned with ``first_speed`` in force (NaN: none), as :mod:`sim.flight` flies them;
+    around the vehicle's obstacles, the shortest way round as one leg of its length."""
     a = vehicle.airframe
     delta = end - start
     length = np.linalg.norm(delta, axis=-1)
+    if vehicle.obstacles is not None:  # the shortest way round the zones, flown as one leg (corners blended)
+        shape = np.broadcast_shapes(start.shape, end.shape)[:-1]
+        flat_start = np.broadcast_to(start, (*shape, 2)).reshape(-1, 2)
+        flat_end = np.broadcast_to(end, (*shape, 2)).reshape(-1, 2)
+        finite = np.isfinite(flat_start).all(axis=1) & np.isfinite(flat_end).all(axis=1)
+        routed = np.full(len(flat_start), np.nan)
+        routed[finite] = vehicle.obstacles.pair_lengths(flat_start[finite], flat_end[finite])
+        length = routed.reshape(shape)
     cap = ground_speed_cap(delta, a.wind, vehicle.uav.max_speed)
     speed = np.broadcast_to(np.asarray(speed, float), length.shape)
     first = np.broadcast_to(np.asarray(first_speed, float), length.shape)
@@ -190,7 +201,7 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
     uav, z = vehicle.uav, vehicle.uav.altitude
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
-        items, out = pass_items(region, uav, lines, vehicle.airframe)
+        items, out = pass_items(region, uav, lines, vehicle.airframe, vehicle.obstacles)
         entry = np.array([items[0].x, items[0].y])
         pre = entry + np.array([30.0, 0.0])
         mission = [MissionItem(Command.NAV_TAKEOFF, *pre, z, kind="takeoff"), *items]

@@ -67,6 +67,9 @@ class Vehicle:
     home: np.ndarray
     ends: Ends | None = None
     """a fixed wing's or VTOL's take-off and landing (None for a multirotor)."""
+    obstacles: object | None = None
+    """what it keeps out of at its altitude (:class:`mission.stages.routes.Obstacles`; None: nothing): its legs
+    between fields are the shortest ways round."""
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ import numpy as np
 
 from mission.errors import ScenarioError
 from mission.model.scenario import Scenario
+from mission.stages.detours import keep_out, routed_items
 from mission.stages.missions import RegionPass, UAVMission, pass_items, path_distances
 from mission.stages.wing_missions import wing_route_items
 from sim.flight import chain_timing
@@ -124,6 +125,7 @@ class _Cutter:
         self.counts = [len(p.lines) for p in mission.passes]
         self.offsets = np.concatenate(([0], np.cumsum(self.counts))).astype(int)
         self.total = int(self.offsets[-1])
+        self.obstacles = keep_out(scenario, mission.uav)
 
     def segments(self, start: int, end: int) -> list[tuple[RegionPass, int, int]]:
         """The passes lines ``[start, end)`` touch, each with its own line range ``[lo, hi)``."""
@@ -141,10 +143,10 @@ class _Cutter:
             return wing_route_items(self.scenario, uav, passes, heading=self.mission.heading)
         items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), speed_item(uav.max_speed, home, z)]
         for p, lo, hi in self.segments(start, end):
-            flown, _ = pass_items(self.regions[p.region], uav, p.lines[lo:hi], self.airframe)
+            flown, _ = pass_items(self.regions[p.region], uav, p.lines[lo:hi], self.airframe, self.obstacles)
             items += flown
         items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
-        return items
+        return routed_items(items, home, self.obstacles)
 
     def flight_time(self, start: int, end: int) -> float:
         """Take-off command to disarmed, s, of the sortie flying lines ``[start, end)``."""

@@ -141,6 +141,59 @@ def region_sweeps(polygon: Polygon, width: float, angle_deg: float) -> Sweeps:
 ANGLE_DECIMALS = 3
 
 
+def clipped(sweeps: Sweeps, keep_out, polygon: Polygon | None = None) -> Sweeps:
+    """``sweeps`` with every line cut short where it would enter ``keep_out`` (a geometry, local m: the no-fly
+    zones grown by their margins; a line spans its cell's extent across its whole swath, which on a curved or
+    notched zone edge reaches over the zone), the part kept the longest; a line left with nothing dropped. What
+    the shortened lines' swaths no longer see of ``polygon`` (the region) is flown by extra lines through each
+    such part (:data:`FILL_MIN_SHARE` of a swath square or more), in the cell nearest to it. Unchanged for None."""
+    if keep_out is None:
+        return sweeps
+    cells = []
+    for lines in sweeps.cells:
+        kept = [k for k in (_clip_line(line, keep_out) for line in lines) if k is not None]
+        cells.append(np.array(kept, float).reshape(-1, 2, 2))
+    if polygon is not None and any(len(c) for c in cells):
+        cells = _filled(cells, polygon, keep_out, sweeps.width, sweeps.angle_deg)
+    return Sweeps(angle_deg=sweeps.angle_deg, width=sweeps.width, cells=tuple(c for c in cells if len(c)))
+
+
+#: a part of a region the clipped lines leave unseen is given its own line from this share of ``W^2`` up
+FILL_MIN_SHARE = 0.05
+
+
+def _clip_line(line: np.ndarray, keep_out) -> np.ndarray | None:
+    rest = shapely.LineString(line).difference(keep_out)
+    parts = [g for g in getattr(rest, "geoms", [rest]) if isinstance(g, shapely.LineString) and g.length > 0]
+    if not parts:
+        return None
+    a, b = np.asarray(max(parts, key=lambda g: g.length).coords)[[0, -1]]
+    return np.array([a, b] if np.dot(b - a, line[1] - line[0]) >= 0 else [b, a])
+
+
+def _filled(cells: list[np.ndarray], polygon: Polygon, keep_out, width: float, angle_deg: float) -> list[np.ndarray]:
+    """``cells`` with a line through each part of ``polygon`` their swaths leave unseen."""
+    seen = shapely.union_all([footprints(c, width) for c in cells if len(c)])
+    rest = polygon.difference(seen)
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    along, across = np.array([c, s]), np.array([-s, c])
+    cells = [c.copy() for c in cells]
+    for part in getattr(rest, "geoms", [rest]):
+        if not isinstance(part, Polygon) or part.area < FILL_MIN_SHARE * width * width:
+            continue
+        xy = shapely.get_coordinates(part)
+        u = xy @ along
+        middle = float(np.dot(np.asarray(part.representative_point().coords[0]), across))
+        line = _clip_line(np.array([along * u.min() + across * middle, along * u.max() + across * middle]), keep_out)
+        if line is None or np.linalg.norm(line[1] - line[0]) < 1e-6:
+            continue
+        near = min(range(len(cells)), key=lambda k: np.inf if not len(cells[k]) else
+                   float(np.abs(cells[k].reshape(-1, 2) @ across - middle).min()))
+        lines = np.concatenate([cells[near], line[None]])
+        cells[near] = lines[np.argsort(lines[:, 0] @ across, kind="stable")]
+    return cells
+
+
 def sweep_direction(angle_deg: float) -> float:
     """``angle_deg`` as a sweep direction: in [0, 180) and rounded to 0.001 degrees (:data:`ANGLE_DECIMALS`),
     the resolution at which every direction, fixed or searched, is flown and recorded."""

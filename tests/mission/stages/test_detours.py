@@ -1,0 +1,107 @@
+"""Planning around no-fly zones (mission.stages.detours, sweeps clipped at the zones): the shipped airspace
+scenario's legs go round the zones, its simulated flights stay out of them, its cut fields are covered, and the
+prediction is the simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from conftest import SCENARIOS
+
+from mission.inputs.scenario_file import load_scenario
+from mission.pipeline import plan_mission
+from mission.stages.detours import clearances, keep_out, routed_items
+from mission.stages.sweeps import clipped, footprints, region_sweeps
+from sim.items import Command, MissionItem
+
+AIRSPACE = SCENARIOS / "airspace.yaml"
+
+
+@pytest.fixture(scope="module")
+def planned():
+    return plan_mission(load_scenario(AIRSPACE))
+
+
+def _path(mission) -> list[tuple[float, float]]:
+    """The horizontal path a mission's items fly, from home (RTL: back to it)."""
+    points = [mission.home]
+    for item in mission.items:
+        if item.command in (Command.NAV_WAYPOINT, Command.NAV_LAND):
+            points.append((item.x, item.y))
+        elif item.command == Command.NAV_RETURN_TO_LAUNCH:
+            points.append(mission.home)
+    return points
+
+
+def test_no_leg_of_any_mission_enters_a_zone_or_its_margin(planned):
+    """Every leg between consecutive waypoints of every mission (transits, returns, sweeps and turns) stays
+    out of each zone grown by its margin, but for the metre a line may end inside it on the cut edge; the
+    school between the base and the east field is gone round, not over."""
+    airspace = planned.scenario.airspace
+    for mission in planned.missions:
+        grown = shapely.union_all(airspace.keep_out(mission.uav.altitude))
+        path = shapely.LineString(_path(mission))
+        assert path.intersection(grown.buffer(-1.0)).length == pytest.approx(0.0, abs=1e-6), mission.uav.id
+    a = next(m for m in planned.missions if "F1" in {p.region for p in m.passes})
+    straight = shapely.LineString([a.home, a.passes[0].entry])
+    assert straight.intersects(airspace.zones[0].polygon)  # the way the routing avoided
+
+
+def test_the_simulated_flights_keep_the_zones_margin(planned):
+    """The simulated tracks (corners blended as ArduCopter does) come no closer to a zone than its margin,
+    less 1 m; the clearance is what plan.json records."""
+    found = clearances(planned.scenario, planned.simulation.flights)
+    assert {c.uav for c in found} == {"A", "B"}
+    margins = {z.id: planned.scenario.airspace.zone_margin(z) for z in planned.scenario.airspace.zones}
+    for c in found:
+        assert c.distance_m >= margins[c.zone] - 1.0, c
+    recorded = {c.uav: c.distance_m for c in planned.plan_file.airspace.clearance}
+    assert recorded == {c.uav: pytest.approx(c.distance_m, abs=0.01) for c in found}
+
+
+def test_the_cut_fields_are_covered_and_the_prediction_is_the_simulation(planned):
+    """What the zones left of each field is covered at least 99 % by the simulated tracks, and every UAV's
+    predicted finish is within 2 % of its simulated one (the routed legs are in the costs)."""
+    assert min(planned.simulation.coverage.values()) >= 0.99
+    predicted = {u.id: u.finish_s for u in planned.plan_file.uavs}
+    for flight in planned.simulation.flights:
+        assert flight.finish_s == pytest.approx(predicted[flight.uav], rel=0.02), flight.uav
+    cuts = {(c.region, c.zone) for c in planned.plan_file.airspace.cuts}
+    assert cuts == {("F1", "pylon"), ("F2", "hangar")}
+
+
+def test_a_leg_across_a_zone_is_routed_round_it_and_a_clear_one_is_left_alone():
+    """A transit from the base across the school gets corner waypoints of its kind at its altitude, outside the
+    grown zone; the same items with no zones in the way are unchanged."""
+    scenario = load_scenario(AIRSPACE)
+    obstacles = keep_out(scenario, scenario.uavs[0])
+    items = [MissionItem(Command.NAV_TAKEOFF, 0.0, 0.0, 30.0, kind="takeoff"),
+             MissionItem(Command.NAV_WAYPOINT, 300.0, 0.0, 30.0, kind="transit"),
+             MissionItem(Command.NAV_WAYPOINT, 300.0, -80.0, 30.0, kind="sweep")]
+    routed = routed_items(items, (0.0, 0.0), obstacles)
+    corners = routed[1:-2]
+    assert corners and all(c.kind == "transit" and c.z == 30.0 for c in corners)
+    grown = shapely.union_all(scenario.airspace.keep_out(30.0))
+    assert not shapely.LineString([(i.x, i.y) for i in routed]).intersects(grown.buffer(-0.5))
+    clear = [items[0], MissionItem(Command.NAV_WAYPOINT, -100.0, -100.0, 30.0, kind="transit")]
+    assert routed_items(clear, (0.0, 0.0), obstacles) == clear
+
+
+def test_clipped_lines_stop_at_a_notch_and_a_fill_line_sees_what_they_no_longer_do():
+    """On a field notched by a zone, the lines whose swath reached over the notch are cut short at it; the strip
+    they no longer see is given its own line: without it 0.1 % of the field or more goes unseen, with it less."""
+    field = shapely.Polygon([(0, 0), (200, 0), (200, 45), (130, 45), (130, 75), (200, 75), (200, 120), (0, 120)])
+    notch = shapely.box(130, 45, 260, 75)
+    sweeps = region_sweeps(field, 30.0, 0.0)
+    assert any(shapely.LineString(line).intersection(notch).length > 1.0 for c in sweeps.cells for line in c)
+    out = clipped(sweeps, notch, field)
+    for line in np.concatenate(out.cells):
+        assert shapely.LineString(line).intersection(notch).length < 1e-6
+    short = clipped(sweeps, notch)  # cut short, no fill
+
+    def unseen(s):
+        return field.difference(shapely.union_all([footprints(c, 30.0) for c in s.cells])).area / field.area
+
+    assert unseen(short) >= 0.001 and unseen(out) < 0.001
+    assert sum(len(c) for c in out.cells) > sum(len(c) for c in short.cells)
