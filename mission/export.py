@@ -18,6 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from mission.errors import PlanFileError, ScenarioError
+from mission.formats.fence import fence_shapes, fence_text
 from mission.formats.mission_geojson import mission_geojson
 from mission.formats.plan_file import PlanFile, as_plan_file
 from mission.formats.qgc_plan import qgc_plan
@@ -43,6 +44,8 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
     only: a fixed wing or VTOL never gets one.
 
     A UAV with an ``endurance`` gets one pair per sortie, ``<uav>-<k>.waypoints`` / ``.plan`` (k = 1, 2, ...).
+    With no-fly zones or a fence, every flying UAV also gets ``<uav>.fence.waypoints`` (its geofence,
+    :mod:`mission.formats.fence`; its ``.plan`` holds the same as ``geoFence``).
 
     Raises :class:`ScenarioError` if the scenario has no ``origin``.
     """
@@ -53,9 +56,13 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
         if not m.items:
             log.info("%s flies nothing: no mission files", m.uav.id)
             continue
+        shapes = fence_shapes(origin, scenario.airspace, m.uav.altitude)
+        if shapes:
+            files[f"{file_stem(m.uav.id)}.fence.waypoints"] = fence_text(shapes)
         for name, flight in mission_flights(m):
             files[f"{name}.waypoints"] = wpl_text(origin, flight.items, home=m.home)
-            files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware), indent=4) + "\n"
+            files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware,
+                                                        airspace=scenario.airspace), indent=4) + "\n"
             if (dji or getattr(m.uav, "format", None) == "dji") and not m.uav.fixed_wing:
                 from mission.formats.wpml import kmz_bytes
 

@@ -124,6 +124,8 @@ def run_plan(args) -> int:
         print(airspace_table(result.plan_file))
     if scenario.origin is not None:
         kinds = ".waypoints, .plan, .kmz" if any(p.suffix == ".kmz" for p in written) else ".waypoints, .plan"
+        if any(p.name.endswith(".fence.waypoints") for p in written):
+            kinds += ", .fence.waypoints"
         print(f"wrote {len(written)} mission files to {out}/ ({kinds}, mission.geojson)")
     else:
         print("no autopilot files: the scenario needs an origin: {lat, lon, alt} to write them")

@@ -17,7 +17,8 @@ from sim.items import Command
 def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
     """A GeoJSON ``FeatureCollection``: the base (Point), every region (Polygon, holes as inner rings), each
     region's sweeps (MultiLineString, flying order), the photo footprints of every pass flown by a UAV with a
-    camera survey (MultiPolygon, ``kind: footprints``) and every UAV's route (LineString home ... home)."""
+    camera survey (MultiPolygon, ``kind: footprints``), every UAV's route (LineString home ... home), and the
+    no-fly zones (``kind: no_fly``, ``no_fly: true``, their band and margin) and the fence (``kind: fence``)."""
     origin = require_origin(scenario)
     flown_by = {p.region: (m.uav.id, p) for m in missions for p in m.passes}
     features = [_feature({"type": "Point", "coordinates": _lonlat(origin, [scenario.base])[0]},
@@ -28,6 +29,14 @@ def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
         if rp is not None:
             props.update(sweep_angle_deg=round(rp.angle_deg, 3), turns=rp.turns)
         features.append(_feature(_polygon(origin, region.polygon), **props))
+    airspace = scenario.airspace
+    for zone in airspace.zones if airspace is not None else ():
+        band = {key: getattr(zone, key) for key in ("floor", "ceiling") if getattr(zone, key) is not None}
+        features.append(_feature(_polygon(origin, zone.polygon), kind="no_fly", no_fly=True, id=zone.id,
+                                 margin_m=airspace.zone_margin(zone), **band,
+                                 **({"radius_m": zone.circle[2]} if zone.circle is not None else {})))
+    if airspace is not None and airspace.fence is not None:
+        features.append(_feature(_polygon(origin, airspace.fence), kind="fence", max_altitude_m=airspace.max_altitude))
     for m in missions:
         if m.sorties:
             features += _sortie_features(origin, m)

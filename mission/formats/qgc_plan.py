@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from mission.formats.fence import fence_shapes, qgc_geofence, qgc_rally
 from mission.formats.wpl import FRAME_GLOBAL_RELATIVE_ALT
 from mission.model.choices import FIRMWARE
 from mission.model.geodesy import Origin
@@ -24,14 +25,16 @@ _POSITIONED = {Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.NAV_LAND, Comm
 _AT_HOME = {Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF}
 
 
-def qgc_plan(origin: Origin, mission: UAVMission, *, firmware: str = "px4") -> dict:
-    """The QGroundControl ``.plan`` document of one mission (``firmware`` ``"px4"`` or ``"ardupilot"``)."""
+def qgc_plan(origin: Origin, mission: UAVMission, *, firmware: str = "px4", airspace=None) -> dict:
+    """The QGroundControl ``.plan`` document of one mission (``firmware`` ``"px4"`` or ``"ardupilot"``); with
+    an ``airspace`` (:class:`mission.model.airspace.Airspace`) its ``geoFence`` holds the zones the UAV keeps
+    out of and the fence, and its ``rallyPoints`` the base (:mod:`mission.formats.fence`)."""
     if firmware not in FIRMWARE:
         raise ValueError(f"firmware must be one of {sorted(FIRMWARE)}, got {firmware!r}")
     home_lat, home_lon, home_alt = (float(v) for v in origin.to_geodetic(*mission.home, 0.0))
     return {
         "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": qgc_geofence(fence_shapes(origin, airspace, mission.uav.altitude)),
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": mission.uav.max_speed,
@@ -43,7 +46,8 @@ def qgc_plan(origin: Origin, mission: UAVMission, *, firmware: str = "px4") -> d
             "vehicleType": VEHICLE_TYPES[getattr(mission.uav, "airframe", "multirotor")],
             "version": 2,
         },
-        "rallyPoints": {"points": [], "version": 2},
+        "rallyPoints": (qgc_rally(origin, mission.home, mission.uav.altitude) if airspace is not None
+                        else {"points": [], "version": 2}),
         "version": 1,
     }
 
