@@ -99,6 +99,9 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
     way that changes the items (a ``sim:`` value behind the automatic run-out, a survey key, a speed): the
     missions are rebuilt from the scenario as it is now.
 
+    A ``<uav>.fence.waypoints`` there must be exactly the geofence the scenario's zones give (what ``fly``
+    uploads).
+
     Raises :class:`ScenarioError` of one line naming the file, its first differing line and the field.
     """
     from mission.formats.wpl import read_wpl
@@ -123,6 +126,15 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
                                                       f"written: export DIR rewrites it; simulate --waypoints FILE "
                                                       f"flies the file alone)")
             checked.append(path)
+        fence = Path(directory) / f"{file_stem(m.uav.id)}.fence.waypoints"
+        if fence.exists() or fence.is_symlink():
+            from mission.inputs.files import read_text
+
+            expected = fence_text(fence_shapes(origin, scenario.airspace, m.uav.altitude))
+            if read_text(fence) != expected:
+                raise ScenarioError(str(fence), "", "not the geofence the scenario's no_fly zones give (edited, or the "
+                                                    "zones changed since it was written: export DIR rewrites it)")
+            checked.append(fence)
     return checked
 
 

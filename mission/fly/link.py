@@ -47,6 +47,9 @@ MISSION_ACCEPTED = 0
 #: MAV_MISSION_INVALID_SEQUENCE: an item the autopilot did not ask for (a duplicate answer to a re-request)
 MISSION_INVALID_SEQUENCE = 13
 MISSION_TYPE_MISSION = 0
+MISSION_TYPE_FENCE = 1
+#: MAV_PARAM_TYPE_REAL32: how ArduPilot takes every PARAM_SET
+PARAM_REAL32 = 9
 #: MAV_CMD numbers of the commands sent here
 CMD_COMPONENT_ARM_DISARM = 400
 CMD_MISSION_START = 300
@@ -217,18 +220,19 @@ def _ts(conn) -> tuple[int, int]:
     return conn.target_system, conn.target_component
 
 
-def _send_item(conn, row: Row) -> None:
+def _send_item(conn, row: Row, mission_type: int = 0) -> None:
     seq, current, frame, command, params, lat, lon, alt = row
     conn.mav.mission_item_int_send(*_ts(conn), seq, frame, command, current, 1, *params,
-                                   int(round(lat * 1e7)), int(round(lon * 1e7)), float(alt), MISSION_TYPE_MISSION)
+                                   int(round(lat * 1e7)), int(round(lon * 1e7)), float(alt), mission_type)
 
 
 @link_operation
-def clear_mission(conn, *, timeout_s: float = 2.0, retries: int = 5) -> None:
-    """``MISSION_CLEAR_ALL`` until acked; raises :class:`UploadRejected` on a refusal, :class:`LinkError`."""
+def clear_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_type: int = 0) -> None:
+    """``MISSION_CLEAR_ALL`` (of ``mission_type``: 0 the mission, 1 the fence) until acked; raises
+    :class:`UploadRejected` on a refusal, :class:`LinkError`."""
     for _ in range(retries):
-        conn.mav.mission_clear_all_send(*_ts(conn), MISSION_TYPE_MISSION)
-        ack = wait_for(conn, ["MISSION_ACK"], timeout_s, _mission_type_ok)
+        conn.mav.mission_clear_all_send(*_ts(conn), mission_type)
+        ack = wait_for(conn, ["MISSION_ACK"], timeout_s, _of_type(mission_type))
         if ack is not None:
             if ack.type != MISSION_ACCEPTED:
                 raise UploadRejected(ack.type, "clear")
@@ -236,33 +240,36 @@ def clear_mission(conn, *, timeout_s: float = 2.0, retries: int = 5) -> None:
     raise LinkError(f"no MISSION_ACK to MISSION_CLEAR_ALL after {retries} tries")
 
 
-def _mission_type_ok(msg) -> bool:
-    return getattr(msg, "mission_type", MISSION_TYPE_MISSION) == MISSION_TYPE_MISSION
+def _of_type(mission_type: int) -> Callable:
+    """Whether a message belongs to the transfer of ``mission_type`` (a MAVLink 1 message: the mission)."""
+    return lambda msg: getattr(msg, "mission_type", MISSION_TYPE_MISSION) == mission_type
 
 
 @link_operation
 def upload_mission(conn, rows: Sequence[Row], *, clear: bool = True, timeout_s: float = 2.0,
-                   retries: int = 5) -> int:
-    """Upload ``rows`` (seq 0..n-1) with the mission protocol; returns the number of items sent (re-sends
-    included). Raises :class:`UploadRejected` with the autopilot's ack code, or :class:`LinkError` when it
-    stops answering after ``retries`` re-sends of one step (wall ``timeout_s`` each)."""
+                   retries: int = 5, mission_type: int = 0) -> int:
+    """Upload ``rows`` (seq 0..n-1) with the mission protocol (``mission_type`` 0: the mission, 1: the fence);
+    returns the number of items sent (re-sends included). Raises :class:`UploadRejected` with the autopilot's ack
+    code, or :class:`LinkError` when it stops answering after ``retries`` re-sends of one step (wall
+    ``timeout_s`` each)."""
+    ours = _of_type(mission_type)
     rows = list(rows)
     if [r[0] for r in rows] != list(range(len(rows))):
         raise ValueError("rows must be numbered 0..n-1")
     if clear:
-        clear_mission(conn, timeout_s=timeout_s, retries=retries)
-    conn.mav.mission_count_send(*_ts(conn), len(rows), MISSION_TYPE_MISSION)
+        clear_mission(conn, timeout_s=timeout_s, retries=retries, mission_type=mission_type)
+    conn.mav.mission_count_send(*_ts(conn), len(rows), mission_type)
     sent, misses, last, out_of_sequence = 0, 0, None, 0
     while True:
-        msg = wait_for(conn, ["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout_s, _mission_type_ok)
+        msg = wait_for(conn, ["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout_s, ours)
         if msg is None:
             misses += 1
             if misses > retries:
                 raise LinkError(f"upload stalled after item {last}: no request or ack after {retries} re-sends")
             if last is None:
-                conn.mav.mission_count_send(*_ts(conn), len(rows), MISSION_TYPE_MISSION)
+                conn.mav.mission_count_send(*_ts(conn), len(rows), mission_type)
             else:
-                _send_item(conn, rows[last])
+                _send_item(conn, rows[last], mission_type)
             continue
         misses = 0
         if msg.get_type() == "MISSION_ACK":
@@ -278,18 +285,20 @@ def upload_mission(conn, rows: Sequence[Row], *, clear: bool = True, timeout_s: 
             continue  # a stale ack (of the clear, say) before the items: wait for the requests
         if not 0 <= msg.seq < len(rows):
             raise LinkError(f"the autopilot requested item {msg.seq} of {len(rows)}")
-        _send_item(conn, rows[msg.seq])
+        _send_item(conn, rows[msg.seq], mission_type)
         sent += 1
         last = msg.seq
 
 
 @link_operation
-def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5) -> list[Row]:
-    """The vehicle's mission, item by item (``MISSION_REQUEST_INT``), as rows; raises :class:`LinkError`."""
+def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_type: int = 0) -> list[Row]:
+    """The vehicle's mission (``mission_type`` 1: its fence), item by item (``MISSION_REQUEST_INT``), as rows;
+    raises :class:`LinkError`."""
+    ours = _of_type(mission_type)
     count = None
     for _ in range(retries):
-        conn.mav.mission_request_list_send(*_ts(conn), MISSION_TYPE_MISSION)
-        msg = wait_for(conn, ["MISSION_COUNT"], timeout_s, _mission_type_ok)
+        conn.mav.mission_request_list_send(*_ts(conn), mission_type)
+        msg = wait_for(conn, ["MISSION_COUNT"], timeout_s, ours)
         if msg is not None:
             count = msg.count
             break
@@ -298,15 +307,15 @@ def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5) -> list[
     rows = []
     for seq in range(count):
         for _ in range(retries):
-            conn.mav.mission_request_int_send(*_ts(conn), seq, MISSION_TYPE_MISSION)
-            msg = wait_for(conn, ["MISSION_ITEM_INT"], timeout_s, lambda m, s=seq: m.seq == s and _mission_type_ok(m))
+            conn.mav.mission_request_int_send(*_ts(conn), seq, mission_type)
+            msg = wait_for(conn, ["MISSION_ITEM_INT"], timeout_s, lambda m, s=seq: m.seq == s and ours(m))
             if msg is not None:
                 rows.append((msg.seq, msg.current, msg.frame, msg.command,
                              (msg.param1, msg.param2, msg.param3, msg.param4), msg.x / 1e7, msg.y / 1e7, msg.z))
                 break
         else:
             raise LinkError(f"no MISSION_ITEM_INT {seq} of {count} after {retries} requests")
-    conn.mav.mission_ack_send(*_ts(conn), MISSION_ACCEPTED, MISSION_TYPE_MISSION)
+    conn.mav.mission_ack_send(*_ts(conn), MISSION_ACCEPTED, mission_type)
     return rows
 
 
@@ -368,16 +377,17 @@ def set_mode(conn, mode: str, *, vehicle_type: int | None = MAV_TYPE_QUADROTOR, 
 TELEMETRY = {"GLOBAL_POSITION_INT": (33, 1.0), "MISSION_CURRENT": (42, 0.5), "SYS_STATUS": (1, 0.2),
              "GPS_RAW_INT": (24, 0.2), "SYSTEM_TIME": (2, 0.2), "HOME_POSITION": (242, 0.1)}
 ATTITUDE = (30, 1.0)
+FENCE_STATUS = (162, 0.5)
 
 
 @link_operation
-def request_streams(conn, position_hz: float = 5.0, *, attitude: bool = False) -> None:
+def request_streams(conn, position_hz: float = 5.0, *, attitude: bool = False, fence: bool = False) -> None:
     """Ask for exactly the telemetry the monitor reads (``SET_MESSAGE_INTERVAL``), the position at
     ``position_hz`` of the autopilot's clock, the rest slower, after stopping the default streams (so a
     simulated vehicle at a high speed-up does not flood the link); ``attitude``: ``ATTITUDE`` at the position's
-    rate too (a fixed wing's bank tells where its camera looks)."""
+    rate too (a fixed wing's bank tells where its camera looks); ``fence``: ``FENCE_STATUS`` (its breaches)."""
     conn.mav.request_data_stream_send(*_ts(conn), 0, 0, 0)  # MAV_DATA_STREAM_ALL off
-    for msg_id, share in [*TELEMETRY.values(), *([ATTITUDE] if attitude else [])]:
+    for msg_id, share in [*TELEMETRY.values(), *([ATTITUDE] if attitude else []), *([FENCE_STATUS] if fence else [])]:
         interval_us = 1e6 / max(position_hz * share, 0.05)
         command(conn, CMD_SET_MESSAGE_INTERVAL, float(msg_id), float(interval_us), timeout_s=1.0, retries=2)
 
@@ -396,14 +406,14 @@ def is_armed(heartbeat) -> bool:
 
 @link_operation
 def listen(conn, hook: Callable, *, tlog: str | None = None, append: bool = False, position_hz: float = 5.0,
-           attitude: bool = False) -> None:
+           attitude: bool = False, fence: bool = False) -> None:
     """Save every message of ``conn`` to the file ``tlog`` (if given; ``append``: after what it holds, as for a
     vehicle's new connection), pass each to ``hook(conn, msg)``, and ask for the telemetry the monitor reads
     (:func:`request_streams`)."""
     if tlog is not None:
         conn.setup_logfile(tlog, mode="ab" if append else "wb")
     conn.message_hooks.append(hook)
-    request_streams(conn, position_hz=position_hz, attitude=attitude)
+    request_streams(conn, position_hz=position_hz, attitude=attitude, fence=fence)
 
 
 @link_operation
@@ -476,3 +486,36 @@ def read_params(conn, names: Sequence[str], *, timeout_s: float = 3.0) -> dict[s
             if name in wanted:
                 got[name] = float(msg.param_value)
     return got
+
+
+@link_operation
+def upload_fence_verified(conn, rows: Sequence[Row]) -> None:
+    """Upload the fence items ``rows`` (:func:`mission.formats.fence.fence_rows`, mission type FENCE) and download
+    them back; raises :class:`LinkError` on a difference (command, radius or vertex count, position)."""
+    upload_mission(conn, rows, clear=True, mission_type=MISSION_TYPE_FENCE)
+    got = download_mission(conn, mission_type=MISSION_TYPE_FENCE)
+    problems = [] if len(got) == len(rows) else [f"{len(got)} fence items on the vehicle, {len(rows)} sent"]
+    for a, b in zip(rows, got):
+        if a[3] != b[3] or not math.isclose(a[4][0], b[4][0], rel_tol=1e-4, abs_tol=1e-3) \
+                or abs(a[5] - b[5]) > 1.5e-7 or abs(a[6] - b[6]) > 1.5e-7:
+            problems.append(f"fence item {a[0]}: command {b[3]}, param1 {b[4][0]:g} at {b[5]:.7f}, {b[6]:.7f}; "
+                            f"sent {a[3]}, {a[4][0]:g} at {a[5]:.7f}, {a[6]:.7f}")
+    if problems:
+        raise LinkError(f"fence verification failed: {'; '.join(problems[:3])}")
+
+
+@link_operation
+def set_param(conn, name: str, value: float, *, timeout_s: float = 2.0, retries: int = 3) -> float | None:
+    """Set parameter ``name`` (``PARAM_SET``, REAL32) until the vehicle's ``PARAM_VALUE`` says it holds
+    ``value``; the value it holds then, or None when it never said so."""
+    for _ in range(retries):
+        conn.mav.param_set_send(*_ts(conn), name.encode(), float(value), PARAM_REAL32)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            msg = wait_for(conn, ["PARAM_VALUE"], deadline - time.monotonic())
+            if msg is None:
+                break
+            got = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
+            if got.rstrip("\x00") == name and math.isclose(msg.param_value, value, rel_tol=1e-6, abs_tol=1e-6):
+                return float(msg.param_value)
+    return None

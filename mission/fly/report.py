@@ -70,6 +70,8 @@ def flight_entry(v: Vehicle) -> dict:
         entry["reason"] = v.reason
     if v.level_bank is not None:
         entry["banked_line_s"] = v.banked_line_s()
+    if v.fence:
+        entry["fence"] = {"items": len(v.fence), "params": dict(v.fence_params), "breaches": v.link.fence_breaches}
     if v.sortie:
         flown = [(f.takeoff_ms, f.landed_ms) for f in v.flown]
         if v.takeoff_ms is not None:

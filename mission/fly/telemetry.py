@@ -59,6 +59,8 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
                     item = vehicle.items[link.seq - 1] if 1 <= link.seq <= len(vehicle.items) else None
                     recorder.position(vehicle.id, t, link.local, link.speed,
                                       LEG_STATE.get(item.kind, "") if item else "", link.mode)
+        elif kind == "FENCE_STATUS":
+            link.fence_breaches = max(link.fence_breaches, int(msg.breach_count))
         elif kind == "ATTITUDE":
             link.roll, link.yaw = math.degrees(msg.roll), math.degrees(getattr(msg, "yaw", 0.0)) % 360.0
         elif kind == "MISSION_CURRENT":
@@ -115,7 +117,8 @@ def attach(run, v: Vehicle, conn, *, append: bool = False) -> None:
     v.link.conn, v.link.last_wall = conn, time.monotonic()
     tlog = None if run.tlog_dir is None else str(run.tlog_dir / f"{file_stem(v.id)}.tlog")
     listen(conn, message_hook(v, run.origin, run.recorder), tlog=tlog, append=append,
-              position_hz=float(min(max(200.0 / run.options.speedup, 2.0), 10.0)), attitude=v.uav.fixed_wing)
+              position_hz=float(min(max(200.0 / run.options.speedup, 2.0), 10.0)), attitude=v.uav.fixed_wing,
+              fence=bool(v.fence))
 
 
 def measure_rate(link: LinkState) -> None:

@@ -153,6 +153,7 @@ class LinkState:
     clock_rate: float | None = None  # autopilot s per wall s, as measured (a simulation's real speed-up)
     rate_mark: tuple | None = None  # (wall s, clock ms) the next measure of the rate starts from
     samples: list = field(default_factory=list)  # its mission's track: (t s, x, y, z, speed, seq, roll deg)
+    fence_breaches: int = 0  # FENCE_STATUS breach_count, the most it said
 
     def relinked(self, now_wall: float, speedup: float) -> LinkState:
         """The state of a new connection to the same vehicle, not yet open (after its link was lost in a battery
@@ -205,6 +206,8 @@ class Vehicle:
     flown: list = field(default_factory=list)  # the finished sorties, FlownSortie
     regions_done: list = field(default_factory=list)
     sim_flight: object = None  # the simulator's flight of its mission (item times), or None
+    fence: list = field(default_factory=list)  # its geofence's rows (mission.formats.fence.fence_rows), to upload
+    fence_params: dict = field(default_factory=dict)  # the fence parameters it changed: name -> [before, after]
     predicted_s: float | None = None  # the plan's predicted and simulated finish of this mission
     simulated_s: float | None = None
 

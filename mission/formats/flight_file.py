@@ -7,7 +7,9 @@ happen). Additive fields: per UAV ``reason`` (why it is out), ``predicted_s`` an
 finish times by its ``objective``, also given: the last sweep point for ``scanned``, the landing for
 ``landed``), ``tlog``, ``sorties`` (for a plan in sorties, each flown one's ``takeoff_s``, ``landed_s`` and
 ``flight_s``, the landing null where it did not land), ``banked_line_s`` (a fixed wing or VTOL: the seconds
-it flew its sweep lines banked, its camera off the strip); ``under_covered``, ``coverage_min``, ``complete``,
+it flew its sweep lines banked, its camera off the strip), ``fence`` (with no-fly zones: its geofence's
+``items``, the fence ``params`` fly changed, ``{name: [before, after]}``, and the ``breaches`` it reported);
+``under_covered``, ``coverage_min``, ``complete``,
 ``scenario``.
 
 :class:`FlightFile` is the document typed (:class:`FlightUAV`, :class:`FlightSortie`, :class:`Recovery`), with
@@ -47,6 +49,10 @@ SCHEMA = {
                            "finish_s": _TIME, "landed_s": _TIME, "predicted_s": _TIME, "simulated_s": _TIME,
                            "regions_done": {"type": "array", "items": {"type": "string"}},
                            "reason": {"type": "string"}, "banked_line_s": {"type": "number", "minimum": 0},
+                           "fence": {"type": "object", "required": ["items", "params", "breaches"],
+                                     "properties": {"items": {"type": "integer", "minimum": 0},
+                                                    "params": {"type": "object"},
+                                                    "breaches": {"type": "integer", "minimum": 0}}},
                            "sorties": {"type": "array", "items": {
                                "type": "object", "required": ["takeoff_s", "landed_s", "flight_s"],
                                "properties": {"takeoff_s": _TIME, "landed_s": _TIME, "flight_s": _TIME}}}}}},
@@ -131,6 +137,7 @@ class FlightUAV(_FlightPart):
     tlog: str | None = optional_field()
     sorties: tuple[FlightSortie, ...] | None = optional_field(items_of(part_of(FlightSortie)))
     banked_line_s: float | None = optional_field()
+    fence: dict | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -317,8 +317,12 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe |
     if run > 0:
         lines = np.array(lines, float)
         unit = _directions(lines)
-        lines[0, 0] -= run * unit[0]
-        lines[-1, 1] += run * unit[-1]
+        start, end = lines[0, 0] - run * unit[0], lines[-1, 1] + run * unit[-1]
+        # not into a no-fly zone: a line cut short at a zone ends there
+        if obstacles is None or not obstacles.blocked(lines[0, 0], start):
+            lines[0, 0] = start
+        if obstacles is None or not obstacles.blocked(lines[-1, 1], end):
+            lines[-1, 1] = end
     approach = _point(lines[0, 0] - ahead[0])
     items = [MissionItem(Command.NAV_WAYPOINT, *approach, z, kind="transit", region=region.id),
              speed_item(speed, approach, z, region.id)]

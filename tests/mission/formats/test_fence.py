@@ -78,3 +78,17 @@ def test_the_qgc_plan_holds_the_geofence_and_the_base_as_rally_point(folder):
     geo = json.loads((folder / "mission.geojson").read_text())
     zones = [f["properties"]["id"] for f in geo["features"] if f["properties"].get("no_fly")]
     assert zones == ["school", "pylon", "hangar"]
+
+
+def test_a_fence_file_that_is_not_the_scenario_s_is_refused_naming_it(folder, tmp_path, capsys):
+    """``simulate DIR`` (as ``fly``) checks that each ``<uav>.fence.waypoints`` is the geofence the scenario's zones
+    give: one edited is refused in one line naming the file (exit 2)."""
+    import shutil
+
+    copy = tmp_path / "plan"
+    shutil.copytree(folder, copy)
+    path = copy / "A.fence.waypoints"
+    path.write_text(path.read_text().replace("5004", "5003"))
+    assert main(["simulate", str(copy), "--no-pictures"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and "geofence" in err, err

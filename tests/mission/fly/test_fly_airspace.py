@@ -1,0 +1,66 @@
+"""``python -m mission fly`` with no-fly zones on ArduCopter SITL (through ``MISSION_SITL`` only): each copter's
+geofence is uploaded, verified and enabled before it arms, and the copters fly round the zones with no breach."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import shapely
+import sitl
+from pymavlink import mavutil
+
+from mission.cli.main import main
+from mission.inputs.scenario_file import load_scenario
+
+ROOT = Path(__file__).resolve().parents[3]
+SCENARIO = ROOT / "tests" / "data" / "fly_airspace.yaml"
+BASE = (46.4925, 6.7340, 520.0)
+SPEEDUP = 50
+
+
+def _positions(tlog: Path, origin) -> list[tuple[float, float]]:
+    """The airborne positions (above 1 m, local m) of the flight in ``tlog``."""
+    log = mavutil.mavlink_connection(str(tlog))
+    try:
+        out = []
+        while (msg := log.recv_match(type="GLOBAL_POSITION_INT")) is not None:
+            if msg.relative_alt > 1000:
+                x, y, _ = origin.to_local(msg.lat / 1e7, msg.lon / 1e7)
+                out.append((float(x), float(y)))
+        return out
+    finally:
+        log.close()
+
+
+def test_copters_fly_round_the_zones_with_their_geofences_enabled(tmp_path):
+    """Two SITL copters fly the plan of fields beside a shed and a mast: each uploads and verifies its fence (the
+    shed's polygon and the mast's circle), has FENCE_ENABLE 1, FENCE_TYPE 5 and FENCE_ALT_MAX 60 set (flight.json
+    lists what changed), reports no breach, and no telemetry point of either is inside a zone; every field is
+    covered >= 99 % and each copter finishes within 10 % of the predicted time (exit 0)."""
+    binary = sitl.sitl_binary()
+    out = tmp_path / "plan"
+    assert main(["plan", str(SCENARIO), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
+    with sitl.started(binary, [BASE, BASE], speedup=SPEEDUP) as (a, b):
+        run = subprocess.run([sys.executable, "-m", "mission", "fly", str(out), "--yes", "--speedup", str(SPEEDUP),
+                              "--vehicle", f"A={a.url}", "--vehicle", f"B={b.url}"], capture_output=True, text=True,
+                             cwd=ROOT, timeout=420, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert run.stdout.count("fence of 5 items uploaded and verified, enabled") == 2, run.stdout[-3000:]
+    document = json.loads((out / "flight.json").read_text())
+    assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
+    scenario = load_scenario(SCENARIO)
+    zones = [z.polygon for z in scenario.airspace.zones]
+    for uav in document["uavs"]:
+        fence = uav["fence"]
+        assert fence["items"] == 5 and fence["breaches"] == 0, uav
+        assert fence["params"]["FENCE_ENABLE"][1] == 1 and fence["params"].get("FENCE_TYPE", [5, 5])[1] == 5
+        assert fence["params"].get("FENCE_ALT_MAX", [60, 60])[1] == 60
+        assert uav["finish_s"] == pytest.approx(uav["predicted_s"], rel=0.10), uav
+        points = shapely.points(_positions(out / f"{uav['id']}.tlog", scenario.origin))
+        assert len(points) > 100
+        assert not any(shapely.contains(zone, points).any() for zone in zones), uav["id"]
