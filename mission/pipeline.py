@@ -148,8 +148,9 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         _check_zones(scenario, simulated)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.airspace is not None:
+        approach = _check_separation(scenario, simulated) if simulated is not None else None
         plan_file = dataclasses.replace(plan_file, airspace=PlanAirspace.of(
-            scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None))
+            scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None, approach))
     return MissionResult(scenario=scenario, problem=problem, plan=plan, missions=missions, simulation=simulated,
                          costs=costs, objective=objective, rounds=history, plan_file=plan_file)
 
@@ -161,6 +162,22 @@ def _check_zones(scenario: Scenario, simulated: SimResult) -> None:
         if c.distance_m < 0:
             raise MissionError(f"the simulated flight of {c.uav} enters no_fly zone {c.zone} by {-c.distance_m:.1f} m "
                                f"at {c.t_s:.0f} s ({c.at[0]:.0f}, {c.at[1]:.0f}): the plan is not written")
+
+
+def _check_separation(scenario: Scenario, simulated: SimResult):
+    """The closest approach of the simulated flights (:func:`mission.stages.separation.closest_approach`);
+    refuse a plan in which two UAVs break ``airspace.separation``."""
+    from mission.stages.separation import closest_approach
+
+    horizontal, vertical = scenario.airspace.separation
+    approach = closest_approach(simulated.flights, scenario.base, horizontal, vertical)
+    if approach is not None and approach.conflict:
+        a, b = approach.uavs
+        raise MissionError(f"{a} and {b} come {approach.horizontal_m:.0f} m apart across and "
+                           f"{approach.vertical_m:.0f} m in height at {approach.t_s:.0f} s (airspace.separation "
+                           f"{horizontal:g} / {vertical:g} m): give them altitudes at least that far apart; the plan "
+                           "is not written")
+    return approach
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,

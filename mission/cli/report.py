@@ -95,10 +95,14 @@ def airspace_table(plan: PlanFile | Mapping) -> str:
     if airspace.cuts:
         lines += _table((("region", "<", lambda c: c.region), ("cut by", "<", lambda c: c.zone),
                          ("area [m^2]", ">", lambda c: f"{c.area_m2:.0f}")), airspace.cuts)
-    else:
+    elif airspace.zones:
         lines.append("no region is cut by them")
     for c in airspace.clearance or ():
         lines.append(f"{c.uav}: closest to {c.zone}: {c.distance_m:.1f} m outside it, at {c.t_s:.0f} s")
+    if airspace.closest_approach is not None:
+        c = airspace.closest_approach
+        lines.append(f"closest approach: {' and '.join(c.uavs)} at {c.t_s:.0f} s, {c.horizontal_m:.0f} m apart across, "
+                     f"{c.vertical_m:.0f} m in height")
     return "\n".join(lines)
 
 

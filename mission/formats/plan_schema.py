@@ -108,7 +108,11 @@ PLAN_SCHEMA = {
                 "properties": {"region": _ID, "zone": _ID, "area_m2": _LENGTH}}},
             "clearance": {"type": "array", "items": {
                 "type": "object", "required": ["uav", "zone", "distance_m", "t_s"],
-                "properties": {"uav": _ID, "zone": _ID, "distance_m": {"type": "number"}, "t_s": _TIME}}}}},
+                "properties": {"uav": _ID, "zone": _ID, "distance_m": {"type": "number"}, "t_s": _TIME}}},
+            "closest_approach": {"type": "object", "required": ["uavs", "t_s", "horizontal_m", "vertical_m"],
+                                 "properties": {"uavs": {"type": "array", "items": _ID, "minItems": 2,
+                                                         "maxItems": 2},
+                                                "t_s": _TIME, "horizontal_m": _LENGTH, "vertical_m": _LENGTH}}}},
     },
 }
 _VALIDATOR = jsonschema.Draft202012Validator(PLAN_SCHEMA)

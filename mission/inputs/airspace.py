@@ -10,13 +10,22 @@ import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
 
 from mission.inputs.reader import Reader, parse_polygon, with_holes
-from mission.model.airspace import DEFAULT_MARGIN, DEFAULT_MAX_ALTITUDE, Airspace, Cut, Zone, circle_polygon
+from mission.model.airspace import (
+    DEFAULT_MARGIN,
+    DEFAULT_MAX_ALTITUDE,
+    DEFAULT_SEPARATION,
+    Airspace,
+    Cut,
+    Zone,
+    circle_polygon,
+)
 from mission.model.limits import MAX_ALTITUDE, MAX_LENGTH, short
 from mission.model.scenario import UAV, Region
 
 ZONE_KEYS = {"id", "polygon", "holes", "circle", "floor", "ceiling", "margin"}
 CIRCLE_KEYS = {"center", "radius"}
-AIRSPACE_KEYS = {"margin", "max_altitude", "fence"}
+AIRSPACE_KEYS = {"margin", "max_altitude", "fence", "separation"}
+SEPARATION_KEYS = {"horizontal", "vertical"}
 #: at most this many zones
 MAX_ZONES = 200
 #: a region's part smaller than this, m^2, is not worth a flight (a sliver the zones left)
@@ -32,6 +41,10 @@ def parse_airspace(reader: Reader, doc: Mapping) -> Airspace | None:
     top = reader.number(limits.get("max_altitude", DEFAULT_MAX_ALTITUDE), "airspace.max_altitude", positive=True,
                         maximum=MAX_ALTITUDE)
     fence = parse_polygon(reader, limits["fence"], "airspace.fence") if "fence" in limits else None
+    gap = reader.mapping(limits.get("separation", {}), "airspace.separation", SEPARATION_KEYS)
+    separation = tuple(reader.number(gap.get(key, default), f"airspace.separation.{key}", minimum=0.0,
+                                     maximum=MAX_LENGTH) for key, default in zip(("horizontal", "vertical"),
+                                                                                 DEFAULT_SEPARATION))
     zones: list[Zone] = []
     raw = doc.get("no_fly", [])
     if not isinstance(raw, list):
@@ -43,7 +56,7 @@ def parse_airspace(reader: Reader, doc: Mapping) -> Airspace | None:
         if any(z.id == zone.id for z in zones):
             raise reader.fail(f"no_fly[{k}].id", f"duplicate zone id {short(zone.id)}")
         zones.append(zone)
-    return Airspace(zones=tuple(zones), margin=margin, max_altitude=top, fence=fence)
+    return Airspace(zones=tuple(zones), margin=margin, max_altitude=top, fence=fence, separation=separation)
 
 
 def _parse_zone(reader: Reader, value, where: str) -> Zone:
@@ -167,7 +180,8 @@ def airspace_document(airspace: Airspace) -> dict:
             if getattr(z, key) is not None:
                 entry[key] = getattr(z, key)
         zones.append(entry)
-    limits: dict = {"margin": airspace.margin, "max_altitude": airspace.max_altitude}
+    limits: dict = {"margin": airspace.margin, "max_altitude": airspace.max_altitude,
+                    "separation": {"horizontal": airspace.separation[0], "vertical": airspace.separation[1]}}
     if airspace.fence is not None:
         limits["fence"] = [[float(x), float(y)] for x, y in list(airspace.fence.exterior.coords)[:-1]]
     return {"no_fly": zones, "airspace": limits}

@@ -18,6 +18,8 @@ from shapely.geometry import Point, Polygon
 DEFAULT_MARGIN = 10.0
 #: the default highest altitude above the base, m (``airspace.max_altitude``; the common 120 m / 400 ft rule)
 DEFAULT_MAX_ALTITUDE = 120.0
+#: the default separation between UAVs, m across and in height (``airspace.separation``)
+DEFAULT_SEPARATION = (20.0, 10.0)
 #: a circle's polygon: this many sides, circumscribed (the polygon holds the whole circle)
 CIRCLE_SIDES = 64
 
@@ -55,13 +57,15 @@ class Cut:
 @dataclass(frozen=True)
 class Airspace:
     """The scenario's zones and limits: ``margin`` (m, for a zone without its own), ``max_altitude`` (m above
-    the base), ``fence`` (the inclusion polygon every leg stays in, or None) and the ``cuts`` the zones made
-    in the regions when the scenario was read."""
+    the base), ``fence`` (the inclusion polygon every leg stays in, or None), ``separation`` (horizontal,
+    vertical m: two UAVs never closer than both at once) and the ``cuts`` the zones made in the regions when the
+    scenario was read."""
 
     zones: tuple[Zone, ...] = ()
     margin: float = DEFAULT_MARGIN
     max_altitude: float = DEFAULT_MAX_ALTITUDE
     fence: Polygon | None = None
+    separation: tuple[float, float] = DEFAULT_SEPARATION
     cuts: tuple[Cut, ...] = field(default=(), compare=False)
 
     def zone_margin(self, zone: Zone) -> float:

@@ -105,3 +105,39 @@ def test_clipped_lines_stop_at_a_notch_and_a_fill_line_sees_what_they_no_longer_
 
     assert unseen(short) >= 0.001 and unseen(out) < 0.001
     assert sum(len(c) for c in out.cells) > sum(len(c) for c in short.cells)
+
+
+def _crossing(tmp_path, altitude_b: float):
+    """A sweeps the near field while B flies over it to the far one."""
+    import yaml
+
+    document = {"name": "crossing", "base": [0, 0],
+                "uavs": [{"id": "A", "max_speed": 10, "altitude": 30, "scan_width": 30},
+                         {"id": "B", "max_speed": 10, "altitude": altitude_b, "scan_width": 30}],
+                "airspace": {"separation": {"horizontal": 20, "vertical": 10}},
+                "regions": [{"id": "near", "polygon": [[100, -60], [220, -60], [220, 60], [100, 60]],
+                             "scan_speed": {"A": 8}},
+                            {"id": "far", "polygon": [[400, -60], [520, -60], [520, 60], [400, 60]],
+                             "scan_speed": {"B": 8}}]}
+    path = tmp_path / f"crossing-{altitude_b:g}.yaml"
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def test_two_uavs_at_one_altitude_over_one_field_are_refused_and_10_m_apart_they_fly(tmp_path, capsys):
+    """B flies over the field A sweeps, both at 30 m: they come closer than 20 m across while under 10 m apart in
+    height, and the plan is refused in one line naming both (exit 2, nothing written); with B at 40 m it is
+    written and plan.json's ``closest_approach`` names the pair, 10 m apart in height (never closer)."""
+    import json
+
+    from mission.cli.main import main
+
+    out = tmp_path / "level"
+    assert main(["plan", str(_crossing(tmp_path, 30.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "A and B come" in err and "separation 20 / 10 m" in err, err
+    assert not out.exists()
+    out = tmp_path / "layered"
+    assert main(["plan", str(_crossing(tmp_path, 40.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
+    approach = json.loads((out / "plan.json").read_text())["airspace"]["closest_approach"]
+    assert approach["uavs"] == ["A", "B"] and approach["vertical_m"] == pytest.approx(10.0, abs=0.5)
