@@ -32,9 +32,10 @@ MAX_ZONES = 200
 MIN_PIECE_M2 = 1.0
 
 
-def parse_airspace(reader: Reader, doc: Mapping) -> Airspace | None:
-    """The ``no_fly`` zones and ``airspace`` limits of a scenario document (None when it gives neither)."""
-    if "no_fly" not in doc and "airspace" not in doc:
+def parse_airspace(reader: Reader, doc: Mapping, extra_zones: Sequence[Zone] = ()) -> Airspace | None:
+    """The ``no_fly`` zones and ``airspace`` limits of a scenario document, with ``extra_zones`` (from its field
+    files) after its own; None when there are neither zones nor limits."""
+    if "no_fly" not in doc and "airspace" not in doc and not extra_zones:
         return None
     limits = reader.mapping(doc.get("airspace", {}), "airspace", AIRSPACE_KEYS)
     margin = reader.number(limits.get("margin", DEFAULT_MARGIN), "airspace.margin", minimum=0.0, maximum=MAX_LENGTH)
@@ -52,20 +53,31 @@ def parse_airspace(reader: Reader, doc: Mapping) -> Airspace | None:
     if len(raw) > MAX_ZONES:
         raise reader.fail("no_fly", f"{len(raw)} zones: at most {MAX_ZONES}")
     for k, item in enumerate(raw):
-        zone = _parse_zone(reader, item, f"no_fly[{k}]")
+        zone = parse_zone(reader, item, f"no_fly[{k}]")
         if any(z.id == zone.id for z in zones):
             raise reader.fail(f"no_fly[{k}].id", f"duplicate zone id {short(zone.id)}")
         zones.append(zone)
+    for zone in extra_zones:
+        if any(z.id == zone.id for z in zones):
+            raise reader.fail("no_fly", f"duplicate zone id {short(zone.id)} (in the scenario and a field file)")
+        zones.append(zone)
+    if len(zones) > MAX_ZONES:
+        raise reader.fail("no_fly", f"{len(zones)} zones: at most {MAX_ZONES}")
     return Airspace(zones=tuple(zones), margin=margin, max_altitude=top, fence=fence, separation=separation)
 
 
-def _parse_zone(reader: Reader, value, where: str) -> Zone:
+def parse_zone(reader: Reader, value, where: str, *, polygon: Polygon | None = None) -> Zone:
+    """One zone of ``no_fly`` (``polygon``: its outline read already, from a field file's feature)."""
     item = reader.mapping(value, where, ZONE_KEYS, required=("id",))
     zid = reader.identifier(item["id"], f"{where}.id")
+    if polygon is not None:
+        item = {**item, "polygon": None}
     if ("polygon" in item) == ("circle" in item):
         raise reader.fail(where, "give a polygon or a circle: {center, radius}, one of them")
     circle = None
-    if "polygon" in item:
+    if polygon is not None:
+        pass
+    elif "polygon" in item:
         polygon = parse_polygon(reader, item["polygon"], f"{where}.polygon")
         if "holes" in item:
             polygon = with_holes(reader, polygon, item["holes"], f"{where}.holes")

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import warnings
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -30,13 +31,15 @@ from mission.model.geodesy import MAX_RANGE_M, Origin
 from mission.model.limits import MAX_REGIONS, MAX_VERTICES, short
 from mission.model.scenario import UAV, Region
 
-FEATURE_PROPERTIES = {"id", "name", "scan_speed", "drag", "sweep_angle", "crosshatch"}
+FEATURE_PROPERTIES = {"id", "name", "scan_speed", "drag", "sweep_angle", "crosshatch", "no_fly", "floor", "ceiling",
+                      "margin"}
 
 
 def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
                 default_speeds: Mapping[str, float] | None = None) -> tuple[Region, ...]:
-    """The regions of a GeoJSON ``FeatureCollection`` (or single ``Feature``) of polygons, in local metres; a
-    feature without scan speeds takes ``default_speeds`` (the scenario's ``defaults:``)."""
+    """The regions and no-fly zones (features with ``no_fly: true``, their ``floor``, ``ceiling`` and ``margin``)
+    of a GeoJSON ``FeatureCollection`` (or single ``Feature``) of polygons, in local metres; a field feature
+    without scan speeds takes ``default_speeds`` (the scenario's ``defaults:``)."""
     path = Path(path)
     reader = Reader(path)
     text = read_text(path)
@@ -54,7 +57,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
         raise reader.fail("features", "expected a non-empty list of features")
     if len(features) > MAX_REGIONS:
         raise reader.fail("features", f"{len(features)} features: at most {MAX_REGIONS} regions")
-    regions, seen = [], set()
+    regions, zones, seen = [], [], set()
     for k, feature in enumerate(features):
         where = f"features[{k}]"
         if not isinstance(feature, Mapping) or feature.get("type") != "Feature":
@@ -64,9 +67,30 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
         rid = reader.identifier(props.get("id", feature.get("id", props.get("name"))), f"{where}.properties.id")
         claim_id(reader, rid, seen, f"{where}.properties.id")
         polygon = geometry_polygon(reader, feature.get("geometry"), f"{where}.geometry", origin)
+        if props.get("no_fly") is True:
+            zones.append(feature_zone(reader, rid, polygon, props, f"{where}.properties"))
+            continue
         regions.append(attributed_region(reader, rid, polygon, props, f"{where}.properties", uavs,
                                          default_speeds))
-    return tuple(regions)
+    return FieldFile(tuple(regions), tuple(zones))
+
+
+@dataclass(frozen=True)
+class FieldFile:
+    """What a GeoJSON or KML field file holds: its regions, and its no-fly zones (features marked
+    ``no_fly: true``)."""
+
+    regions: tuple[Region, ...]
+    zones: tuple = ()
+
+
+def feature_zone(reader: Reader, zid: str, polygon, props: Mapping, where: str):
+    """The no-fly zone ``zid`` over ``polygon`` with the ``floor``, ``ceiling`` and ``margin`` attributes of
+    ``props`` (m, as a scenario's ``no_fly`` entry takes them)."""
+    from mission.inputs.airspace import parse_zone
+
+    item = {"id": zid, **{key: props[key] for key in ("floor", "ceiling", "margin") if props.get(key) is not None}}
+    return parse_zone(reader, item, where, polygon=polygon)
 
 
 def claim_id(reader: Reader, rid: str, seen: set, where: str) -> None:

@@ -23,7 +23,14 @@ from lxml import etree
 
 from mission.errors import ScenarioError
 from mission.inputs.files import read_bytes
-from mission.inputs.geojson import attributed_region, claim_id, geometry_polygon, region_properties
+from mission.inputs.geojson import (
+    FieldFile,
+    attributed_region,
+    claim_id,
+    feature_zone,
+    geometry_polygon,
+    region_properties,
+)
 from mission.inputs.reader import Reader
 from mission.model.geodesy import Origin
 from mission.model.limits import MAX_INPUT_BYTES, MAX_REGIONS, short
@@ -46,8 +53,9 @@ def _descendants(element, name: str) -> list:
 
 def read_kml_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
                     default_speeds: Mapping[str, float] | None = None) -> tuple[Region, ...]:
-    """The regions of a KML (or KMZ) file's polygon placemarks, in local metres around ``origin``; a placemark
-    without scan speeds (a plain Google Earth one) takes ``default_speeds`` (the scenario's ``defaults:``)."""
+    """The regions and no-fly zones (placemarks whose ExtendedData says ``no_fly`` true) of a KML (or KMZ) file's
+    polygon placemarks, in local metres around ``origin``; a field placemark without scan speeds (a plain Google
+    Earth one) takes ``default_speeds`` (the scenario's ``defaults:``)."""
     path = Path(path)
     reader = Reader(path)
     root = _parse(path)
@@ -56,7 +64,7 @@ def read_kml_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
         raise reader.fail("Placemark", "no placemarks: expected one Polygon placemark per field")
     if len(placemarks) > MAX_REGIONS:
         raise reader.fail("Placemark", f"{len(placemarks)} placemarks: at most {MAX_REGIONS} regions")
-    regions, seen = [], set()
+    regions, zones, seen = [], [], set()
     for k, mark in enumerate(placemarks):
         where = f"Placemark[{k}]"
         props = region_properties(reader, _extended_data(mark), f"{where}.ExtendedData")
@@ -65,9 +73,12 @@ def read_kml_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
         rid = reader.identifier(props.get("id", fallback), f"{where}.name")
         claim_id(reader, rid, seen, f"{where}.name")
         polygon = geometry_polygon(reader, _geometry(reader, mark, where), f"{where}.geometry", origin)
+        if props.get("no_fly") is True:
+            zones.append(feature_zone(reader, rid, polygon, props, f"{where}.ExtendedData"))
+            continue
         regions.append(attributed_region(reader, rid, polygon, props, f"{where}.ExtendedData", uavs,
                                          default_speeds))
-    return tuple(regions)
+    return FieldFile(tuple(regions), tuple(zones))
 
 
 def _parse(path: Path):

@@ -69,6 +69,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         default_speeds = parse_speeds(reader, defaults, "defaults", by_id)
     regions = _parse_regions(reader, doc["regions"], by_id, default_speeds) if "regions" in doc else ()
     files = {}  # key -> the field file read
+    file_zones: tuple = ()  # the no-fly zones the field files hold
     for key in ("regions_geojson", "regions_kml"):
         if key not in doc:
             continue
@@ -79,18 +80,20 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
             raise reader.fail(key, f"expected a file name, got {short(file)}")
         files[key] = Path(path).parent / file
         taken = {r.id for r in regions}
-        for r in _read_field_file(key, files[key], origin, by_id, default_speeds):
+        held = _read_field_file(key, files[key], origin, by_id, default_speeds)
+        for r in held.regions:
             if r.id in taken:
                 raise reader.fail(key, f"duplicate region id {short(r.id)}")
             taken.add(r.id)
             regions = (*regions, r)
+        file_zones += held.zones
     geojson, kml = files.get("regions_geojson"), files.get("regions_kml")
     if len(regions) > MAX_REGIONS:
         raise reader.fail("regions", f"{len(regions)} regions: at most {MAX_REGIONS}")
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
     regions = _cap_scan_speeds(reader, regions, uavs)
-    airspace = parse_airspace(reader, doc)
+    airspace = parse_airspace(reader, doc, file_zones)
     if airspace is not None:
         check_airspace(reader, airspace, base, uavs)
         regions, cuts = cut_regions(reader, airspace, regions, by_id)
@@ -167,8 +170,9 @@ def _parse_origin(reader: Reader, value) -> Origin:
 
 
 def _read_field_file(key: str, path: Path, origin: Origin, uavs: Mapping[str, UAV],
-                     default_speeds: Mapping[str, float] | None) -> tuple[Region, ...]:
-    """The regions of the GeoJSON (``regions_geojson``) or KML/KMZ (``regions_kml``) file ``path``."""
+                     default_speeds: Mapping[str, float] | None):
+    """The regions and no-fly zones (:class:`mission.inputs.geojson.FieldFile`) of the GeoJSON
+    (``regions_geojson``) or KML/KMZ (``regions_kml``) file ``path``."""
     if key == "regions_kml":
         from mission.inputs.kml import read_kml_fields
 

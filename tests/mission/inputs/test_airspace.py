@@ -105,3 +105,52 @@ def test_a_circle_is_kept_whole_inside_its_polygon_and_written_back_as_a_circle(
     assert document["no_fly"][0]["circle"] == {"center": [300.0, 300.0], "radius": 40.0}
     again = parse_scenario(document)
     assert again.airspace.zones == scenario.airspace.zones and again.airspace.margin == 5.0
+
+
+def test_zones_come_from_geojson_and_kml_features_marked_no_fly(tmp_path):
+    """A GeoJSON feature with ``no_fly: true`` (and its ``ceiling`` and ``margin``) is a zone, not a field: it cuts
+    the file's field; a KML placemark whose ExtendedData says no_fly true is one too."""
+    import json
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.model.geodesy import Origin
+
+    origin = Origin(46.4925, 6.7340, 520.0)
+
+    def ring(points):
+        out = []
+        for x, y in [*points, points[0]]:
+            lat, lon, _ = origin.to_geodetic(x, y, 0.0)
+            out.append([float(lon), float(lat)])
+        return out
+
+    field = ring([(200, 0), (400, 0), (400, 200), (200, 200)])
+    zone = ring([(350, 150), (450, 150), (450, 250), (350, 250)])
+    features = [{"type": "Feature", "properties": {"id": "F", "scan_speed.A": 8},
+                 "geometry": {"type": "Polygon", "coordinates": [field]}},
+                {"type": "Feature", "properties": {"id": "tower", "no_fly": True, "ceiling": 80, "margin": 20},
+                 "geometry": {"type": "Polygon", "coordinates": [zone]}}]
+    (tmp_path / "fields.geojson").write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    doc = {"origin": {"lat": 46.4925, "lon": 6.7340, "alt": 520.0}, "uavs": [UAV], "regions_geojson": "fields.geojson"}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(doc))
+    scenario = load_scenario(tmp_path / "s.yaml")
+    assert [r.id for r in scenario.regions] == ["F"]
+    (tower,) = scenario.airspace.zones
+    assert (tower.id, tower.ceiling, tower.margin) == ("tower", 80.0, 20.0)
+    assert scenario.regions[0].area == pytest.approx(200 * 200 - 70 * 70, rel=1e-3)
+
+    kml = f"""<?xml version="1.0" encoding="UTF-8"?>
+<kml xmlns="http://www.opengis.net/kml/2.2"><Document>
+<Placemark><name>F</name><Polygon><outerBoundaryIs><LinearRing><coordinates>
+{' '.join(f'{lon},{lat},0' for lon, lat in field)}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>
+<Placemark><name>tower</name><ExtendedData><Data name="no_fly"><value>true</value></Data></ExtendedData>
+<Polygon><outerBoundaryIs><LinearRing><coordinates>
+{' '.join(f'{lon},{lat},0' for lon, lat in zone)}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>
+</Document></kml>"""
+    (tmp_path / "fields.kml").write_text(kml)
+    doc = {"origin": {"lat": 46.4925, "lon": 6.7340, "alt": 520.0}, "uavs": [UAV], "regions_kml": "fields.kml",
+           "defaults": {"scan_speed": {"A": 8}}}
+    (tmp_path / "k.yaml").write_text(yaml.safe_dump(doc))
+    scenario = load_scenario(tmp_path / "k.yaml")
+    assert [z.id for z in scenario.airspace.zones] == ["tower"]
+    assert scenario.regions[0].area == pytest.approx(200 * 200 - 60 * 60, rel=1e-3)  # the default 10 m margin
