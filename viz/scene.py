@@ -92,6 +92,59 @@ def log_regions(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Ma
                                              radii=rr.Radius.ui_points(2.0), show_labels=True), static=True)
 
 
+#: no-fly zones: translucent red volumes, their outlines opaque
+ZONE_FILL = np.array([192, 57, 43, 70], dtype=np.uint8)
+ZONE_LINE = np.array([192, 57, 43, 255], dtype=np.uint8)
+
+
+def zone_volume(polygon: Polygon, low: float, high: float) -> tuple[np.ndarray, np.ndarray]:
+    """A prism over ``polygon`` from ``low`` to ``high`` m: vertices ``[v, 3]`` and triangles ``[t, 3]`` of its
+    walls (each ring's edges) and of its top and bottom (:func:`triangulate`)."""
+    parts, faces, count = [], [], 0
+    for ring in [polygon.exterior, *polygon.interiors]:
+        xy = np.asarray(ring.coords)[:-1]
+        k = len(xy)
+        parts.append(np.r_[np.c_[xy, np.full(k, low)], np.c_[xy, np.full(k, high)]])
+        i = np.arange(k)
+        j = (i + 1) % k
+        faces.append(count + np.r_[np.c_[i, j, k + j], np.c_[i, k + j, k + i]])
+        count += 2 * k
+    flat, triangles = triangulate(polygon)
+    for z in (low, high):
+        parts.append(np.c_[flat, np.full(len(flat), z)])
+        faces.append(count + triangles)
+        count += len(flat)
+    return np.concatenate(parts), np.concatenate(faces).astype(np.uint32)
+
+
+def log_airspace(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """Each no-fly zone as a translucent red volume from its floor to its ceiling (the airspace's
+    ``max_altitude`` without one), outlined at both and labelled; the fence as a red outline on the ground and at
+    ``max_altitude``."""
+    airspace = getattr(scenario, "airspace", None)
+    if airspace is None:
+        return
+    top = float(airspace.max_altitude)
+    for zone in airspace.zones:
+        low = 0.0 if zone.floor is None else float(zone.floor)
+        high = top if zone.ceiling is None else float(zone.ceiling)
+        vertices, triangles = zone_volume(zone.polygon, low, high)
+        path = f"{WORLD}/airspace/{entity(zone.id)}"
+        rec.log(f"{path}/volume", rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
+                                            albedo_factor=ZONE_FILL), static=True)
+        ring = np.asarray(zone.polygon.exterior.coords)
+        rec.log(f"{path}/outline", rr.LineStrips3D([np.c_[ring, np.full(len(ring), z)] for z in (low, high)],
+                                                   colors=ZONE_LINE, radii=rr.Radius.ui_points(1.0)), static=True)
+        c = zone.polygon.representative_point()
+        rec.log(f"{path}/label", rr.Points3D([[c.x, c.y, high]], colors=ZONE_LINE, labels=f"no-fly: {zone.id}",
+                                             radii=rr.Radius.ui_points(2.0), show_labels=True), static=True)
+    if airspace.fence is not None:
+        ring = np.asarray(airspace.fence.exterior.coords)
+        rec.log(f"{WORLD}/airspace/fence", rr.LineStrips3D([np.c_[ring, np.full(len(ring), z)] for z in (0.0, top)],
+                                                          colors=ZONE_LINE, radii=rr.Radius.ui_points(1.5)),
+                static=True)
+
+
 def log_base(rec: rr.RecordingStream, scenario: Scenario, *, labelled: bool = True) -> None:
     """The base as a white point; labelled ``base`` unless ``labelled`` is False (the timeline then labels it
     over time with the UAVs on the ground, which a static label would hide)."""
@@ -236,6 +289,7 @@ def log_scene(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Mapp
     rec.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     log_base(rec, scenario, labelled=sim_result is None)
     log_regions(rec, scenario, plan, colors)
+    log_airspace(rec, scenario)
     log_planned_paths(rec, missions, colors)
     log_footprints(rec, missions, colors)
     log_summary(rec, scenario, plan, sim_result)

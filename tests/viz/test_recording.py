@@ -456,3 +456,29 @@ def test_plan_recordings_verify_with_the_installed_rerun(orchards, planned_examp
     play state)."""
     assert_verifies(orchards[-1].path)
     assert_verifies(planned_example1 / "recording.rrd")
+
+
+def test_no_fly_zones_are_recorded_as_volumes_from_floor_to_ceiling(tmp_path):
+    """The airspace scenario's recording holds each zone's volume, outline and label under ``world/airspace``
+    (it verifies); the hangar's volume reaches its 35 m ceiling, the school's the airspace's 120 m
+    ``max_altitude``, and each volume's top and bottom cover its zone's area."""
+    from mission.cli.main import main
+    from viz.scene import zone_volume
+
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIOS / "airspace.yaml"), "--out", str(out), "--no-pictures"]) == 0
+    path = out / "recording.rrd"
+    assert_verifies(path)
+    recording = Recording(path)
+    for zone in ("school", "pylon", "hangar"):
+        for part in ("volume", "outline", "label"):
+            assert f"world/airspace/{zone}/{part}" in recording.batches, (zone, part)
+    scenario = load_scenario(SCENARIOS / "airspace.yaml")
+    for zone, top in (("hangar", 35.0), ("school", 120.0)):
+        z = next(z for z in scenario.airspace.zones if z.id == zone)
+        vertices, triangles = zone_volume(z.polygon, 0.0, top)
+        assert vertices[:, 2].max() == top and vertices[:, 2].min() == 0.0
+        corners = vertices[triangles]
+        flat = corners[np.all(corners[:, :, 2] == top, axis=1)]
+        u, v = flat[:, 1] - flat[:, 0], flat[:, 2] - flat[:, 0]
+        assert (0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])).sum() == pytest.approx(z.polygon.area)
