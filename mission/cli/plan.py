@@ -126,6 +126,9 @@ def run_plan(args) -> int:
         kinds = ".waypoints, .plan, .kmz" if any(p.suffix == ".kmz" for p in written) else ".waypoints, .plan"
         if any(p.name.endswith(".fence.waypoints") for p in written):
             kinds += ", .fence.waypoints"
+        if any(p.suffix == ".kmz" for p in written) and scenario.airspace is not None and scenario.airspace.zones:
+            print("note: DJI WPML (.kmz) has no geofences: load the zones into DJI Pilot 2 as custom no-fly areas "
+                  "(mission.geojson holds them)")
         print(f"wrote {len(written)} mission files to {out}/ ({kinds}, mission.geojson)")
     else:
         print("no autopilot files: the scenario needs an origin: {lat, lon, alt} to write them")

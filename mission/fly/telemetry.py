@@ -60,6 +60,11 @@ def message_hook(vehicle: Vehicle, origin, recorder) -> Callable:
                     recorder.position(vehicle.id, t, link.local, link.speed,
                                       LEG_STATE.get(item.kind, "") if item else "", link.mode)
         elif kind == "FENCE_STATUS":
+            if int(msg.breach_count) > link.fence_breaches:
+                text = f"{vehicle.id}: FENCE BREACH {int(msg.breach_count)} (FENCE_STATUS type {int(msg.breach_type)})"
+                log.warning("%s", text)
+                if recorder is not None and vehicle.t() is not None:
+                    recorder.event(vehicle.id, vehicle.t(), text)
             link.fence_breaches = max(link.fence_breaches, int(msg.breach_count))
         elif kind == "ATTITUDE":
             link.roll, link.yaw = math.degrees(msg.roll), math.degrees(getattr(msg, "yaw", 0.0)) % 360.0

@@ -342,3 +342,26 @@ def test_a_vehicle_that_flies_on_during_its_amendment_upload_flies_all_it_was_gi
     assert any(len(fakes[r["to"]].uploads) > 1 and fakes[r["to"]].uploads[-1].flying
                for r in result.document["recovered"]), said
     assert result.document["complete"], (result.coverage, said)
+
+
+def test_a_fence_breach_is_counted_and_said_once_per_new_breach(planned, caplog):
+    """FENCE_STATUS with a higher ``breach_count`` is a new breach: the vehicle's count (flight.json's
+    ``fence.breaches``) follows the most it said, and each new one is one warning naming the vehicle; the same
+    count again says nothing."""
+    import logging
+
+    from mission.fly.telemetry import message_hook
+    from mission.fly.vehicle import LinkState, Phase, State, Vehicle
+
+    scenario, _, missions = planned
+    mission = missions[0]
+    vehicle = Vehicle(uav=mission.uav, url="fake", mission=mission, items=list(mission.items),
+                      state=State(Phase.FLYING), link=LinkState(mode="AUTO", clock_ms=0), t0_ms=0)
+    hook = message_hook(vehicle, scenario.origin, None)
+    with caplog.at_level(logging.WARNING, logger="mission.fly.telemetry"):
+        for count in (0, 1, 1, 2):
+            hook(None, Message(kind="FENCE_STATUS", src=1, breach_count=count, breach_type=1, breach_status=1))
+    assert vehicle.link.fence_breaches == 2
+    breaches = [r.getMessage() for r in caplog.records if "FENCE BREACH" in r.getMessage()]
+    assert breaches == [f"{mission.uav.id}: FENCE BREACH 1 (FENCE_STATUS type 1)",
+                        f"{mission.uav.id}: FENCE BREACH 2 (FENCE_STATUS type 1)"]
