@@ -76,6 +76,8 @@ class FakeCopter(MissionServer):
         self.velocity = (0.0, 0.0, 0.0)
         self.mode, self.armed, self.ever_armed = "STABILIZE", False, False
         self.stored, self.pending, self.expect, self.uploads = [], [], 0, []
+        self.fence, self.params = [], {"FENCE_ENABLE": 0.0, "FENCE_TYPE": 7.0, "FENCE_ALT_MAX": 100.0,
+                                       "FENCE_ACTION": 1.0}  # ArduCopter's defaults
         self.current, self.running, self.target, self.landing, self.speed = 0, False, None, False, 5.0
         self.intervals = {0: 1.0, 33: 0.5, 42: 1.0, 1: 2.0, 24: 2.0, 2: 2.0, 242: 5.0}  # msg id: s (0: heartbeat)
         self.due = dict.fromkeys(self.intervals, 0.0)

@@ -365,3 +365,35 @@ def test_a_fence_breach_is_counted_and_said_once_per_new_breach(planned, caplog)
     breaches = [r.getMessage() for r in caplog.records if "FENCE BREACH" in r.getMessage()]
     assert breaches == [f"{mission.uav.id}: FENCE BREACH 1 (FENCE_STATUS type 1)",
                         f"{mission.uav.id}: FENCE BREACH 2 (FENCE_STATUS type 1)"]
+
+
+def test_a_take_over_among_no_fly_zones_is_routed_round_them_and_the_fences_go_up_first(tmp_path):
+    """On the airspace scenario (in-memory copters): each vehicle's fence (the zones at its altitude) is uploaded
+    and enabled before it arms (its FENCE_ENABLE 1, FENCE_TYPE 5, FENCE_ALT_MAX 120); when A leaves its mission
+    halfway through its field, B's amended mission, uploaded in flight, takes the rest of it, and no leg of it
+    (from where B is free to home) crosses a zone grown by its margin."""
+    import numpy as np
+    import shapely
+    from conftest import SCENARIOS
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.pipeline import plan_mission
+
+    scenario = load_scenario(SCENARIOS / "airspace.yaml")
+    result = plan_mission(scenario, planner="appa")
+    planned = (result.scenario, result.document, result.missions)
+    victim = next(m for m in result.missions if m.uav.id == "A")
+    sweeps = [k + 1 for k, item in enumerate(victim.items) if item.kind == "sweep"]
+    fakes = fleet(result.missions, victim, rtl_after=sweeps[len(sweeps) // 2])
+    flown, said = fly_fakes(planned, fakes)
+    for uav, fake in fakes.items():
+        assert fake.fence and fake.params["FENCE_ENABLE"] == 1.0 and fake.params["FENCE_TYPE"] == 5.0, uav
+        assert fake.params["FENCE_ALT_MAX"] == 120.0
+    assert flown.document["recovered"] and flown.document["recovered"][0]["to"] == "B", said
+    uploads = fakes["B"].uploads
+    assert len(uploads) == 2 and uploads[1].flying
+    rows = uploads[1].rows[1:]
+    points = [scenario.origin.to_local(r[5], r[6])[:2] for r in rows if r[3] in (16, 21) and (r[5] or r[6])]
+    grown = shapely.union_all(scenario.airspace.keep_out(scenario.uavs[1].altitude)).buffer(-1.0)
+    path = shapely.LineString([scenario.base, *points, scenario.base])
+    assert path.intersection(grown).length == pytest.approx(0.0, abs=1e-6), np.round(points, 1)
