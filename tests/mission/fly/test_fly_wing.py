@@ -108,7 +108,7 @@ def test_an_autopilot_that_would_not_fly_the_airframe_as_planned_is_refused_befo
     assert "armed" not in swapped.stdout.replace("before arming", "")
     assert unset.returncode == 3, unset.stdout[-3000:] + unset.stderr[-3000:]
     wing = next(u for u in json.loads((again / "flight.json").read_text())["uavs"] if u["id"] == "Wing")
-    assert "RTL_AUTOLAND is 0" in wing["reason"] and "it points 0 deg" in wing["reason"], wing
+    assert "RTL_AUTOLAND is 0" in wing["reason"] and "take-off is planned along 90 deg" in wing["reason"], wing
 
 
 @pytest.fixture(scope="module")
