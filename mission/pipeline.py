@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import shapely
 
 from mission.errors import MissionError
 from mission.formats.plan_file import PlanAirspace, PlanFile
@@ -157,7 +158,15 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 
 def _check_zones(scenario: Scenario, simulated: SimResult) -> None:
     """Refuse a plan whose simulated flight enters a no-fly zone (its margin may be grazed where a corner is
-    blended, the zone itself never)."""
+    blended, the zone itself never) or leaves the fence."""
+    fence = scenario.airspace.fence if scenario.airspace is not None else None
+    for flight in simulated.flights if fence is not None else ():
+        t = flight.track
+        outside = ~shapely.contains_xy(fence, t.x, t.y) & (t.z > 1.0)
+        if outside.any():
+            k = int(np.argmax(outside))
+            raise MissionError(f"the simulated flight of {flight.uav} leaves airspace.fence at {t.t[k]:.0f} s "
+                               f"({t.x[k]:.0f}, {t.y[k]:.0f}): the plan is not written")
     for c in clearances(scenario, simulated.flights):
         if c.distance_m < 0:
             raise MissionError(f"the simulated flight of {c.uav} enters no_fly zone {c.zone} by {-c.distance_m:.1f} m "

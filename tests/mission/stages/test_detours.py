@@ -141,3 +141,24 @@ def test_two_uavs_at_one_altitude_over_one_field_are_refused_and_10_m_apart_they
     assert main(["plan", str(_crossing(tmp_path, 40.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
     approach = json.loads((out / "plan.json").read_text())["airspace"]["closest_approach"]
     assert approach["uavs"] == ["A", "B"] and approach["vertical_m"] == pytest.approx(10.0, abs=0.5)
+
+
+def test_every_leg_stays_inside_the_fence_even_where_the_straight_way_leaves_it(tmp_path):
+    """A U-shaped fence puts its notch between the base and the field: the transit goes round the notch inside
+    the fence (the fence is kept as an obstacle's hole), and the plan's whole path stays in it."""
+    import yaml
+
+    fence = [[-50, -50], [400, -50], [400, 300], [250, 300], [250, 60], [150, 60], [150, 300], [-50, 300]]
+    document = {"name": "fenced", "base": [0, 200],
+                "uavs": [{"id": "A", "max_speed": 10, "altitude": 30, "scan_width": 30}],
+                "airspace": {"fence": fence, "margin": 5},
+                "regions": [{"id": "F", "polygon": [[280, 150], [380, 150], [380, 250], [280, 250]],
+                             "scan_speed": {"A": 8}}]}
+    path = tmp_path / "fenced.yaml"
+    path.write_text(yaml.safe_dump(document))
+    result = plan_mission(load_scenario(path))
+    (mission,) = result.missions
+    inside = shapely.Polygon(fence).buffer(1e-6)
+    flown = shapely.LineString(_path(mission))
+    assert inside.contains(flown)
+    assert not shapely.Polygon(fence).contains(shapely.LineString([mission.home, mission.passes[0].entry]))
