@@ -146,7 +146,8 @@ def clipped(sweeps: Sweeps, keep_out, polygon: Polygon | None = None) -> Sweeps:
     zones grown by their margins; a line spans its cell's extent across its whole swath, which on a curved or
     notched zone edge reaches over the zone), the part kept the longest; a line left with nothing dropped. What
     the shortened lines' swaths no longer see of ``polygon`` (the region) is flown by extra lines through each
-    such part (:data:`FILL_MIN_SHARE` of a swath square or more), in the cell nearest to it. Unchanged for None."""
+    such part (:data:`FILL_MIN_SHARE` of a swath square or :data:`FILL_MIN_REGION_SHARE` of the region, the
+    smaller), in the cell nearest to it. Unchanged for None."""
     if keep_out is None:
         return sweeps
     cells = []
@@ -158,8 +159,10 @@ def clipped(sweeps: Sweeps, keep_out, polygon: Polygon | None = None) -> Sweeps:
     return Sweeps(angle_deg=sweeps.angle_deg, width=sweeps.width, cells=tuple(c for c in cells if len(c)))
 
 
-#: a part of a region the clipped lines leave unseen is given its own line from this share of ``W^2`` up
+#: a part of a region the clipped lines leave unseen is given its own line from this share of ``W^2`` up, or
+#: from this share of the region's area (a small field a zone left little of), whichever is smaller (1 m^2 at least)
 FILL_MIN_SHARE = 0.05
+FILL_MIN_REGION_SHARE = 0.005
 
 
 def _clip_line(line: np.ndarray, keep_out) -> np.ndarray | None:
@@ -179,7 +182,8 @@ def _filled(cells: list[np.ndarray], polygon: Polygon, keep_out, width: float, a
     along, across = np.array([c, s]), np.array([-s, c])
     cells = [c.copy() for c in cells]
     for part in getattr(rest, "geoms", [rest]):
-        if not isinstance(part, Polygon) or part.area < FILL_MIN_SHARE * width * width:
+        if not isinstance(part, Polygon) or part.area < max(min(FILL_MIN_SHARE * width * width,
+                                                                 FILL_MIN_REGION_SHARE * polygon.area), 1.0):
             continue
         xy = shapely.get_coordinates(part)
         u = xy @ along
