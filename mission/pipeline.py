@@ -144,12 +144,15 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
                                  rounds=history.document() if history else None)
     plan_file = plan_file.with_missions(scenario, missions, patterns=patterns)
     simulated = None
+    approach = None
     if simulate:
         simulated = simulate_missions(scenario, missions)
         _check_zones(scenario, simulated)
+        if scenario.airspace is not None:
+            approach, delays = _check_separation(scenario, simulated)
+            plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.airspace is not None:
-        approach = _check_separation(scenario, simulated) if simulated is not None else None
         plan_file = dataclasses.replace(plan_file, airspace=PlanAirspace.of(
             scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None, approach))
     return MissionResult(scenario=scenario, problem=problem, plan=plan, missions=missions, simulation=simulated,
@@ -174,19 +177,23 @@ def _check_zones(scenario: Scenario, simulated: SimResult) -> None:
 
 
 def _check_separation(scenario: Scenario, simulated: SimResult):
-    """The closest approach of the simulated flights (:func:`mission.stages.separation.closest_approach`);
-    refuse a plan in which two UAVs break ``airspace.separation``."""
-    from mission.stages.separation import closest_approach
+    """The closest approach of the simulated flights and the take-off delays that keep them apart
+    (:mod:`mission.stages.separation`: none when they are apart already); refuse a plan in which two UAVs break
+    ``airspace.separation`` and holding one back does not help."""
+    from mission.stages.separation import MAX_DELAY_S, closest_approach, start_delays
 
     horizontal, vertical = scenario.airspace.separation
     approach = closest_approach(simulated.flights, scenario.base, horizontal, vertical)
-    if approach is not None and approach.conflict:
+    if approach is None or not approach.conflict:
+        return approach, {}
+    delays = start_delays(simulated.flights, scenario.base, horizontal, vertical)
+    if delays is None:
         a, b = approach.uavs
         raise MissionError(f"{a} and {b} come {approach.horizontal_m:.0f} m apart across and "
                            f"{approach.vertical_m:.0f} m in height at {approach.t_s:.0f} s (airspace.separation "
-                           f"{horizontal:g} / {vertical:g} m): give them altitudes at least that far apart; the plan "
-                           "is not written")
-    return approach
+                           f"{horizontal:g} / {vertical:g} m), and holding one back up to {MAX_DELAY_S:g} s does "
+                           "not keep them apart: give them altitudes at least that far apart; the plan is not written")
+    return closest_approach(simulated.flights, scenario.base, horizontal, vertical, delays), delays
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,

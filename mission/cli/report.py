@@ -99,6 +99,10 @@ def airspace_table(plan: PlanFile | Mapping) -> str:
         lines.append("no region is cut by them")
     for c in airspace.clearance or ():
         lines.append(f"{c.uav}: closest to {c.zone}: {c.distance_m:.1f} m outside it, at {c.t_s:.0f} s")
+    for u in as_plan_file(plan).uavs:
+        if u.start_delay_s:
+            lines.append(f"{u.id} takes off {u.start_delay_s:.0f} s after the first, to keep its separation "
+                         "(start_delay_s)")
     if airspace.closest_approach is not None:
         c = airspace.closest_approach
         lines.append(f"closest approach: {' and '.join(c.uavs)} at {c.t_s:.0f} s, {c.horizontal_m:.0f} m apart across, "

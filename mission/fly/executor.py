@@ -104,6 +104,7 @@ class _Run:
     recorder: object
     takeovers: Takeovers = field(default_factory=Takeovers)
     tlog_dir: object = None
+    started_wall: float = 0.0  # wall s the first take-offs were commanded at
     endpoints: Mapping = field(default_factory=dict)
     reconnect: Callable = partial(ml.connect, retries=0)
     retry_at: dict = field(default_factory=dict)
@@ -133,7 +134,12 @@ def fly(scenario: Scenario, document: Mapping, missions: Sequence[UAVMission], e
     handled = {v.id for v in _in(vehicles, Phase.OUT)}  # their work was dealt with before take-off
     for v in _in(vehicles, Phase.CHECKED):
         _guarded(run, v, _upload)
-    for v in _confirmed(run, _in(vehicles, Phase.UPLOADED)):
+    confirmed = _confirmed(run, _in(vehicles, Phase.UPLOADED))
+    run.started_wall = time.monotonic()  # the fleet's first take-off: the held-back ones go from it
+    for v in confirmed:
+        if v.start_delay_s > 0:
+            print(f"{v.id}: held back {v.start_delay_s:g} s for separation (start_delay_s)", file=run.out)
+            continue
         _guarded(run, v, _arm_and_start)
     if recorder is not None:
         recorder.flying(vehicles)
@@ -167,15 +173,18 @@ def _yes(answer: str) -> bool:
 # -- before take-off ------------------------------------------------------------------------------------------
 
 def _vehicles(run: _Run, missions: Sequence[UAVMission]) -> list[Vehicle]:
-    """A vehicle per mission with an endpoint, its mission loaded and the simulator's flight of it."""
+    """A vehicle per mission with an endpoint, its mission loaded, its start delay and the simulator's flight
+    of it."""
     vehicles = []
+    delays = {u["id"]: u.get("start_delay_s") for u in run.document.get("uavs", [])}
     for m in missions:
         if m.uav.id not in run.endpoints:
             if m.items:
                 log.warning("%s has a mission but no --vehicle: its regions %s", m.uav.id,
                             "go to the others" if run.options.recover else "stay unflown (--no-recover)")
             continue
-        v = Vehicle(uav=m.uav, url=run.endpoints[m.uav.id].url, mission=m)
+        v = Vehicle(uav=m.uav, url=run.endpoints[m.uav.id].url, mission=m,
+                    start_delay_s=float(delays.get(m.uav.id) or 0.0))
         v.load_mission(run.origin)
         v.fence = fence_rows(fence_shapes(run.origin, run.scenario.airspace, m.uav.altitude))
         vehicles.append(v)
@@ -307,7 +316,13 @@ def _monitor(run: _Run, vehicles: Sequence[Vehicle], handled: set[str], on_tick:
     link still open: read every link, move each vehicle on, recover the work of those newly out (not in
     ``handled``: ids; a vehicle back is never recovered twice), redraw the table."""
     options, out, last_table, waiting = run.options, run.out, 0.0, set()
-    while any(_watched(v, options) for v in vehicles):
+    while any(_watched(v, options) or _held(v) for v in vehicles):
+        for v in [v for v in vehicles if _held(v)]:
+            if v.link.conn is not None:
+                _guarded(run, v, _read)
+            due = run.started_wall + v.start_delay_s / max(options.speedup, 1e-9)
+            if v.status is Phase.UPLOADED and time.monotonic() >= due:
+                _guarded(run, v, _arm_and_start)
         for v in _in(vehicles, Phase.SWAPPING):  # before the reads: an attempt waits, the others' links fill up
             if v.link.conn is None:
                 _guarded(run, v, swap.reconnect)
@@ -348,6 +363,11 @@ def _monitor(run: _Run, vehicles: Sequence[Vehicle], handled: set[str], on_tick:
                    else "silent past the end of its mission: no longer waited for" if v.link.lost_wall is not None
                    else "the monitor stopped (its wall-time limit)")
             print(f"{v.id}: last heard armed in {v.link.mode} at item {v.link.seq}: {how}", file=out)
+
+
+def _held(v: Vehicle) -> bool:
+    """Whether ``v`` waits on the ground for its start delay (uploaded and confirmed, not armed yet)."""
+    return v.status is Phase.UPLOADED and v.start_delay_s > 0 and not v.link.ever_armed
 
 
 def _watched(v: Vehicle, options: Options) -> bool:

@@ -206,6 +206,7 @@ class Vehicle:
     flown: list = field(default_factory=list)  # the finished sorties, FlownSortie
     regions_done: list = field(default_factory=list)
     sim_flight: object = None  # the simulator's flight of its mission (item times), or None
+    start_delay_s: float = 0.0  # held back this long after the fleet's first take-off, for separation (plan.json)
     fence: list = field(default_factory=list)  # its geofence's rows (mission.formats.fence.fence_rows), to upload
     fence_params: dict = field(default_factory=dict)  # the fence parameters it changed: name -> [before, after]
     predicted_s: float | None = None  # the plan's predicted and simulated finish of this mission

@@ -85,6 +85,7 @@ class UAVPlan(DocumentPart):
     scan_distance_m: float | None = optional_field()
     survey: Survey | None = optional_field(part_of(Survey))
     sorties: tuple[SortiePlan, ...] | None = optional_field(items_of(part_of(SortiePlan)))
+    start_delay_s: float | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -166,10 +167,15 @@ class PlanSim(DocumentPart):
     below_reserve: tuple[str, ...] | None = optional_field(items_of())
 
     @classmethod
-    def of(cls, result, *, objective: str = "scanned") -> PlanSim:
-        """The ``sim`` block of a :class:`sim.run.SimResult`, its makespan in the sense of ``objective``."""
+    def of(cls, result, *, objective: str = "scanned", delays: Mapping[str, float] | None = None) -> PlanSim:
+        """The ``sim`` block of a :class:`sim.run.SimResult`, its makespan in the sense of ``objective`` (each
+        UAV's flight ``delays[uav]`` s after the fleet's first take-off, when it was held back for separation)."""
+        makespan = result.makespan_for(objective)
+        if delays:
+            makespan = max((delays.get(f.uav, 0.0) + (f.landed_s if objective == "landed" else f.finish_s)
+                            for f in result.flights if f.regions), default=makespan)
         return cls(
-            makespan_s=_seconds(result.makespan_for(objective)),
+            makespan_s=_seconds(makespan),
             uavs=tuple(SimUAV(id=f.uav, takeoff_s=_seconds(f.takeoff_s), finish_s=_seconds(f.finish_s),
                               landed_s=_seconds(f.landed_s), distance_m=round(f.distance_m, 1),
                               regions=tuple(SimVisit(id=v.region, enter_s=_seconds(v.enter_s),
@@ -365,7 +371,19 @@ class PlanFile(DocumentPart):
         """This plan with the ``sim`` block of a :class:`sim.run.SimResult` (its makespan in the sense of
         ``objective``, by default the plan's own)."""
         objective = objective if objective is not None else self.objective or "scanned"
-        return dataclasses.replace(self, sim=PlanSim.of(result, objective=objective))
+        return dataclasses.replace(self, sim=PlanSim.of(result, objective=objective, delays=self.start_delays()))
+
+    def start_delays(self) -> dict[str, float]:
+        """Per UAV held back for separation, its take-off's delay after the fleet's first, s."""
+        return {u.id: float(u.start_delay_s) for u in self.uavs if u.start_delay_s}
+
+    def with_start_delays(self, delays: Mapping[str, float]) -> PlanFile:
+        """This plan with UAVs held back ``delays`` s (``start_delay_s``; their ``finish_s`` stays on their own
+        clock) and its ``makespan_s`` on the fleet's clock: the latest delay plus finish."""
+        uavs = tuple(dataclasses.replace(u, start_delay_s=round(float(delays[u.id]), 3)) if delays.get(u.id) else u
+                     for u in self.uavs)
+        ends = [(delays.get(u.id, 0.0) + u.finish_s) for u in uavs if u.finish_s is not None and u.order]
+        return dataclasses.replace(self, uavs=uavs, makespan_s=round(max(ends, default=self.makespan_s or 0.0), 3))
 
     def uav(self, uav_id: str) -> UAVPlan | None:
         """The entry of ``uav_id``, or None."""

@@ -84,7 +84,7 @@ PLAN_SCHEMA = {
             "properties": {"id": _ID, "order": {"type": "array", "items": _ID}, "finish_s": _TIME,
                            "airframe": {"enum": [a for a in AIRFRAMES if a != "multirotor"]}, "waypoints": _COUNT,
                            "flight_distance_m": _LENGTH, "scan_distance_m": _LENGTH,
-                           "survey": _SURVEY,
+                           "survey": _SURVEY, "start_delay_s": _TIME,
                            "sorties": {"type": "array", "items": {
                                "type": "object", "required": ["regions"],
                                "properties": {

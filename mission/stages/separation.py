@@ -2,12 +2,13 @@
 
 Two UAVs are in conflict at an instant when they are closer than ``horizontal`` m across and ``vertical`` m in
 height at once. Near the shared base (within ``horizontal`` m of it) the take-offs and landings are left to the
-operator's pads and launch order, and are not counted.
+operator's pads and launch order, and are not counted. Where two conflict, :func:`start_delays` holds one of them
+on the ground long enough that they no longer do.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,20 +29,23 @@ class Approach:
     conflict: bool
 
 
-def closest_approach(flights: Sequence, base: tuple[float, float], horizontal: float,
-                     vertical: float) -> Approach | None:
-    """The closest approach over every pair of ``flights`` (:class:`sim.flight.Flight`, their tracks on one clock
-    from the take-off commands), or None with fewer than two airborne: the first conflict's worst instant if any
-    pair breaks the separation, else the least horizontal distance among the instants closer than ``vertical``
-    in height (else the least horizontal distance of all)."""
-    end = max((float(f.track.t[-1]) for f in flights if len(f.track.t)), default=0.0)
+def closest_approach(flights: Sequence, base: tuple[float, float], horizontal: float, vertical: float,
+                     delays: Mapping[str, float] | None = None) -> Approach | None:
+    """The closest approach over every pair of ``flights`` (:class:`sim.flight.Flight`, each track from its own
+    take-off command, that command ``delays[uav]`` s after the fleet's first, default 0; the approach's time is
+    on the fleet's clock), or None with fewer than two airborne: the worst instant of a conflict if any pair
+    breaks the separation, else the least horizontal distance among the instants closer than ``vertical`` in
+    height (else the least horizontal distance of all)."""
+    delays = delays or {}
+    end = max((float(f.track.t[-1]) + delays.get(f.uav, 0.0) for f in flights if len(f.track.t)), default=0.0)
     clock = np.arange(0.0, end + STEP_S, STEP_S)
     where = {}
     for f in flights:
         t = f.track
         if len(t.t) < 2:
             continue
-        x, y, z = (np.interp(clock, t.t, v, left=np.nan, right=np.nan) for v in (t.x, t.y, t.z))
+        shifted = t.t + delays.get(f.uav, 0.0)
+        x, y, z = (np.interp(clock, shifted, v, left=np.nan, right=np.nan) for v in (t.x, t.y, t.z))
         away = np.hypot(x - base[0], y - base[1]) >= horizontal
         where[f.uav] = (x, y, z, away & (z > 1.0))
     ids = sorted(where)
@@ -65,3 +69,38 @@ def closest_approach(flights: Sequence, base: tuple[float, float], horizontal: f
             if best is None or (found.conflict, -found.horizontal_m) > (best.conflict, -best.horizontal_m):
                 best = found
     return best
+
+
+#: the longest a UAV is held on the ground to keep it apart from another, s, and the steps tried
+MAX_DELAY_S = 900.0
+DELAY_STEP_S = 5.0
+
+
+def start_delays(flights: Sequence, base: tuple[float, float], horizontal: float,
+                 vertical: float) -> dict[str, float] | None:
+    """Take-off delays (s after the fleet's first, per UAV; those not named take off at once) that keep every
+    pair of ``flights`` apart, or None if holding UAVs back :data:`MAX_DELAY_S` at most does not.
+
+    Greedy: while a pair conflicts, the one of the two whose flight ends sooner (its delay costs the makespan
+    least) is held back by the least multiple of :data:`DELAY_STEP_S` (on top of its delay so far) after which
+    that pair no longer conflicts, and the whole fleet is checked again."""
+    finish = {f.uav: float(f.track.t[-1]) if len(f.track.t) else 0.0 for f in flights}
+    delays: dict[str, float] = {}
+    for _ in range(4 * len(flights) + 1):
+        found = closest_approach(flights, base, horizontal, vertical, delays)
+        if found is None or not found.conflict:
+            return delays
+        a, b = found.uavs
+        held = min((a, b), key=lambda u: (delays.get(u, 0.0) + finish[u], u))
+        pair = [f for f in flights if f.uav in (a, b)]
+        for extra in np.arange(DELAY_STEP_S, MAX_DELAY_S + DELAY_STEP_S / 2, DELAY_STEP_S):
+            trial = {**delays, held: delays.get(held, 0.0) + float(extra)}
+            if trial[held] > MAX_DELAY_S:
+                return None
+            check = closest_approach(pair, base, horizontal, vertical, trial)
+            if check is None or not check.conflict:
+                delays = trial
+                break
+        else:
+            return None
+    return None

@@ -397,3 +397,23 @@ def test_a_take_over_among_no_fly_zones_is_routed_round_them_and_the_fences_go_u
     grown = shapely.union_all(scenario.airspace.keep_out(scenario.uavs[1].altitude)).buffer(-1.0)
     path = shapely.LineString([scenario.base, *points, scenario.base])
     assert path.intersection(grown).length == pytest.approx(0.0, abs=1e-6), np.round(points, 1)
+
+
+def test_a_uav_held_back_for_separation_takes_off_its_delay_after_the_others(planned):
+    """A plan's ``start_delay_s`` (separation) holds that vehicle on the ground, uploaded, while the others fly;
+    it is armed and started once the delay has passed on the fleet's clock (its take-off command at least that
+    many of its own seconds after the first vehicle's), and it flies its mission to the end."""
+    import copy
+
+    scenario, document, missions = planned
+    document = copy.deepcopy(document)
+    held = document["uavs"][1]["id"]
+    document["uavs"][1]["start_delay_s"] = 30.0
+    fakes = fleet(missions)
+    result, said = fly_fakes((scenario, document, missions), fakes)
+    assert f"{held}: held back 30 s for separation" in said
+    starts = {v.id: v.t0_ms for v in result.vehicles}
+    others = [ms for uid, ms in starts.items() if uid != held and ms is not None]
+    # each fake's clock starts at the same 12 s and runs at the same rate: their take-off commands compare
+    assert starts[held] - min(others) >= 30_000 * 0.9, (starts, said)
+    assert {u["id"]: u["status"] for u in result.document["uavs"]}[held] == "landed", said

@@ -124,23 +124,49 @@ def _crossing(tmp_path, altitude_b: float):
     return path
 
 
-def test_two_uavs_at_one_altitude_over_one_field_are_refused_and_10_m_apart_they_fly(tmp_path, capsys):
-    """B flies over the field A sweeps, both at 30 m: they come closer than 20 m across while under 10 m apart in
-    height, and the plan is refused in one line naming both (exit 2, nothing written); with B at 40 m it is
-    written and plan.json's ``closest_approach`` names the pair, 10 m apart in height (never closer)."""
+def test_two_uavs_at_one_altitude_over_one_field_are_kept_apart_by_holding_one_back(tmp_path, capsys):
+    """B flies over the field A sweeps, both at 30 m: as planned they would come closer than 20 m across while
+    under 10 m apart in height; the plan holds one back (``start_delay_s``) and its closest approach keeps the
+    separation, the makespan on the fleet's clock counting the delay. With B at 40 m nobody is held back and
+    ``closest_approach`` names the pair 10 m apart in height."""
     import json
 
     from mission.cli.main import main
 
     out = tmp_path / "level"
-    assert main(["plan", str(_crossing(tmp_path, 30.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "A and B come" in err and "separation 20 / 10 m" in err, err
-    assert not out.exists()
+    assert main(["plan", str(_crossing(tmp_path, 30.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
+    plan = json.loads((out / "plan.json").read_text())
+    delays = {u["id"]: u["start_delay_s"] for u in plan["uavs"] if u.get("start_delay_s")}
+    assert len(delays) == 1 and "takes off" in capsys.readouterr().out
+    approach = plan["airspace"]["closest_approach"]
+    assert approach["horizontal_m"] >= 20.0 or approach["vertical_m"] >= 10.0, approach
+    assert plan["makespan_s"] == pytest.approx(max(u["finish_s"] + delays.get(u["id"], 0.0) for u in plan["uavs"]))
     out = tmp_path / "layered"
     assert main(["plan", str(_crossing(tmp_path, 40.0)), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
-    approach = json.loads((out / "plan.json").read_text())["airspace"]["closest_approach"]
+    plan = json.loads((out / "plan.json").read_text())
+    assert not any(u.get("start_delay_s") for u in plan["uavs"])
+    approach = plan["airspace"]["closest_approach"]
     assert approach["uavs"] == ["A", "B"] and approach["vertical_m"] == pytest.approx(10.0, abs=0.5)
+
+
+def test_uavs_that_share_their_airspace_all_flight_long_cannot_be_held_apart():
+    """Two flights over the same spot at one height for the whole of both: no delay up to the limit separates
+    them (``start_delays`` gives None, and the plan would be refused); one 30 m higher needs none."""
+    from types import SimpleNamespace
+
+    from mission.stages.separation import MAX_DELAY_S, closest_approach, start_delays
+    from sim.flight import Track
+
+    def flight(uav, z):
+        t = np.arange(0.0, 2 * MAX_DELAY_S, 5.0)
+        n = len(t)
+        return SimpleNamespace(uav=uav, track=Track(t, np.full(n, 100.0), np.zeros(n), np.full(n, z), np.zeros(n),
+                                                    np.full(n, "transit"), np.full(n, "")))
+
+    level = [flight("A", 30.0), flight("B", 30.0)]
+    assert closest_approach(level, (0.0, 0.0), 20.0, 10.0).conflict
+    assert start_delays(level, (0.0, 0.0), 20.0, 10.0) is None
+    assert start_delays([flight("A", 30.0), flight("B", 60.0)], (0.0, 0.0), 20.0, 10.0) == {}
 
 
 def test_every_leg_stays_inside_the_fence_even_where_the_straight_way_leaves_it(tmp_path):
