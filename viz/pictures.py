@@ -8,6 +8,7 @@ display), so :func:`overview_figure` and :func:`timeline_figure` can be inspecte
 
 from __future__ import annotations
 
+import dataclasses
 import io
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -79,6 +80,12 @@ class Phase:
     start_s: float
     end_s: float
     region: str = ""
+
+
+def _shifted(phases: Sequence[Phase], delay: float) -> list[Phase]:
+    """``phases`` later by ``delay`` s (a UAV held on the ground for separation)."""
+    return [dataclasses.replace(p, start_s=p.start_s + delay, end_s=p.end_s + delay) for p in phases] if delay \
+        else list(phases)
 
 
 def timeline_height_in(uavs: int) -> float:
@@ -298,8 +305,10 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
             uid, y = entry.id, 2.0 * (len(entries) - 1 - row)
             in_sorties = len(entry.sorties or ()) > 1
             model_phases = sortie_phases(entry) if in_sorties else (predicted or {}).get(uid, [])
-            rows = [(y + 0.55, "model", model_phases, True),
-                    (y - 0.25, "simulated", simulated_phases(flights[uid]) if uid in flights else [], False)]
+            delay = float(entry.start_delay_s or 0.0)  # held on the ground for separation: its row starts later
+            rows = [(y + 0.55, "model", _shifted(model_phases, delay), True),
+                    (y - 0.25, "simulated", _shifted(simulated_phases(flights[uid]), delay) if uid in flights
+                     else [], False)]
             for center, name, phases, hatched in rows:
                 ticks.append(center)
                 labels.append(f"{uid} {name}")
@@ -319,9 +328,9 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
                                     path_effects=[withStroke(linewidth=2.5, foreground="white")])
                     end = max(end, phase.end_s)
             if entry.order:
-                ax.plot([entry.finish_s / 60], [y + 0.55], marker="|", markersize=16, color="black",
+                ax.plot([(delay + entry.finish_s) / 60], [y + 0.55], marker="|", markersize=16, color="black",
                         markeredgewidth=2)
-            end = max(end, float(entry.finish_s))
+            end = max(end, delay + float(entry.finish_s))
         model = float(plan.makespan_s)
         ax.axvline(model / 60, color="black", linestyle="--", linewidth=1.4)
         ax.annotate(f"makespan (model) {_minutes(model)}", (model / 60, 1.0), xycoords=("data", "axes fraction"),
