@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 import sitl
@@ -23,25 +24,28 @@ BASE = (46.4925, 6.7340, 520.0)
 SPEEDUP = 50
 
 
-def _positions(tlog: Path, origin) -> list[tuple[float, float]]:
-    """The airborne positions (above 1 m, local m) of the flight in ``tlog``."""
+def _positions(tlog: Path, origin) -> np.ndarray:
+    """``[k, 4]`` the airborne positions (above 1 m) of the flight in ``tlog``: wall time it was received (s),
+    local x, y, height (m)."""
     log = mavutil.mavlink_connection(str(tlog))
     try:
         out = []
         while (msg := log.recv_match(type="GLOBAL_POSITION_INT")) is not None:
             if msg.relative_alt > 1000:
                 x, y, _ = origin.to_local(msg.lat / 1e7, msg.lon / 1e7)
-                out.append((float(x), float(y)))
-        return out
+                out.append((msg._timestamp, float(x), float(y), msg.relative_alt / 1000))
+        return np.array(out)
     finally:
         log.close()
 
 
-def test_copters_fly_round_the_zones_with_their_geofences_enabled(tmp_path):
-    """Two SITL copters fly the plan of fields beside a shed and a mast: each uploads and verifies its fence (the
-    shed's polygon and the mast's circle), has FENCE_ENABLE 1, FENCE_TYPE 5 and FENCE_ALT_MAX 60 set (flight.json
-    lists what changed), reports no breach, and no telemetry point of either is inside a zone; every field is
-    covered >= 99 % and each copter finishes within 10 % of the predicted time (exit 0)."""
+def test_copters_fly_round_the_zones_with_their_geofences_enabled_and_keep_apart(tmp_path):
+    """Two SITL copters at one altitude fly the plan of fields beyond a shed: each uploads and verifies its fence
+    (the shed's polygon and a mast's circle), has FENCE_ENABLE 1, FENCE_TYPE 5 and FENCE_ALT_MAX 60 set
+    (flight.json lists what changed), reports no breach, and no telemetry point of either is inside a zone; A,
+    held back by the plan, takes off after B, and away from the base the two never come within 20 m across
+    (their positions on the receiving wall clock); every field is covered >= 99 % and each copter finishes
+    within 10 % of the predicted time (exit 0)."""
     binary = sitl.sitl_binary()
     out = tmp_path / "plan"
     assert main(["plan", str(SCENARIO), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
@@ -51,6 +55,9 @@ def test_copters_fly_round_the_zones_with_their_geofences_enabled(tmp_path):
                              cwd=ROOT, timeout=420, env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     assert run.stdout.count("fence of 5 items uploaded and verified, enabled") == 2, run.stdout[-3000:]
+    plan = json.loads((out / "plan.json").read_text())
+    held = {u["id"]: u["start_delay_s"] for u in plan["uavs"] if u.get("start_delay_s")}
+    assert list(held) == ["A"] and f"A: held back {held['A']:g} s for separation" in run.stdout, run.stdout[-3000:]
     document = json.loads((out / "flight.json").read_text())
     assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
     scenario = load_scenario(SCENARIO)
@@ -61,6 +68,13 @@ def test_copters_fly_round_the_zones_with_their_geofences_enabled(tmp_path):
         assert fence["params"]["FENCE_ENABLE"][1] == 1 and fence["params"].get("FENCE_TYPE", [5, 5])[1] == 5
         assert fence["params"].get("FENCE_ALT_MAX", [60, 60])[1] == 60
         assert uav["finish_s"] == pytest.approx(uav["predicted_s"], rel=0.10), uav
-        points = shapely.points(_positions(out / f"{uav['id']}.tlog", scenario.origin))
+        track = _positions(out / f"{uav['id']}.tlog", scenario.origin)
+        points = shapely.points(track[:, 1:3])
         assert len(points) > 100
         assert not any(shapely.contains(zone, points).any() for zone in zones), uav["id"]
+    a, b = (_positions(out / f"{uav}.tlog", scenario.origin) for uav in "AB")
+    assert a[0, 0] > b[0, 0]  # A, held back, leaves the ground after B
+    clock = np.arange(max(a[0, 0], b[0, 0]), min(a[-1, 0], b[-1, 0]), 0.01)
+    pa, pb = (np.column_stack([np.interp(clock, t[:, 0], t[:, k]) for k in (1, 2)]) for t in (a, b))
+    away = (np.hypot(*pa.T) > 20.0) & (np.hypot(*pb.T) > 20.0)
+    assert np.hypot(*(pa - pb).T)[away].min() >= 20.0 - 2.0
