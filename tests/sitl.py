@@ -63,12 +63,13 @@ class ResettingProxy:
     ``fly``'s side (``reset()``: the socket closed with SO_LINGER 0, so the next read there raises
     ``ConnectionResetError``), as a vehicle's end does when it is killed with data unread or a router drops it.
     ``url`` is what ``fly`` connects to; one connection at a time. With ``reset_on`` (a MAVLink message id) it
-    resets instead of passing on the first MAVLink 2 message of that id ``fly`` sends (44: ``MISSION_COUNT``,
-    the start of an upload)."""
+    resets instead of passing on the ``nth`` (default the first) MAVLink 2 message of that id ``fly`` sends (44:
+    ``MISSION_COUNT``, the start of an upload; the second is an amendment's in flight); ``fired`` says whether it
+    did."""
 
-    def __init__(self, target: str, reset_on: int | None = None):
+    def __init__(self, target: str, reset_on: int | None = None, nth: int = 1):
         _, host, port = target.split(":")
-        self.target, self.reset_on = (host, int(port)), reset_on
+        self.target, self.reset_on, self.nth, self.seen, self.fired = (host, int(port)), reset_on, nth, 0, False
         self.server = socket.create_server(("127.0.0.1", 0))
         self.url = f"tcp:127.0.0.1:{self.server.getsockname()[1]}"
         self.client = None
@@ -92,8 +93,11 @@ class ResettingProxy:
         try:
             while data := a.recv(65536):
                 if self.reset_on is not None and a is self.client and self._sends(data, self.reset_on):
-                    self.reset()
-                    break
+                    self.seen += 1
+                    if self.seen >= self.nth:
+                        self.fired = True
+                        self.reset()
+                        break
                 b.sendall(data)
         except (OSError, AttributeError):
             pass

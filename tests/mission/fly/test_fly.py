@@ -270,6 +270,48 @@ def test_a_vehicle_whose_link_is_reset_is_lost_and_fly_ends_normally(planned, tm
     assert any(r["from"] == victim for r in document["recovered"]), said
 
 
+def test_a_taker_whose_link_is_reset_during_its_amendment_is_lost_and_its_work_handed_on(planned, tmp_path, fleet):
+    """One vehicle is killed a few seconds into its mission; the others reach ``fly`` through relays that reset
+    the link at the start of their second upload (the amendment in flight, ``MISSION_COUNT``). A taker lost while
+    its amendment goes up is out as a lost link, what it was given goes on to whoever is left (or is said to be
+    left to nobody), and ``fly`` ends normally: exit 0 or 3, flight.json naming every vehicle, no traceback
+    (issue 31: a reset during an amendment was never flown)."""
+    vehicles = _take(fleet, RECOVERY_SPEEDUP)
+    folder = _fresh(planned, tmp_path)
+    plan = json.loads((folder / "plan.json").read_text())
+    victim = next(u["id"] for u in plan["uavs"] if len(u["order"]) == 2)
+    instances = dict(zip("ABC", vehicles))
+    relays = {uav: sitl.ResettingProxy(v.url, reset_on=44, nth=2) for uav, v in instances.items() if uav != victim}
+    killer = threading.Timer(3.0, instances[victim].stop)  # 30 s of its clock at 10x: in its first region
+
+    def kill_once_it_flies(line):
+        if line.startswith(f"{victim}: armed, AUTO"):
+            killer.start()
+
+    urls = {uav: relays[uav].url if uav in relays else v.url for uav, v in instances.items()}
+    args = [a for uav, url in urls.items() for a in ("--vehicle", f"{uav}={url}")]
+    try:
+        run = _fly(folder, args, instances, speedup=RECOVERY_SPEEDUP, on_line=kill_once_it_flies)
+    finally:
+        killer.cancel()
+        for relay in relays.values():
+            relay.close()
+    said = run.stdout[-4000:] + run.stderr[-3000:]
+    assert run.returncode in (0, 3) and "Traceback" not in run.stderr, said
+    document = json.loads((folder / "flight.json").read_text())
+    out = {u["id"]: u for u in document["uavs"]}
+    assert sorted(out) == ["A", "B", "C"], said
+    assert out[victim]["status"] == "out" and out[victim]["reason"].startswith("link lost"), said
+    reset = [uav for uav, relay in relays.items() if relay.fired]
+    assert reset, said  # some taker's amendment went up through its relay
+    for uav in reset:
+        assert out[uav]["status"] == "out" and out[uav]["reason"] == "link lost (Connection reset by peer)", said
+    others = [uav for uav in relays if uav not in reset]
+    assert any(r["from"] == victim for r in document["recovered"]) or "nobody left" in run.stdout, said
+    if others:
+        assert all(out[uav]["status"] in ("landed", "out") for uav in others), said
+
+
 def test_rejected_upload_is_reported_with_its_ack_code(fleet):
     """A mission the autopilot refuses (a latitude of 95 degrees) ends the upload with the autopilot's
     MAV_MISSION_RESULT code and name."""
