@@ -312,6 +312,39 @@ def test_a_taker_whose_link_is_reset_during_its_amendment_is_lost_and_its_work_h
         assert all(out[uav]["status"] in ("landed", "out") for uav in others), said
 
 
+def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(planned_in_sorties, tmp_path, fleet):
+    """A (two sorties) has its SITL killed as it lands from its first sortie, in its battery swap: its link is
+    taken for the swap's power-off, it does not answer again within the swap margin (``--swap-margin 5``), and it
+    is out. Its second sortie's field goes to whoever can still take it; here B and C are already on their way
+    home, so it is said to be left to nobody, ends under-covered, and ``fly`` ends normally: exit 3, flight.json
+    with A's flown first sortie, B and C landed, no traceback. (Issue 31: a vehicle lost in its swap was never
+    flown against an autopilot.)"""
+    vehicles = _take(fleet, RECOVERY_SPEEDUP)
+    folder = _fresh(planned_in_sorties, tmp_path)
+    instances = dict(zip("ABC", vehicles))
+    killed = []
+
+    def kill_when_it_lands(line):
+        if not killed and line.startswith("A: sortie 1 of 2 landed"):
+            instances["A"].stop()
+            killed.append(line)
+
+    args = [a for uav, v in instances.items() for a in ("--vehicle", f"{uav}={v.url}")]
+    run = _fly(folder, [*args, "--swap-margin", "5"], instances, speedup=RECOVERY_SPEEDUP, on_line=kill_when_it_lands)
+    said = run.stdout[-4000:] + run.stderr[-3000:]
+    assert killed, said
+    assert run.returncode == 3 and "Traceback" not in run.stderr, said
+    assert "A: link lost in its battery swap" in run.stdout and "A: OUT: not back within" in run.stdout, said
+    document = json.loads((folder / "flight.json").read_text())
+    out = {u["id"]: u for u in document["uavs"]}
+    assert out["A"]["status"] == "out" and out["A"]["sorties"][0]["landed_s"] is not None, said
+    second = json.loads((folder / "plan.json").read_text())["uavs"][0]["sorties"][1]["regions"]
+    left = [r for r in second if r not in {x for rec in document["recovered"] for x in rec["regions"]}]
+    for region in left:
+        assert "nobody left to take" in run.stdout and region in document["under_covered"], said
+    assert all(out[uav]["status"] == "landed" for uav in "BC"), said
+
+
 def test_rejected_upload_is_reported_with_its_ack_code(fleet):
     """A mission the autopilot refuses (a latitude of 95 degrees) ends the upload with the autopilot's
     MAV_MISSION_RESULT code and name."""
