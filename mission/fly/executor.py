@@ -135,12 +135,14 @@ def fly(scenario: Scenario, document: Mapping, missions: Sequence[UAVMission], e
     for v in _in(vehicles, Phase.CHECKED):
         _guarded(run, v, _upload)
     confirmed = _confirmed(run, _in(vehicles, Phase.UPLOADED))
-    run.started_wall = time.monotonic()  # the fleet's first take-off: the held-back ones go from it
     for v in confirmed:
         if v.start_delay_s > 0:
             print(f"{v.id}: held back {v.start_delay_s:g} s for separation (start_delay_s)", file=run.out)
             continue
         _guarded(run, v, _arm_and_start)
+    # the held-back ones count their delays from the last take-off command of the others (they are armed one
+    # after another, which a plan's take-offs at once do not allow for): never sooner than planned after any
+    run.started_wall = time.monotonic()
     if recorder is not None:
         recorder.flying(vehicles)
     _monitor(run, vehicles, handled, on_tick, started)

@@ -21,7 +21,9 @@ from mission.inputs.scenario_file import load_scenario
 ROOT = Path(__file__).resolve().parents[3]
 SCENARIO = ROOT / "tests" / "data" / "fly_airspace.yaml"
 BASE = (46.4925, 6.7340, 520.0)
-SPEEDUP = 50
+#: slow enough that arming one vehicle after another takes few of their seconds (their take-offs are apart by the
+#: plan's delay plus that)
+SPEEDUP = 20
 
 
 def _positions(tlog: Path, origin) -> np.ndarray:
