@@ -100,15 +100,18 @@ def parse_zone(reader: Reader, value, where: str, *, polygon: Polygon | None = N
 
 
 def check_airspace(reader: Reader, airspace: Airspace, base: tuple[float, float], uavs: Sequence[UAV]) -> None:
-    """Refuse a UAV above ``max_altitude``, a fixed wing or VTOL among zones (their turns are not yet routed
-    around them), and a base inside a zone a UAV keeps out of or outside the fence."""
+    """Refuse a UAV above ``max_altitude``, a fixed wing or VTOL that a zone keeps out (its band holds the
+    wing's altitude) or a fence keeps in (their turns are not yet routed round them; a zone under or over it is
+    no matter), and a base inside a zone a UAV keeps out of or outside the fence."""
     for i, uav in enumerate(uavs):
         if uav.altitude > airspace.max_altitude + 1e-9:
             raise reader.fail(f"uavs[{i}].altitude", f"{uav.altitude:g} m is above airspace.max_altitude "
                                                      f"{airspace.max_altitude:g} m")
-        if uav.fixed_wing and airspace.zones:
-            raise reader.fail(f"uavs[{i}].airframe", f"{uav.id} is a {uav.airframe}: no_fly zones are planned "
-                                                     "around for multirotors only so far")
+        blocking = [z.id for z in airspace.zones if airspace.applies(z, uav.altitude)]
+        if uav.fixed_wing and (blocking or airspace.fence is not None):
+            what = f"no_fly zone {short(blocking[0])} keeps it out" if blocking else "the fence keeps it in"
+            raise reader.fail(f"uavs[{i}].airframe", f"{uav.id} is a {uav.airframe} and {what}: its turns and run-ins "
+                                                     "are planned round zones for multirotors only so far")
     here = Point(base)
     for uav in uavs:
         for zone in airspace.zones:

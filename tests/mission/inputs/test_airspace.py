@@ -41,7 +41,7 @@ CASES = [
     ("a fixed wing among zones", {"uavs": [{"id": "A", "airframe": "fixed_wing", "max_speed": 24, "min_speed": 13,
                                             "altitude": 40, "scan_width": 30}], "no_fly": [SCHOOL],
                                   "regions": [{**FIELD, "scan_speed": {"A": 20}}]},
-     ["uavs[0].airframe", "multirotors only"]),
+     ["uavs[0].airframe", "no_fly zone 'school' keeps it out", "multirotors only"]),
 ]
 
 
@@ -154,3 +154,13 @@ def test_zones_come_from_geojson_and_kml_features_marked_no_fly(tmp_path):
     scenario = load_scenario(tmp_path / "k.yaml")
     assert [z.id for z in scenario.airspace.zones] == ["tower"]
     assert scenario.regions[0].area == pytest.approx(200 * 200 - 60 * 60, rel=1e-3)  # the default 10 m margin
+
+
+def test_a_fixed_wing_above_a_zone_s_ceiling_plans_with_the_zone_cutting_nothing_of_its_own():
+    """A zone whose ceiling (plus margin) lies under a fixed wing's altitude does not keep it out: the scenario
+    reads (no refusal), and the wing's field is not cut by it."""
+    wing = {"id": "A", "airframe": "fixed_wing", "max_speed": 24, "min_speed": 13, "altitude": 100,
+            "scan_width": 60}
+    low = {"id": "roof", "polygon": [[250, 50], [350, 50], [350, 150], [250, 150]], "ceiling": 40}
+    scenario = parse_scenario({"uavs": [wing], "regions": [{**FIELD, "scan_speed": {"A": 20}}], "no_fly": [low]})
+    assert scenario.regions[0].area == pytest.approx(200 * 200) and scenario.airspace.cuts == ()
