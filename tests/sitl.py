@@ -34,8 +34,8 @@ def sitl_binary(env: str = ENV) -> str:
 
 def standing(instance: Instance, speedup: int, timeout_s: float = 30.0) -> bool:
     """Whether ``instance`` answers on its MAVLink port disarmed (landed after an earlier flight, or never
-    flown); if so its simulated clock is set to run ``speedup`` times the wall clock (``SIM_SPEEDUP``). (A
-    fresh instance starts its clock at this first connection.)"""
+    flown); if so its simulated clock is set to run ``speedup`` times the wall clock (``SIM_SPEEDUP``) and it is
+    put in mode 0 (:func:`_in_mode_zero`). (A fresh instance starts its clock at this first connection.)"""
     from pymavlink import mavutil
 
     if instance.process.poll() is not None:
@@ -52,10 +52,22 @@ def standing(instance: Instance, speedup: int, timeout_s: float = 30.0) -> bool:
             value = link.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
             if value is not None and value.param_id == "SIM_SPEEDUP" and value.param_value == speedup:
                 instance.speedup = speedup
-                return True
+                return _in_mode_zero(link, deadline)
         return False
     finally:
         link.close()
+
+
+def _in_mode_zero(link, deadline: float) -> bool:
+    """Put the vehicle in custom mode 0 (ArduCopter's STABILIZE, ArduPlane's MANUAL), as a pilot leaves it
+    between flights: one left in AUTO after a flight whose upload was cut (its mission cleared) fails its pre-arm
+    checks ("Mode requires mission") in the next test."""
+    while time.monotonic() < deadline:
+        link.mav.set_mode_send(link.target_system, 1, 0)  # MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, custom mode 0
+        beat = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
+        if beat is not None and beat.get_srcComponent() == 1 and beat.custom_mode == 0:
+            return True
+    return False
 
 
 class ResettingProxy:
