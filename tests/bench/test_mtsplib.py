@@ -42,13 +42,16 @@ def test_mtsp_problem_is_closed_tours_of_zero_scan_time():
 
 
 def test_best_known_values_have_a_status_and_respect_the_bound():
-    """Every shipped best-known value has a status, and none is below the instance's lower bound."""
+    """All 16 rows have a best-known value with a status, none below the instance's lower bound, and those said
+    to be optimal by the bound equal it."""
     known = read_best_known(DATA / "best_known.csv")
     assert len(known) == 16
-    for (name, _), (value, status) in known.items():
-        assert status in ("lower-bound", "secondary", "missing")
-        if value is not None:
-            assert value >= round(lower_bound(read_tsplib(DATA / f"{name}.tsp")[1]), 2) - 1e-9
+    for (name, m), (value, status) in known.items():
+        assert status in ("optimal", "published", "achieved") and value is not None, (name, m)
+        bound = round(lower_bound(read_tsplib(DATA / f"{name}.tsp")[1]), 2)
+        assert value >= bound - 1e-9, (name, m)
+        if m == 7 and name != "rat99":
+            assert value == pytest.approx(bound, abs=0.01), (name, m)  # 2 x the farthest city: optimal
 
 
 def test_bench_mtsplib_prints_value_best_known_and_gap(tmp_path, capsys, fake_clock):
