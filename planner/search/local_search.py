@@ -267,6 +267,10 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
     best_routes = [list(r) for r in state.routes]
     best_finish = state.finish.copy()
     iteration = since_best = 0
+    # with a time limit, the anytime curve: (s since the start, best makespan s) at APPA's plan, after the first
+    # descent and at every improvement (none without one: a run without a clock stays the same on any machine)
+    curve = [] if budget is None else [(deadline.elapsed(), start_makespan), (deadline.elapsed(),
+                                                                               float(best_finish.max()))]
 
     def progress() -> float:
         parts = [iteration / cap] if cap else []
@@ -300,6 +304,8 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
             if state.finish.max() < best_finish.max() - TOL * best_finish.max():
                 best_routes = [list(r) for r in state.routes]
                 best_finish = state.finish.copy()
+                if budget is not None:
+                    curve.append((deadline.elapsed(), float(best_finish.max())))
             continue
         current_routes = [list(r) for r in state.routes]
         current_finish = state.finish.copy()
@@ -325,6 +331,8 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
             best_routes = [list(r) for r in state.routes]
             best_finish = state.finish.copy()
             since_best = stale = 0
+            if budget is not None:
+                curve.append((deadline.elapsed(), float(best_finish.max())))
             log.debug("best: iteration %d, makespan %.1f s", iteration, best_finish.max())
         threshold = params.threshold * (1.0 - progress())
         if since_best >= params.restart:
@@ -343,4 +351,6 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
                                      "restarts": restarts, "recombinations": recombinations,
                                      "recombined": recombined,
                                      "start_makespan_s": round(start_makespan, 3),
-                                     "lower_bound_s": round(bound, 3)}})
+                                     "lower_bound_s": round(bound, 3),
+                                     **({"anytime": [[round(t, 3), round(v, 3)] for t, v in curve]}
+                                        if budget is not None else {})}})

@@ -174,3 +174,18 @@ def test_best_recombines_the_routes_seen_when_asked(fake_clock):
     assert info["recombinations"] == 20 // 5
     assert 0 <= info["recombined"] <= info["recombinations"]
     assert plan.makespan <= info["start_makespan_s"] + 1e-6
+
+
+def test_best_records_its_anytime_curve_with_a_limit_and_none_without(fake_clock):
+    """With a time limit, ``extras["best"]["anytime"]`` is the best makespan over time: from APPA's plan, times
+    not decreasing and within the limit, makespans strictly falling after the first descent, the last one the plan's
+    makespan; without a limit there is none (a run without a clock is the same on any machine)."""
+    problem = small_problem(5, regions=14, uavs=3)
+    plan = solve(problem, "best", seed=0, time_limit=0.5, params={"exact_max": 0})
+    curve = np.array(plan.extras["best"]["anytime"])
+    assert len(curve) >= 2
+    assert curve[0, 1] == pytest.approx(plan.extras["best"]["start_makespan_s"], abs=1e-3)
+    assert np.all(np.diff(curve[:, 0]) >= 0) and curve[-1, 0] <= 0.5 + 1e-9
+    assert np.all(np.diff(curve[1:, 1]) < 0)
+    assert curve[-1, 1] == pytest.approx(plan.makespan, abs=1e-3)
+    assert "anytime" not in solve(problem, "best", seed=0, params={"exact_max": 0, "patience": 5}).extras["best"]
