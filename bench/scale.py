@@ -5,7 +5,9 @@ planned by ``best`` with ``--time-limit``; the table gives the time to build the
 time, the makespan of APPA's starting plan and of ``best``, their ratio, the ratio to a lower bound (every region
 must be flown by the UAV that scans it fastest from the base: ``max_k min_i TF_i0k + TS_ik``, flights by the
 shortest way, as ``best`` stops at; and the fleet's total work shared perfectly: ``sum_k min_i TS_ik / n``)
-and the peak resident memory of the process so far.
+and the peak resident memory of the process so far. The anytime columns give the best makespan found by 10 % and
+by 50 % of the limit over the final one (``best``'s ``anytime`` curve); ``--plot FILE`` draws every size's curve,
+its makespan over the lower bound against the share of the limit used.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ def add_arguments(parser) -> None:
                         help="REGIONSxUAVS sizes (default %(default)s)")
     parser.add_argument("--time-limit", type=float, default=60.0, help="per instance, s (default 60)")
     parser.add_argument("--seed", type=random_seed, default=0, help="grid seed (default 0)")
+    parser.add_argument("--plot", default=None, metavar="FILE",
+                        help="also draw the anytime curves (makespan over the bound against time) into FILE (.png)")
 
 
 def run(args) -> int:
@@ -45,7 +49,8 @@ def run(args) -> int:
         raise OptionError("--time-limit", f"expected positive seconds, got {args.time_limit:g}")
     print(f"scale: best with --time-limit {args.time_limit:g} s, one instance per size, grid seed {args.seed}")
     print(f"{'size':>8} {'build s':>7} {'best s':>7} {'appa':>9} {'best':>9} {'best/appa':>9} {'best/bound':>10} "
-          f"{'iters':>6} {'moves':>6} {'peak MB':>8}")
+          f"{'@10%':>6} {'@50%':>6} {'iters':>6} {'moves':>6} {'peak MB':>8}")
+    curves = {}
     for m, n in parse_sizes(args.sizes):
         started = time.perf_counter()
         spec = InstanceSpec(regions=m, uavs=n)
@@ -56,10 +61,39 @@ def run(args) -> int:
         info = plan.extras["best"]
         start = info["start_makespan_s"]
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        curve = np.array(info.get("anytime") or [[0.0, start], [plan.runtime, plan.makespan]])
+        at = [anytime_at(curve, share * args.time_limit) / plan.makespan for share in (0.1, 0.5)]
+        bound = lower_bound(problem)
+        curves[f"{m}x{n}"] = (curve[:, 0] / args.time_limit, curve[:, 1] / bound)
         print(f"{f'{m}x{n}':>8} {build:>7.1f} {plan.runtime:>7.1f} {start:>9.0f} {plan.makespan:>9.0f} "
-              f"{plan.makespan / start:>9.3f} {plan.makespan / lower_bound(problem):>10.3f} {info['iterations']:>6} "
-              f"{info['moves']:>6} {peak:>8.0f}", flush=True)
+              f"{plan.makespan / start:>9.3f} {plan.makespan / bound:>10.3f} {at[0]:>6.3f} {at[1]:>6.3f} "
+              f"{info['iterations']:>6} {info['moves']:>6} {peak:>8.0f}", flush=True)
+    if args.plot:
+        _plot(curves, args.plot)
+        print(f"wrote {args.plot}")
     return 0
+
+
+def anytime_at(curve: np.ndarray, t: float) -> float:
+    """The best makespan of an anytime ``curve`` ``[k, 2]`` (s, makespan) found by ``t`` s (its first point's
+    before then)."""
+    found = curve[curve[:, 0] <= t]
+    return float(found[-1, 1] if len(found) else curve[0, 1])
+
+
+def _plot(curves: dict, path: str) -> None:
+    """Each size's anytime curve, makespan over the bound (a step line) against the share of the limit used."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 4), dpi=120, layout="constrained")
+    ax = fig.add_subplot()
+    for name, (share, ratio) in curves.items():
+        ax.step(np.r_[share, 1.0], np.r_[ratio, ratio[-1]], where="post", label=name)
+    ax.set_xlabel("share of the time limit")
+    ax.set_ylabel("best makespan / lower bound")
+    ax.set_title("best: anytime curves")
+    ax.legend(title="regions x UAVs")
+    fig.savefig(path)
 
 
 EXPERIMENT = Experiment(summary="best from 50 to 1000 regions: runtime, memory, makespan vs APPA and a bound",
