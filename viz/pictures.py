@@ -221,7 +221,7 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
                                    zorder=3))
         airspace = getattr(scenario, "airspace", None)
         for zone in airspace.zones if airspace is not None else ():
-            margin = zone.polygon.buffer(airspace.zone_margin(zone), join_style="mitre", mitre_limit=4.0)
+            margin = airspace.grown(zone)
             ax.add_patch(PathPatch(_polygon_path(margin), facecolor="none", edgecolor=ZONE_COLOR, linewidth=0.8,
                                    linestyle=(0, (2, 2)), zorder=2))
             ax.add_patch(PathPatch(_polygon_path(zone.polygon), facecolor=ZONE_COLOR, alpha=0.3, hatch="//",

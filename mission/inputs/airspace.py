@@ -115,18 +115,12 @@ def check_airspace(reader: Reader, airspace: Airspace, base: tuple[float, float]
     here = Point(base)
     for uav in uavs:
         for zone in airspace.zones:
-            if airspace.applies(zone, uav.altitude) and zone_grown(airspace, zone).covers(here):
+            if airspace.applies(zone, uav.altitude) and airspace.grown(zone).covers(here):
                 raise reader.fail("base", f"{base[0]:g}, {base[1]:g} is inside no_fly zone {short(zone.id)} or its "
                                           f"{airspace.zone_margin(zone):g} m margin ({uav.id} at "
                                           f"{uav.altitude:g} m could not leave it)")
     if airspace.fence is not None and not airspace.fence.contains(here):
         raise reader.fail("airspace.fence", f"the base {base[0]:g}, {base[1]:g} is outside the fence")
-
-
-def zone_grown(airspace: Airspace, zone: Zone) -> Polygon:
-    from mission.model.airspace import grown
-
-    return grown(zone.polygon, airspace.zone_margin(zone))
 
 
 def cut_regions(reader: Reader, airspace: Airspace, regions: Sequence[Region], uavs: Mapping[str, UAV]
@@ -139,15 +133,17 @@ def cut_regions(reader: Reader, airspace: Airspace, regions: Sequence[Region], u
     for k, region in enumerate(regions):
         altitudes = {uavs[u].altitude for u in region.scan_speed}
         rest, near = region.polygon, []
+        reach = region.polygon.buffer(region_reach(uavs, region))
         for zone in airspace.zones:
             if not any(airspace.applies(zone, a) for a in altitudes):
                 continue
-            taken = rest.intersection(zone_grown(airspace, zone)).area
+            kept_out = airspace.grown(zone)
+            taken = rest.intersection(kept_out).area
             if taken > 0:
-                rest = rest.difference(zone_grown(airspace, zone))
+                rest = rest.difference(kept_out)
                 cuts.append(Cut(region=region.id, zone=zone.id, area_m2=float(taken)))
-            if region.polygon.buffer(region_reach(uavs, region)).intersects(zone_grown(airspace, zone)):
-                near.append(zone_grown(airspace, zone))
+            if reach.intersects(kept_out):
+                near.append(kept_out)
         if airspace.fence is not None:
             taken = rest.difference(airspace.fence).area
             if taken > 0:

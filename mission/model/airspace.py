@@ -78,10 +78,13 @@ class Airspace:
         high = math.inf if zone.ceiling is None else zone.ceiling + margin
         return low <= altitude <= high
 
+    def grown(self, zone: Zone) -> Polygon:
+        """``zone`` grown by its margin (mitred: corners stay corners), local m: what a UAV keeps out of."""
+        return grown(zone.polygon, self.zone_margin(zone))
+
     def keep_out(self, altitude: float) -> tuple[Polygon, ...]:
-        """The zones a UAV at ``altitude`` m keeps out of, each grown by its margin (mitred: corners stay
-        corners), local m."""
-        return tuple(grown(z.polygon, self.zone_margin(z)) for z in self.zones if self.applies(z, altitude))
+        """The zones a UAV at ``altitude`` m keeps out of, each grown by its margin, local m."""
+        return tuple(self.grown(z) for z in self.zones if self.applies(z, altitude))
 
     def outside_fence(self) -> Polygon | None:
         """Everything within 100 km beyond the fence, as a polygon whose hole is the fence (None: no fence)."""
