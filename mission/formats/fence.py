@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from mission.formats.wpl import rows_text
 from mission.model.geodesy import Origin
 
 POLYGON_INCLUSION, POLYGON_EXCLUSION, CIRCLE_INCLUSION, CIRCLE_EXCLUSION = 5001, 5002, 5003, 5004
@@ -84,11 +85,7 @@ def fence_rows(shapes: Sequence[FenceShape]) -> list[tuple]:
 
 def fence_text(shapes: Sequence[FenceShape]) -> str:
     """The QGC WPL 110 text of ``shapes``' fence items (no home row)."""
-    lines = ["QGC WPL 110"]
-    for seq, current, frame, command, params, lat, lon, alt in fence_rows(shapes):
-        p = "\t".join(f"{v:.6f}" for v in params)
-        lines.append(f"{seq}\t{current}\t{frame}\t{command}\t{p}\t{lat:.8f}\t{lon:.8f}\t{alt:.6f}\t1")
-    return "\n".join(lines) + "\n"
+    return rows_text(fence_rows(shapes))
 
 
 def qgc_geofence(shapes: Sequence[FenceShape]) -> dict:

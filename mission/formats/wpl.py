@@ -91,8 +91,14 @@ def wpl_rows(origin: Origin, items: Sequence[MissionItem],
 def wpl_text(origin: Origin, items: Sequence[MissionItem], home: tuple[float, float] = (0.0, 0.0)) -> str:
     """The QGC WPL 110 text of ``items`` (local metres around ``origin``) for a UAV starting at local ``home``
     (the rows of :func:`wpl_rows`, latitude and longitude to 8 decimals)."""
-    lines = ["QGC WPL 110"]
-    for seq, current, frame, command, params, lat, lon, alt in wpl_rows(origin, items, home):
+    return rows_text(wpl_rows(origin, items, home))
+
+
+def rows_text(rows) -> str:
+    """The QGC WPL 110 text of ``rows`` ``(seq, current, frame, command, (p1..p4), lat, lon, alt)``: parameters
+    to 6 decimals, latitude and longitude to 8, every item auto-continue."""
+    lines = [HEADER]
+    for seq, current, frame, command, params, lat, lon, alt in rows:
         p = "\t".join(f"{v:.6f}" for v in params)
         lines.append(f"{seq}\t{current}\t{frame}\t{command}\t{p}\t{lat:.8f}\t{lon:.8f}\t{alt:.6f}\t1")
     return "\n".join(lines) + "\n"
