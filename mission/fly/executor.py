@@ -18,6 +18,7 @@ from functools import partial
 
 from mission.fly import link as ml
 from mission.fly import swap, telemetry
+from mission.fly.geofence import fence_up
 from mission.fly.preflight import VehicleClock, last_text, preflight
 from mission.fly.recovery import Takeovers, hand_out_before_takeoff, recover
 from mission.fly.report import briefing, flight_entry, print_table
@@ -41,10 +42,6 @@ PREFLIGHT_TIMEOUT_S = 90.0
 MIN_WALL_WAIT_S = 5.0
 #: autopilot seconds past its swap time a vehicle whose link was lost in its battery swap may take to answer
 SWAP_MARGIN_S = 300.0
-#: the fence parameters ``fly`` sets where a plan has no-fly zones: the fence on, polygons (and circles) and the
-#: altitude ceiling (``FENCE_TYPE`` bits 4 and 1; ArduPilot's circle around home, bit 2, is not the plan's), RTL on a
-#: breach; ``FENCE_ALT_MAX`` is the airspace's ``max_altitude``
-FENCE_PARAMS = {"FENCE_ENABLE": 1.0, "FENCE_TYPE": 5.0, "FENCE_ACTION": 1.0}
 #: the mode each airframe arms in before AUTO: one a pilot can take over in if AUTO is refused (a plane that
 #: landed from a sortie stands in RTL, which ArduPlane does not arm in)
 ARMING_MODE = {"multirotor": "GUIDED", "fixed_wing": "FBWA", "vtol": "QHOVER"}
@@ -231,35 +228,9 @@ def _upload(run: _Run, v: Vehicle) -> None:
         v.mark_out(f"upload failed: {exc}", run.out)
         return
     print(f"{v.id}: mission of {len(v.rows)} items uploaded and verified", file=run.out)
-    if v.fence and not _fence_up(run, v):
+    if v.fence and not fence_up(run, v):
         return
     v.move(Phase.UPLOADED)
-
-
-def _fence_up(run: _Run, v: Vehicle) -> bool:
-    """Upload and verify ``v``'s geofence, then enable it (:data:`FENCE_PARAMS`, the changes kept in
-    ``v.fence_params``); whether it did (marked out otherwise: it does not fly without the fence it was planned
-    with)."""
-    conn = v.link.conn
-    try:
-        ml.upload_fence_verified(conn, v.fence)
-    except ml.LinkLost:
-        raise
-    except ml.LinkError as exc:
-        v.mark_out(f"fence upload failed: {exc}", run.out)
-        return False
-    wanted = {**FENCE_PARAMS, "FENCE_ALT_MAX": float(run.scenario.airspace.max_altitude)}
-    before = ml.read_params(conn, list(wanted))
-    for name in [*sorted(set(wanted) - {"FENCE_ENABLE"}), "FENCE_ENABLE"]:  # enabled once it is set up
-        if ml.set_param(conn, name, wanted[name]) is None:
-            v.mark_out(f"fence not enabled: {name} could not be set to {wanted[name]:g}", run.out)
-            return False
-        if before.get(name) != wanted[name]:
-            v.fence_params[name] = [before.get(name), wanted[name]]
-    changed = ", ".join(f"{k} {b if b is None else f'{b:g}'} -> {a:g}" for k, (b, a) in v.fence_params.items())
-    print(f"{v.id}: fence of {len(v.fence)} items uploaded and verified, enabled ({changed or 'already so'})",
-          file=run.out)
-    return True
 
 
 def _confirmed(run: _Run, uploaded: list[Vehicle]) -> list[Vehicle]:
@@ -369,7 +340,7 @@ def _monitor(run: _Run, vehicles: Sequence[Vehicle], handled: set[str], on_tick:
 
 def _held(v: Vehicle) -> bool:
     """Whether ``v`` waits on the ground for its start delay (uploaded and confirmed, not armed yet)."""
-    return v.status is Phase.UPLOADED and v.start_delay_s > 0 and not v.link.ever_armed
+    return v.status is Phase.UPLOADED and v.start_delay_s > 0  # arming moves it on, a refusal out
 
 
 def _watched(v: Vehicle, options: Options) -> bool:

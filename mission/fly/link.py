@@ -481,27 +481,16 @@ def read_params(conn, names: Sequence[str], *, timeout_s: float = 3.0) -> dict[s
             msg = wait_for(conn, ["PARAM_VALUE"], until - time.monotonic())
             if msg is None:
                 break
-            name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
-            name = name.rstrip("\x00")
+            name = _param_name(msg)
             if name in wanted:
                 got[name] = float(msg.param_value)
     return got
 
 
-@link_operation
-def upload_fence_verified(conn, rows: Sequence[Row]) -> None:
-    """Upload the fence items ``rows`` (:func:`mission.formats.fence.fence_rows`, mission type FENCE) and download
-    them back; raises :class:`LinkError` on a difference (command, radius or vertex count, position)."""
-    upload_mission(conn, rows, clear=True, mission_type=MISSION_TYPE_FENCE)
-    got = download_mission(conn, mission_type=MISSION_TYPE_FENCE)
-    problems = [] if len(got) == len(rows) else [f"{len(got)} fence items on the vehicle, {len(rows)} sent"]
-    for a, b in zip(rows, got):
-        if a[3] != b[3] or not math.isclose(a[4][0], b[4][0], rel_tol=1e-4, abs_tol=1e-3) \
-                or abs(a[5] - b[5]) > 1.5e-7 or abs(a[6] - b[6]) > 1.5e-7:
-            problems.append(f"fence item {a[0]}: command {b[3]}, param1 {b[4][0]:g} at {b[5]:.7f}, {b[6]:.7f}; "
-                            f"sent {a[3]}, {a[4][0]:g} at {a[5]:.7f}, {a[6]:.7f}")
-    if problems:
-        raise LinkError(f"fence verification failed: {'; '.join(problems[:3])}")
+def _param_name(msg) -> str:
+    """A ``PARAM_VALUE``'s parameter name (bytes or text, NUL-padded)."""
+    name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
+    return name.rstrip("\x00")
 
 
 @link_operation
@@ -515,7 +504,6 @@ def set_param(conn, name: str, value: float, *, timeout_s: float = 2.0, retries:
             msg = wait_for(conn, ["PARAM_VALUE"], deadline - time.monotonic())
             if msg is None:
                 break
-            got = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
-            if got.rstrip("\x00") == name and math.isclose(msg.param_value, value, rel_tol=1e-6, abs_tol=1e-6):
+            if _param_name(msg) == name and math.isclose(msg.param_value, value, rel_tol=1e-6, abs_tol=1e-6):
                 return float(msg.param_value)
     return None
