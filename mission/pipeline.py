@@ -17,7 +17,8 @@ import numpy as np
 import shapely
 
 from mission.errors import MissionError
-from mission.formats.plan_file import PlanAirspace, PlanFile
+from mission.formats.plan_airspace import PlanAirspace
+from mission.formats.plan_file import PlanFile
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
