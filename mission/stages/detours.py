@@ -100,11 +100,10 @@ def routed_items(items: Sequence[MissionItem], home: tuple[float, float],
             target = (item.x, item.y)
         elif item.command == Command.NAV_RETURN_TO_LAUNCH:
             target = (float(home[0]), float(home[1]))
-        if target is not None and item.kind in ROUTED_KINDS and obstacles.blocked(here, target):
+        if target is not None and item.kind in ROUTED_KINDS:
             z = item.z if item.command == Command.NAV_WAYPOINT else _cruise(out, item)
             kind = "return" if item.command == Command.NAV_RETURN_TO_LAUNCH else item.kind
-            for x, y in obstacles.route(here, target)[1:-1]:
-                out.append(MissionItem(Command.NAV_WAYPOINT, float(x), float(y), z, kind=kind))
+            out += detour(obstacles, here, target, z, kind)
         out.append(item)
         if target is not None:
             here = target
@@ -116,13 +115,14 @@ def _cruise(done: Sequence[MissionItem], item: MissionItem) -> float:
     return next((i.z for i in reversed(done) if i.command == Command.NAV_WAYPOINT), item.z)
 
 
-def turn_detour(obstacles: Keepout, here: tuple[float, float], there: tuple[float, float], z: float,
-                region: str) -> list[MissionItem]:
-    """The corner waypoints (``"turn"`` items of ``region`` at ``z`` m) of the shortest way round the zones from
-    ``here`` to ``there`` (local m) inside a pass; none when the straight turn is clear."""
+def detour(obstacles: Keepout, here: tuple[float, float], there: tuple[float, float], z: float, kind: str,
+           region: str | None = None) -> list[MissionItem]:
+    """The corner waypoints (``kind`` items of ``region`` at ``z`` m) of the shortest way round the zones from
+    ``here`` to ``there`` (local m); none when the straight leg is clear (a leg between fields, or a turn inside
+    a pass from one part of a cut field to another)."""
     if not obstacles.blocked(here, there):
         return []
-    return [MissionItem(Command.NAV_WAYPOINT, float(x), float(y), z, kind="turn", region=region)
+    return [MissionItem(Command.NAV_WAYPOINT, float(x), float(y), z, kind=kind, region=region)
             for x, y in obstacles.route(here, there)[1:-1]]
 
 

@@ -23,7 +23,7 @@ import numpy as np
 import shapely
 
 from mission.model.scenario import UAV, Region, Scenario
-from mission.stages.detours import keep_out, routed_items, turn_detour
+from mission.stages.detours import detour, keep_out, routed_items
 from mission.stages.sweeps import (
     CoverageTime,
     Sweeps,
@@ -334,7 +334,7 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe |
             legs.append(start)
         for point in legs:
             if obstacles is not None:
-                items += turn_detour(obstacles, _last_point(items), _point(point), z, region.id)
+                items += detour(obstacles, _last_point(items), _point(point), z, "turn", region.id)
             items.append(MissionItem(Command.NAV_WAYPOINT, *_point(point), z, kind="turn", region=region.id))
         items.append(MissionItem(Command.NAV_WAYPOINT, *_point(end), z, kind="sweep", region=region.id))
     leave = _point(lines[-1, 1])
