@@ -24,6 +24,8 @@ from sim.items import Command, MissionItem
 
 FRAME_GLOBAL = 0
 FRAME_GLOBAL_RELATIVE_ALT = 3
+#: ``MAV_FRAME_GLOBAL_TERRAIN_ALT``: altitude above the ground under the waypoint (ArduPilot's terrain database)
+FRAME_GLOBAL_TERRAIN_ALT = 10
 FRAME_GLOBAL_TERRAIN_ALT = 10
 _POSITIONLESS = {Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.NAV_RETURN_TO_LAUNCH}
 HEADER = "QGC WPL 110"
@@ -65,16 +67,21 @@ class WaypointFile:
     rows: tuple[WaypointRow, ...] = ()
 
 
-def wpl_rows(origin: Origin, items: Sequence[MissionItem],
-             home: tuple[float, float] = (0.0, 0.0)) -> list[tuple[int, int, int, int, tuple, float, float, float]]:
+def wpl_rows(origin: Origin, items: Sequence[MissionItem], home: tuple[float, float] = (0.0, 0.0), *,
+             terrain=None, terrain_frame: bool = False) -> list[tuple[int, int, int, int, tuple, float, float, float]]:
     """The rows of the QGC WPL 110 file of ``items`` (local metres around ``origin``) for a UAV starting at local
     ``home``: ``(seq, current, frame, command, (p1, p2, p3, p4), lat deg, lon deg, alt m)``, row 0 home
     (absolute altitude). They are what the file holds and what :mod:`mission.fly.link` uploads.
 
     Take-off (NAV_TAKEOFF, NAV_VTOL_TAKEOFF) is written without a position (the autopilot climbs where it
-    stands, a fixed wing along its heading), as Mission Planner does.
+    stands, a fixed wing along its heading), as Mission Planner does. Altitudes are relative to home (frame 3),
+    or, over a ``terrain`` (:class:`mission.model.terrain.Terrain`), above mean sea level (frame 0, home at the
+    ground under the base, as QGroundControl's "calc above terrain" writes them) or, with ``terrain_frame``,
+    above the ground under each waypoint (frame 10, ArduPilot's terrain frame); take-off stays relative.
     """
     home_lat, home_lon, home_alt = (float(v) for v in origin.to_geodetic(home[0], home[1], 0.0))
+    if terrain is not None:
+        home_alt = float(terrain.base_amsl)
     rows = [(0, 1, FRAME_GLOBAL, int(Command.NAV_WAYPOINT), (0.0, 0.0, 0.0, 0.0), home_lat, home_lon, home_alt)]
     for seq, item in enumerate(items, start=1):
         if item.command in _POSITIONLESS or item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
@@ -83,7 +90,12 @@ def wpl_rows(origin: Origin, items: Sequence[MissionItem],
             lat, lon, _ = origin.to_geodetic(item.x, item.y, 0.0)
         z = 0.0 if item.command in (Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.DO_LAND_START) \
             else item.z
-        rows.append((seq, 0, FRAME_GLOBAL_RELATIVE_ALT, int(item.command), tuple(float(v) for v in item.params),
+        frame = FRAME_GLOBAL_RELATIVE_ALT
+        if terrain is not None and item.is_nav and item.command not in _POSITIONLESS and (lat, lon) != (0.0, 0.0):
+            frame, z = FRAME_GLOBAL, home_alt + z
+            if terrain_frame:
+                frame, z = FRAME_GLOBAL_TERRAIN_ALT, z - float(terrain.height(item.x, item.y))
+        rows.append((seq, 0, frame, int(item.command), tuple(float(v) for v in item.params),
                      float(lat), float(lon), float(z)))
     return rows
 

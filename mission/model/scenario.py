@@ -137,11 +137,15 @@ class Scenario:
     airspace: object | None = None
     """The no-fly zones and limits (:class:`mission.model.airspace.Airspace`), None without ``no_fly`` and
     ``airspace`` (the regions are those the zones left)."""
+    terrain: object | None = None
+    """The ground under the survey (:class:`mission.model.terrain.Terrain`: its elevation model and the
+    ``terrain:`` settings), None over a flat world (every altitude above the base)."""
 
     @property
     def files(self) -> tuple[Path, ...]:
         """The files the scenario was read from (its YAML, its regions GeoJSON or KML): no output replaces them."""
-        return tuple(p for p in (self.source, self.geojson, self.kml) if p is not None)
+        dem = self.terrain.source if self.terrain is not None else None
+        return tuple(p for p in (self.source, self.geojson, self.kml, dem) if p is not None)
 
     @property
     def sorties(self) -> bool:
