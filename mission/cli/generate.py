@@ -1,9 +1,11 @@
-"""``python -m mission generate``: write a random scenario to stdout."""
+"""``python -m mission generate``: write a random scenario to stdout, or with ``--out`` to a file (with
+``--terrain``, beside its synthetic elevation model)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from mission.cli.options import finite, seed, uninterrupted
 from mission.errors import MissionError, OptionError, ScenarioError
@@ -53,9 +55,26 @@ def add_generate_parser(verbs) -> None:
     p.add_argument("--origin", type=geodetic, default=None, metavar="LAT,LON[,ALT]",
                    help="the geodetic position of the local frame's (0, 0): degrees and metres above the ellipsoid; "
                         "with it, plans of the scenario export autopilot files (default: none)")
+    p.add_argument("--out", type=scenario_path, default=None, metavar="FILE.yaml",
+                   help="write the scenario to this file instead of stdout (its folder is created; a file there is "
+                        "replaced only if this tool wrote it, and the folder's manifest records what it wrote)")
+    p.add_argument("--terrain", action="store_true",
+                   help="with --out FILE.yaml and --origin: also write a synthetic hilly elevation model FILE.tif "
+                        "beside it (GeoTIFF, EPSG:4326, 10 m samples, rolling hills of about 80 m on a 1-3 %% "
+                        "regional slope, no slope over 20 %%, the ground at (0, 0) at the origin's ALT, covering "
+                        "every region and the base with 500 m to spare) and put terrain: {dem: FILE.tif, follow: "
+                        "true} into the scenario; without --origin it is refused (the hills need a place)")
     p.add_argument("--name", default=None,
                    help="scenario name (default gen-m<M>-n<N>-s<SEED>, with --shapes fields-m<M>-n<N>-s<SEED>)")
     p.set_defaults(run=run_generate)
+
+
+def scenario_path(text: str) -> Path:
+    """``--out``: a scenario file name ending in ``.yaml`` or ``.yml``."""
+    path = Path(text)
+    if path.suffix.lower() not in (".yaml", ".yml") or not path.stem:
+        raise argparse.ArgumentTypeError(f"expected a FILE.yaml or FILE.yml, got {text!r}")
+    return path
 
 
 def geodetic(text: str) -> tuple[float, float, float]:
@@ -91,6 +110,12 @@ def run_generate(args) -> int:
                 raise OptionError("generate", f"{option}: only with --shapes")
     elif args.area_ratio is not None:
         raise OptionError("generate", "--area-ratio: with --shapes the field areas come from --area-range")
+    if args.terrain and args.out is None:
+        raise OptionError("generate", "--terrain: needs --out FILE.yaml (the elevation model is written beside it)")
+    if args.terrain and args.origin is None:
+        raise OptionError("generate", "--terrain: needs --origin LAT,LON[,ALT] (where the hills lie, and the "
+                                      "ground's height at (0, 0))")
+    dem = f"{args.out.stem}.tif" if args.terrain else None
     defaults = InstanceSpec(regions=1, uavs=1)
     try:  # the options checked together (counts, ranges)
         check_counts(args.regions, args.uavs)
@@ -111,18 +136,59 @@ def run_generate(args) -> int:
     try:
         if fields is not None:
             name = args.name or f"fields-m{args.regions}-n{args.uavs}-s{args.seed}"
-            text = field_scenario_yaml(spec, fields, rng, name, args.origin)
+            text = field_scenario_yaml(spec, fields, rng, name, args.origin, terrain=dem)
         else:
             name = args.name or f"gen-m{args.regions}-n{args.uavs}-s{args.seed}"
-            text = scenario_yaml(random_instance(spec, rng), name, args.origin)
+            text = scenario_yaml(random_instance(spec, rng), name, args.origin, terrain=dem)
     except GenerateError as exc:  # no room for the fields
         raise OptionError("generate", str(exc)) from None
     if len(text.encode()) > MAX_INPUT_BYTES:
         raise MissionError(f"generate: --regions: the scenario would be {len(text.encode()) / 1e6:.1f} MB, larger "
                            f"than the {MAX_INPUT_BYTES / 1e6:g} MB a scenario file may be (fewer regions or UAVs)")
+    document = load_yaml(text, "<generated>")
+    if dem is not None:  # the DEM is not written yet: the rest is checked here, the DEM is read back below
+        document = {k: v for k, v in document.items() if k != "terrain"}
     try:  # what is written is what `plan` reads
-        parse_scenario(load_yaml(text, "<generated>"), f"{name}.yaml")
+        scenario = parse_scenario(document, f"{name}.yaml")
     except ScenarioError as exc:
         raise OptionError("generate", f"these options give a scenario `plan` would refuse: {exc}") from None
-    sys.stdout.write(text)
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    write_scenario(args.out, text, dem, scenario, args.origin, args.seed)
     return 0
+
+
+def write_scenario(out: Path, text: str, dem: str | None, scenario, origin, seed: int) -> None:
+    """Write ``text`` to ``out`` and, with ``dem``, the synthetic DEM over ``scenario`` (read back and checked to
+    cover every region and the base) beside it: staged and renamed into place together, recorded in the
+    folder's manifest; nothing is written if any of it fails."""
+    from mission.formats.output import no_file, refuse_foreign, staged_directory, write_checked
+
+    folder = out.parent
+    names = [out.name] + ([dem] if dem is not None else [])
+    refuse_foreign(folder, names)  # before the DEM's work
+    grid = None
+    if dem is not None:
+        from mission.inputs.generate import terrain_grid
+
+        grid = terrain_grid(scenario, origin, seed)
+    with staged_directory(folder, replaces=no_file) as staging:
+        write_checked(staging / out.name, text.encode("utf-8"))
+        if grid is not None:
+            check_dem(staging / dem, grid, scenario, origin)
+
+
+def check_dem(path: Path, grid, scenario, origin) -> None:
+    """Write ``grid`` to ``path`` and read it back: it must give a height at every region vertex and the base."""
+    import numpy as np
+
+    from mission.inputs.dem import read_dem, write_geotiff
+    from mission.model.geodesy import Origin
+    from mission.model.terrain import Terrain
+
+    write_geotiff(path, grid)
+    terrain = Terrain(read_dem(path), Origin(*origin))
+    points = np.array([scenario.base] + [xy for r in scenario.regions for xy in r.polygon.exterior.coords])
+    if not np.isfinite(terrain.height(points[:, 0], points[:, 1])).all():
+        raise MissionError(f"generate: {path.name}: the elevation model does not cover the scenario (a bug)")

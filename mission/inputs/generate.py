@@ -15,7 +15,10 @@ from shapely.geometry import Point, Polygon
 from mission.inputs.scenario_file import Outline, document_yaml
 from mission.inputs.shapes import KINDS, field
 from mission.model.choices import FIELD_AREA_RANGE, FIELD_GAP
+from mission.model.geodesy import Origin
 from mission.model.limits import MAX_INPUT_BYTES, MAX_REGIONS, MAX_UAVS, MIN_SPEED
+from mission.model.scenario import Scenario
+from mission.model.terrain import Grid
 from planner.instances import Instance, InstanceSpec, random_instance
 
 #: the fewest bytes one drag entry (``U1: 0.9, ``) takes in a written scenario
@@ -32,6 +35,9 @@ PLACEMENT_TRIES = 500
 DECIMALS = 2
 #: a YAML line width no outline reaches
 ONE_LINE = 1 << 30
+#: ``generate --terrain``: the typical height of a hill of the synthetic DEM, m, and its sample spacing, m
+TERRAIN_RELIEF = 80.0
+TERRAIN_SPACING = 10.0
 
 
 class GenerateError(ValueError):
@@ -93,15 +99,45 @@ def with_origin(document: dict, origin: tuple[float, float, float] | None) -> di
     return {**name, "origin": {"lat": lat, "lon": lon, "alt": alt}, **rest}
 
 
-def scenario_yaml(instance: Instance, name: str, origin: tuple[float, float, float] | None = None) -> str:
-    """The YAML text of ``scenario_document(instance, name)``, with ``origin`` (lat, lon degrees, alt m) if given."""
-    return document_yaml(with_origin(scenario_document(instance, name), origin))
+def with_terrain(document: dict, dem: str | None) -> dict:
+    """``document`` with ``terrain: {dem: <dem>, follow: true}`` after its origin (the DEM's file name, beside the
+    scenario); unchanged for None."""
+    if dem is None:
+        return document
+    head = {k: v for k, v in document.items() if k in ("name", "origin")}
+    rest = {k: v for k, v in document.items() if k not in head}
+    return {**head, "terrain": {"dem": dem, "follow": True}, **rest}
+
+
+def scenario_yaml(instance: Instance, name: str, origin: tuple[float, float, float] | None = None, *,
+                  terrain: str | None = None) -> str:
+    """The YAML text of ``scenario_document(instance, name)``, with ``origin`` (lat, lon degrees, alt m) and a
+    ``terrain:`` of the DEM file ``terrain`` if given."""
+    return document_yaml(with_terrain(with_origin(scenario_document(instance, name), origin), terrain))
 
 
 def field_scenario_yaml(spec: InstanceSpec, fields: FieldSpec, rng: np.random.Generator, name: str,
-                        origin: tuple[float, float, float] | None = None) -> str:
-    """The YAML text of :func:`field_scenario_document` (with ``origin`` if given), each outline on one line."""
-    return document_yaml(with_origin(field_scenario_document(spec, fields, rng, name), origin), width=ONE_LINE)
+                        origin: tuple[float, float, float] | None = None, *, terrain: str | None = None) -> str:
+    """The YAML text of :func:`field_scenario_document` (with ``origin`` and a ``terrain:`` of the DEM file
+    ``terrain`` if given), each outline on one line."""
+    document = with_terrain(with_origin(field_scenario_document(spec, fields, rng, name), origin), terrain)
+    return document_yaml(document, width=ONE_LINE)
+
+
+def scenario_extent(scenario: Scenario) -> tuple[float, float, float, float]:
+    """``(xmin, ymin, xmax, ymax)`` local m of every region and the base: what a generated DEM must cover."""
+    boxes = np.array([r.polygon.bounds for r in scenario.regions] + [(*scenario.base, *scenario.base)], float)
+    return (float(boxes[:, 0].min()), float(boxes[:, 1].min()), float(boxes[:, 2].max()), float(boxes[:, 3].max()))
+
+
+def terrain_grid(scenario: Scenario, origin: tuple[float, float, float], seed: int) -> Grid:
+    """The synthetic hilly DEM (:func:`mission.inputs.dem.synthetic_dem`, EPSG:4326, at about
+    :data:`TERRAIN_SPACING` m with :data:`TERRAIN_RELIEF` m hills) of ``generate --terrain`` over the scenario's
+    regions and base, the ground at (0, 0) at the origin's ``alt`` m."""
+    from mission.inputs.dem import synthetic_dem
+
+    return synthetic_dem(Origin(*origin), scenario_extent(scenario), seed=seed, relief=TERRAIN_RELIEF,
+                         spacing=TERRAIN_SPACING)
 
 
 @dataclass(frozen=True)
