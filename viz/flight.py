@@ -22,6 +22,7 @@ import rerun.blueprint as rrb
 from mission.errors import OutputError
 from mission.formats.flight_file import FlightFile, as_flight_file
 from mission.formats.plan_file import PlanFile
+from viz import terrain as draped
 from viz.recording import APPLICATION_ID
 from viz.scene import SUMMARY, WORLD, entity, log_scene
 
@@ -39,15 +40,18 @@ FLUSH_WALL_S = 0.5
 #: and segments of the trail and the ground footprint
 HELD = ("t", "xyz", "label", "speed", "trail_t", "trail", "ground_t", "ground")
 SPEED = "flight/speed"
+#: over a terrain: each vehicle's flown height above the ground, m, one entity per UAV under it
+HEIGHT_ABOVE_GROUND = "flight/height_above_ground"
 #: wall seconds the recording may take to be flushed and closed before it is reported incomplete
 CLOSE_TIMEOUT_S = 60.0
 FLIGHT_SUMMARY = "flight_summary"
 
 
-def flight_blueprint(uav_ids: Sequence[str]) -> rrb.Blueprint:
+def flight_blueprint(uav_ids: Sequence[str], *, terrain: bool = False) -> rrb.Blueprint:
     """The flight's layout, as the plan's (:func:`viz.blueprint.default_blueprint`): the 3D scene with the plan
-    and the flown tracks large, the vehicles' speeds over the whole flight beside it, and the flight's and the
-    plan's summaries and the events in tabs below. The time panel follows the telemetry as it arrives."""
+    and the flown tracks large, the vehicles' speeds over the whole flight beside it (with ``terrain``, their
+    heights above the ground under it), and the flight's and the plan's summaries and the events in tabs below.
+    The time panel follows the telemetry as it arrives."""
     so_far = rrb.VisibleTimeRanges(timeline=TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
                                    end=rrb.TimeRangeBoundary.cursor_relative())
     whole = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
@@ -56,6 +60,9 @@ def flight_blueprint(uav_ids: Sequence[str]) -> rrb.Blueprint:
                               overrides={f"{FLOWN}/{entity(uid)}/{part}": so_far
                                          for uid in uav_ids for part in ("trail", "footprint")})
     speeds = rrb.TimeSeriesView(origin=SPEED, name="flown speed (m/s)", time_ranges=whole)
+    if terrain:
+        speeds = rrb.Vertical(speeds, rrb.TimeSeriesView(origin=HEIGHT_ABOVE_GROUND, name="height above ground (m)",
+                                                         time_ranges=whole))
     tabs = rrb.Tabs(rrb.TextDocumentView(origin=FLIGHT_SUMMARY, name="flight summary"),
                     rrb.TextLogView(origin=EVENTS, name="events"),
                     rrb.TextDocumentView(origin=SUMMARY, name="plan summary"))
@@ -74,7 +81,9 @@ class FlightRecorder:
         #: why the file is not a complete recording (an :class:`OutputError`), once :meth:`finish` checked it
         self.problem: OutputError | None = None
         self.rec = rr.RecordingStream(APPLICATION_ID, send_properties=True)
-        blueprint = flight_blueprint([u.id for u in scenario.uavs])
+        #: the ground under the flight (a :class:`mission.model.terrain.Terrain`), or None over a flat world
+        self.terrain = getattr(scenario, "terrain", None)
+        blueprint = flight_blueprint([u.id for u in scenario.uavs], terrain=self.terrain is not None)
         try:
             if spawn:
                 self.rec.spawn(connect=False)
@@ -130,18 +139,29 @@ class FlightRecorder:
             self.flush()
 
     def flush(self) -> None:
-        """Send the held samples: each vehicle's positions, trail and footprint segments and speeds as columns
-        on the flight timeline (one call per entity, not one per sample)."""
+        """Send the held samples: each vehicle's positions, trail and footprint segments and speeds (over a
+        terrain, its heights above the ground, and its footprint on the ground) as columns on the flight
+        timeline (one call per entity, not one per sample)."""
         self.sent_wall = time.monotonic()
         for uav, held in self.held.items():
             path = f"{FLOWN}/{entity(uav)}"
             if held["t"]:
                 self._send(path, held["t"], rr.Points3D.columns(positions=held["xyz"], labels=held["label"]))
                 self._send(f"{SPEED}/{entity(uav)}", held["t"], rr.Scalars.columns(scalars=held["speed"]))
+                if self.terrain is not None:
+                    xyz = np.asarray(held["xyz"], float)
+                    height = self.terrain.above_ground(xyz[:, 0], xyz[:, 1], xyz[:, 2])
+                    self._send(f"{HEIGHT_ABOVE_GROUND}/{entity(uav)}", held["t"],
+                               rr.Scalars.columns(scalars=np.asarray(height, float)))
             if held["trail_t"]:
                 self._send(f"{path}/trail", held["trail_t"], rr.LineStrips3D.columns(strips=held["trail"]))
             if held["ground_t"]:
-                self._send(f"{path}/footprint", held["ground_t"], rr.LineStrips3D.columns(strips=held["ground"]))
+                ground = held["ground"]
+                if self.terrain is not None:
+                    ground = np.asarray(ground, float)
+                    ground[..., 2] = draped.ground_z(self.terrain, ground[..., 0], ground[..., 1]) \
+                        + draped.SWATH_LIFT_M
+                self._send(f"{path}/footprint", held["ground_t"], rr.LineStrips3D.columns(strips=ground))
             for values in held.values():
                 values.clear()
 

@@ -200,8 +200,9 @@ def _uav_label(entry: UAVPlan, sim_finish: Mapping[str, float]) -> str:
 def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequence, sim_result=None) -> Figure:
     """The map: every field filled in the colour of the UAV that scans it, with its planned sweeps; each
     route's transits with arrows; the base; a scale bar and a north arrow (local grid north, +y); and a
-    legend naming each UAV with its fields and finish times (model and, if simulated, simulated). ``plan`` is a
-    :class:`PlanFile` or its ``plan.json`` document."""
+    legend naming each UAV with its fields and finish times (model and, if simulated, simulated). Over a
+    terrain the ground is drawn under it all, lightly (height bands, labelled contours and a colour bar in
+    m AMSL). ``plan`` is a :class:`PlanFile` or its ``plan.json`` document."""
     from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
     plan = as_plan_file(plan)
@@ -260,6 +261,8 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         ax.autoscale_view()
         ax.margins(0.06)
         x0, x1 = ax.get_xlim()
+        if getattr(scenario, "terrain", None) is not None:
+            _draw_ground(fig, ax, scenario.terrain)
         length = _nice_length(x1 - x0)
         ax.add_artist(AnchoredSizeBar(ax.transData, length, f"{length:g} m", loc="lower left", pad=0.6,
                                       sep=4, frameon=True, size_vertical=(x1 - x0) / 300))
@@ -284,6 +287,18 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         fig.legend(handles=handles, loc="outside lower center", title="UAVs (finish times)", frameon=False, ncol=2,
                    alignment="left")
     return fig
+
+
+def _draw_ground(fig: Figure, ax, terrain) -> None:
+    """The terrain's height bands and contours (:mod:`viz.relief`) over the map's current limits, which stay."""
+    from viz.relief import draw_relief, relief_colorbar
+
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    bands = draw_relief(ax, terrain, (x0, y0, x1, y1))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    if bands is not None:
+        relief_colorbar(fig, ax, bands)
 
 
 def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=None,

@@ -54,8 +54,9 @@ def write_recording(path: str | Path, scenario: Scenario, plan: PlanFile | Mappi
         duration = max([float(sim_result.makespan_s)] + [float(f.track.t[-1]) for f in sim_result.flights
                                                          if len(f.track.t)])
     stream = rec.binary_stream()  # encoded in memory and written here, so that every write is checked
-    rec.send_blueprint(default_blueprint([u.id for u in scenario.uavs], duration), make_active=False,
-                       make_default=True)
+    rec.send_blueprint(default_blueprint([u.id for u in scenario.uavs], duration,
+                                         terrain=getattr(scenario, "terrain", None) is not None),
+                       make_active=False, make_default=True)
     rec.send_recording_name(f"{scenario.name} ({plan.planner})")
     colors = log_scene(rec, scenario, plan, missions, sim_result)
     if sim_result is not None:

@@ -16,6 +16,7 @@ from shapely.geometry import Polygon
 from mission.formats.plan_file import PlanFile, as_plan_file
 from mission.model.scenario import Scenario
 from sim.items import Command
+from viz import terrain as draped
 
 WORLD = "world"
 BASE = f"{WORLD}/base"
@@ -68,27 +69,39 @@ def triangulate(polygon: Polygon) -> tuple[np.ndarray, np.ndarray]:
 
 
 def log_regions(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Mapping,
-                colors: Mapping[str, np.ndarray]) -> None:
+                colors: Mapping[str, np.ndarray], ground=None) -> None:
     """Each region on the ground: a filled semi-transparent mesh and an outline labelled with its id.
 
-    Both take the colour of the UAV that scans the region (grey if none does).
+    Both take the colour of the UAV that scans the region (grey if none does). Over a terrain (``ground``: the
+    :class:`viz.terrain.GroundGrid` the ground mesh was sampled on) they are draped on the ground: outlines
+    cut at its sample spacing, fills at it or coarser (:func:`viz.terrain.drape_step`).
     """
     owner = assigned_uav(plan)
+    terrain = scenario.terrain if ground is not None else None
+    if terrain is not None:
+        step = draped.drape_step([region.polygon for region in scenario.regions], ground.step)
     for region in scenario.regions:
         color = colors.get(owner.get(region.id), UNASSIGNED)
         path = region_entity(region.id)
-        vertices, triangles = triangulate(region.polygon)
+        rings = [region.polygon.exterior, *region.polygon.interiors]
+        cx, cy = region.center
+        if terrain is None:
+            vertices, triangles = triangulate(region.polygon)
+            vertices = np.c_[vertices, np.zeros(len(vertices))]
+            strips = [np.c_[np.asarray(ring.coords), np.full(len(ring.coords), OUTLINE_LIFT_M)] for ring in rings]
+            label_z = OUTLINE_LIFT_M
+        else:
+            vertices, triangles = draped.drape_polygon(terrain, region.polygon, step)
+            strips = [draped.drape_ring(terrain, ring.coords, ground.step) for ring in rings]
+            label_z = float(draped.ground_z(terrain, cx, cy)) + draped.OUTLINE_LIFT_M
         fill = np.array([*color[:3], FILL_ALPHA], dtype=np.uint8)
-        rec.log(f"{path}/fill", rr.Mesh3D(vertex_positions=np.c_[vertices, np.zeros(len(vertices))],
+        rec.log(f"{path}/fill", rr.Mesh3D(vertex_positions=vertices,
                                           vertex_normals=np.tile([0.0, 0.0, 1.0], (len(vertices), 1)),
                                           triangle_indices=triangles, albedo_factor=fill), static=True)
-        rings = [region.polygon.exterior, *region.polygon.interiors]
-        strips = [np.c_[np.asarray(ring.coords), np.full(len(ring.coords), OUTLINE_LIFT_M)] for ring in rings]
         label = f"{region.id} ({owner.get(region.id, 'unassigned')})"
         rec.log(f"{path}/outline", rr.LineStrips3D(strips, colors=color, radii=rr.Radius.ui_points(1.5)),
                 static=True)
-        cx, cy = region.center
-        rec.log(f"{path}/label", rr.Points3D([[cx, cy, OUTLINE_LIFT_M]], colors=color, labels=label,
+        rec.log(f"{path}/label", rr.Points3D([[cx, cy, label_z]], colors=color, labels=label,
                                              radii=rr.Radius.ui_points(2.0), show_labels=True), static=True)
 
 
@@ -265,16 +278,22 @@ def log_summary(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Ma
                                      media_type=rr.MediaType.MARKDOWN), static=True)
 
 
-def log_footprints(rec: rr.RecordingStream, missions: Sequence, colors: Mapping[str, np.ndarray]) -> None:
+def log_footprints(rec: rr.RecordingStream, missions: Sequence, colors: Mapping[str, np.ndarray],
+                   terrain=None) -> None:
     """The ground footprints of the photos of every UAV with a camera survey (outlines just above the ground,
-    so the overlap between neighbouring photos and lines shows)."""
+    so the overlap between neighbouring photos and lines shows; over a ``terrain``, each corner on it)."""
     from mission.stages.photos import pass_footprints
 
     for mission in missions:
         rectangles = [c for corners in pass_footprints(mission).values() for c in corners]
         if not rectangles:
             continue
-        strips = [np.c_[np.vstack([c, c[:1]]), np.full(5, FOOTPRINT_LIFT_M)] for c in rectangles]
+        if terrain is None:
+            strips = [np.c_[np.vstack([c, c[:1]]), np.full(5, FOOTPRINT_LIFT_M)] for c in rectangles]
+        else:
+            rings = np.array([np.vstack([c, c[:1]]) for c in rectangles], dtype=float)
+            z = draped.ground_z(terrain, rings[..., 0], rings[..., 1]) + draped.FOOTPRINT_LIFT_M
+            strips = list(np.concatenate([rings, z[..., None]], axis=-1))
         rec.log(f"{WORLD}/plan/{entity(mission.uav.id)}/footprints",
                 rr.LineStrips3D(strips, colors=np.r_[colors[mission.uav.id][:3], 90], radii=rr.Radius.ui_points(0.5)),
                 static=True)
@@ -283,14 +302,20 @@ def log_footprints(rec: rr.RecordingStream, missions: Sequence, colors: Mapping[
 def log_scene(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Mapping, missions: Sequence,
               sim_result=None) -> dict[str, np.ndarray]:
     """Log the whole static scene of ``plan`` (a :class:`PlanFile`, or its ``plan.json`` document); returns the
-    UAV colours used, for the timeline."""
+    UAV colours used, for the timeline. Over a terrain the ground is a shaded mesh (:mod:`viz.terrain`) under
+    the fields, base, planned paths and simulated tracks, and the fields lie on it."""
     plan = as_plan_file(plan)
     colors = uav_colors([u.id for u in scenario.uavs])
+    terrain = getattr(scenario, "terrain", None)
     rec.log(WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    ground = None
+    if terrain is not None:
+        tracks = [f.track for f in sim_result.flights] if sim_result is not None else []
+        ground = draped.log_ground(rec, terrain, draped.extent(draped.scene_points(scenario, missions, tracks)))
     log_base(rec, scenario, labelled=sim_result is None)
-    log_regions(rec, scenario, plan, colors)
+    log_regions(rec, scenario, plan, colors, ground)
     log_airspace(rec, scenario)
     log_planned_paths(rec, missions, colors)
-    log_footprints(rec, missions, colors)
+    log_footprints(rec, missions, colors, terrain)
     log_summary(rec, scenario, plan, sim_result)
     return colors

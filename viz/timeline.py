@@ -16,12 +16,15 @@ import rerun as rr
 
 from mission.model.scenario import Scenario
 from sim import COVERAGE_MIN
+from viz import terrain as draped
 from viz.scene import BASE, entity, uav_entity
 
 TIMELINE = "sim_time"
 PLOTS = "plots"
 STATES = "states"
 EVENTS = "events"
+#: over a terrain: the height above the ground of every UAV, m, one series per UAV
+HEIGHT_ABOVE_GROUND = f"{PLOTS}/height_above_ground"
 GROUND = BASE
 DEFAULT_RATE_HZ = 2.0
 MAX_SAMPLES = 20_000
@@ -147,9 +150,9 @@ def resample(track, covered: np.ndarray, rate_hz: float = DEFAULT_RATE_HZ,
 
 
 def log_uav(rec: rr.RecordingStream, flight, uav, color: np.ndarray, region_area: Mapping[str, float],
-            coverage: Mapping[str, float], rate_hz: float = DEFAULT_RATE_HZ) -> Samples:
-    """Log one UAV's flight in 3D (point labelled with its state, trail, camera swath painted on the ground)
-    and its state lane.
+            coverage: Mapping[str, float], rate_hz: float = DEFAULT_RATE_HZ, terrain=None) -> Samples:
+    """Log one UAV's flight in 3D (point labelled with its state, trail, camera swath painted on the ground, on
+    the ``terrain`` if there is one) and its state lane.
 
     Returns the resampled track, whose speed and covered area the fleet plots use.
     """
@@ -183,7 +186,10 @@ def log_uav(rec: rr.RecordingStream, flight, uav, color: np.ndarray, region_area
     swept = scanning & np.r_[False, scanning[:-1]]
     if swept.any():
         ground = segments[swept].copy()
-        ground[..., 2] = SWATH_LIFT_M
+        if terrain is None:
+            ground[..., 2] = SWATH_LIFT_M
+        else:
+            ground[..., 2] = draped.ground_z(terrain, ground[..., 0], ground[..., 1]) + draped.SWATH_LIFT_M
         rec.log(f"{path}/swath", rr.LineStrips3D.from_fields(colors=color, radii=uav.scan_width / 2), static=True)
         rec.send_columns(f"{path}/swath", indexes=[rr.TimeColumn(TIMELINE, duration=samples.t[keep][swept])],
                          columns=rr.LineStrips3D.columns(strips=ground))
@@ -258,7 +264,9 @@ def log_timeline(rec: rr.RecordingStream, scenario: Scenario, sim_result, colors
 
     The plots share one regular grid over the whole mission at half the track rate (a plot spans the whole
     mission, so a sample a second is plenty), one series per UAV in a single entity
-    (``plots/speed``, ``plots/coverage``; coverage adds the fleet total), which keeps the file small.
+    (``plots/speed``, ``plots/coverage``; coverage adds the fleet total), which keeps the file small. Over a
+    terrain, ``plots/height_above_ground`` adds each UAV's height above the ground (m, NaN where the model has
+    none), from its track's position at each grid time.
     """
     region_area = {r.id: r.area for r in scenario.regions}
     total_area = sum(region_area.values())
@@ -266,8 +274,9 @@ def log_timeline(rec: rr.RecordingStream, scenario: Scenario, sim_result, colors
     log_events(rec, sim_result)
     flights = [f for f in sim_result.flights if len(f.track.t)]
     uavs = {u.id: u for u in scenario.uavs}
-    flown: Sequence[Samples] = [log_uav(rec, f, uavs[f.uav], colors[f.uav], region_area, coverage, rate_hz)
-                                for f in flights]
+    terrain = getattr(scenario, "terrain", None)
+    flown: Sequence[Samples] = [log_uav(rec, f, uavs[f.uav], colors[f.uav], region_area, coverage, rate_hz,
+                                        terrain) for f in flights]
     log_ground_labels(rec, flights)
     if not flown:
         return
@@ -288,3 +297,8 @@ def log_timeline(rec: rr.RecordingStream, scenario: Scenario, sim_result, colors
                                                 widths=[*([1.5] * len(names)), 3.0]), static=True)
     rec.send_columns(f"{PLOTS}/coverage", indexes=time, columns=rr.Scalars.columns(scalars=share).partition(
         np.full(len(grid), len(names) + 1)))
+    if terrain is not None:
+        height = np.column_stack([draped.above_ground(terrain, f.track, grid) for f in flights])
+        rec.log(HEIGHT_ABOVE_GROUND, rr.SeriesLines(colors=palette, names=names), static=True)
+        rec.send_columns(HEIGHT_ABOVE_GROUND, indexes=time, columns=rr.Scalars.columns(scalars=height).partition(
+            np.full(len(grid), len(names))))
