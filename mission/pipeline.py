@@ -19,6 +19,7 @@ import shapely
 from mission.errors import MissionError
 from mission.formats.plan_airspace import PlanAirspace
 from mission.formats.plan_file import PlanFile
+from mission.formats.plan_terrain import PlanTerrain
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
@@ -89,7 +90,7 @@ class MissionResult:
 def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "flight", objective: str | None = None,
                  seed: int = 0, time_limit: float | None = None, params: Mapping | Any | None = None,
                  sweep_angle: float | None = None, simulate: bool = True,
-                 rounds: int = DEFAULT_ROUNDS) -> MissionResult:
+                 rounds: int = DEFAULT_ROUNDS, terrain_frame: bool = False) -> MissionResult:
     """Plan ``scenario`` and build, and by default simulate, its missions.
 
     Parameters
@@ -108,7 +109,12 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         fly the missions through the simulator and add the ``sim`` block to the document.
     rounds
         at most this many plan-and-correct rounds with flight-time costs.
+    terrain_frame
+        over a terrain, the mission files give altitudes above the ground (frame 10), not AMSL (recorded in
+        ``plan.json``'s ``terrain`` block).
     """
+    if terrain_frame and scenario.terrain is None:
+        raise MissionError("--terrain-frame: the scenario has no terrain: (its altitudes are above the base)")
     if costs not in COSTS:
         raise MissionError(f"costs: expected one of {', '.join(COSTS)}, got {costs!r}")
     if scenario.sorties:
@@ -144,6 +150,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     plan_file = PlanFile.of_plan(scenario, plan, costs=costs, objective=objective,
                                  rounds=history.document() if history else None)
     plan_file = plan_file.with_missions(scenario, missions, patterns=patterns)
+    heights = _check_terrain(scenario, missions) if scenario.terrain is not None else None
     simulated = None
     approach = None
     if simulate:
@@ -153,11 +160,47 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             approach, delays = _check_separation(scenario, simulated)
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
+    if heights is not None:
+        if simulated is not None:
+            from mission.stages.terrain import flown_lowest
+
+            flights = {f.uav: f for f in simulated.flights}
+            heights = [flown_lowest(h, flights[h.uav].track, scenario.terrain) if h.uav in flights else h
+                       for h in heights]
+        plan_file = dataclasses.replace(plan_file, terrain=PlanTerrain.of(scenario.terrain, heights,
+                                                                          terrain_frame=terrain_frame))
     if scenario.airspace is not None:
         plan_file = dataclasses.replace(plan_file, airspace=PlanAirspace.of(
             scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None, approach))
     return MissionResult(scenario=scenario, problem=problem, plan=plan, missions=missions, simulation=simulated,
                          costs=costs, objective=objective, rounds=history, plan_file=plan_file)
+
+
+def _check_terrain(scenario: Scenario, missions) -> list:
+    """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
+    without ``follow``, any leg) closer to the ground than ``terrain.clearance``, or a sweep below the UAV's
+    altitude above the ground by more than the tolerance."""
+    from mission.stages.terrain import SCAN_KINDS, lowest_legs, planned_heights
+
+    terrain = scenario.terrain
+    heights = []
+    for m in missions:
+        if not m.items:
+            continue
+        for leg in lowest_legs(m.items, m.home, terrain):
+            scan = leg.kind in SCAN_KINDS
+            if scan and terrain.follow:
+                least, what = m.uav.altitude - terrain.tolerance, f"its altitude {m.uav.altitude:g} m"
+            else:
+                least, what = terrain.clearance, f"terrain.clearance {terrain.clearance:g} m"
+            if leg.height_m < least - 0.01:
+                raise MissionError(f"{m.uav.id}'s {'sweep' if scan else 'transit'} leg to item {leg.index + 1} passes "
+                                   f"{leg.height_m:.1f} m above the ground at ({leg.at[0]:.0f}, {leg.at[1]:.0f}), "
+                                   f"under {what}: raise its altitude"
+                                   f"{'' if terrain.follow else ' or give terrain.follow: true'}; the plan is not "
+                                   "written")
+        heights.append(planned_heights(m.uav.id, m.items, m.home, terrain))
+    return heights
 
 
 def _check_zones(scenario: Scenario, simulated: SimResult) -> None:

@@ -23,9 +23,12 @@ CAMERA_STATES = ("scanning", "turn")
 SLIVER_M = 1.0
 _STRAIGHT_M = 1e-6
 _SIMPLIFY_M = 0.02
+#: a swath that changes along a leg (over terrain) is drawn in pieces whose width varies by at most this share; each
+#: piece at its narrowest
+WIDTH_STEP = 0.005
 
 
-def footprints(track: Track, width: float) -> np.ndarray:
+def footprints(track: Track, width) -> np.ndarray:
     """Footprint polygons of ``track``, one per leg flown with the camera on (a sweep line or a turn).
 
     Parameters
@@ -33,13 +36,22 @@ def footprints(track: Track, width: float) -> np.ndarray:
     track
         a simulated track.
     width
-        swath width ``W``, m.
+        swath width ``W``, m; or ``[k]`` per sample (the swath at the height above the ground where the camera
+        is): each leg is then cut into pieces whose width varies by at most :data:`WIDTH_STEP`, each buffered at
+        its narrowest.
     """
     on = np.isin(track.state, CAMERA_STATES)
     if not on.any():
         return np.empty(0, dtype=object)
     # one run per leg (a sweep line or a turn): a zig-zag buffered whole would overlap itself, which is slow
-    code = np.where(on, 1 + np.unique(track.state, return_inverse=True)[1], 0)
+    states, inverse = np.unique(track.state, return_inverse=True)
+    code = np.where(on, 1 + inverse, 0)
+    varying = np.ndim(width) > 0
+    if varying:
+        widths = np.asarray(width, float)
+        scale = max(float(np.nanmax(widths[on])), 1e-9)
+        band = np.floor(np.log(np.maximum(widths, 1e-9) / scale) / np.log1p(WIDTH_STEP)).astype(np.int64)
+        code = np.where(on, code + (len(states) + 1) * (band - band[on].min() + 1), 0)
     changes = np.flatnonzero(np.diff(code)) + 1
     starts = np.concatenate([[0], changes])
     stops = np.concatenate([changes, [len(code)]])
@@ -60,7 +72,13 @@ def footprints(track: Track, width: float) -> np.ndarray:
     run, index = run[keep], index[keep]
     lines = shapely.linestrings(track.x[index], track.y[index], indices=run)
     lines = shapely.simplify(lines, _SIMPLIFY_M)
-    return shapely.buffer(lines, width / 2, quad_segs=2, cap_style="flat", join_style="round")
+    if varying:  # each piece at its narrowest (its samples all count, the straight ones included)
+        full = np.repeat(np.arange(len(starts)), stops - starts)
+        first = np.arange(len(full)) - np.repeat(np.cumsum(stops - starts) - (stops - starts), stops - starts)
+        width = np.full(len(starts), np.inf)
+        np.minimum.at(width, full, widths[first + starts[full]])
+        width = np.maximum(width, 0.0)
+    return shapely.buffer(lines, np.asarray(width) / 2, quad_segs=2, cap_style="flat", join_style="round")
 
 
 def _bends(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -99,7 +117,8 @@ def region_coverage(swaths: Sequence, regions: Mapping[str, Polygon]) -> dict[st
 
 
 def coverage_of(tracks: Iterable[tuple[Track, float]], regions: Mapping[str, Polygon]) -> dict[str, float]:
-    """Coverage of ``regions`` by ``(track, swath width m)`` pairs."""
+    """Coverage of ``regions`` by ``(track, swath width m)`` pairs (a width per sample, ``[k]``, as
+    :func:`footprints` takes it)."""
     swaths = [s for track, width in tracks for s in footprints(track, width)]
     return region_coverage(swaths, regions)
 

@@ -7,6 +7,7 @@ The ``plan.json`` ``"sim"`` fields are written by ``mission.formats.plan_file`` 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -83,7 +84,13 @@ def airframe_for(scenario, uav) -> Airframe:
     """The multirotor airframe of ``uav``: defaults, overridden by the scenario's ``sim:`` and then the UAV's
     ``sim:`` (a fixed wing's ``sim:`` is its wing's)."""
     own = {} if getattr(uav, "wing", None) is not None else dict(getattr(uav, "sim", None) or {})
-    return Airframe(**{**dict(getattr(scenario, "sim", None) or {}), **own})
+    airframe = Airframe(**{**dict(getattr(scenario, "sim", None) or {}), **own})
+    terrain = getattr(scenario, "terrain", None)  # its climb and descent limits, where lower
+    if terrain is not None and (terrain.max_climb is not None or terrain.max_descent is not None):
+        airframe = dataclasses.replace(
+            airframe, climb_rate=min(airframe.climb_rate, terrain.max_climb or math.inf),
+            descent_rate=min(airframe.descent_rate, terrain.max_descent or math.inf))
+    return airframe
 
 
 def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE_DT) -> SimResult:
@@ -96,10 +103,21 @@ def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE
             flights.append(fly_sorties(mission, airframe, sample_dt=sample_dt))
             continue
         flights.append(fly_mission(mission.items, mission, airframe, sample_dt=sample_dt))
-    widths = {m.uav.id: m.uav.scan_width for m in missions}
-    coverage = coverage_of(((f.track, widths[f.uav]) for f in flights), {r.id: r.polygon for r in scenario.regions})
+    uavs = {m.uav.id: m.uav for m in missions}
+    coverage = coverage_of(((f.track, swath(scenario, uavs[f.uav], f.track)) for f in flights),
+                           {r.id: r.polygon for r in scenario.regions})
     makespan = max((f.finish_s for f in flights), default=0.0)
     return SimResult(flights=tuple(flights), coverage=coverage, makespan_s=float(makespan), airframes=airframes)
+
+
+def swath(scenario, uav, track):
+    """The swath width m ``uav``'s camera sees along ``track``: ``W_i``, or over a terrain ``[k]`` per sample,
+    ``W_i`` scaled by the height above the ground against the UAV's altitude (NaN heights: none seen)."""
+    terrain = getattr(scenario, "terrain", None)
+    if terrain is None:
+        return uav.scan_width
+    above = terrain.above_ground(track.x, track.y, track.z)
+    return np.nan_to_num(uav.scan_width * np.maximum(above, 0.0) / uav.altitude, nan=0.0)
 
 
 def fly_mission(items: Sequence, mission, airframe: Airframe, *, sample_dt: float = SAMPLE_DT) -> Flight:

@@ -22,7 +22,14 @@ from mission.fly import link as ml
 from mission.fly.vehicle import Phase, Vehicle, item_regions, simulated_end
 from mission.model.scenario import Region, Scenario
 from mission.stages.detours import keep_out, routed_items
-from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps, wing_passes
+from mission.stages.missions import (
+    crosshatch_sweeps,
+    crosshatched,
+    over_terrain,
+    pass_items,
+    region_pass_sweeps,
+    wing_passes,
+)
 from mission.stages.sweeps import flying_order, sweep_direction
 from mission.stages.wing_missions import Pose, wing_route_items
 from sim.coverage import CAMERA_STATES, footprints, unseen_parts
@@ -58,6 +65,11 @@ class Handover:
     at: tuple[float, float]
     after_s: float
     own: tuple[str, ...]
+
+
+def _kept_height(free: Handover, uav) -> float:
+    """The height above home, m, where the taker's kept items end (its altitude if it keeps none)."""
+    return next((i.z for i in reversed(free.keep) if i.is_nav), uav.altitude)
 
 
 # -- before take-off ------------------------------------------------------------------------------------------
@@ -341,10 +353,13 @@ def _amend(taker: Vehicle, lost: Vehicle, u, route: Sequence[int], sub: Scenario
         for s, k in enumerate(route):
             region = sub.regions[k]
             following = sub.regions[route[s + 1]].center if s + 1 < len(route) else taker.mission.home
-            flown, here = pass_items(region, u, region_lines(region, u, here, following), airframe, keep_out(sub, u))
+            flown, here = pass_items(region, u, region_lines(region, u, here, following), airframe, keep_out(sub, u),
+                                     sub.terrain)
             items += flown
         items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *taker.mission.home, 0.0, kind="return"))
-        items = list(free.keep) + routed_items(items[len(free.keep):], free.at, keep_out(sub, u))
+        routed = routed_items(items[len(free.keep):], free.at, keep_out(sub, u))
+        items = list(free.keep) + over_terrain(routed, taker.mission.home, sub.terrain, u,
+                                               start=(*free.at[:2], _kept_height(free, u)))
     taken = [sub.regions[k].id for k in route if sub.regions[k].id in {r.id for r in todo}]
     if items == taker.items:
         return

@@ -37,6 +37,7 @@ from mission.formats.document import (
 )
 from mission.formats.plan_airspace import PlanAirspace
 from mission.formats.plan_schema import read_plan_json
+from mission.formats.plan_terrain import PlanTerrain
 from mission.model.limits import short
 from mission.model.scenario import Scenario
 from planner import Plan
@@ -216,6 +217,9 @@ class PlanFile(DocumentPart):
         from :meth:`with_sim`: the simulated flights.
     airspace
         the no-fly zones, their cuts and the closest approaches (:class:`PlanAirspace`), with zones only.
+    terrain
+        the elevation model, the altitude frame of the mission files and the heights above the ground
+        (:class:`PlanTerrain`), over a terrain only.
 
     Every field but ``uavs`` is None when the file lacks it (and left out of :meth:`document` then).
     """
@@ -235,6 +239,7 @@ class PlanFile(DocumentPart):
     regions: tuple[RegionPlan, ...] | None = optional_field(items_of(part_of(RegionPlan)))
     sim: PlanSim | None = optional_field(part_of(PlanSim))
     airspace: PlanAirspace | None = optional_field(part_of(PlanAirspace))
+    terrain: PlanTerrain | None = optional_field(part_of(PlanTerrain))
 
     @classmethod
     def read(cls, path: Path) -> PlanFile:

@@ -101,6 +101,18 @@ PLAN_SCHEMA = {
                            "turns": _COUNT, "sweep_length_m": _LENGTH, "entry": _POINT, "exit": _POINT,
                            "pattern": {"type": "integer", "minimum": 0, "maximum": 64}}}},
         "sim": _SIM,
+        "terrain": {"type": "object",
+                    "required": ["dem", "follow", "tolerance_m", "clearance_m", "base_amsl_m", "frame", "heights"],
+                    "properties": {
+                        "dem": {"type": "string"}, "follow": {"type": "boolean"}, "tolerance_m": _LENGTH,
+                        "clearance_m": _LENGTH, "base_amsl_m": {"type": "number"},
+                        "frame": {"enum": ["amsl", "terrain"]},
+                        "heights": {"type": "array", "items": {
+                            "type": "object", "required": ["uav"],
+                            "properties": {"uav": _ID, "scan_min_m": {"type": "number"},
+                                           "scan_max_m": {"type": "number"}, "transit_min_m": {"type": "number"},
+                                           "transit_at": _POINT, "flown_min_m": {"type": "number"},
+                                           "flown_t_s": _TIME, "flown_at": _POINT}}}}},
         "airspace": {"type": "object", "required": ["zones", "cuts"], "properties": {
             "zones": {"type": "array", "items": _ID},
             "cuts": {"type": "array", "items": {

@@ -33,7 +33,7 @@ from mission.model.limits import (
 from mission.model.scenario import UAV, Region, Scenario
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective", "survey",
-                 "regions_kml", "defaults", "no_fly", "airspace"}
+                 "regions_kml", "defaults", "no_fly", "airspace", "terrain"}
 #: what ``defaults:`` may give every region that gives none of its own
 DEFAULTS_KEYS = {"scan_speed", "drag"}
 REGION_KEYS = {"id", "polygon", "holes", "center", "area", "scan_speed", "drag", "sweep_angle", "crosshatch"}
@@ -103,6 +103,11 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
                                         f"{MAX_REGIONS}")
     _check_wing_speeds(reader, regions, uavs)
     _check_sweep_lines(reader, regions, by_id)
+    terrain = None
+    if "terrain" in doc:
+        from mission.inputs.terrain import parse_terrain
+
+        terrain = parse_terrain(reader, doc["terrain"], origin, base, regions, Path(path).parent)
     objective = doc.get("objective")
     if objective is not None and objective not in OBJECTIVES:
         raise reader.fail("objective", f"expected one of {', '.join(OBJECTIVES)}, got {short(objective)}")
@@ -110,7 +115,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         raise reader.fail("objective", "a scenario with endurances is planned to the last landing: give 'landed' "
                                        "or leave it out")
     return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim,
-                    objective=objective, geojson=geojson, kml=kml, airspace=airspace)
+                    objective=objective, geojson=geojson, kml=kml, airspace=airspace, terrain=terrain)
 
 
 def _check_airframes(reader: Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> None:
@@ -292,6 +297,10 @@ def scenario_document(scenario: Scenario) -> dict:
     document["regions"] = [_region_document(r) for r in scenario.regions]
     if scenario.airspace is not None:
         document.update(airspace_document(scenario.airspace))
+    if scenario.terrain is not None:
+        from mission.inputs.terrain import terrain_document
+
+        document["terrain"] = terrain_document(scenario.terrain)
     return document
 
 

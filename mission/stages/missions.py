@@ -33,6 +33,7 @@ from mission.stages.sweeps import (
     region_sweeps,
     sweep_direction,
 )
+from mission.stages.terrain import follow_pass, lift_transits
 from mission.stages.wing_missions import (
     WingCoverageTime,
     landing_heading,
@@ -224,11 +225,11 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
                 lines = flying_order(sweeps, here, following)
             else:
                 lines = crosshatched(flying_order(sweeps, here), second, following)
-        flown, here = pass_items(region, uav, lines, airframe, keep_out(scenario, uav))
+        flown, here = pass_items(region, uav, lines, airframe, keep_out(scenario, uav), scenario.terrain)
         items += flown
         passes.append(_region_pass(region, uav, angle, lines))
     items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
-    items = routed_items(items, home, keep_out(scenario, uav))
+    items = over_terrain(routed_items(items, home, keep_out(scenario, uav)), home, scenario.terrain, uav)
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan)
@@ -287,7 +288,7 @@ def _region_pass(region: Region, uav: UAV, angle: float, lines: np.ndarray) -> R
 
 
 def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe | None = None,
-               obstacles=None) -> tuple[list[MissionItem], tuple[float, float]]:
+               obstacles=None, terrain=None) -> tuple[list[MissionItem], tuple[float, float]]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), and the point it leaves
     from (the last line's end, its run-out with a turnaround, or its automatic run-out), local m.
 
@@ -309,6 +310,9 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe |
 
     ``obstacles`` (:class:`mission.stages.detours.Keepout`): a turn that would cross a no-fly zone (from one
     cell of a region the zone cut to the next) goes round it, corner waypoints of the turn inserted.
+
+    ``terrain`` (:class:`mission.model.terrain.Terrain`) with ``follow``: the pass flies at the UAV's altitude above
+    the ground (:func:`mission.stages.terrain.follow_pass`).
     """
     airframe = airframe if airframe is not None else Airframe(**dict(uav.sim))
     z, speed, trigger = uav.altitude, region.scan_speed[uav.id], uav.trigger_spacing
@@ -344,7 +348,19 @@ def pass_items(region: Region, uav: UAV, lines: np.ndarray, airframe: Airframe |
     if trigger:
         items.append(trigger_item(0.0, leave, z, region.id))
     items.append(speed_item(uav.max_speed, leave, z, region.id))
+    if terrain is not None and terrain.follow:
+        items = follow_pass(items, terrain, uav.altitude)
     return items, leave
+
+
+def over_terrain(items: list[MissionItem], home: tuple[float, float], terrain, uav: UAV, start=None
+                 ) -> list[MissionItem]:
+    """A multirotor's whole mission ``items`` with its transits lifted over the ground by the clearance when
+    ``terrain`` follows it (:func:`mission.stages.terrain.lift_transits`; ``start`` (x, y, z): where the items
+    start in flight), else unchanged."""
+    if terrain is None or not terrain.follow:
+        return items
+    return lift_transits(items, home, terrain, uav.altitude, start=start)
 
 
 def _last_point(items: list[MissionItem]) -> tuple[float, float]:

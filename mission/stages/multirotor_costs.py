@@ -19,6 +19,7 @@ from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle
 from mission.stages.sweeps import Sweeps, flying_order, serpentine
+from mission.stages.terrain import target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
 from sim.items import Command, MissionItem
@@ -35,13 +36,18 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
     leg model."""
     airframe = airframe_for(scenario, uav)
     home = np.asarray(scenario.base, float)
+    terrain = scenario.terrain if scenario.terrain is not None and scenario.terrain.follow else None
     up = [MissionItem(Command.NAV_TAKEOFF, *home, uav.altitude, kind="takeoff")]
     timing, _ = chain_timing(up, airframe, max_speed=uav.max_speed, home=tuple(home))
     takeoff = float(timing.end[-1])
-    down = [*up, MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return")]
+    # over terrain the return flies to above home (lifted, at Vmax) and RTL only lands from there
+    above = max(uav.altitude, terrain.clearance) if terrain is not None else uav.altitude
+    down = [MissionItem(Command.NAV_TAKEOFF, *home, above, kind="takeoff"),
+            MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return")]
     timing, _ = chain_timing(down, airframe, max_speed=uav.max_speed, home=tuple(home))
-    return Vehicle(uav=uav, airframe=airframe, takeoff=takeoff, landing=float(timing.end[-1]) - takeoff, home=home,
-                   obstacles=keep_out(scenario, uav))
+    climbed, _ = chain_timing(down[:1], airframe, max_speed=uav.max_speed, home=tuple(home))
+    return Vehicle(uav=uav, airframe=airframe, takeoff=takeoff, landing=float(timing.end[-1] - climbed.end[-1]),
+                   home=home, obstacles=keep_out(scenario, uav), terrain=terrain)
 
 
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
@@ -53,7 +59,8 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
 def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
     """Seconds from ``point`` (local m, at altitude) to the end of the fastest of ``patterns``: the transit at
     ``Vmax_i`` and the pattern."""
-    return float(_arcs(vehicle, np.asarray([point], float), np.full((1, 2), np.nan), math.nan, patterns).min())
+    return float(_arcs(vehicle, np.asarray([point], float), np.full((1, 2), np.nan), math.nan, patterns,
+                       exact=True).min())
 
 
 def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence[float]):
@@ -61,9 +68,10 @@ def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence
     the end of pattern ``w``) and the returns ``[P]`` from the last region's patterns."""
     # steps[s][v, w]: from pattern v of the region before (the base for s = 0) to the end of pattern w
     steps = [vehicle.takeoff + _arcs(vehicle, vehicle.home[None, :], np.full((1, 2), np.nan), math.nan,
-                                     patterns[0])]
-    steps += [_arcs(vehicle, a.leave, a.last, speed, b) for a, b, speed in zip(patterns[:-1], patterns[1:], speeds)]
-    return steps, _return_times(vehicle, patterns[-1].leave)
+                                     patterns[0], exact=True)]
+    steps += [_arcs(vehicle, a.leave, a.last, speed, b, exact=True)
+              for a, b, speed in zip(patterns[:-1], patterns[1:], speeds)]
+    return steps, _return_times(vehicle, patterns[-1].leave, exact=True)
 
 
 def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
@@ -146,14 +154,18 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
 
 # -- timing primitives ---------------------------------------------------------------------------------------
 
-def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_speed, *, rtl: bool = False):
+def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_speed, *, rtl: bool = False,
+          exact: bool = False):
     """Duration and lost time ``[K]`` of horizontal legs ``start -> end`` (``[K, 2]``) at ``speed`` (m/s,
     before the wind cap), planned with ``first_speed`` in force (NaN: none), as :mod:`sim.flight` flies them;
-    around the vehicle's obstacles, the shortest way round as one leg of its length."""
+    around the vehicle's obstacles, the shortest way round as one leg of its length. ``exact`` over terrain:
+    the transit lifted over the ground (:func:`_lifted_lengths`), else its horizontal length."""
     a = vehicle.airframe
     delta = end - start
     length = np.linalg.norm(delta, axis=-1)
-    if vehicle.obstacles is not None:  # the shortest way round the zones, flown as one leg (corners blended)
+    if exact and vehicle.terrain is not None:
+        length = _lifted_lengths(vehicle, start, end, speed)
+    elif vehicle.obstacles is not None:  # the shortest way round the zones, flown as one leg (corners blended)
         shape = np.broadcast_shapes(start.shape, end.shape)[:-1]
         flat_start = np.broadcast_to(start, (*shape, 2)).reshape(-1, 2)
         flat_end = np.broadcast_to(end, (*shape, 2)).reshape(-1, 2)
@@ -173,23 +185,59 @@ def _legs(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed, first_spe
     return np.where(moving, duration, 0.0), np.where(moving, lost, 0.0)
 
 
-def _arcs(vehicle: Vehicle, leave: np.ndarray, last: np.ndarray, scan_speed: float, target: Patterns) -> np.ndarray:
+def _lifted_lengths(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed) -> np.ndarray:
+    """The lengths ``[...]`` m of the lifted transits ``start -> end`` (``[..., 2]``, pattern ends at the UAV's
+    altitude above the ground, home at its take-off altitude) as flown at ``speed``: each piece's 3-D length,
+    stretched where the climb or descent rate slows it (:func:`mission.stages.terrain.transit_path`); round
+    the zones through their corners."""
+    terrain, uav, a = vehicle.terrain, vehicle.uav, vehicle.airframe
+    shape = np.broadcast_shapes(start.shape, end.shape)[:-1]
+    starts = np.broadcast_to(start, (*shape, 2)).reshape(-1, 2)
+    ends = np.broadcast_to(end, (*shape, 2)).reshape(-1, 2)
+    speeds = np.broadcast_to(np.asarray(speed, float), shape).reshape(-1)
+    out = np.full(len(starts), np.nan)
+    for k, (p, q) in enumerate(zip(starts, ends)):
+        if not (np.isfinite(p).all() and np.isfinite(q).all()):
+            continue
+        home_p, home_q = np.allclose(p, vehicle.home), np.allclose(q, vehicle.home)
+        zp = uav.altitude if home_p else float(target_height(terrain, uav.altitude, *p))
+        zq = max(uav.altitude, terrain.clearance) if home_q else float(target_height(terrain, uav.altitude, *q))
+        corners = vehicle.obstacles.route(p, q)[1:-1] if vehicle.obstacles is not None else ()
+        path = transit_path(terrain, (*p, zp), corners, (*q, zq))
+        step = np.diff(path, axis=0)
+        piece = np.linalg.norm(step, axis=1)
+        rise = step[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cap = np.where(rise > 0, a.climb_rate * piece / rise, np.where(rise < 0, a.descent_rate * piece / -rise,
+                                                                          np.inf))
+        out[k] = float((piece * speeds[k] / np.minimum(speeds[k], cap)).sum())
+    return out.reshape(shape)
+
+
+def _arcs(vehicle: Vehicle, leave: np.ndarray, last: np.ndarray, scan_speed: float, target: Patterns, *,
+          exact: bool = False) -> np.ndarray:
     """``[A, P]`` cost from ``A`` pattern ends (points ``leave [A, 2]`` whose last legs are ``last [A, 2]``,
     NaN rows for the base) to the end of each of ``target``'s ``P`` patterns: transit, both corner blends and
     the pattern."""
     cb = vehicle.airframe.corner_blend
     shape = (len(leave), len(target.approach), 2)
     d, lost = _legs(vehicle, np.broadcast_to(leave[:, None, :], shape),
-                    np.broadcast_to(target.approach[None, :, :], shape), vehicle.uav.max_speed, scan_speed)
+                    np.broadcast_to(target.approach[None, :, :], shape), vehicle.uav.max_speed, scan_speed,
+                    exact=exact)
     from_pattern = np.isfinite(last[:, 0])[:, None]
     exit_blend = np.where(from_pattern, junction_blend(cb, last[:, None, 0], last[:, None, 1], d, lost), 0.0)
     entry_blend = junction_blend(cb, d, lost, target.first[None, :, 0], target.first[None, :, 1])
     return d - np.nan_to_num(exit_blend) - entry_blend + target.time[None, :]
 
 
-def _return_times(vehicle: Vehicle, leave: np.ndarray) -> np.ndarray:
+def _return_times(vehicle: Vehicle, leave: np.ndarray, *, exact: bool = False) -> np.ndarray:
     """``[K]`` times from pattern ends ``leave [K, 2]`` (full stops) to disarmed at home: RTL climb, flight
-    home, loiter, landing, s."""
+    home, loiter, landing, s; over terrain the lifted flight to above home at ``Vmax_i`` (``exact``), then the
+    landing."""
+    if vehicle.terrain is not None:
+        d, _ = _legs(vehicle, leave, np.broadcast_to(vehicle.home, leave.shape), vehicle.uav.max_speed, math.nan,
+                     rtl=True, exact=exact)
+        return vehicle.landing + d
     d, _ = _legs(vehicle, leave, np.broadcast_to(vehicle.home, leave.shape),
                  min(vehicle.airframe.rtl_speed, vehicle.uav.max_speed), math.nan, rtl=True)
     return vehicle.landing + d
@@ -198,13 +246,13 @@ def _return_times(vehicle: Vehicle, leave: np.ndarray) -> np.ndarray:
 def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
     """Exact :class:`Patterns` of ``sweeps``: each flying order timed by the simulator's leg model."""
     orders = pattern_lines(sweeps, crosshatch_sweeps(region, vehicle.uav, sweeps))
-    uav, z = vehicle.uav, vehicle.uav.altitude
+    uav = vehicle.uav
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
-        items, out = pass_items(region, uav, lines, vehicle.airframe, vehicle.obstacles)
+        items, out = pass_items(region, uav, lines, vehicle.airframe, vehicle.obstacles, vehicle.terrain)
         entry = np.array([items[0].x, items[0].y])
         pre = entry + np.array([30.0, 0.0])
-        mission = [MissionItem(Command.NAV_TAKEOFF, *pre, z, kind="takeoff"), *items]
+        mission = [MissionItem(Command.NAV_TAKEOFF, *pre, items[0].z, kind="takeoff"), *items]
         timing, reached = chain_timing(mission, vehicle.airframe, max_speed=uav.max_speed, home=tuple(pre))
         transit = int(reached[1])
         final = int(reached.max())

@@ -70,6 +70,8 @@ class Vehicle:
     obstacles: object | None = None
     """what it keeps out of at its altitude (:class:`mission.stages.routes.Obstacles`; None: nothing): its legs
     between fields are the shortest ways round."""
+    terrain: object | None = None
+    """the ground it follows (:class:`mission.model.terrain.Terrain` with ``follow``; None: a flat world)."""
 
 
 @dataclass(frozen=True)

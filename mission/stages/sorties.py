@@ -23,7 +23,7 @@ import numpy as np
 from mission.errors import ScenarioError
 from mission.model.scenario import Scenario
 from mission.stages.detours import keep_out, routed_items
-from mission.stages.missions import RegionPass, UAVMission, pass_items, path_distances
+from mission.stages.missions import RegionPass, UAVMission, over_terrain, pass_items, path_distances
 from mission.stages.wing_missions import wing_route_items
 from sim.flight import chain_timing
 from sim.items import Command, MissionItem, speed_item
@@ -143,10 +143,11 @@ class _Cutter:
             return wing_route_items(self.scenario, uav, passes, heading=self.mission.heading)
         items = [MissionItem(Command.NAV_TAKEOFF, *home, z, kind="takeoff"), speed_item(uav.max_speed, home, z)]
         for p, lo, hi in self.segments(start, end):
-            flown, _ = pass_items(self.regions[p.region], uav, p.lines[lo:hi], self.airframe, self.obstacles)
+            flown, _ = pass_items(self.regions[p.region], uav, p.lines[lo:hi], self.airframe, self.obstacles,
+                                  self.scenario.terrain)
             items += flown
         items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return"))
-        return routed_items(items, home, self.obstacles)
+        return over_terrain(routed_items(items, home, self.obstacles), home, self.scenario.terrain, uav)
 
     def flight_time(self, start: int, end: int) -> float:
         """Take-off command to disarmed, s, of the sortie flying lines ``[start, end)``."""

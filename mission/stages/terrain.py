@@ -1,0 +1,370 @@
+"""Altitudes over the ground: a region's pass flown at the UAV's altitude above the ground (terrain following),
+transits lifted over the ground by the clearance, and the check that no leg comes closer to the ground than it may.
+
+Stage ``items -> items`` of ``polygon -> cells -> sweeps -> route -> items``, local metres, ``z`` above home (the
+ground under the base, :attr:`mission.model.terrain.Terrain.base_amsl`):
+
+- :func:`follow_pass`: every sweep and turn leg of a pass is split where the ground bends, with as few waypoints as
+  the tolerance allows: between two waypoints the straight leg stays between the UAV's altitude above the ground
+  and that plus the tolerance (never lower: the footprint, and the ground resolution, are at least what the
+  plan assumes);
+- :func:`lift_transits`: every chain of transit waypoints between two points of fixed height (take-off, a pass's
+  entry and exit, home) flies the taut line over the ground plus the clearance (the upper convex hull of the
+  ground profile sampled at the model's spacing), climbing before a ridge, not into it; where an end is lower than
+  the clearance it climbs (or descends) there vertically; the return flies home that way and RTL then only
+  descends;
+- :func:`lowest_legs`: the closest each leg comes to the ground, for the clearance check.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sim.items import Command, MissionItem
+from sim.run import SWAP_STATE
+
+#: the legs that survey (their height above ground is the UAV's altitude within the tolerance)
+SCAN_KINDS = frozenset({"sweep", "turn"})
+#: the legs lifted by the clearance
+TRANSIT_KINDS = frozenset({"transit", "return"})
+#: hull points closer than this to the straight line between their neighbours are dropped, m
+_FLAT_M = 0.05
+#: transits are lifted this much above the clearance, m: the ground between two samples may rise a little above
+#: both (bilinear), and an autopilot's altitude holds to about a metre
+LIFT_PAD_M = 1.0
+#: the shortest leg of a lifted transit, m: a multirotor slows at every waypoint (ArduCopter's S-curves, and the
+#: simulator's corner blends), so the taut line's many short pieces are merged into legs at least this long, each
+#: as high as the ground under it asks (the path only ever rises above the taut line)
+MIN_TRANSIT_LEG_M = 150.0
+
+
+def follow_pass(items: Sequence[MissionItem], terrain, altitude: float) -> list[MissionItem]:
+    """``items`` of one pass with every nav item of the region at ``altitude`` m above the ground and its sweep and
+    turn legs split where the ground bends (``terrain.tolerance``); other items take the height of the nav item
+    before them."""
+    out: list[MissionItem] = []
+    here = None
+    for item in items:
+        if item.is_nav and item.region is not None:
+            z = _target(terrain, altitude, item.x, item.y)
+            if here is not None and item.kind in SCAN_KINDS:
+                for x, y, zi in _split(terrain, altitude, here, (item.x, item.y)):
+                    out.append(replace(item, x=x, y=y, z=zi))
+            item = replace(item, z=z)
+            here = (item.x, item.y)
+        elif out:
+            item = replace(item, z=_last_nav(out).z)
+        out.append(item)
+    return out
+
+
+def lift_transits(items: Sequence[MissionItem], home: tuple[float, float], terrain, altitude: float, *,
+                  start: tuple[float, float, float] | None = None) -> list[MissionItem]:
+    """``items`` (a whole mission: take-off, passes, return) with every chain of transit waypoints between two
+    fixed heights lifted over the ground plus ``terrain.clearance`` (``start``: where items that begin in flight
+    begin, x, y, z local m); the return flies to above home at the
+    take-off ``altitude`` (or the clearance, if higher) before NAV_RETURN_TO_LAUNCH, which then only lands."""
+    out: list[MissionItem] = []  # start: the last point of fixed height
+    chain: list[MissionItem] = []                        # transit waypoints after it, heights free
+    for item in items:
+        if not item.is_nav:
+            (chain if chain else out).append(item)
+            continue
+        if item.command in (Command.NAV_TAKEOFF,):
+            out.append(item)
+            start = (home[0], home[1], item.z)
+            continue
+        free = item.kind in TRANSIT_KINDS and item.region is None and item.command == Command.NAV_WAYPOINT
+        if free:
+            chain.append(item)
+            continue
+        if item.command == Command.NAV_RETURN_TO_LAUNCH:
+            above = MissionItem(Command.NAV_WAYPOINT, home[0], home[1], max(altitude, terrain.clearance),
+                                kind="return")
+            out += _lifted(terrain, start, chain, above)
+            out += [above, item]
+            start, chain = (home[0], home[1], above.z), []
+            continue
+        if start is not None:
+            out += _lifted(terrain, start, chain, item)
+        else:
+            out += chain
+        out.append(item)
+        start, chain = (item.x, item.y, item.z), []
+    return _settle(out + chain)
+
+
+def transit_path(terrain, start, corners, end) -> np.ndarray:
+    """``[k, 3]`` points (local m, z above home) of the lifted transit from ``start`` to ``end`` (x, y, z each)
+    through the horizontal ``corners`` ``[(x, y), ...]`` (a detour round zones), ends included."""
+    chain = [MissionItem(Command.NAV_WAYPOINT, float(x), float(y), 0.0, kind="transit") for x, y in corners]
+    target = MissionItem(Command.NAV_WAYPOINT, float(end[0]), float(end[1]), float(end[2]), kind="transit")
+    inner = _lifted(terrain, tuple(float(v) for v in start), chain, target)
+    return np.array([tuple(start), *((i.x, i.y, i.z) for i in inner), tuple(end)], float)
+
+
+def target_height(terrain, altitude: float, x, y) -> np.ndarray:
+    """Heights above home, m, ``altitude`` above the ground at local ``x, y`` (arrays broadcast)."""
+    return np.asarray(terrain.height(x, y), float) - terrain.base_amsl + altitude
+
+
+def _settle(items: list[MissionItem]) -> list[MissionItem]:
+    """Commands without motion at the height of the nav item before them."""
+    out: list[MissionItem] = []
+    for item in items:
+        if not item.is_nav and out and item.command != Command.DO_LAND_START:
+            nav = [i for i in out if i.is_nav]
+            if nav:
+                item = replace(item, z=nav[-1].z)
+        out.append(item)
+    return out
+
+
+def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem) -> list[MissionItem]:
+    """The waypoints from ``start`` (x, y, z) through the horizontal corners of ``chain`` to ``end`` (excluded):
+    the corners and the hull points between them at heights over the ground plus the clearance; vertical legs
+    where an end is below it."""
+    held = [i for i in chain if not i.is_nav]  # commands without motion go after the lifted chain
+    chain = [i for i in chain if i.is_nav]
+    corners = [(start[0], start[1])] + [(i.x, i.y) for i in chain] + [(end.x, end.y)]
+    s_parts, g_parts, legs = [], [], [0.0]
+    offset = 0.0
+    for a, b in zip(corners[:-1], corners[1:]):
+        s, g = terrain.along(a, b, step=terrain.spacing_m / 2)
+        s_parts.append(s + offset)
+        g_parts.append(g)
+        offset += float(s[-1])
+        legs.append(offset)
+    s = np.concatenate(s_parts)
+    floor = np.concatenate(g_parts) - terrain.base_amsl + terrain.clearance + LIFT_PAD_M
+    if not np.isfinite(floor).all():
+        k = int(np.flatnonzero(~np.isfinite(floor))[0])
+        x, y = _at(corners, legs, float(s[k]))
+        raise ValueError(f"the elevation model has no height at ({x:.0f}, {y:.0f}) under the transit")
+    z0, z1 = max(start[2], floor[0]), max(end.z, floor[-1])
+    hull = _coarsened(_upper_hull(np.concatenate([[0.0], s, [offset]]), np.concatenate([[z0], floor, [z1]])),
+                      MIN_TRANSIT_LEG_M)
+    # the chain's corners stay (the zones' detours), at the hull's height there
+    marks = sorted({*hull[:, 0].tolist(), *legs[1:-1]})
+    heights = np.interp(marks, hull[:, 0], hull[:, 1])
+    kind = chain[0].kind if chain else ("return" if end.kind == "return" else "transit")
+    out: list[MissionItem] = []
+    if z0 > start[2] + 1e-6:
+        out.append(MissionItem(Command.NAV_WAYPOINT, start[0], start[1], float(z0), kind=kind))
+    for mark, z in zip(marks, heights):
+        if mark <= 1e-6 or mark >= offset - 1e-6:
+            continue
+        x, y = _at(corners, legs, mark)
+        out.append(MissionItem(Command.NAV_WAYPOINT, x, y, float(z), kind=kind))
+    if z1 > end.z + 1e-6:
+        out.append(MissionItem(Command.NAV_WAYPOINT, end.x, end.y, float(z1), kind=kind))
+    return out + held
+
+
+def _upper_hull(s: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``[k, 2]`` vertices of the upper convex hull of the points ``(s, z)`` (``s`` non-decreasing), ends
+    included: the taut line over them."""
+    hull: list[tuple[float, float]] = []
+    for p in zip(s.tolist(), z.tolist()):
+        while len(hull) >= 2:
+            (x1, y1), (x2, y2) = hull[-2], hull[-1]
+            if (x2 - x1) * (p[1] - y1) - (y2 - y1) * (p[0] - x1) >= -_FLAT_M * max(p[0] - x1, 1e-9):
+                hull.pop()
+            else:
+                break
+        hull.append(p)
+    return np.array(hull)
+
+
+def _coarsened(hull: np.ndarray, min_leg: float) -> np.ndarray:
+    """``[k, 2]`` vertices ``(s, z)`` of a path from the first to the last vertex of the concave polyline ``hull``
+    that never goes below it, with legs at least ``min_leg`` long where the hull allows (the last may be
+    shorter): each vertex as low as the legs before it keep above the hull."""
+    s, z = hull[:, 0], hull[:, 1]
+    out = [(float(s[0]), float(z[0]))]
+    while True:
+        ps, pz = out[-1]
+        if _clears(s, z, ps, pz, float(s[-1]), float(z[-1])):
+            out.append((float(s[-1]), float(z[-1])))
+            return np.array(out)
+        qs = ps + min_leg
+        if s[-1] - qs < min_leg:  # near the end: the hull's last corner, then straight down its last leg
+            qs = float(s[-2]) if s[-2] > ps + 1e-9 else float(s[-1])
+        between = (s > ps + 1e-9) & (s < qs - 1e-9)
+        need = pz + (z[between] - pz) * (qs - ps) / (s[between] - ps)
+        qz = max(float(np.interp(qs, s, z)), float(need.max()) if len(need) else -math.inf)
+        out.append((qs, qz))
+        if qs >= s[-1] - 1e-9:
+            return np.array(out)
+
+
+def _clears(s, z, ps: float, pz: float, qs: float, qz: float) -> bool:
+    """Whether the straight leg ``(ps, pz) -> (qs, qz)`` is nowhere below the polyline ``(s, z)``."""
+    between = (s > ps) & (s < qs)
+    line = pz + (qz - pz) * (s[between] - ps) / (qs - ps)
+    return bool((line >= z[between] - 1e-6).all())
+
+
+def _at(corners, legs, mark: float) -> tuple[float, float]:
+    """The point ``mark`` m along the polyline ``corners`` whose cumulative lengths are ``legs``."""
+    k = min(max(int(np.searchsorted(legs, mark, side="right")) - 1, 0), len(corners) - 2)
+    (ax, ay), (bx, by) = corners[k], corners[k + 1]
+    span = legs[k + 1] - legs[k]
+    f = (mark - legs[k]) / span if span > 0 else 0.0
+    return float(ax + f * (bx - ax)), float(ay + f * (by - ay))
+
+
+def _target(terrain, altitude: float, x: float, y: float) -> float:
+    """The height above home, m, that is ``altitude`` above the ground at (x, y)."""
+    ground = float(terrain.height(x, y))
+    if not math.isfinite(ground):
+        raise ValueError(f"the elevation model has no height at ({x:.0f}, {y:.0f})")
+    return ground - terrain.base_amsl + altitude
+
+
+def _split(terrain, altitude: float, a, b) -> list[tuple[float, float, float]]:
+    """The inner waypoints of the scanning leg ``a -> b`` (local m) so that the straight legs between them stay
+    within ``[altitude, altitude + tolerance]`` above the ground (sampled at half the model's spacing): greedy,
+    each leg as long as a straight line within that band reaches; both ends at ``altitude``."""
+    s, ground = terrain.along(a, b, step=terrain.spacing_m / 2)
+    if len(s) <= 2:
+        return []
+    if not np.isfinite(ground).all():
+        k = int(np.flatnonzero(~np.isfinite(ground))[0])
+        raise ValueError(f"the elevation model has no height {s[k]:.0f} m along the line from "
+                         f"({a[0]:.0f}, {a[1]:.0f}) to ({b[0]:.0f}, {b[1]:.0f})")
+    low = ground - terrain.base_amsl + altitude
+    high = low + terrain.tolerance
+    u = (np.asarray(b, float) - np.asarray(a, float)) / s[-1]
+    return [(float(a[0] + s[j] * u[0]), float(a[1] + s[j] * u[1]), z) for j, z in _band_vertices(s, low, high)]
+
+
+def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray) -> list[tuple[int, float]]:
+    """Inner vertices ``(sample index, height)`` of a polyline from ``(s_0, low_0)`` to ``(s_n, low_n)`` that
+    stays within ``[low, high]`` at every sample, greedy (each straight piece as long as the band allows)."""
+    n, i, zi = len(s), 0, float(low[0])
+    vertices = []
+    while True:
+        lo, hi, k = -math.inf, math.inf, i + 1
+        best = None  # the last sample the band is still reachable at, and the slope there
+        while k < n:
+            ds = s[k] - s[i]
+            lo, hi = max(lo, (low[k] - zi) / ds), min(hi, (high[k] - zi) / ds)
+            if lo > hi + 1e-12:
+                break
+            if k == n - 1 and lo - 1e-12 <= (low[k] - zi) / ds <= hi + 1e-12:
+                return vertices  # the last leg ends on the line's end, at the altitude
+            best = (k, (lo + hi) / 2)
+            k += 1
+        if best is None or best[0] == n - 1:  # the end is not reachable on the band from here: step one sample
+            j = min(i + 1, n - 1) if best is None else n - 2
+            slope = (low[j] - zi) / (s[j] - s[i]) if best is None else best[1]
+        else:
+            j, slope = best
+        if j >= n - 1 or j <= i:
+            return vertices
+        zj = float(np.clip(zi + slope * (s[j] - s[i]), low[j], high[j]))
+        vertices.append((j, zj))
+        i, zi = j, zj
+
+
+@dataclass(frozen=True)
+class LowLeg:
+    """The closest a leg comes to the ground: the item index ending it, its kind, the height above ground m and
+    where (local m)."""
+
+    index: int
+    kind: str
+    height_m: float
+    at: tuple[float, float]
+
+
+def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain) -> list[LowLeg]:
+    """Per moving leg of ``items`` (take-off and the final descent excepted) its lowest height above the ground,
+    sampled at the model's spacing along the straight leg."""
+    out = []
+    here = None
+    for k, item in enumerate(items):
+        if not item.is_nav:
+            continue
+        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
+            here = (home[0], home[1], item.z)
+            continue
+        if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
+            here = None
+            continue
+        s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
+        z = np.interp(s, [0.0, s[-1]], [here[2], item.z]) if s[-1] > 0 else np.full(len(s), max(here[2], item.z))
+        agl = z + terrain.base_amsl - ground
+        m = int(np.nanargmin(agl)) if np.isfinite(agl).any() else 0
+        f = s[m] / s[-1] if s[-1] > 0 else 0.0
+        at = (here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1]))
+        out.append(LowLeg(index=k, kind=item.kind, height_m=float(agl[m]), at=(float(at[0]), float(at[1]))))
+        here = (item.x, item.y, item.z)
+    return out
+
+
+def _last_nav(items: Sequence[MissionItem]) -> MissionItem:
+    return next(i for i in reversed(items) if i.is_nav)
+
+
+@dataclass(frozen=True)
+class Heights:
+    """One UAV's heights above the ground, m: the lowest and highest along its scanning legs, the lowest of its
+    transits and where (local m), as planned (the straight legs between its waypoints); the lowest of its
+    simulated flight outside take-off and landing, when (s) and where, once flown."""
+
+    uav: str
+    scan_min_m: float
+    scan_max_m: float
+    transit_min_m: float
+    transit_at: tuple[float, float]
+    flown_min_m: float | None = None
+    flown_t_s: float | None = None
+    flown_at: tuple[float, float] | None = None
+
+
+def planned_heights(uav: str, items: Sequence[MissionItem], home: tuple[float, float], terrain) -> Heights:
+    """The :class:`Heights` of ``items`` as planned; NaN where a UAV has no such leg."""
+    legs = lowest_legs(items, home, terrain)
+    scan = [leg for leg in legs if leg.kind in SCAN_KINDS]
+    transit = [leg for leg in legs if leg.kind not in SCAN_KINDS]
+    low = min(transit, key=lambda leg: leg.height_m, default=None)
+    return Heights(uav=uav, scan_min_m=min((leg.height_m for leg in scan), default=math.nan),
+                   scan_max_m=_highest_scan(items, home, terrain) if scan else math.nan,
+                   transit_min_m=low.height_m if low is not None else math.nan,
+                   transit_at=low.at if low is not None else (math.nan, math.nan))
+
+
+def _highest_scan(items: Sequence[MissionItem], home, terrain) -> float:
+    """The highest height above the ground along the scanning legs of ``items``, m."""
+    top, here = -math.inf, None
+    for item in items:
+        if not item.is_nav:
+            continue
+        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
+            here = (home[0], home[1], item.z)
+            continue
+        if item.kind in SCAN_KINDS and here is not None:
+            s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
+            z = np.interp(s, [0.0, s[-1]], [here[2], item.z]) if s[-1] > 0 else np.full(len(s), item.z)
+            top = max(top, float(np.nanmax(z + terrain.base_amsl - ground)))
+        here = (item.x, item.y, item.z) if item.command != Command.NAV_RETURN_TO_LAUNCH else None
+    return top
+
+
+def flown_lowest(heights: Heights, track, terrain) -> Heights:
+    """``heights`` with the lowest height above the ground of the simulated ``track`` (outside take-off and
+    landing: on the ground there by design), when and where."""
+    airborne = ~np.isin(track.state, ("takeoff", "landing", SWAP_STATE))
+    if not airborne.any():
+        return heights
+    above = terrain.above_ground(track.x, track.y, track.z)
+    above = np.where(airborne & np.isfinite(above), above, np.inf)
+    k = int(np.argmin(above))
+    return replace(heights, flown_min_m=float(above[k]), flown_t_s=float(track.t[k]),
+                   flown_at=(float(track.x[k]), float(track.y[k])))
