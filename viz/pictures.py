@@ -27,6 +27,7 @@ from mission.formats.output import write_checked
 from mission.formats.plan_file import PlanFile, UAVPlan, as_plan_file
 from mission.model.scenario import Scenario
 from viz.scene import planned_legs, uav_colors
+from viz.terrain import straight_runs
 
 OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG = "overview.png", "overview.svg", "timeline.png"
 PICTURE_NAMES = (OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG)
@@ -242,6 +243,8 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
             for leg in legs["transit"]:
                 xy = leg[:, :2]
                 ax.plot(xy[:, 0], xy[:, 1], color=color, linewidth=1.3, linestyle=(0, (5, 2)), zorder=4)
+                if getattr(scenario, "terrain", None) is not None:  # one arrow per straight run, not per waypoint
+                    xy = straight_runs(xy)
                 for a, b in zip(xy[:-1], xy[1:]):
                     if np.hypot(*(b - a)) > 1.0:  # the take-off and landing are vertical: no arrow
                         # no shrinking: it would clip the short arrow's path by bisection at every draw

@@ -178,3 +178,12 @@ def above_ground(terrain, track, at) -> np.ndarray:
     t = np.asarray(track.t, float)
     x, y, z = (np.interp(at, t, np.asarray(v, float)) for v in (track.x, track.y, track.z))
     return np.asarray(terrain.above_ground(x, y, z), float)
+
+
+def straight_runs(xy: np.ndarray, tolerance_m: float = 0.5) -> np.ndarray:
+    """A path's corners in plan view: ``xy [k, 2]`` m without the points within ``tolerance_m`` of the straight
+    line through their neighbours (a transit split where the ground bends is one straight run on a map)."""
+    if len(xy) < 3:
+        return xy
+    return np.asarray(shapely.get_coordinates(shapely.simplify(shapely.LineString(xy), tolerance_m,
+                                                               preserve_topology=False)))

@@ -355,3 +355,13 @@ def test_the_overview_draws_labelled_contours_of_the_ground_under_the_fields(ter
     (flat_ax,) = flat.axes
     assert not [c for c in flat_ax.collections if isinstance(c, ContourSet)]
     assert ax.get_xlim() == flat_ax.get_xlim() and ax.get_ylim() == flat_ax.get_ylim()
+
+
+def test_a_transit_split_where_the_ground_bends_is_one_straight_run_on_the_map():
+    """The overview puts one arrow per straight run of a transit over a terrain: waypoints on the straight
+    line between their neighbours (added where the ground bends) are not corners in plan view; real corners
+    and the ends stay."""
+    line = np.c_[np.linspace(0.0, 1000.0, 41), np.zeros(41)]
+    path = np.r_[line, [[1000.0, 500.0], [1000.0, 900.0]]]
+    np.testing.assert_allclose(draped.straight_runs(path), [[0, 0], [1000, 0], [1000, 900]])
+    np.testing.assert_allclose(draped.straight_runs(path[:2]), path[:2])
