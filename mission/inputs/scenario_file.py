@@ -107,7 +107,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     if "terrain" in doc:
         from mission.inputs.terrain import parse_terrain
 
-        terrain = parse_terrain(reader, doc["terrain"], origin, base, regions, Path(path).parent)
+        terrain = parse_terrain(reader, doc["terrain"], origin, base, regions, Path(path).parent, uavs)
     objective = doc.get("objective")
     if objective is not None and objective not in OBJECTIVES:
         raise reader.fail("objective", f"expected one of {', '.join(OBJECTIVES)}, got {short(objective)}")

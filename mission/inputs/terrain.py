@@ -30,8 +30,9 @@ _FIELD_SAMPLES = 20_000
 
 
 def parse_terrain(reader: Reader, value, origin: Origin | None, base: tuple[float, float],
-                  regions: Sequence[Region], folder: Path) -> Terrain:
-    """The :class:`Terrain` of a ``terrain:`` value; the DEM file is read relative to ``folder``."""
+                  regions: Sequence[Region], folder: Path, uavs: Sequence = ()) -> Terrain:
+    """The :class:`Terrain` of a ``terrain:`` value; the DEM file is read relative to ``folder``. Terrain
+    following is for multirotors: a fixed wing or VTOL in a fleet that follows the ground is refused."""
     from mission.inputs.dem import DemError, read_dem
 
     item = reader.mapping(value, "terrain", TERRAIN_KEYS, required=("dem",))
@@ -43,6 +44,10 @@ def parse_terrain(reader: Reader, value, origin: Origin | None, base: tuple[floa
     follow = item.get("follow", False)
     if not isinstance(follow, bool):
         raise reader.fail("terrain.follow", f"expected true or false, got {short(follow)}")
+    wings = [f"{u.id} (uavs[{i}])" for i, u in enumerate(uavs) if u.fixed_wing]
+    if follow and wings:
+        raise reader.fail("terrain.follow", f"fixed wings and VTOLs do not follow the ground yet: {', '.join(wings)}; "
+                                            "give follow: false (altitudes above the base, the clearance checked)")
     tolerance = reader.number(item.get("tolerance", DEFAULT_TOLERANCE), "terrain.tolerance", minimum=0.5,
                               maximum=100.0)
     clearance = reader.number(item.get("clearance", DEFAULT_CLEARANCE), "terrain.clearance", minimum=0.0,

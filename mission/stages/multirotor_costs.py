@@ -19,7 +19,7 @@ from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle
 from mission.stages.sweeps import Sweeps, flying_order, serpentine
-from mission.stages.terrain import target_height, transit_path
+from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
 from sim.items import Command, MissionItem
@@ -41,7 +41,7 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
     timing, _ = chain_timing(up, airframe, max_speed=uav.max_speed, home=tuple(home))
     takeoff = float(timing.end[-1])
     # over terrain the return flies to above home (lifted, at Vmax) and RTL only lands from there
-    above = max(uav.altitude, terrain.clearance) if terrain is not None else uav.altitude
+    above = return_height(terrain, uav.altitude) if terrain is not None else uav.altitude
     down = [MissionItem(Command.NAV_TAKEOFF, *home, above, kind="takeoff"),
             MissionItem(Command.NAV_RETURN_TO_LAUNCH, *home, 0.0, kind="return")]
     timing, _ = chain_timing(down, airframe, max_speed=uav.max_speed, home=tuple(home))
@@ -201,7 +201,7 @@ def _lifted_lengths(vehicle: Vehicle, start: np.ndarray, end: np.ndarray, speed)
             continue
         home_p, home_q = np.allclose(p, vehicle.home), np.allclose(q, vehicle.home)
         zp = uav.altitude if home_p else float(target_height(terrain, uav.altitude, *p))
-        zq = max(uav.altitude, terrain.clearance) if home_q else float(target_height(terrain, uav.altitude, *q))
+        zq = return_height(terrain, uav.altitude) if home_q else float(target_height(terrain, uav.altitude, *q))
         corners = vehicle.obstacles.route(p, q)[1:-1] if vehicle.obstacles is not None else ()
         path = transit_path(terrain, (*p, zp), corners, (*q, zq))
         step = np.diff(path, axis=0)

@@ -83,19 +83,25 @@ def lift_transits(items: Sequence[MissionItem], home: tuple[float, float], terra
             chain.append(item)
             continue
         if item.command == Command.NAV_RETURN_TO_LAUNCH:
-            above = MissionItem(Command.NAV_WAYPOINT, home[0], home[1], max(altitude, terrain.clearance),
+            above = MissionItem(Command.NAV_WAYPOINT, home[0], home[1], return_height(terrain, altitude),
                                 kind="return")
             out += _lifted(terrain, start, chain, above)
             out += [above, item]
             start, chain = (home[0], home[1], above.z), []
             continue
-        if start is not None:
+        if start is not None and item.kind in TRANSIT_KINDS:
             out += _lifted(terrain, start, chain, item)
         else:
             out += chain
         out.append(item)
         start, chain = (item.x, item.y, item.z), []
     return _settle(out + chain)
+
+
+def return_height(terrain, altitude: float) -> float:
+    """The height above home, m, a lifted return ends at over home before RTL lands: the take-off ``altitude``,
+    or the clearance (and its pad) if higher."""
+    return max(altitude, terrain.clearance + LIFT_PAD_M)
 
 
 def transit_path(terrain, start, corners, end) -> np.ndarray:
@@ -284,8 +290,9 @@ class LowLeg:
 
 
 def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain) -> list[LowLeg]:
-    """Per moving leg of ``items`` (take-off and the final descent excepted) its lowest height above the ground,
-    sampled at the model's spacing along the straight leg."""
+    """Per moving leg of ``items`` its lowest height above the ground, sampled at half the model's spacing along
+    the straight leg; take-off, landing and vertical legs (a transit's climb from a pass lower than the clearance,
+    or its descent into one) are left out: they end on the ground or at a pass by design."""
     out = []
     here = None
     for k, item in enumerate(items):
@@ -297,8 +304,11 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
         if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
             here = None
             continue
+        if math.hypot(item.x - here[0], item.y - here[1]) < 1e-6:
+            here = (item.x, item.y, item.z)
+            continue
         s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
-        z = np.interp(s, [0.0, s[-1]], [here[2], item.z]) if s[-1] > 0 else np.full(len(s), max(here[2], item.z))
+        z = np.interp(s, [0.0, s[-1]], [here[2], item.z])
         agl = z + terrain.base_amsl - ground
         m = int(np.nanargmin(agl)) if np.isfinite(agl).any() else 0
         f = s[m] / s[-1] if s[-1] > 0 else 0.0
