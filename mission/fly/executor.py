@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from functools import partial
 
 from mission.fly import link as ml
-from mission.fly import swap, telemetry
+from mission.fly import swap, telemetry, terrain
 from mission.fly.geofence import fence_up
 from mission.fly.preflight import VehicleClock, last_text, preflight
 from mission.fly.recovery import Takeovers, hand_out_before_takeoff, recover
@@ -182,8 +182,8 @@ def _vehicles(run: _Run, missions: Sequence[UAVMission]) -> list[Vehicle]:
                 log.warning("%s has a mission but no --vehicle: its regions %s", m.uav.id,
                             "go to the others" if run.options.recover else "stay unflown (--no-recover)")
             continue
-        v = Vehicle(uav=m.uav, url=run.endpoints[m.uav.id].url, mission=m,
-                    start_delay_s=float(delays.get(m.uav.id) or 0.0))
+        v = Vehicle(uav=m.uav, url=run.endpoints[m.uav.id].url, mission=m, terrain=run.scenario.terrain,
+                    start_delay_s=float(delays.get(m.uav.id) or 0.0), terrain_frame=terrain.in_frame(run.document))
         v.load_mission(run.origin)
         v.fence = fence_rows(fence_shapes(run.origin, run.scenario.airspace, m.uav.altitude))
         vehicles.append(v)

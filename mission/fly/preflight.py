@@ -1,6 +1,7 @@
 """Before a vehicle may fly: a 3-D GPS fix, its autopilot's pre-arm checks passing, its home near the scenario's
-base, waited for on the vehicle's own clock, and an autopilot that flies the UAV's airframe as planned (a fixed
-wing's or VTOL's ArduPlane parameters); a vehicle that fails is marked out with the reason."""
+base, waited for on the vehicle's own clock, an autopilot that flies the UAV's airframe as planned (a fixed
+wing's or VTOL's ArduPlane parameters), and for a mission above the terrain the ground under it loaded
+(:func:`mission.fly.terrain.ready`); a vehicle that fails is marked out with the reason."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import math
 import time
 
 from mission.fly import link as ml
+from mission.fly import terrain
 from mission.fly.vehicle import Phase, Vehicle
 from mission.model.geodesy import geodesic_distance_m
 from sim.items import Command
@@ -26,6 +28,7 @@ def preflight(run, v: Vehicle) -> bool:
     base_lat, base_lon, _ = (float(a) for a in run.origin.to_geodetic(*run.scenario.base, 0.0))
     clock = VehicleClock(v, options, options.preflight_timeout_s)
     asked = 0.0
+    terrain.serve(v)  # its requests answered from now on, over the whole flight
     while not clock.expired():
         if time.monotonic() - asked > 1.0:
             ml.command(link.conn, ml.CMD_REQUEST_MESSAGE, ml.MSG_HOME_POSITION, timeout_s=0.3, retries=1)
@@ -42,7 +45,7 @@ def preflight(run, v: Vehicle) -> bool:
                            f"{options.home_radius_m:g} m, --home-radius)", run.out)
                 return False
         if link.fix >= GPS_3D and where is not None and _prearm_ok(v):
-            if not _airframe_ok(run, v):
+            if not _airframe_ok(run, v) or not terrain.ready(run, v):
                 return False
             if v.status is Phase.CONNECTED:
                 v.move(Phase.CHECKED)

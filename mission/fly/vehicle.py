@@ -211,6 +211,8 @@ class Vehicle:
     fence_params: dict = field(default_factory=dict)  # the fence parameters it changed: name -> [before, after]
     predicted_s: float | None = None  # the plan's predicted and simulated finish of this mission
     simulated_s: float | None = None
+    terrain: object = None  # the scenario's Terrain (mission.model.terrain), or None: its rows' altitudes over it
+    terrain_frame: bool = False  # its rows above the ground (frame 10, served terrain), not AMSL (plan.json)
 
     @property
     def id(self) -> str:
@@ -272,7 +274,8 @@ class Vehicle:
 
     def set_items(self, items: Sequence[MissionItem], origin) -> None:
         self.items = list(items)
-        self.rows = wpl_rows(origin, self.items, home=self.mission.home)
+        self.rows = wpl_rows(origin, self.items, home=self.mission.home, terrain=self.terrain,
+                             terrain_frame=self.terrain_frame)
 
     def load_mission(self, origin) -> None:
         """Its mission's items, or in a plan of several sorties the first sortie's, the others queued."""
