@@ -5,6 +5,10 @@ and ``<id>.plan`` (QGroundControl, :mod:`mission.formats.qgc_plan`); for the who
 (:mod:`mission.formats.mission_geojson`); ``<id>.kmz`` for DJI (:mod:`mission.formats.wpml`). This module puts
 them together and replays a saved ``plan.json`` (:class:`mission.formats.plan_file.PlanFile`) into the missions
 it describes.
+Over a scenario's terrain every writer gets it and the frame chosen (:data:`TERRAIN_FRAMES`): altitudes above
+mean sea level from the elevation model (MAVLink frame 0, QGroundControl's "calc above terrain"; the default) or
+ArduPilot's terrain frame (10, above the ground under each waypoint); without a terrain every file is what it was
+before terrains (altitudes above home, frame 3).
 Texts are built in memory first, so a failure writes nothing. A scenario reaching further from its origin than
 :data:`mission.model.geodesy.MAX_RANGE_M` is refused.
 """
@@ -13,6 +17,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -22,13 +27,48 @@ from mission.formats.fence import fence_shapes, fence_text
 from mission.formats.mission_geojson import mission_geojson
 from mission.formats.plan_file import PlanFile, as_plan_file
 from mission.formats.qgc_plan import qgc_plan
-from mission.formats.wpl import wpl_rows, wpl_text
+from mission.formats.wpl import FRAME_GLOBAL_TERRAIN_ALT, rows_text, wpl_rows
 from mission.model.scenario import Scenario, require_origin
 from mission.stages.missions import UAVMission
 from sim.items import Command
 
 log = logging.getLogger(__name__)
 
+#: the mission files' altitude frames over a terrain, as plan.json's ``terrain.frame`` names them, and whether each
+#: is ArduPilot's terrain frame (the ``terrain_frame`` of the writers): ``amsl`` above mean sea level from the
+#: elevation model (frame 0, the default), ``terrain`` above the ground under each waypoint (frame 10)
+TERRAIN_FRAMES = {"amsl": False, "terrain": True}
+
+
+def terrain_frame_name(terrain_frame: bool) -> str:
+    """plan.json's ``terrain.frame`` for the writers' ``terrain_frame``: ``"terrain"`` or ``"amsl"``."""
+    return "terrain" if terrain_frame else "amsl"
+
+
+def planned_terrain_frame(plan: PlanFile | Mapping | None, *, source: str | Path = "plan.json") -> bool:
+    """Whether a saved plan's mission files are in ArduPilot's terrain frame: its ``terrain.frame``
+    (:data:`TERRAIN_FRAMES`; a :class:`PlanFile` attribute ``terrain`` or an extra field, or a document's key);
+    False for a plan without it.
+
+    Raises :class:`PlanFileError` naming ``source`` and ``terrain.frame`` for another value.
+    """
+    if plan is None:
+        return False
+    if isinstance(plan, Mapping):
+        block = plan.get("terrain")
+    else:
+        block = getattr(plan, "terrain", None)
+        if block is None:
+            block = (getattr(plan, "extras", None) or {}).get("terrain")
+    if block is None:
+        return False
+    frame = block.get("frame") if isinstance(block, Mapping) else getattr(block, "frame", None)
+    if frame is None:
+        return False
+    if not isinstance(frame, str) or frame not in TERRAIN_FRAMES:
+        raise PlanFileError(source, "terrain.frame", f"expected one of {', '.join(TERRAIN_FRAMES)}, "
+                                                     f"got {str(frame)[:40]!r}")
+    return TERRAIN_FRAMES[frame]
 
 
 def file_stem(uav_id: str) -> str:
@@ -37,7 +77,7 @@ def file_stem(uav_id: str) -> str:
 
 
 def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmware: str = "px4",
-                  dji: bool = False) -> dict[str, str | bytes]:
+                  dji: bool = False, terrain_frame: bool = False) -> dict[str, str | bytes]:
     """File name -> text of every mission file (``.waypoints`` and ``.plan`` per flying UAV, ``mission.geojson``),
     and the bytes of ``<uav>.kmz`` (DJI WPML, :mod:`mission.formats.wpml`) for every flying UAV marked ``format: dji``
     (every multirotor with ``dji``; each needs a DJI camera, :func:`dji_refusal`). DJI waylines fly multirotors
@@ -47,9 +87,17 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
     With no-fly zones or a fence, every flying UAV also gets ``<uav>.fence.waypoints`` (its geofence,
     :mod:`mission.formats.fence`; its ``.plan`` holds the same as ``geoFence``).
 
-    Raises :class:`ScenarioError` if the scenario has no ``origin``.
+    Over the scenario's ``terrain`` the altitudes are above mean sea level (frame 0), or with ``terrain_frame``
+    in ArduPilot's terrain frame (10) in the ``.waypoints`` and ``.plan``; the ``.kmz`` and ``mission.geojson``
+    hold the heights above mean sea level in either case (DJI waylines have no terrain frame).
+
+    Raises :class:`ScenarioError` if the scenario has no ``origin``, ValueError for ``terrain_frame`` without a
+    terrain.
     """
     origin = require_origin(scenario)
+    terrain = getattr(scenario, "terrain", None)
+    if terrain_frame and terrain is None:
+        raise ValueError("terrain_frame needs a scenario with a terrain")
     check_file_stems(scenario, missions)
     files = {}
     for m in missions:
@@ -60,13 +108,20 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
         if shapes:
             files[f"{file_stem(m.uav.id)}.fence.waypoints"] = fence_text(shapes)
         for name, flight in mission_flights(m):
-            files[f"{name}.waypoints"] = wpl_text(origin, flight.items, home=m.home)
-            files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware,
-                                                        airspace=scenario.airspace), indent=4) + "\n"
+            rows = wpl_rows(origin, flight.items, home=m.home, terrain=terrain, terrain_frame=terrain_frame)
+            unknown = next((row[0] for row in rows if not math.isfinite(row[7])), None)
+            if unknown is not None:
+                raise ScenarioError(str(getattr(terrain, "source", None) or scenario.source or scenario.name),
+                                    "terrain", f"{name}: item {unknown} lies where the elevation model has no "
+                                               f"ground height")
+            files[f"{name}.waypoints"] = rows_text(rows)
+            files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware, airspace=scenario.airspace,
+                                                        terrain=terrain, terrain_frame=terrain_frame),
+                                               indent=4, allow_nan=False) + "\n"
             if (dji or getattr(m.uav, "format", None) == "dji") and not m.uav.fixed_wing:
                 from mission.formats.wpml import kmz_bytes
 
-                files[f"{name}.kmz"] = kmz_bytes(origin, flight)
+                files[f"{name}.kmz"] = kmz_bytes(origin, flight, terrain=terrain)
     files["mission.geojson"] = json.dumps(mission_geojson(scenario, missions), indent=1) + "\n"
     return files
 
@@ -87,7 +142,8 @@ WAYPOINT_TOLERANCE = {"degrees": 1e-6, "metres": 1e-3, "parameter": 1e-4}
 _NO_HEIGHT = {Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.NAV_RETURN_TO_LAUNCH}
 
 
-def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[UAVMission]) -> list[Path]:
+def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[UAVMission], *,
+                        terrain_frame: bool | None = None) -> list[Path]:
     """Refuse a ``.waypoints`` file in ``directory`` that is not what the plan gives: read every
     ``<uav>.waypoints`` (``<uav>-<k>.waypoints`` per sortie) of ``missions`` present there
     (:func:`mission.formats.wpl.read_wpl`, which refuses a malformed one naming its line) and compare its rows
@@ -99,6 +155,13 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
     way that changes the items (a ``sim:`` value behind the automatic run-out, a survey key, a speed): the
     missions are rebuilt from the scenario as it is now.
 
+    Over the scenario's ``terrain`` the plan's rows are those of the frame chosen (``terrain_frame``: True
+    ArduPilot's terrain frame 10, False above mean sea level, frame 0; None: the one the file is written in,
+    frame 10 if any of its rows is). A row may also be in frame 0 (absolute) where the plan has another frame;
+    every altitude is compared as its height above home: frame 0 minus home's altitude, frame 3 as it is, frame 10
+    plus the elevation model's ground under the row minus the ground at the base. Frame 10 without a terrain
+    is a difference (the plan has none there).
+
     A ``<uav>.fence.waypoints`` there must be exactly the geofence the scenario's zones give (what ``fly``
     uploads).
 
@@ -109,6 +172,7 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
     if getattr(scenario, "origin", None) is None:
         return []
     origin = require_origin(scenario)
+    terrain = getattr(scenario, "terrain", None)
     checked = []
     for m in missions:
         if not m.items:
@@ -118,7 +182,12 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
             if not (path.exists() or path.is_symlink()):
                 continue
             rows = read_wpl(path).rows
-            difference = _first_difference(rows, wpl_rows(origin, flight.items, home=m.home))
+            frame = terrain_frame
+            if frame is None:
+                frame = terrain is not None and any(r.frame == FRAME_GLOBAL_TERRAIN_ALT for r in rows[1:])
+            expected = wpl_rows(origin, flight.items, home=m.home, terrain=terrain,
+                                terrain_frame=bool(frame) and terrain is not None)
+            difference = _first_difference(rows, expected, terrain)
             if difference is not None:
                 where, message = difference
                 raise ScenarioError(str(path), where, f"{message}: the file is not the mission plan.json and the "
@@ -138,15 +207,23 @@ def check_mission_files(directory: Path, scenario: Scenario, missions: Sequence[
     return checked
 
 
-def _first_difference(rows, expected) -> tuple[str, str] | None:
+def _first_difference(rows, expected, terrain=None) -> tuple[str, str] | None:
     """Where the file's rows first differ from the plan's (``(field, message)``), or None. Row 0 is home; an
-    item's position counts where it has one, its height above home where it flies one."""
+    item's position counts where it has one, its height above home where it flies one (over ``terrain``, a frame
+    10 altitude through its ground heights)."""
     from mission.formats.wpl import COLUMNS, FRAME_GLOBAL
 
     def column(row, k: int) -> str:
         return f"line {row.line}: column {k + 1} ({COLUMNS[k]})"
 
-    home_alt = rows[0].alt
+    def above_home(frame: int, alt: float, lat: float, lon: float, home: float) -> float:
+        if frame == FRAME_GLOBAL:
+            return alt - home
+        if frame == FRAME_GLOBAL_TERRAIN_ALT and terrain is not None:
+            return alt + float(terrain.height_at(lat, lon)) - float(terrain.base_amsl)
+        return alt
+
+    home_alt, plan_home_alt = rows[0].alt, expected[0][7]
     degrees, metres, parameter = (WAYPOINT_TOLERANCE[k] for k in ("degrees", "metres", "parameter"))
     for k, (row, (_, _, frame, command, params, lat, lon, alt)) in enumerate(zip(rows, expected)):
         if row.command != command:
@@ -165,7 +242,10 @@ def _first_difference(rows, expected) -> tuple[str, str] | None:
         elif command not in _NO_HEIGHT:
             if row.frame not in (FRAME_GLOBAL, frame):
                 return column(row, 2), f"frame {row.frame} where the plan has {frame}"
-            height = row.alt - home_alt if row.frame == FRAME_GLOBAL else row.alt
+            height = above_home(row.frame, row.alt, row.lat, row.lon, home_alt)
+            alt = above_home(frame, alt, lat, lon, plan_home_alt)
+            if not math.isfinite(height):
+                return column(row, 10), "no ground height in the terrain's elevation model under the row"
             if abs(height - alt) > metres:
                 return column(row, 10), f"{height:g} m above home where the plan has {alt:g} m"
         if row.autocontinue != 1:

@@ -148,6 +148,21 @@ def check_planner(name: str, params: dict, scenario: Scenario | None = None) -> 
                                     f"{exc}: choose another --planner (best, or milp for a proof)") from None
 
 
+def add_terrain_frame_option(p) -> None:
+    p.add_argument("--terrain-frame", action="store_true",
+                   help="over the scenario's terrain, write the .waypoints and .plan altitudes in ArduPilot's "
+                        "terrain frame (10, MAV_FRAME_GLOBAL_TERRAIN_ALT: above the ground under each waypoint; "
+                        "the autopilot needs terrain data) instead of above mean sea level from the elevation "
+                        "model (frame 0, QGroundControl's \"calc above terrain\"; the default)")
+
+
+def check_terrain_frame(args, scenario) -> None:
+    """Refuse ``--terrain-frame`` for a scenario without a terrain (every altitude is above home there)."""
+    if getattr(args, "terrain_frame", False) and getattr(scenario, "terrain", None) is None:
+        raise OptionError("--terrain-frame", "the scenario has no terrain, so its altitudes are above home "
+                                             "(frame 3): give it terrain: {dem: FILE}")
+
+
 def check_dji(args, scenario) -> None:
     """Refuse ``--dji`` for a scenario with a UAV that cannot fly a DJI wayline."""
     if getattr(args, "dji", False):

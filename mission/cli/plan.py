@@ -7,8 +7,10 @@ from pathlib import Path
 from mission.cli.options import (
     EXIT_UNDER_COVERED,
     add_pictures_option,
+    add_terrain_frame_option,
     check_dji,
     check_planner,
+    check_terrain_frame,
     coverage_status,
     folder,
     key_value,
@@ -58,6 +60,7 @@ def add_plan_parser(verbs) -> None:
     p.add_argument("--dji", action="store_true",
                    help="also write every UAV's DJI Pilot 2 mission, <uav>.kmz (WPML; default: only for UAVs "
                         "marked format: dji)")
+    add_terrain_frame_option(p)
     p.add_argument("--strict", action="store_true",
                    help=f"exit with status {EXIT_UNDER_COVERED} (after writing everything) when the simulated "
                         f"flights cover a region less than {COVERAGE_MIN * 100:.0f}%%")
@@ -90,11 +93,13 @@ def run_plan(args) -> int:
         raise OptionError("--objective", f"{args.objective}: a scenario with endurances is planned to the last "
                                          "landing (landed)")
     if scenario.origin is None:
-        for option, given in (("--firmware", args.firmware is not None), ("--dji", args.dji)):
+        for option, given in (("--firmware", args.firmware is not None), ("--dji", args.dji),
+                              ("--terrain-frame", args.terrain_frame)):
             if given:
                 raise OptionError(option, "the scenario has no origin, so no autopilot files are written (give it "
                                           "origin: {lat, lon, alt})")
     check_dji(args, scenario)
+    check_terrain_frame(args, scenario)
     out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
     if out.exists() and not out.is_dir():
         raise OptionError("--out", f"{out}: the output folder is an existing file")
@@ -111,7 +116,7 @@ def run_plan(args) -> int:
     check_plan_folder(out, scenario)
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
                           seed=args.seed, time_limit=args.time_limit, params=params or None,
-                          sweep_angle=args.sweep_angle)
+                          sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
     simulated = result.simulation
     files = write_plan_folder(out, result, firmware=args.firmware or "px4", dji=args.dji, recording=args.recording,
                               pictures=args.pictures)

@@ -1,5 +1,11 @@
 """``mission.geojson``: the whole plan for GIS, RFC 7946 lon/lat: the base, regions, sweeps, photo footprints and
-routes; lines crossing the antimeridian cut there into MultiLineStrings (RFC 7946 sec. 3.1.9)."""
+routes; lines crossing the antimeridian cut there into MultiLineStrings (RFC 7946 sec. 3.1.9).
+
+Over a scenario's terrain the base and every route are 3-D, ``[lon, lat, altitude]`` (RFC 7946 sec. 3.1.1: the
+third value is a height), the altitude in metres above mean sea level (the ground at the base plus the item's
+height above home; the route starts and ends on the ground at the base), and those features say so in their
+properties (``altitude_reference: "AMSL"``); regions, zones, sweeps and footprints stay 2-D (on the ground).
+"""
 
 from __future__ import annotations
 
@@ -13,6 +19,9 @@ from mission.model.scenario import Scenario, require_origin
 from mission.stages.missions import UAVMission
 from sim.items import Command
 
+#: what the altitudes of a 3-D feature are: metres above mean sea level
+AMSL = "AMSL"
+
 
 def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
     """A GeoJSON ``FeatureCollection``: the base (Point), every region (Polygon, holes as inner rings), each
@@ -20,9 +29,14 @@ def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
     camera survey (MultiPolygon, ``kind: footprints``), every UAV's route (LineString home ... home), and the
     no-fly zones (``kind: no_fly``, ``no_fly: true``, their band and margin) and the fence (``kind: fence``)."""
     origin = require_origin(scenario)
+    terrain = getattr(scenario, "terrain", None)
     flown_by = {p.region: (m.uav.id, p) for m in missions for p in m.passes}
-    features = [_feature({"type": "Point", "coordinates": _lonlat(origin, [scenario.base])[0]},
-                         kind="base")]
+    if terrain is None:
+        features = [_feature({"type": "Point", "coordinates": _lonlat(origin, [scenario.base])[0]}, kind="base")]
+    else:
+        ground = round(float(terrain.base_amsl), 3)
+        features = [_feature({"type": "Point", "coordinates": [*_lonlat(origin, [scenario.base])[0], ground]},
+                             kind="base", altitude_reference=AMSL)]
     for region in scenario.regions:
         uav, rp = flown_by.get(region.id, (None, None))
         props = {"kind": "region", "id": region.id, "area_m2": round(region.area, 1), "uav": uav}
@@ -39,7 +53,7 @@ def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
         features.append(_feature(_polygon(origin, airspace.fence), kind="fence", max_altitude_m=airspace.max_altitude))
     for m in missions:
         if m.sorties:
-            features += _sortie_features(origin, m)
+            features += _sortie_features(origin, m, terrain)
             continue
         for rp in m.passes:
             features.append(_feature({"type": "MultiLineString",
@@ -49,12 +63,10 @@ def mission_geojson(scenario: Scenario, missions: Sequence[UAVMission]) -> dict:
                                      sweep_length_m=round(rp.sweep_length_m, 2), scan_speed_m_s=rp.scan_speed))
         features += _footprint_features(origin, m)
         if m.items:
-            path = [m.home, *((i.x, i.y) for i in m.items if i.is_nav and i.command != Command.NAV_RETURN_TO_LAUNCH),
-                    m.home]
-            features.append(_feature(_line_geometry(_cut(origin, path)), kind="route",
+            features.append(_feature(_route_geometry(origin, m.home, m.items, terrain), kind="route",
                                      uav=m.uav.id, altitude_m=m.uav.altitude,
                                      flight_distance_m=round(m.flight_distance_m, 2),
-                                     scan_distance_m=round(m.scan_distance_m, 2)))
+                                     scan_distance_m=round(m.scan_distance_m, 2), **_reference(terrain)))
     return {"type": "FeatureCollection", "name": scenario.name, "features": features}
 
 
@@ -77,7 +89,23 @@ def _footprint_features(origin: Origin, mission: UAVMission) -> list[dict]:
     return features
 
 
-def _sortie_features(origin: Origin, m: UAVMission) -> list[dict]:
+def _route_geometry(origin: Origin, home, items, terrain) -> dict:
+    """A UAV's route home ... home through its nav items (return to launch left out): 2-D, or over a terrain
+    3-D with the altitudes above mean sea level (home on the ground at the base)."""
+    nav = [i for i in items if i.is_nav and i.command != Command.NAV_RETURN_TO_LAUNCH]
+    path = [home, *((i.x, i.y) for i in nav), home]
+    if terrain is None:
+        return _line_geometry(_cut(origin, path))
+    base = float(terrain.base_amsl)
+    return _line_geometry(_cut(origin, path, [base, *(base + float(i.z) for i in nav), base]))
+
+
+def _reference(terrain) -> dict:
+    """The properties saying what a 3-D feature's altitudes are (none without a terrain)."""
+    return {} if terrain is None else {"altitude_reference": AMSL}
+
+
+def _sortie_features(origin: Origin, m: UAVMission, terrain=None) -> list[dict]:
     """A UAV flown in sorties: per sortie the sweeps of each of its parts and its route (home ... home),
     with ``sortie`` (1, 2, ...) and ``part`` (the region id, ``id#k`` for a part) properties."""
     out = []
@@ -88,14 +116,11 @@ def _sortie_features(origin: Origin, m: UAVMission) -> list[dict]:
                                 kind="sweeps", region=rp.region, part=part.name, sortie=k, uav=m.uav.id,
                                 sweep_angle_deg=round(rp.angle_deg, 3), turns=rp.turns,
                                 sweep_length_m=round(rp.sweep_length_m, 2), scan_speed_m_s=rp.scan_speed))
-        items = sortie.mission.items
-        path = [m.home, *((i.x, i.y) for i in items if i.is_nav and i.command != Command.NAV_RETURN_TO_LAUNCH),
-                m.home]
-        out.append(_feature(_line_geometry(_cut(origin, path)), kind="route", uav=m.uav.id, sortie=k,
-                            altitude_m=m.uav.altitude, takeoff_s=round(sortie.takeoff_s, 3),
+        out.append(_feature(_route_geometry(origin, m.home, sortie.mission.items, terrain), kind="route",
+                            uav=m.uav.id, sortie=k, altitude_m=m.uav.altitude, takeoff_s=round(sortie.takeoff_s, 3),
                             flight_s=round(sortie.flight_s, 3),
                             flight_distance_m=round(sortie.mission.flight_distance_m, 2),
-                            scan_distance_m=round(sortie.mission.scan_distance_m, 2)))
+                            scan_distance_m=round(sortie.mission.scan_distance_m, 2), **_reference(terrain)))
     return out
 
 
@@ -116,29 +141,33 @@ def _line_geometry(parts: list[list[list[float]]]) -> dict:
     return {"type": "MultiLineString", "coordinates": parts}
 
 
-def _cut(origin: Origin, points) -> list[list[list[float]]]:
-    """The polyline ``points`` (``[k, 2]`` local m) in [lon, lat], cut where it crosses the antimeridian.
+def _cut(origin: Origin, points, heights=None) -> list[list[list[float]]]:
+    """The polyline ``points`` (``[k, 2]`` local m) in [lon, lat] (with ``heights`` ``[k]`` m, [lon, lat, height]),
+    cut where it crosses the antimeridian.
 
     Each crossing is found on the local straight segment (by bisection) and ends one part at lon +-180 and
-    starts the next at -+180, same latitude.
+    starts the next at -+180, same latitude (and the height interpolated along the segment).
     """
     xy = np.asarray(points, float).reshape(-1, 2)
     lonlat = _lonlat(origin, xy)
+    if heights is not None:
+        lonlat = [[*p, round(float(h), 3)] for p, h in zip(lonlat, heights)]
     parts, part = [], [lonlat[0]]
     for k in range(1, len(xy)):
         if abs(lonlat[k][0] - lonlat[k - 1][0]) > 180.0:
-            lat = _crossing_latitude(origin, xy[k - 1], xy[k], a_positive=lonlat[k - 1][0] > 0)
+            lat, t = _crossing_latitude(origin, xy[k - 1], xy[k], a_positive=lonlat[k - 1][0] > 0)
             side = 180.0 if lonlat[k - 1][0] > 0 else -180.0
-            parts.append([*part, [side, lat]])
-            part = [[-side, lat]]
+            height = [] if heights is None else [round(float(heights[k - 1] + t * (heights[k] - heights[k - 1])), 3)]
+            parts.append([*part, [side, lat, *height]])
+            part = [[-side, lat, *height]]
         part.append(lonlat[k])
     parts.append(part)
     return parts
 
 
-def _crossing_latitude(origin: Origin, a: np.ndarray, b: np.ndarray, *, a_positive: bool) -> float:
-    """Latitude (deg, 8 decimals) where the local segment ``a -> b`` (m) meets the antimeridian; ``a_positive``:
-    ``a`` lies at lon > 0."""
+def _crossing_latitude(origin: Origin, a: np.ndarray, b: np.ndarray, *, a_positive: bool) -> tuple[float, float]:
+    """Latitude (deg, 8 decimals) where the local segment ``a -> b`` (m) meets the antimeridian, and the fraction
+    of the way from ``a`` there; ``a_positive``: ``a`` lies at lon > 0."""
     low, high = 0.0, 1.0  # fraction along a -> b: low on a's side, high on b's
     for _ in range(60):
         mid = 0.5 * (low + high)
@@ -148,7 +177,7 @@ def _crossing_latitude(origin: Origin, a: np.ndarray, b: np.ndarray, *, a_positi
         else:
             high = mid
     lat, _, _ = origin.to_geodetic(*(a + low * (b - a)), 0.0)
-    return round(float(lat), 8)
+    return round(float(lat), 8), low
 
 
 def _polygon(origin: Origin, polygon: Polygon) -> dict:

@@ -29,14 +29,36 @@ ground at the take-off point assumed at the origin's altitude) and a waypoint's 
 That is exact when ``origin.alt`` is an ellipsoid height; when it is a height above mean sea level, both are off
 by the geoid undulation there (about -107 to +85 m), because no geoid model is available offline (pyproj has no
 EGM96 grid, ``us_nga_egm96_15.tif``, installed: only PROJ's no-op "ballpark" vertical transformation).
+
+Over a terrain (:class:`mission.model.terrain.Terrain`) the heights come from its elevation model: a waypoint's
+height above mean sea level is the ground at the take-off point (``base_amsl``, from the model) plus its height
+above the take-off point, and the template says so (``heightMode EGM96``, the specification's "use the altitude
+above mean sea level": the heights of SRTM and most DEMs are EGM96 orthometric heights; ``height`` and
+``globalHeight`` then hold them, exact to the model). The specification's executable wayline has no EGM96 mode
+(``executeHeightMode`` is ``WGS84``, ``relativeToStartPoint`` or ``realTimeFollowSurface``), so:
+
+- with PROJ's EGM96 geoid grid installed (:func:`geoid_undulation`), the wayline is ``WGS84`` and
+  ``executeHeight`` the ellipsoid height, height above mean sea level plus the geoid undulation N there, exact to
+  the grid; ``ellipsoidHeight`` and ``takeOffRefPoint`` likewise;
+- without it (the usual case offline), the wayline stays ``relativeToStartPoint`` with the exact heights above
+  the take-off point (the same path over the model's ground: the ground at the take-off point is ``base_amsl``),
+  and ``ellipsoidHeight`` and ``takeOffRefPoint``'s height are the heights above mean sea level taken for
+  ellipsoid heights, **approximations off by N** (tens of metres); DJI Pilot 2 rebuilds the wayline from the
+  EGM96 template with its own geoid when the mission is edited there.
+
+DJI's ``aboveGroundLevel`` template mode is FlightHub 2's only and ``realTimeFollowSurface`` the mapping
+templates' only: a terrain-frame mission (MAVLink frame 10) is written as this one.
 """
 
 from __future__ import annotations
 
 import io
+import math
 import re
+import warnings
 import zipfile
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from lxml import etree
@@ -119,10 +141,64 @@ def waypoints(origin: Origin, mission: UAVMission) -> tuple[list[Waypoint], list
     return points, runs
 
 
-def takeoff_ellipsoid_height(origin: Origin) -> float:
+def takeoff_ellipsoid_height(origin: Origin, heights: Heights | None = None) -> float:
     """The take-off point's WGS-84 ellipsoid height, m: ``origin.alt`` (an approximation when that is a height
-    above mean sea level: see the module docstring)."""
-    return float(origin.alt)
+    above mean sea level: see the module docstring), or over a terrain ``heights.takeoff_ellipsoid``."""
+    return float(origin.alt) if heights is None else heights.takeoff_ellipsoid
+
+
+@dataclass(frozen=True)
+class Heights:
+    """A mission's heights over a terrain: ``base_amsl`` the ground at the take-off point, m above mean sea
+    level (EGM96), and ``undulation`` the geoid undulation N there, m (ellipsoid minus EGM96 height; None
+    without a geoid grid: the ellipsoid heights are then the AMSL ones, approximations)."""
+
+    base_amsl: float
+    undulation: float | None
+
+    @property
+    def exact_ellipsoid(self) -> bool:
+        return self.undulation is not None
+
+    @property
+    def takeoff_ellipsoid(self) -> float:
+        return self.base_amsl + (self.undulation or 0.0)
+
+    def amsl(self, height: float) -> float:
+        """A height above the take-off point as a height above mean sea level, m."""
+        return self.base_amsl + height
+
+    def ellipsoid(self, height: float) -> float:
+        """A height above the take-off point as a WGS-84 ellipsoid height, m (an approximation without N)."""
+        return self.amsl(height) + (self.undulation or 0.0)
+
+
+def mission_heights(origin: Origin, mission: UAVMission, terrain) -> Heights | None:
+    """The :class:`Heights` of ``mission`` over ``terrain`` (None without one)."""
+    if terrain is None:
+        return None
+    lat, lon, _ = (float(v) for v in origin.to_geodetic(*mission.home, 0.0))
+    return Heights(base_amsl=float(terrain.base_amsl), undulation=geoid_undulation(lat, lon))
+
+
+@lru_cache(maxsize=256)
+def geoid_undulation(lat: float, lon: float) -> float | None:
+    """The EGM96 geoid undulation N at ``lat, lon`` degrees, m (WGS-84 ellipsoid height minus EGM96 height),
+    through PROJ's ``us_nga_egm96_15.tif`` grid; None when the grid is not installed (PROJ would fall back to
+    its "ballpark" transformation, N = 0)."""
+    import pyproj
+    from pyproj.transformer import TransformerGroup
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pyproj warns that the best transformation's grid is missing
+        group = TransformerGroup(pyproj.CRS("EPSG:4326+5773"), pyproj.CRS("EPSG:4979"), always_xy=True)
+    for transformer in group.transformers:
+        if "ballpark" in transformer.description.lower():
+            continue
+        _, _, ellipsoid = transformer.transform(lon, lat, 0.0)
+        if math.isfinite(ellipsoid):
+            return float(ellipsoid)
+    return None
 
 
 def duration_s(mission: UAVMission, points: list[Waypoint]) -> float:
@@ -161,7 +237,8 @@ def _height(value: float) -> float:
     return round(min(max(value, MIN_HEIGHT), MAX_HEIGHT), 3)
 
 
-def _mission_config(document, origin: Origin, mission: UAVMission, points: list[Waypoint]) -> None:
+def _mission_config(document, origin: Origin, mission: UAVMission, points: list[Waypoint],
+                    heights: Heights | None = None) -> None:
     payload = mission.uav.camera.dji
     config = _sub(document, "missionConfig")
     _sub(config, "flyToWaylineMode", "safely")
@@ -170,7 +247,7 @@ def _mission_config(document, origin: Origin, mission: UAVMission, points: list[
     _sub(config, "executeRCLostAction", "goBack")
     _sub(config, "takeOffSecurityHeight", _height(mission.uav.altitude))
     lat, lon, _ = (float(v) for v in origin.to_geodetic(*mission.home, 0.0))
-    _sub(config, "takeOffRefPoint", f"{lat:.8f},{lon:.8f},{takeoff_ellipsoid_height(origin):.3f}")
+    _sub(config, "takeOffRefPoint", f"{lat:.8f},{lon:.8f},{takeoff_ellipsoid_height(origin, heights):.3f}")
     _sub(config, "globalTransitionalSpeed", _speed(mission.uav.max_speed))
     _sub(config, "globalRTHHeight", _height(max([mission.uav.altitude] + [p.height for p in points])))
     drone = _sub(config, "droneInfo")
@@ -187,15 +264,19 @@ def _heading(parent, tag: str) -> None:
     _sub(heading, "waypointHeadingPathMode", "followBadArc")
 
 
-def _placemark(folder, k: int, point: Waypoint, takeoff: float, *, template: bool):
+def _placemark(folder, k: int, point: Waypoint, takeoff: float, *, template: bool, heights: Heights | None = None):
     mark = etree.SubElement(folder, f"{{{KML_NS}}}Placemark")
     geometry = etree.SubElement(mark, f"{{{KML_NS}}}Point")
     coordinates = etree.SubElement(geometry, f"{{{KML_NS}}}coordinates")
     coordinates.text = f"{point.lon:.8f},{point.lat:.8f}"
     _sub(mark, "index", k)
     height = round(point.height, 3)
+    if heights is not None:  # the template EGM96, the wayline WGS84 with a geoid, else relative
+        height = round(heights.amsl(point.height) if template else
+                       heights.ellipsoid(point.height) if heights.exact_ellipsoid else point.height, 3)
     if template:
-        _sub(mark, "ellipsoidHeight", round(takeoff + point.height, 3))  # an approximation: module docstring
+        ellipsoid = takeoff + point.height if heights is None else heights.ellipsoid(point.height)
+        _sub(mark, "ellipsoidHeight", round(ellipsoid, 3))  # an approximation without a geoid: module docstring
         _sub(mark, "height", height)
         _sub(mark, "useGlobalHeight", 0)
         _sub(mark, "useGlobalSpeed", 0)
@@ -265,13 +346,13 @@ def _photo_group(mark, group_id: int, run: PhotoRun, action_id: int, lens: str) 
     return action_id + 2
 
 
-def _document(origin: Origin, mission: UAVMission, *, template: bool) -> bytes:
+def _document(origin: Origin, mission: UAVMission, *, template: bool, heights: Heights | None = None) -> bytes:
     points, runs = waypoints(origin, mission)
     root = etree.Element(f"{{{KML_NS}}}kml", nsmap=_NSMAP)
     document = etree.SubElement(root, f"{{{KML_NS}}}Document")
     if template:
         _sub(document, "author", "uav-survey")
-    _mission_config(document, origin, mission, points)
+    _mission_config(document, origin, mission, points, heights)
     folder = etree.SubElement(document, f"{{{KML_NS}}}Folder")
     lens = mission.uav.camera.dji.lens
     cruise = _speed(max((p.speed for p in points), default=mission.uav.max_speed))
@@ -280,9 +361,10 @@ def _document(origin: Origin, mission: UAVMission, *, template: bool) -> bytes:
         _sub(folder, "templateId", 0)
         system = _sub(folder, "waylineCoordinateSysParam")
         _sub(system, "coordinateMode", "WGS84")
-        _sub(system, "heightMode", "relativeToStartPoint")
+        _sub(system, "heightMode", "relativeToStartPoint" if heights is None else "EGM96")
         _sub(folder, "autoFlightSpeed", cruise)
-        _sub(folder, "globalHeight", round(mission.uav.altitude, 3))
+        _sub(folder, "globalHeight", round(mission.uav.altitude if heights is None
+                                           else heights.amsl(mission.uav.altitude), 3))
         # no caliFlightEnable: the specification has it in the mapping templates only (M300/M350 RTK)
         _sub(folder, "gimbalPitchMode", "usePointSetting")
         _heading(folder, "globalWaypointHeadingParam")
@@ -293,7 +375,8 @@ def _document(origin: Origin, mission: UAVMission, *, template: bool) -> bytes:
         _sub(payload, "imageFormat", lens)
     else:
         _sub(folder, "templateId", 0)
-        _sub(folder, "executeHeightMode", "relativeToStartPoint")
+        _sub(folder, "executeHeightMode", "WGS84" if heights is not None and heights.exact_ellipsoid
+             else "relativeToStartPoint")
         _sub(folder, "waylineId", 0)
         _sub(folder, "distance", round(mission.flight_distance_m, 1))
         duration = round(duration_s(mission, points), 1)
@@ -301,9 +384,9 @@ def _document(origin: Origin, mission: UAVMission, *, template: bool) -> bytes:
             _sub(folder, "duration", duration)
         _sub(folder, "autoFlightSpeed", cruise)
     starts = {run.start: (g, run) for g, run in enumerate(runs)}
-    action_id, takeoff = 0, takeoff_ellipsoid_height(origin)
+    action_id, takeoff = 0, takeoff_ellipsoid_height(origin, heights)
     for k, point in enumerate(points):
-        mark = _placemark(folder, k, point, takeoff, template=template)
+        mark = _placemark(folder, k, point, takeoff, template=template, heights=heights)
         if k in starts:
             group, run = starts[k]
             action_id = _photo_group(mark, group, run, action_id, lens)
@@ -312,24 +395,27 @@ def _document(origin: Origin, mission: UAVMission, *, template: bool) -> bytes:
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 
 
-def template_kml(origin: Origin, mission: UAVMission) -> bytes:
-    """``wpmz/template.kml``: the waypoint template (``templateType waypoint``) of ``mission``."""
-    return _document(origin, mission, template=True)
+def template_kml(origin: Origin, mission: UAVMission, *, terrain=None) -> bytes:
+    """``wpmz/template.kml``: the waypoint template (``templateType waypoint``) of ``mission`` (over a
+    ``terrain``, heights above mean sea level: module docstring)."""
+    return _document(origin, mission, template=True, heights=mission_heights(origin, mission, terrain))
 
 
-def waylines_wpml(origin: Origin, mission: UAVMission) -> bytes:
-    """``wpmz/waylines.wpml``: the executable wayline of ``mission``."""
-    return _document(origin, mission, template=False)
+def waylines_wpml(origin: Origin, mission: UAVMission, *, terrain=None) -> bytes:
+    """``wpmz/waylines.wpml``: the executable wayline of ``mission`` (over a ``terrain``, ellipsoid heights where
+    a geoid grid gives them: module docstring)."""
+    return _document(origin, mission, template=False, heights=mission_heights(origin, mission, terrain))
 
 
-def kmz_bytes(origin: Origin, mission: UAVMission) -> bytes:
-    """The ``.kmz`` archive of ``mission`` (needs a UAV whose camera has DJI enumeration values)."""
+def kmz_bytes(origin: Origin, mission: UAVMission, *, terrain=None) -> bytes:
+    """The ``.kmz`` archive of ``mission`` (needs a UAV whose camera has DJI enumeration values); over a
+    ``terrain`` its heights come from the elevation model (module docstring)."""
     if mission.uav.camera is None or getattr(mission.uav.camera, "dji", None) is None:
         raise ValueError(f"{mission.uav.id} has no DJI camera")
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w") as archive:
-        for name, data in ((TEMPLATE, template_kml(origin, mission)), (WAYLINES, waylines_wpml(origin, mission)),
-                           (RESOURCES, b"")):
+        for name, data in ((TEMPLATE, template_kml(origin, mission, terrain=terrain)),
+                           (WAYLINES, waylines_wpml(origin, mission, terrain=terrain)), (RESOURCES, b"")):
             info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
             info.compress_type = zipfile.ZIP_STORED if name.endswith("/") else zipfile.ZIP_DEFLATED
             if name.endswith("/"):
