@@ -180,7 +180,7 @@ def _check_terrain(scenario: Scenario, missions) -> list:
     """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
     without ``follow``, any leg) closer to the ground than ``terrain.clearance``, or a sweep below the UAV's
     altitude above the ground by more than the tolerance."""
-    from mission.stages.terrain import SCAN_KINDS, lowest_legs, planned_heights
+    from mission.stages.terrain import LANDING_CLEARANCE_M, SCAN_KINDS, lowest_legs, planned_heights
 
     terrain = scenario.terrain
     heights = []
@@ -191,14 +191,16 @@ def _check_terrain(scenario: Scenario, missions) -> list:
             scan = leg.kind in SCAN_KINDS
             if scan and terrain.follow:
                 least, what = m.uav.altitude - terrain.tolerance, f"its altitude {m.uav.altitude:g} m"
+            elif leg.kind == "landing":
+                least, what = LANDING_CLEARANCE_M, f"the landing approach's {LANDING_CLEARANCE_M:g} m"
             else:
                 least, what = terrain.clearance, f"terrain.clearance {terrain.clearance:g} m"
             if leg.height_m < least - 0.01:
-                raise MissionError(f"{m.uav.id}'s {'sweep' if scan else 'transit'} leg to item {leg.index + 1} passes "
-                                   f"{leg.height_m:.1f} m above the ground at ({leg.at[0]:.0f}, {leg.at[1]:.0f}), "
-                                   f"under {what}: raise its altitude"
-                                   f"{'' if terrain.follow else ' or give terrain.follow: true'}; the plan is not "
-                                   "written")
+                name = "sweep" if scan else leg.kind if leg.kind in ("landing", "return") else "transit"
+                hint = "" if terrain.follow or m.uav.fixed_wing else " or give terrain.follow: true"
+                raise MissionError(f"{m.uav.id}'s {name} leg to item {leg.index + 1} passes {leg.height_m:.1f} m "
+                                   f"above the ground at ({leg.at[0]:.0f}, {leg.at[1]:.0f}), under {what}: raise "
+                                   f"its altitude{hint}; the plan is not written")
         heights.append(planned_heights(m.uav.id, m.items, m.home, terrain))
     return heights
 

@@ -46,7 +46,7 @@ def write_plan_folder(folder: Path, result: MissionResult, *, firmware: str = "p
                       recording: bool = True, pictures: bool = True) -> Written:
     """Write ``result`` into ``folder`` (checked first with :func:`check_plan_folder`); nothing of ``folder``
     changes if any write fails."""
-    from mission.export import mission_files, write_files
+    from mission.export import mission_files, planned_terrain_frame, write_files
     from mission.formats.output import staged_directory
     from viz.viewer import RECORDING_NAME
 
@@ -55,7 +55,9 @@ def write_plan_folder(folder: Path, result: MissionResult, *, firmware: str = "p
     files, drawn, rrd = [], [], None
     with staged_directory(folder, inputs=scenario.files) as staging:
         if scenario.origin is not None:
-            files = write_files(staging, mission_files(scenario, result.missions, firmware=firmware, dji=dji))
+            frame = planned_terrain_frame(result.plan_file)
+            files = write_files(staging, mission_files(scenario, result.missions, firmware=firmware, dji=dji,
+                                                       terrain_frame=frame))
         if recording:
             from viz.recording import write_recording
 

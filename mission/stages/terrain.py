@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from mission.errors import MissionError
 from sim.items import Command, MissionItem
 from sim.run import SWAP_STATE
 
@@ -31,6 +32,9 @@ from sim.run import SWAP_STATE
 SCAN_KINDS = frozenset({"sweep", "turn"})
 #: the legs lifted by the clearance
 TRANSIT_KINDS = frozenset({"transit", "return"})
+#: the least height above the ground, m, of a fixed wing's landing approach (from DO_LAND_START to the approach
+#: point; the glide from there to the runway is the runway's)
+LANDING_CLEARANCE_M = 10.0
 #: hull points closer than this to the straight line between their neighbours are dropped, m
 _FLAT_M = 0.05
 #: transits are lifted this much above the clearance, m: the ground between two samples may rise a little above
@@ -150,7 +154,7 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem) -> l
     if not np.isfinite(floor).all():
         k = int(np.flatnonzero(~np.isfinite(floor))[0])
         x, y = _at(corners, legs, float(s[k]))
-        raise ValueError(f"the elevation model has no height at ({x:.0f}, {y:.0f}) under the transit")
+        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under the transit")
     z0, z1 = max(start[2], floor[0]), max(end.z, floor[-1])
     hull = _coarsened(_upper_hull(np.concatenate([[0.0], s, [offset]]), np.concatenate([[z0], floor, [z1]])),
                       MIN_TRANSIT_LEG_M)
@@ -228,7 +232,7 @@ def _target(terrain, altitude: float, x: float, y: float) -> float:
     """The height above home, m, that is ``altitude`` above the ground at (x, y)."""
     ground = float(terrain.height(x, y))
     if not math.isfinite(ground):
-        raise ValueError(f"the elevation model has no height at ({x:.0f}, {y:.0f})")
+        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f})")
     return ground - terrain.base_amsl + altitude
 
 
@@ -241,7 +245,7 @@ def _split(terrain, altitude: float, a, b) -> list[tuple[float, float, float]]:
         return []
     if not np.isfinite(ground).all():
         k = int(np.flatnonzero(~np.isfinite(ground))[0])
-        raise ValueError(f"the elevation model has no height {s[k]:.0f} m along the line from "
+        raise MissionError(f"{_dem(terrain)} has no height {s[k]:.0f} m along the line from "
                          f"({a[0]:.0f}, {a[1]:.0f}) to ({b[0]:.0f}, {b[1]:.0f})")
     low = ground - terrain.base_amsl + altitude
     high = low + terrain.tolerance
@@ -280,8 +284,8 @@ def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray) -> list[tup
 
 @dataclass(frozen=True)
 class LowLeg:
-    """The closest a leg comes to the ground: the item index ending it, its kind, the height above ground m and
-    where (local m)."""
+    """The closest a leg comes to the ground: the item index ending it, its kind (``"landing"`` for a fixed
+    wing's approach, after its DO_LAND_START), the height above ground m and where (local m)."""
 
     index: int
     kind: str
@@ -294,12 +298,14 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
     the straight leg; take-off, landing and vertical legs (a transit's climb from a pass lower than the clearance,
     or its descent into one) are left out: they end on the ground or at a pass by design."""
     out = []
-    here = None
+    here, landing = None, False
     for k, item in enumerate(items):
+        if item.command == Command.DO_LAND_START:
+            landing = True
         if not item.is_nav:
             continue
         if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
-            here = (home[0], home[1], item.z)
+            here, landing = (home[0], home[1], item.z), False
             continue
         if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
             here = None
@@ -310,12 +316,23 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
         s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
         z = np.interp(s, [0.0, s[-1]], [here[2], item.z])
         agl = z + terrain.base_amsl - ground
-        m = int(np.nanargmin(agl)) if np.isfinite(agl).any() else 0
+        if not np.isfinite(agl).all():
+            k_void = int(np.flatnonzero(~np.isfinite(agl))[0])
+            f = s[k_void] / s[-1]
+            x, y = here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1])
+            raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under the leg to item {k + 1}")
+        m = int(np.argmin(agl))
         f = s[m] / s[-1] if s[-1] > 0 else 0.0
         at = (here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1]))
-        out.append(LowLeg(index=k, kind=item.kind, height_m=float(agl[m]), at=(float(at[0]), float(at[1]))))
+        out.append(LowLeg(index=k, kind="landing" if landing else item.kind, height_m=float(agl[m]),
+                          at=(float(at[0]), float(at[1]))))
         here = (item.x, item.y, item.z)
     return out
+
+
+def _dem(terrain) -> str:
+    """The elevation model's file name, to name it in a message."""
+    return f"terrain.dem {terrain.source.name}" if terrain.source is not None else "the elevation model"
 
 
 def _last_nav(items: Sequence[MissionItem]) -> MissionItem:

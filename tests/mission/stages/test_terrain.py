@@ -250,3 +250,69 @@ def test_a_base_mismatch_of_a_few_metres_is_a_warning_and_the_plan_flies_over_th
     with pytest.warns(UserWarning, match=r"origin.alt: 820 m, but hills.tif puts the ground at the base at 812"):
         scenario = load_scenario(hill_scenario(tmp_path, "{dem: hills.tif, follow: true}", origin_alt=820.0))
     assert scenario.terrain.base_amsl == pytest.approx(812.0, abs=0.5)
+
+
+def test_plan_with_the_terrain_frame_writes_frame_10_files_that_export_and_simulate_keep(tmp_path):
+    """``plan --terrain-frame`` records ``terrain.frame: terrain`` and writes every positioned nav row in frame 10
+    at its height above the DEM (a sweep's first waypoint at the UAV's altitude); ``simulate`` accepts those files
+    and ``export`` writes them again in the same frame."""
+    import json
+
+    from mission.cli.main import main
+
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIOS / "hills.yaml"), "--terrain-frame", "--out", str(out), "--no-pictures"]) == 0
+    assert json.loads((out / "plan.json").read_text())["terrain"]["frame"] == "terrain"
+    before = (out / "Scout.waypoints").read_text()
+    rows = read_wpl(out / "Scout.waypoints").rows
+    nav = [r for r in rows[1:] if r.command == Command.NAV_WAYPOINT]
+    assert {r.frame for r in nav} == {10}
+    assert nav[0].alt == pytest.approx(80.0, abs=1e-3)  # the entry of its first field, 80 m above the ground
+    assert main(["simulate", str(out), "--no-pictures"]) == 0
+    assert main(["export", str(out)]) == 0
+    assert (out / "Scout.waypoints").read_text() == before
+
+
+def test_a_transit_over_a_void_of_the_dem_is_refused_in_one_line(tmp_path):
+    """A DEM with a void between two fields (both on good ground) is refused when a transit crosses the void: one
+    line naming the DEM and the point, not a traceback."""
+    origin = Origin(46.9480, 7.7460, 812.0)
+    heights = np.full((41, 81), 812.0)
+    heights[:, 30:33] = np.nan  # a north-south void 150-200 m east of the base
+    step = 0.0002
+    grid = Grid(heights, "EPSG:4326", 7.7460 - 20 * step, 46.9480 + 20 * step, step, -step)
+    write_geotiff(tmp_path / "void.tif", grid)
+    path = tmp_path / "s.yaml"
+    path.write_text("""origin: {lat: 46.9480, lon: 7.7460, alt: 812}
+terrain: {dem: void.tif, follow: true}
+uavs: [{id: Q, max_speed: 10, altitude: 40, scan_width: 30}]
+regions: [{id: east, polygon: [[400, -100], [600, -100], [600, 100], [400, 100]], scan_speed: {Q: 6}}]
+""")
+    scenario = load_scenario(path)
+    with pytest.raises(MissionError, match=r"^terrain.dem void.tif has no height at \(\d+, -?\d+\)") as caught:
+        plan_mission(scenario, simulate=False)
+    assert "\n" not in str(caught.value)
+
+
+def test_a_fixed_wing_over_hills_keeps_the_clearance_but_lands_on_its_approach(tmp_path):
+    """Without ``follow`` a fixed wing flies at its altitude above the base: its cruise must keep the clearance
+    (at 40 m over these hills it does not, and is refused naming it), while its landing approach, which ends low
+    by design, only keeps 10 m above the ground (at 150 m the plan is made)."""
+    wing = "  - {id: W, airframe: fixed_wing, max_speed: 20, min_speed: 12, altitude: %d, scan_width: 70}\n"
+    low = load_scenario(hill_scenario(tmp_path, "{dem: hills.tif}", wing % 40))
+    with pytest.raises(MissionError, match=r"W's .* leg .* under terrain.clearance 30 m: raise its altitude;"):
+        plan_mission(dataclasses_replace_speeds(low), simulate=False)
+    high = load_scenario(hill_scenario(tmp_path, "{dem: hills.tif, clearance: 30}", (wing % 150).replace(
+        "altitude: 40", "altitude: 150")))
+    result = plan_mission(dataclasses_replace_speeds(high), simulate=False)
+    heights = {h["uav"]: h for h in result.document["terrain"]["heights"]}
+    assert heights["W"]["transit_min_m"] >= 10.0
+
+
+def dataclasses_replace_speeds(scenario):
+    """``scenario`` with its one field flown by the wing only (the quadcopter's altitude above the base is
+    beside the point here)."""
+    import dataclasses
+
+    region = dataclasses.replace(scenario.regions[0], scan_speed={"W": 15.0})
+    return dataclasses.replace(scenario, regions=(region,))
