@@ -276,7 +276,6 @@ def test_plan_with_the_terrain_frame_writes_frame_10_files_that_export_and_simul
 def test_a_transit_over_a_void_of_the_dem_is_refused_in_one_line(tmp_path):
     """A DEM with a void between two fields (both on good ground) is refused when a transit crosses the void: one
     line naming the DEM and the point, not a traceback."""
-    origin = Origin(46.9480, 7.7460, 812.0)
     heights = np.full((41, 81), 812.0)
     heights[:, 30:33] = np.nan  # a north-south void 150-200 m east of the base
     step = 0.0002
