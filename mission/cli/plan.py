@@ -105,7 +105,7 @@ def run_plan(args) -> int:
         raise OptionError("--out", f"{out}: the output folder is an existing file")
     # the input is good: now the heavy modules (sweeps, costs, solvers, the recording)
     with uninterrupted():
-        from mission.cli.report import airspace_table, plan_table, sim_table
+        from mission.cli.report import airspace_table, plan_table, sim_table, terrain_table
         from mission.pipeline import plan_mission
         from mission.plan_folder import check_plan_folder, write_plan_folder
         if args.recording:
@@ -127,6 +127,9 @@ def run_plan(args) -> int:
     if result.plan_file.airspace is not None:
         print()
         print(airspace_table(result.plan_file))
+    if result.plan_file.terrain is not None:
+        print()
+        print(terrain_table(result.plan_file))
     if scenario.origin is not None:
         kinds = ".waypoints, .plan, .kmz" if any(p.suffix == ".kmz" for p in written) else ".waypoints, .plan"
         if any(p.name.endswith(".fence.waypoints") for p in written):

@@ -110,6 +110,33 @@ def airspace_table(plan: PlanFile | Mapping) -> str:
     return "\n".join(lines)
 
 
+def terrain_table(plan: PlanFile | Mapping) -> str:
+    """Over a terrain, per UAV its heights above the ground, m: along its sweeps (lowest and highest), its lowest
+    transit, and the lowest of its simulated flight outside take-off and landing (when, where); empty without a
+    ``terrain`` block."""
+    terrain = as_plan_file(plan).terrain
+    if terrain is None:
+        return ""
+
+    def metres(value):
+        return "-" if value is None else f"{value:.1f}"
+
+    def flown(h):
+        if h.flown_min_m is None:
+            return "-"
+        return f"{h.flown_min_m:.1f} at {h.flown_t_s:.0f} s ({h.flown_at[0]:.0f}, {h.flown_at[1]:.0f})"
+
+    how = "sweeps follow the ground" if terrain.follow else "altitudes above the base"
+    frame = "above the ground (frame 10)" if terrain.terrain_frame else "AMSL (frame 0)"
+    lines = [f"terrain {terrain.dem}: {how} (tolerance {terrain.tolerance_m:g} m), transits at least "
+             f"{terrain.clearance_m:g} m above it; mission altitudes {frame}"]
+    lines += _table((("UAV", "<", lambda h: h.uav),
+                     ("sweeps above ground [m]", ">", lambda h: f"{metres(h.scan_min_m)}-{metres(h.scan_max_m)}"),
+                     ("lowest transit [m]", ">", lambda h: metres(h.transit_min_m)),
+                     ("lowest simulated [m]", "<", flown)), terrain.heights)
+    return "\n".join(lines)
+
+
 def _sortie_lines(sim: PlanSim) -> list[str]:
     """Per UAV flown in sorties, each sortie's flight time and the endurance left at its landing."""
     out = []

@@ -315,3 +315,21 @@ def dataclasses_replace_speeds(scenario):
 
     region = dataclasses.replace(scenario.regions[0], scan_speed={"W": 15.0})
     return dataclasses.replace(scenario, regions=(region,))
+
+
+def test_plan_prints_each_uavs_heights_above_the_ground(hills):
+    """``plan``'s terrain table: per UAV its sweep heights above the ground, its lowest transit and the lowest
+    point of its simulated flight, when and where, as plan.json records them."""
+    import json
+
+    from mission.cli.report import terrain_table
+
+    _, out = hills
+    plan = json.loads((out / "plan.json").read_text())
+    text = terrain_table(plan)
+    assert text.startswith("terrain hills.tif: sweeps follow the ground (tolerance 5 m), transits at least 30 m")
+    for h in plan["terrain"]["heights"]:
+        row = next(line for line in text.splitlines() if line.startswith(h["uav"] + " "))
+        assert f"{h['scan_min_m']:.1f}-{h['scan_max_m']:.1f}" in row
+        assert f"{h['flown_min_m']:.1f} at {h['flown_t_s']:.0f} s" in row
+    assert terrain_table({"uavs": []}) == ""
