@@ -17,13 +17,14 @@ own ``tools/create_terrain.py`` place them, measured as ArduPilot measures when 
 (:func:`subgrid_points`).
 
 The vehicle asks again (every 2 s of its clock) for what it still lacks, for the block under it and its neighbours
-(0.7 of a block away each way) and for those a ``TERRAIN_CHECK`` named; ``TERRAIN_REPORT`` says how many sub-grids
-are ``pending`` and ``loaded`` and, answering a ``TERRAIN_CHECK``, whether the ground at a point is known
-(``spacing`` not 0). A sub-grid where the elevation model has no height is never sent (no invented ground): it stays
-pending, and :func:`ready` refuses the vehicle. ArduPilot itself refuses to arm a terrain mission while anything is
-pending ("waiting for terrain data"), but without terrain data (``TERRAIN_ENABLE`` 0) it takes terrain-frame
-altitudes as above home: that is refused here too.
-"""
+(0.7 of a block away each way) and for those a ``TERRAIN_CHECK`` named (one block at a time: a block it can never
+complete holds back the others), and once a mission is loaded for the ground at each NAV_WAYPOINT and four points 10
+spacings round it (``TerrainMission.cpp``, ``update_mission_data``), which :func:`ready` has it load first;
+``TERRAIN_REPORT`` says how many sub-grids are ``pending`` and ``loaded`` and, answering a ``TERRAIN_CHECK``,
+whether the ground at a point is known (``spacing`` not 0). A sub-grid where the elevation model has no height is
+never sent (no invented ground): it stays pending, and :func:`ready` refuses the vehicle. ArduPilot itself refuses
+to arm a terrain mission while anything is pending ("waiting for terrain data"), but without terrain data
+(``TERRAIN_ENABLE`` 0) it takes terrain-frame altitudes as above home: that is refused here too. """
 
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ import numpy as np
 
 from mission.fly import link as ml
 from mission.formats.wpl import FRAME_GLOBAL_TERRAIN_ALT, wpl_rows
+from sim.items import Command
 
 #: ArduPilot's sub-grid (the points of one TERRAIN_DATA, a side) and a block's sub-grids north and east
 GRID_SIZE = 4
@@ -46,10 +48,13 @@ LOCATION_SCALING_FACTOR = 0.011131884502145034
 #: message ids asked of the vehicle (SET_MESSAGE_INTERVAL) and their interval on its clock, us
 TERRAIN_REQUEST_ID, TERRAIN_REPORT_ID = 133, 136
 STREAM_INTERVAL_US = 500_000
-#: autopilot seconds to wait for the terrain of a mission before the vehicle is refused
+#: autopilot seconds without anything new loaded after which the vehicle is refused, and the longest wait in all
 TERRAIN_TIMEOUT_S = 60.0
-#: TERRAIN_CHECKs sent per round (a second of wall time) while waypoints are not covered
-CHECKS_PER_ROUND = 16
+TERRAIN_MAX_S = 600.0
+#: TERRAIN_CHECKs go out every this many autopilot seconds (its own rate of requests), for the uncovered points
+#: of this many of its blocks at a time: its cache holds 12 blocks, 9 of them round its position
+CHECK_EVERY_S = 2.0
+CHECK_BLOCKS = 2
 #: wall seconds between progress lines
 PROGRESS_EVERY_S = 5.0
 
@@ -168,13 +173,24 @@ def serve(v) -> TerrainServer | None:
     return server
 
 
-def needed_points(run, v) -> list[tuple[int, int]]:
-    """The points (1e-7 degrees) whose ground ``v``'s missions fly above: every terrain-frame row of the sortie
-    loaded now and of those queued, once each."""
+def needed_points(run, v, spacing: float) -> list[tuple[int, int]]:
+    """The points (1e-7 degrees) whose ground ArduPilot wants before it arms ``v`` for its missions (the sortie
+    loaded now and those queued): every positioned NAV_WAYPOINT and, as ``AP_Terrain::update_mission_data`` asks,
+    four more round each, 10 ``spacing`` away at 45, 135, 225 and 315 degrees; once each."""
     rows = list(v.rows)
     for m in v.queue:
         rows += wpl_rows(run.origin, m.items, home=v.mission.home, terrain=v.terrain, terrain_frame=True)
-    points = {(int(round(r[5] * 1e7)), int(round(r[6] * 1e7))) for r in rows if r[2] == FRAME_GLOBAL_TERRAIN_ALT}
+    points = set()
+    for row in rows[1:]:
+        lat, lon = row[5] * 1e7, row[6] * 1e7
+        if row[3] != int(Command.NAV_WAYPOINT) or (lat, lon) == (0.0, 0.0):
+            continue
+        points.add((int(round(lat)), int(round(lon))))
+        for bearing in (45.0, 135.0, 225.0, 315.0):
+            north = 10 * spacing * math.cos(math.radians(bearing))
+            east = 10 * spacing * math.sin(math.radians(bearing))
+            points.add((int(round(lat + north / LOCATION_SCALING_FACTOR)),
+                        int(round(lon + east / (LOCATION_SCALING_FACTOR * float(_longitude_scale(lat)))))))
     return sorted(points)
 
 
@@ -185,9 +201,10 @@ def flies_terrain_frame(v) -> bool:
 
 def ready(run, v) -> bool:
     """Before ``v`` arms for a terrain-frame mission: ``TERRAIN_ENABLE`` set, then (served meanwhile) every point
-    of :func:`needed_points` reported known and nothing pending, within :data:`TERRAIN_TIMEOUT_S` of its clock,
-    with progress on ``run.out``. Whether it is; marked out with the reason in one line otherwise. True at once
-    for a vehicle that does not fly above the ground."""
+    of :func:`needed_points` reported known and nothing pending, within :data:`TERRAIN_MAX_S` of its clock and
+    refused after :data:`TERRAIN_TIMEOUT_S` without anything new loaded, with progress on ``run.out``. Whether it
+    is; marked out with the reason in one line otherwise. True at once for a vehicle that does not fly above the
+    ground."""
     if not flies_terrain_frame(v):
         return True
     out, conn = run.out, v.link.conn
@@ -202,30 +219,36 @@ def ready(run, v) -> bool:
         v.mark_out(f"refused before arming: its mission flies above the terrain (frame 10) but TERRAIN_ENABLE {said}: "
                    "ArduPilot would fly those altitudes above home; set TERRAIN_ENABLE 1", out)
         return False
-    points = needed_points(run, v)
-    print(f"{v.id}: terrain: serving the elevation model (TERRAIN_SPACING {params.get('TERRAIN_SPACING', 0):g} m); "
-          f"waiting for the ground under {len(points)} waypoints", file=out)
-    expired = _deadline(v, run.options, TERRAIN_TIMEOUT_S)
-    asked, said, last = 0.0, 0.0, None
-    while not expired():
+    spacing = params.get("TERRAIN_SPACING", 100.0)
+    points = needed_points(run, v, spacing)
+    print(f"{v.id}: terrain: serving the elevation model (TERRAIN_SPACING {spacing:g} m); waiting for the ground at "
+          f"{len(points)} points (its waypoints and round them)", file=out)
+    stalled, expired = _deadline(v, run.options, TERRAIN_TIMEOUT_S), _deadline(v, run.options, TERRAIN_MAX_S)
+    asked, said, last, progress = None, 0.0, None, None
+    while not stalled() and not expired():
         covered = [p for p in points if getattr(server.checked.get(p), "spacing", 0)]
         todo = [p for p in points if p not in covered]
         report = server.report
         if not todo and report is not None and report.pending == 0 and report.loaded > 0:
             print(f"{v.id}: terrain loaded: {report.loaded} grids of 4 x 4 points, none pending, all {len(points)} "
-                  f"waypoints covered ({server.sent} TERRAIN_DATA sent)", file=out)
+                  f"points covered ({server.sent} TERRAIN_DATA sent)", file=out)
             return True
-        now = time.monotonic()
-        if now - asked >= 1.0:
-            for lat, lon in todo[:CHECKS_PER_ROUND]:
+        if (len(covered), getattr(report, "loaded", 0)) != progress:
+            progress, stalled = (len(covered), getattr(report, "loaded", 0)), _deadline(v, run.options,
+                                                                                         TERRAIN_TIMEOUT_S)
+        # its clock, s (until heard: the wall clock, a check a second)
+        now = v.link.clock_ms / 1000.0 if v.link.clock_ms is not None else time.monotonic() * CHECK_EVERY_S
+        if asked is None or now - asked >= CHECK_EVERY_S:
+            blocks = list(dict.fromkeys(block_of(*p, spacing) for p in todo))[:CHECK_BLOCKS]
+            for lat, lon in (p for p in todo if block_of(*p, spacing) in blocks):
                 conn.mav.terrain_check_send(lat, lon)
             asked = now
         state = (report.pending, report.loaded, len(covered)) if report is not None else None
-        if state != last and now - said >= PROGRESS_EVERY_S:
+        if state != last and time.monotonic() - said >= PROGRESS_EVERY_S:
             pending = "nothing reported yet" if report is None else \
                 f"{report.loaded} grids loaded, {report.pending} pending"
-            print(f"{v.id}: terrain: {pending}, {len(covered)} of {len(points)} waypoints covered", file=out)
-            said, last = now, state
+            print(f"{v.id}: terrain: {pending}, {len(covered)} of {len(points)} points covered", file=out)
+            said, last = time.monotonic(), state
         ml.wait_for(conn, ["TERRAIN_REPORT"], 0.2)
     report = server.report
     todo = [p for p in points if not getattr(server.checked.get(p), "spacing", 0)]
@@ -235,9 +258,20 @@ def ready(run, v) -> bool:
         lat, lon = next(iter(server.missing.values()))
         where = (f"; the elevation model has no height at {lat:.5f}, {lon:.5f} ({len(server.missing)} grids asked "
                  "for cannot be sent: it must cover the vehicle's terrain blocks round its position and its waypoints)")
-    v.mark_out(f"refused before arming: terrain incomplete after {TERRAIN_TIMEOUT_S:g} s ({pending}, "
-               f"{len(todo)} of {len(points)} waypoints without ground){where}", out)
+    why = f"after {TERRAIN_MAX_S:g} s" if expired() else f"nothing new loaded for {TERRAIN_TIMEOUT_S:g} s"
+    v.mark_out(f"refused before arming: terrain incomplete, {why} ({pending}, {len(todo)} of {len(points)} "
+               f"points without ground){where}", out)
     return False
+
+
+def block_of(lat_e7: int, lon_e7: int, spacing: float) -> tuple[int, int, int, int]:
+    """The block of ArduPilot's terrain database holding the point ``lat_e7, lon_e7`` (1e-7 degrees) at
+    ``spacing`` m (``calculate_grid_info``): its whole degree (1e-7 degrees) and its indices north and east."""
+    ref_lat, ref_lon = _degree(lat_e7), _degree(lon_e7)
+    north, east = _distance_ne(ref_lat, ref_lon, lat_e7, lon_e7)
+    spacing = max(float(spacing), 1.0)
+    return (ref_lat, ref_lon, int(north // spacing) // (GRID_SIZE * (BLOCK_MUL_X - 1)),
+            int(east // spacing) // (GRID_SIZE * (BLOCK_MUL_Y - 1)))
 
 
 def _deadline(v, options, seconds: float):

@@ -23,8 +23,9 @@ m), and its home (``--home``) must stand at the model's height there (``base_ams
 between waypoints from the database unless a rangefinder is used for it (``WPNAV_RFND_USE`` 0 here). It asks for
 ``TERRAIN_REQUEST`` and ``TERRAIN_REPORT`` only as streamed messages (``fly`` stops the default streams, so it asks
 for both by ``SET_MESSAGE_INTERVAL``), and refuses to arm a terrain mission while anything is pending ("PreArm:
-waiting for terrain data"). The blocks it asks for reach about 1.5 km round its position at 30 m spacing (5 km at
-100 m): the elevation model must cover them, or nothing completes.
+waiting for terrain data"), having loaded the ground at each waypoint and at four points 10 spacings round it. The
+blocks it asks for reach about 1.5 km round its position at 30 m spacing (5 km at 100 m, 0.5 km at 10 m): the
+elevation model must cover them, or nothing completes.
 """
 
 from __future__ import annotations
@@ -285,6 +286,19 @@ def test_ground_the_model_does_not_cover_is_never_invented_and_the_vehicle_is_re
     assert all(b["bitmap"] != mt.FULL_MASK for b in fake.blocks.values())
     line = next(line for line in run.out.getvalue().splitlines() if "OUT" in line)
     assert "terrain incomplete" in line and "has no height at 46." in line, line
+
+
+def test_the_points_waited_for_are_each_waypoint_and_four_round_it_as_ardupilot_checks_them():
+    """What :func:`ready` waits for is what ArduPilot's ``update_mission_data`` (TerrainMission.cpp) loads before it
+    arms: every positioned NAV_WAYPOINT and four points 10 TERRAIN_SPACING away at 45, 135, 225 and 315 degrees."""
+    v, run = _terrain_vehicle(_hills(load_scenario(SCENARIO).origin))
+    waypoints = {(round(r[5] * 1e7), round(r[6] * 1e7)) for r in v.rows[1:] if r[3] == Command.NAV_WAYPOINT}
+    points = mt.needed_points(run, v, SPACING)
+    assert waypoints <= set(points) and len(points) == 5 * len(waypoints)
+    lat, lon = min(waypoints)
+    d = 10 * SPACING * math.sqrt(0.5)  # m north and east of it, at 45 degrees
+    north_east = (lat + round(d / LSF), lon + round(d / (LSF * math.cos(math.radians(lat * 1e-7)))))
+    assert min(abs(p[0] - north_east[0]) + abs(p[1] - north_east[1]) for p in points) <= 2
 
 
 def test_plan_documents_say_whether_they_fly_in_the_terrain_frame():
