@@ -1,7 +1,8 @@
 # Pastures on the rolling hills of the Emmental (Switzerland), surveyed from a farmyard by three multirotors
 # flying at a constant height above the ground. The elevation model (hills.tif, a GeoTIFF in WGS-84 at about
-# 20 m spacing, AMSL) is synthetic: rolling hills of about 90 m relief on a gentle regional slope, made with
-# `python -m mission generate --terrain`'s generator, so the example needs no download. The fields lie up to
+# 25 m spacing, AMSL, 7.5 x 7 km: wide enough for ArduPilot's terrain database around the flights) is synthetic:
+# rolling hills of about 90 m relief on a gentle regional slope, made with `python -m mission generate
+# --terrain`'s generator, so the example needs no download. The fields lie up to
 # 70 m above and below the farmyard: at a constant altitude above the base the swath would change by a factor
 # of two along a line; following the ground, every sweep stays within 5 m of the UAV's altitude above it.
 name: hills

@@ -18,7 +18,7 @@ from mission.inputs.reader import Reader
 from mission.model.geodesy import Origin
 from mission.model.limits import MAX_ALTITUDE, MAX_SPEED, short
 from mission.model.scenario import Region
-from mission.model.terrain import DEFAULT_CLEARANCE, DEFAULT_TOLERANCE, Terrain
+from mission.model.terrain import DEFAULT_CLEARANCE, DEFAULT_TOLERANCE, LIFT_PAD_M, Terrain
 
 TERRAIN_KEYS = {"dem", "follow", "tolerance", "clearance", "max_climb", "max_descent"}
 #: the base's ``origin.alt`` may differ from the model's ground there by this much, m, before a warning
@@ -44,16 +44,17 @@ def parse_terrain(reader: Reader, value, origin: Origin | None, base: tuple[floa
     follow = item.get("follow", False)
     if not isinstance(follow, bool):
         raise reader.fail("terrain.follow", f"expected true or false, got {short(follow)}")
-    wings = [f"{u.id} (uavs[{i}])" for i, u in enumerate(uavs) if u.fixed_wing]
-    if follow and wings:
-        raise reader.fail("terrain.follow", f"fixed wings and VTOLs do not follow the ground yet: {', '.join(wings)}; "
-                                            "give follow: false (altitudes above the base, the clearance checked)")
     tolerance = reader.number(item.get("tolerance", DEFAULT_TOLERANCE), "terrain.tolerance", minimum=0.5,
                               maximum=100.0)
     clearance = reader.number(item.get("clearance", DEFAULT_CLEARANCE), "terrain.clearance", minimum=0.0,
                               maximum=MAX_ALTITUDE)
     rates = {key: reader.number(item[key], f"terrain.{key}", minimum=0.1, maximum=MAX_SPEED) if key in item else None
              for key in ("max_climb", "max_descent")}
+    for i, u in enumerate(uavs):
+        if follow and u.fixed_wing and u.altitude < clearance + LIFT_PAD_M:
+            raise reader.fail(f"uavs[{i}].altitude", f"{u.id} at {u.altitude:g} m above the ground is below "
+                                                     f"terrain.clearance {clearance:g} m (and its {LIFT_PAD_M:g} m "
+                                                     "pad): a fixed wing or VTOL cannot climb in place to its transits")
     path = folder / file
     try:
         grid = read_dem(path)

@@ -21,11 +21,14 @@ from mission.model.geodesy import Origin
 DEFAULT_TOLERANCE = 5.0
 #: ``terrain.clearance`` when not given: the least height (m) above the ground a transit keeps
 DEFAULT_CLEARANCE = 30.0
+#: transits are lifted this much above the clearance, m: the ground between two samples may rise a little above
+#: both (bilinear), and an autopilot's altitude holds to about a metre
+LIFT_PAD_M = 1.0
 #: metres per degree of latitude (WGS-84 mean), to state a geographic grid's spacing in metres
 _M_PER_DEG = 111_320.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Grid:
     """Heights AMSL on a regular grid.
 
@@ -56,6 +59,15 @@ class Grid:
             raise ValueError(f"grid steps must be finite and non-zero, got {self.dx!r}, {self.dy!r}")
         heights.flags.writeable = False
         object.__setattr__(self, "heights", heights)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Grid):
+            return NotImplemented
+        return ((self.crs, self.x0, self.y0, self.dx, self.dy) == (other.crs, other.x0, other.y0, other.dx, other.dy)
+                and np.array_equal(self.heights, other.heights, equal_nan=True))
+
+    def __hash__(self) -> int:
+        return hash((self.crs, self.x0, self.y0, self.dx, self.dy, self.heights.shape))
 
     @cached_property
     def geographic(self) -> bool:

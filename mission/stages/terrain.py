@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mission.errors import MissionError
+from mission.model.terrain import LIFT_PAD_M
 from sim.items import Command, MissionItem
 from sim.run import SWAP_STATE
 
@@ -37,21 +38,23 @@ TRANSIT_KINDS = frozenset({"transit", "return"})
 LANDING_CLEARANCE_M = 10.0
 #: hull points closer than this to the straight line between their neighbours are dropped, m
 _FLAT_M = 0.05
-#: transits are lifted this much above the clearance, m: the ground between two samples may rise a little above
-#: both (bilinear), and an autopilot's altitude holds to about a metre
-LIFT_PAD_M = 1.0
 #: the shortest leg of a lifted transit, m: a multirotor slows at every waypoint (ArduCopter's S-curves, and the
 #: simulator's corner blends), so the taut line's many short pieces are merged into legs at least this long, each
 #: as high as the ground under it asks (the path only ever rises above the taut line)
 MIN_TRANSIT_LEG_M = 150.0
 
 
-def follow_pass(items: Sequence[MissionItem], terrain, altitude: float) -> list[MissionItem]:
+def follow_pass(items: Sequence[MissionItem], terrain, altitude: float, *, gradient: tuple[float, float] | None = None,
+                start: tuple[float, float] | None = None, uav: str = "") -> list[MissionItem]:
     """``items`` of one pass with every nav item of the region at ``altitude`` m above the ground and its sweep and
     turn legs split where the ground bends (``terrain.tolerance``); other items take the height of the nav item
-    before them."""
+    before them. A fixed wing's pass (``gradient``: its steepest climb and descent, rise over run) starts at
+    ``start`` (its first run-in point, x, y) and has its run-ins, run-outs and turns split too, no leg steeper
+    than the gradient: ground it cannot follow so is refused, naming ``uav``."""
+    if gradient is not None:
+        return _follow_path(items, terrain, altitude, gradient, start, uav)
     out: list[MissionItem] = []
-    here = None
+    here = start
     for item in items:
         if item.is_nav and item.region is not None:
             z = _target(terrain, altitude, item.x, item.y)
@@ -66,19 +69,77 @@ def follow_pass(items: Sequence[MissionItem], terrain, altitude: float) -> list[
     return out
 
 
+def _follow_path(items: Sequence[MissionItem], terrain, altitude: float, gradient: tuple[float, float], start,
+                 uav: str) -> list[MissionItem]:
+    """A fixed wing's pass over the ground: its whole path from ``start`` through every nav item (run-ins, lines,
+    run-outs, turns) as one profile within ``[altitude, altitude + tolerance]`` above the ground, no piece steeper
+    than ``gradient`` (climb, descent); the items at the profile's heights, its bends added as waypoints."""
+    nav = [k for k, i in enumerate(items) if i.is_nav]
+    corners = [tuple(start)] + [(items[k].x, items[k].y) for k in nav]
+    s_parts, g_parts, marks, offset = [], [], [0.0], 0.0
+    for a, b in zip(corners[:-1], corners[1:]):
+        s, g = terrain.along(a, b, step=terrain.spacing_m / 2)
+        s_parts.append((s + offset)[1:] if s_parts else s + offset)
+        g_parts.append(g[1:] if g_parts else g)
+        offset += float(s[-1])
+        marks.append(offset)
+    s, ground = np.concatenate(s_parts), np.concatenate(g_parts)
+    if not np.isfinite(ground).all():
+        x, y = _at(corners, marks, float(s[int(np.flatnonzero(~np.isfinite(ground))[0])]))
+        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under {uav}'s pass")
+    # the lowest profile it can fly: at least the altitude above the ground, raised ahead of rises it cannot climb
+    # and behind falls it cannot sink (where the ground is steeper than the wing, it passes higher)
+    low = _graded(s, ground - terrain.base_amsl + altitude, *gradient)
+    vertices = _band_vertices(s, low, low + terrain.tolerance, gradient, free_end=True)
+    profile = np.array([(s[0], low[0]), *((s[j], z) for j, z in vertices)])
+    if profile[-1, 0] < s[-1] - 1e-9:
+        profile = np.vstack([profile, (s[-1], low[-1])])
+    bends = profile[1:-1]
+    out, b = [], 0  # (item index, the items flown up to and at it)
+    for n_leg, k in enumerate(nav):
+        lo, hi = marks[n_leg], marks[n_leg + 1]
+        while b < len(bends) and bends[b, 0] < hi - 1e-6:
+            if bends[b, 0] > lo + 1e-6:
+                x, y = _at(corners, marks, float(bends[b, 0]))
+                out.append((k, replace(items[k], x=x, y=y, z=float(bends[b, 1]))))
+            b += 1
+        out.append((k, replace(items[k], z=float(np.interp(hi, profile[:, 0], profile[:, 1])))))
+    result, placed = [], {}
+    for k, item in out:
+        placed.setdefault(k, []).append(item)
+    for k, item in enumerate(items):
+        if k in placed:
+            result += placed[k]
+        else:
+            result.append(replace(item, z=result[-1].z) if result else item)
+    return result
+
+
 def lift_transits(items: Sequence[MissionItem], home: tuple[float, float], terrain, altitude: float, *,
-                  start: tuple[float, float, float] | None = None) -> list[MissionItem]:
+                  start: tuple[float, float, float] | None = None, gradient: float | None = None,
+                  uav: str = "") -> list[MissionItem]:
     """``items`` (a whole mission: take-off, passes, return) with every chain of transit waypoints between two
     fixed heights lifted over the ground plus ``terrain.clearance`` (``start``: where items that begin in flight
     begin, x, y, z local m); the return flies to above home at the
-    take-off ``altitude`` (or the clearance, if higher) before NAV_RETURN_TO_LAUNCH, which then only lands."""
+    take-off ``altitude`` (or the clearance, if higher) before NAV_RETURN_TO_LAUNCH, which then only lands.
+
+    A fixed wing's or VTOL's (``gradient``: its steepest climb, rise over run, at ``Vmax_i``) transits climb early
+    enough for a ridge, never vertically (a transit it cannot climb in time is refused, naming ``uav``); its
+    landing (from DO_LAND_START) is flown as planned: the transit before it ends at the approach's first point."""
     out: list[MissionItem] = []  # start: the last point of fixed height
     chain: list[MissionItem] = []                        # transit waypoints after it, heights free
-    for item in items:
+    landing = False  # after DO_LAND_START: its first waypoint ends the last transit, the rest is kept
+    for k, item in enumerate(items):
+        if item.command == Command.DO_LAND_START:
+            landing = True
+        if landing and item.is_nav and item.command == Command.NAV_WAYPOINT and start is not None:
+            out += _lifted(terrain, start, [i for i in chain if i.is_nav], item, gradient, uav)
+            out += [i for i in chain if not i.is_nav]
+            return _settle([*out, *items[k:]])
         if not item.is_nav:
             (chain if chain else out).append(item)
             continue
-        if item.command in (Command.NAV_TAKEOFF,):
+        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
             out.append(item)
             start = (home[0], home[1], item.z)
             continue
@@ -89,12 +150,12 @@ def lift_transits(items: Sequence[MissionItem], home: tuple[float, float], terra
         if item.command == Command.NAV_RETURN_TO_LAUNCH:
             above = MissionItem(Command.NAV_WAYPOINT, home[0], home[1], return_height(terrain, altitude),
                                 kind="return")
-            out += _lifted(terrain, start, chain, above)
+            out += _lifted(terrain, start, chain, above, gradient, uav)
             out += [above, item]
             start, chain = (home[0], home[1], above.z), []
             continue
         if start is not None and item.kind in TRANSIT_KINDS:
-            out += _lifted(terrain, start, chain, item)
+            out += _lifted(terrain, start, chain, item, gradient, uav)
         else:
             out += chain
         out.append(item)
@@ -134,10 +195,13 @@ def _settle(items: list[MissionItem]) -> list[MissionItem]:
     return out
 
 
-def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem) -> list[MissionItem]:
+def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem, gradient: float | None = None,
+            uav: str = "") -> list[MissionItem]:
     """The waypoints from ``start`` (x, y, z) through the horizontal corners of ``chain`` to ``end`` (excluded):
     the corners and the hull points between them at heights over the ground plus the clearance; vertical legs
-    where an end is below it."""
+    where an end is below it. With a climb ``gradient`` (a fixed wing): the floor raised ahead of every rise so
+    that no piece climbs steeper, no vertical leg, and no merging of short pieces (a wing does not slow at a
+    waypoint)."""
     held = [i for i in chain if not i.is_nav]  # commands without motion go after the lifted chain
     chain = [i for i in chain if i.is_nav]
     corners = [(start[0], start[1])] + [(i.x, i.y) for i in chain] + [(end.x, end.y)]
@@ -155,9 +219,18 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem) -> l
         k = int(np.flatnonzero(~np.isfinite(floor))[0])
         x, y = _at(corners, legs, float(s[k]))
         raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under the transit")
+    if gradient is not None:
+        floor = _climbable(s, floor, gradient)
+        for at, z, where in ((0, start[2], "from"), (-1, end.z, "to")):
+            if floor[at] > z + 0.5:
+                x, y = corners[at]
+                raise MissionError(f"{uav} cannot climb over the ground on its transit {where} ({x:.0f}, {y:.0f}) "
+                                   f"in time: it would need {floor[at] - z:.0f} m more height there (at most "
+                                   f"{gradient * 100:.0f} % climb); raise its altitude or lower terrain.clearance")
     z0, z1 = max(start[2], floor[0]), max(end.z, floor[-1])
-    hull = _coarsened(_upper_hull(np.concatenate([[0.0], s, [offset]]), np.concatenate([[z0], floor, [z1]])),
-                      MIN_TRANSIT_LEG_M)
+    hull = _upper_hull(np.concatenate([[0.0], s, [offset]]), np.concatenate([[z0], floor, [z1]]))
+    if gradient is None:
+        hull = _coarsened(hull, MIN_TRANSIT_LEG_M)
     # the chain's corners stay (the zones' detours), at the hull's height there
     marks = sorted({*hull[:, 0].tolist(), *legs[1:-1]})
     heights = np.interp(marks, hull[:, 0], hull[:, 1])
@@ -173,6 +246,22 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem) -> l
     if z1 > end.z + 1e-6:
         out.append(MissionItem(Command.NAV_WAYPOINT, end.x, end.y, float(z1), kind=kind))
     return out + held
+
+
+def _graded(s: np.ndarray, floor: np.ndarray, up: float, down: float) -> np.ndarray:
+    """The lowest profile over ``floor`` that climbs at most ``up`` and descends at most ``down`` (rise over run)."""
+    out = floor.copy()
+    for i in range(1, len(s)):
+        out[i] = max(out[i], out[i - 1] - down * (s[i] - s[i - 1]))
+    return _climbable(s, out, up)
+
+
+def _climbable(s: np.ndarray, floor: np.ndarray, gradient: float) -> np.ndarray:
+    """``floor`` raised ahead of every rise so that it never climbs steeper than ``gradient`` (rise over run)."""
+    out = floor.copy()
+    for i in range(len(s) - 2, -1, -1):
+        out[i] = max(out[i], out[i + 1] - gradient * (s[i + 1] - s[i]))
+    return out
 
 
 def _upper_hull(s: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -236,7 +325,7 @@ def _target(terrain, altitude: float, x: float, y: float) -> float:
     return ground - terrain.base_amsl + altitude
 
 
-def _split(terrain, altitude: float, a, b) -> list[tuple[float, float, float]]:
+def _split(terrain, altitude: float, a, b, gradient=None, uav: str = "") -> list[tuple[float, float, float]]:
     """The inner waypoints of the scanning leg ``a -> b`` (local m) so that the straight legs between them stay
     within ``[altitude, altitude + tolerance]`` above the ground (sampled at half the model's spacing): greedy,
     each leg as long as a straight line within that band reaches; both ends at ``altitude``."""
@@ -250,22 +339,40 @@ def _split(terrain, altitude: float, a, b) -> list[tuple[float, float, float]]:
     low = ground - terrain.base_amsl + altitude
     high = low + terrain.tolerance
     u = (np.asarray(b, float) - np.asarray(a, float)) / s[-1]
-    return [(float(a[0] + s[j] * u[0]), float(a[1] + s[j] * u[1]), z) for j, z in _band_vertices(s, low, high)]
+    vertices = _band_vertices(s, low, high, gradient)
+    if gradient is not None:
+        points = np.array([(0.0, low[0]), *((s[j], z) for j, z in vertices), (s[-1], low[-1])])
+        slope = np.diff(points[:, 1]) / np.maximum(np.diff(points[:, 0]), 1e-9)
+        worst = int(np.argmax(np.maximum(slope / gradient[0], -slope / gradient[1])))
+        if slope[worst] > gradient[0] * 1.001 or -slope[worst] > gradient[1] * 1.001:
+            x, y = a[0] + points[worst, 0] * u[0], a[1] + points[worst, 0] * u[1]
+            steepest = gradient[0] if slope[worst] > 0 else gradient[1]
+            raise MissionError(f"{uav} cannot follow the ground at ({x:.0f}, {y:.0f}): it "
+                               f"{'rises' if slope[worst] > 0 else 'falls'} {abs(slope[worst]) * 100:.0f} % along "
+                               f"its line, it climbs or sinks at most {steepest * 100:.0f} % at its scan speed "
+                               "(give the region a sweep_angle along the slope's contours, or terrain.follow: false)")
+    return [(float(a[0] + s[j] * u[0]), float(a[1] + s[j] * u[1]), z) for j, z in vertices]
 
 
-def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray) -> list[tuple[int, float]]:
+def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray, gradient=None, *,
+                   free_end: bool = False) -> list[tuple[int, float]]:
     """Inner vertices ``(sample index, height)`` of a polyline from ``(s_0, low_0)`` to ``(s_n, low_n)`` that
-    stays within ``[low, high]`` at every sample, greedy (each straight piece as long as the band allows)."""
+    stays within ``[low, high]`` at every sample, greedy (each straight piece as long as the band allows);
+    ``gradient`` (climb, descent: rise over run) bounds every piece's slope (the band always allows it where
+    ``low`` itself keeps to it). ``free_end``: the end anywhere in the band, returned as the last vertex."""
     n, i, zi = len(s), 0, float(low[0])
+    up, down = gradient if gradient is not None else (math.inf, math.inf)
     vertices = []
     while True:
-        lo, hi, k = -math.inf, math.inf, i + 1
+        lo, hi, k = -down, up, i + 1
         best = None  # the last sample the band is still reachable at, and the slope there
         while k < n:
             ds = s[k] - s[i]
             lo, hi = max(lo, (low[k] - zi) / ds), min(hi, (high[k] - zi) / ds)
             if lo > hi + 1e-12:
                 break
+            if k == n - 1 and free_end:
+                return [*vertices, (k, float(np.clip(zi + (lo + hi) / 2 * ds, low[k], high[k])))]
             if k == n - 1 and lo - 1e-12 <= (low[k] - zi) / ds <= hi + 1e-12:
                 return vertices  # the last leg ends on the line's end, at the altitude
             best = (k, (lo + hi) / 2)
@@ -342,8 +449,9 @@ def _last_nav(items: Sequence[MissionItem]) -> MissionItem:
 @dataclass(frozen=True)
 class Heights:
     """One UAV's heights above the ground, m: the lowest and highest along its scanning legs, the lowest of its
-    transits and where (local m), as planned (the straight legs between its waypoints); the lowest of its
-    simulated flight outside take-off and landing, when (s) and where, once flown."""
+    transits (a fixed wing's landing approach apart) and where (local m), as planned (the straight legs between
+    its waypoints); the lowest of its simulated flight outside take-off and landing, when (s) and where, once
+    flown."""
 
     uav: str
     scan_min_m: float
@@ -359,7 +467,7 @@ def planned_heights(uav: str, items: Sequence[MissionItem], home: tuple[float, f
     """The :class:`Heights` of ``items`` as planned; NaN where a UAV has no such leg."""
     legs = lowest_legs(items, home, terrain)
     scan = [leg for leg in legs if leg.kind in SCAN_KINDS]
-    transit = [leg for leg in legs if leg.kind not in SCAN_KINDS]
+    transit = [leg for leg in legs if leg.kind not in SCAN_KINDS and leg.kind != "landing"]
     low = min(transit, key=lambda leg: leg.height_m, default=None)
     return Heights(uav=uav, scan_min_m=min((leg.height_m for leg in scan), default=math.nan),
                    scan_max_m=_highest_scan(items, home, terrain) if scan else math.nan,

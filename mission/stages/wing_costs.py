@@ -53,9 +53,10 @@ def transit_times(uav: UAV, starts, ends, from_speed) -> np.ndarray:
     return pair_lengths(starts, ends, uav.wing.radius(uav.max_speed)) / top + speed_lag(uav, from_speed)
 
 
-def pass_time(region: Region, uav: UAV, lines: np.ndarray) -> float:
-    """Seconds from a pass's first run-in (reached at ``Vmax_i``) to its last run-out, as the model flies it."""
-    items, entry, _ = wing_pass_items(region, uav, lines)
+def pass_time(region: Region, uav: UAV, lines: np.ndarray, terrain=None) -> float:
+    """Seconds from a pass's first run-in (reached at ``Vmax_i``) to its last run-out, as the model flies it (over
+    a ``terrain`` it follows, at its heights above the ground)."""
+    items, entry, _ = wing_pass_items(region, uav, lines, terrain)
     flight = fly_wing(items, uav.wing, speed=uav.max_speed, home=(entry.x, entry.y),
                       start=(entry.x, entry.y, entry.z, entry.heading, uav.wing.speed(uav.max_speed)))
     return float(np.nanmax(flight.item_times)) if len(items) else 0.0
@@ -64,8 +65,9 @@ def pass_time(region: Region, uav: UAV, lines: np.ndarray) -> float:
 def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
     """A fixed wing's or VTOL's :class:`Vehicle`: its take-off and landing sequences, flown once."""
     ends = mission_ends(scenario, uav)
+    terrain = scenario.terrain if scenario.terrain is not None and scenario.terrain.follow else None
     return Vehicle(uav=uav, airframe=airframe_for(scenario, uav), takeoff=ends.takeoff_s, landing=ends.landing_s,
-                   home=np.asarray(scenario.base, float), ends=ends)
+                   home=np.asarray(scenario.base, float), ends=ends, terrain=terrain)
 
 
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
@@ -78,7 +80,8 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
     entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed), uav.wing.lead_in(speed))
     none = np.zeros((len(orders), 2))
     return Patterns(approach=entries[:, :2], leave=exits[:, :2],
-                    time=np.array([pass_time(region, uav, lines) for lines in orders]), first=none, last=none,
+                    time=np.array([pass_time(region, uav, lines, vehicle.terrain) for lines in orders]), first=none,
+                    last=none,
                     lines=tuple(orders), angle_deg=angle, exact=True, entry_heading=entries[:, 2],
                     exit_heading=exits[:, 2])
 

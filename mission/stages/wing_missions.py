@@ -31,6 +31,7 @@ from functools import lru_cache
 import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
+from mission.stages.terrain import follow_pass, lift_transits, target_height
 from sim.dubins import pair_lengths, shortest_path
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
@@ -217,9 +218,12 @@ def wing_patterns(cells: Sequence[np.ndarray], radius: float, run: float) -> tup
 
 # -- the items ----------------------------------------------------------------------------------------------
 
-def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[MissionItem], Pose, Pose]:
+def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None
+                    ) -> tuple[list[MissionItem], Pose, Pose]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), from its first run-in
-    point (the transit's end, not among the items) to its last run-out point, and the poses there."""
+    point (the transit's end, not among the items) to its last run-out point, and the poses there; over a
+    ``terrain`` that it follows, at its altitude above the ground (:func:`mission.stages.terrain.follow_pass`, no
+    leg steeper than it climbs or sinks at the scan speed), the poses at those heights."""
     wing: Wing = uav.wing
     speed = float(region.scan_speed[uav.id])
     z, rid, run, radius = uav.altitude, region.id, wing.run_in(speed), wing.radius(speed)
@@ -237,8 +241,15 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray) -> tuple[list[M
             items.append(trigger_item(0.0, end, z, rid))
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=rid))
     items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
-    return items, Pose(*map(float, entry[0, :2]), z, float(entry[0, 2])), Pose(*map(float, leave[-1, :2]), z,
-                                                                               float(leave[-1, 2]))
+    first, last = z, z
+    if terrain is not None and terrain.follow:
+        air = wing.speed(speed)
+        items = follow_pass(items, terrain, z, gradient=(wing.climb_rate / air, wing.sink_rate / air),
+                            start=tuple(map(float, entry[0, :2])), uav=uav.id)
+        first = float(target_height(terrain, z, *entry[0, :2]))
+        last = next(i.z for i in reversed(items) if i.is_nav)
+    return items, Pose(*map(float, entry[0, :2]), first, float(entry[0, 2])), Pose(*map(float, leave[-1, :2]), last,
+                                                                                   float(leave[-1, 2]))
 
 
 @dataclass(frozen=True)
@@ -343,8 +354,9 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     radius = wing.radius(uav.max_speed)
     items = [] if start is not None else list(ends.takeoff)
     here: Pose | None = start
+    terrain = scenario.terrain if scenario.terrain is not None and scenario.terrain.follow else None
     for region, lines in passes:
-        flown, entry, leave = wing_pass_items(region, uav, lines)
+        flown, entry, leave = wing_pass_items(region, uav, lines, terrain)
         if here is None:
             x, y, course = first_poses(ends, uav, entry.plane)[0]
             here = Pose(float(x), float(y), ends.climbed.z, float(course))
@@ -357,6 +369,9 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
         return []
     items += dubins_waypoints(here, ends.approach, radius, kind="return", include_end=False)
     items += ends.landing
+    if terrain is not None:  # transits over the ground, climbing no steeper than the wing does at Vmax
+        items = lift_transits(items, home, terrain, uav.altitude, gradient=wing.climb_rate / wing.speed(uav.max_speed),
+                              start=None if start is None else (start.x, start.y, start.z), uav=uav.id)
     return items
 
 

@@ -45,10 +45,10 @@ def dense_heights(items, home, terrain, step=2.0):
     for item in items:
         if not item.is_nav:
             continue
-        if item.command == Command.NAV_TAKEOFF:
+        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
             here = (home[0], home[1], item.z)
             continue
-        if item.command == Command.NAV_RETURN_TO_LAUNCH:
+        if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
             here = None
             continue
         length = math.hypot(item.x - here[0], item.y - here[1])
@@ -218,8 +218,8 @@ def test_without_follow_a_leg_closer_to_the_ground_than_the_clearance_is_refused
     ("{dem: hills.tif, tolerance: 0}", "", None, "terrain.tolerance", ">= 0.5"),
     ("{dem: hills.tif}", "", 900.0, "origin.alt", "puts the ground at the base at 812"),
     ("{dem: hills.tif, follow: true}",
-     "  - {id: W, airframe: fixed_wing, max_speed: 20, min_speed: 12, altitude: 90, scan_width: 70}\n", None,
-     "terrain.follow", "fixed wings and VTOLs do not follow the ground yet: W"),
+     "  - {id: W, airframe: fixed_wing, max_speed: 20, min_speed: 12, altitude: 25, scan_width: 70}\n", None,
+     "uavs[1].altitude", "W at 25 m above the ground is below terrain.clearance 30 m"),
 ])
 def test_bad_terrain_input_is_one_line_naming_the_field(tmp_path, terrain, uavs, origin_alt, field, message):
     """Every refusal of a ``terrain:`` value names the scenario file and the field, in one line."""
@@ -333,3 +333,47 @@ def test_plan_prints_each_uavs_heights_above_the_ground(hills):
         assert f"{h['scan_min_m']:.1f}-{h['scan_max_m']:.1f}" in row
         assert f"{h['flown_min_m']:.1f} at {h['flown_t_s']:.0f} s" in row
     assert terrain_table({"uavs": []}) == ""
+
+
+@pytest.mark.parametrize("airframe", ["fixed_wing", "vtol"])
+def test_a_fixed_wing_or_vtol_follows_the_ground_within_its_climb_and_the_plan_holds(tmp_path, airframe):
+    """A fixed wing (or a VTOL) following the ground over the hills: along every sweep of its mission, sampled
+    every 2 m, its height above the DEM is its altitude within the tolerance; no piece of its pass climbs or sinks
+    steeper than it can at its scan speed; its transits (its landing approach apart) keep the clearance; and the
+    simulation flies its sweeps within the tolerance plus 3 m of altitude lag, its prediction as good as over flat
+    ground, and the field covered."""
+    wing = (f"  - {{id: W, airframe: {airframe}, max_speed: 22, min_speed: 13, max_bank: 35, altitude: 120, "
+            "scan_width: 100}\n")
+    path = hill_scenario(tmp_path, "{dem: hills.tif, follow: true}", wing)
+    import dataclasses
+
+    scenario = load_scenario(path)
+    region = dataclasses.replace(scenario.regions[0], scan_speed={"W": 17.0})
+    scenario = dataclasses.replace(scenario, regions=(region,))
+    result = plan_mission(scenario)
+    mission = next(m for m in result.missions if m.uav.id == "W")
+    terrain, uav = scenario.terrain, mission.uav
+    legs = dense_heights(mission.items, mission.home, terrain)
+    sweeps = np.concatenate([h for kind, h in legs if kind == "sweep"])
+    assert sweeps.min() >= uav.altitude - 0.5 and sweeps.max() <= uav.altitude + terrain.tolerance + 0.5
+    air = uav.wing.speed(17.0)
+    here = None
+    for item in mission.items:
+        if item.is_nav and item.region == region.id:
+            if here is not None and math.hypot(item.x - here.x, item.y - here.y) > 1e-6:
+                slope = (item.z - here.z) / math.hypot(item.x - here.x, item.y - here.y)
+                assert -uav.wing.sink_rate / air * 1.01 <= slope <= uav.wing.climb_rate / air * 1.01
+            here = item
+    heights = {h["uav"]: h for h in result.document["terrain"]["heights"]}["W"]
+    assert heights["transit_min_m"] >= terrain.clearance
+    flight = next(f for f in result.simulation.flights if f.uav == "W")
+    scan = flight.track.state == "scanning"
+    flown = terrain.above_ground(flight.track.x[scan], flight.track.y[scan], flight.track.z[scan])
+    assert flown.min() >= uav.altitude - 3.0 and flown.max() <= uav.altitude + terrain.tolerance + 3.0
+    # the wing model's own error on this 6-minute mission (about 2 % for the fixed wing, flat or not) is not made
+    # worse by the ground: the climbs and descents cost a wing no time
+    flat = plan_mission(dataclasses.replace(scenario, terrain=dataclasses.replace(terrain, follow=False))).document
+    error = result.document["sim"]["makespan_s"] / result.document["makespan_s"] - 1
+    assert abs(error) <= abs(flat["sim"]["makespan_s"] / flat["makespan_s"] - 1) + 0.005
+    assert abs(error) <= 0.025
+    assert result.document["sim"]["coverage"][region.id] >= 0.99
