@@ -162,7 +162,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if heights is not None:
         if simulated is not None:
-            from mission.stages.terrain import flown_lowest
+            from mission.stages.heights import flown_lowest
 
             flights = {f.uav: f for f in simulated.flights}
             heights = [flown_lowest(h, flights[h.uav].track, scenario.terrain) if h.uav in flights else h
@@ -180,7 +180,8 @@ def _check_terrain(scenario: Scenario, missions) -> list:
     """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
     without ``follow``, any leg) closer to the ground than ``terrain.clearance``, or a sweep below the UAV's
     altitude above the ground by more than the tolerance."""
-    from mission.stages.terrain import LANDING_CLEARANCE_M, SCAN_KINDS, lowest_legs, planned_heights
+    from mission.stages.heights import LANDING_CLEARANCE_M, lowest_legs, planned_heights
+    from mission.stages.terrain import SCAN_KINDS
 
     terrain = scenario.terrain
     heights = []

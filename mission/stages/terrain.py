@@ -13,29 +13,25 @@ ground under the base, :attr:`mission.model.terrain.Terrain.base_amsl`):
   ground profile sampled at the model's spacing), climbing before a ridge, not into it; where an end is lower than
   the clearance it climbs (or descends) there vertically; the return flies home that way and RTL then only
   descends;
-- :func:`lowest_legs`: the closest each leg comes to the ground, for the clearance check.
+How close each leg comes to the ground is :mod:`mission.stages.heights`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from mission.errors import MissionError
 from mission.model.terrain import LIFT_PAD_M
 from sim.items import Command, MissionItem
-from sim.run import SWAP_STATE
 
 #: the legs that survey (their height above ground is the UAV's altitude within the tolerance)
 SCAN_KINDS = frozenset({"sweep", "turn"})
 #: the legs lifted by the clearance
 TRANSIT_KINDS = frozenset({"transit", "return"})
-#: the least height above the ground, m, of a fixed wing's landing approach (from DO_LAND_START to the approach
-#: point; the glide from there to the runway is the runway's)
-LANDING_CLEARANCE_M = 10.0
 #: hull points closer than this to the straight line between their neighbours are dropped, m
 _FLAT_M = 0.05
 #: the shortest leg of a lifted transit, m: a multirotor slows at every waypoint (ArduCopter's S-curves, and the
@@ -86,7 +82,7 @@ def _follow_path(items: Sequence[MissionItem], terrain, altitude: float, gradien
     s, ground = np.concatenate(s_parts), np.concatenate(g_parts)
     if not np.isfinite(ground).all():
         x, y = _at(corners, marks, float(s[int(np.flatnonzero(~np.isfinite(ground))[0])]))
-        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under {uav}'s pass")
+        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f}) under {uav}'s pass")
     # the lowest profile it can fly: at least the altitude above the ground, raised ahead of rises it cannot climb
     # and behind falls it cannot sink (where the ground is steeper than the wing, it passes higher)
     low = _graded(s, ground - terrain.base_amsl + altitude, *gradient)
@@ -218,7 +214,7 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem, grad
     if not np.isfinite(floor).all():
         k = int(np.flatnonzero(~np.isfinite(floor))[0])
         x, y = _at(corners, legs, float(s[k]))
-        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under the transit")
+        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f}) under the transit")
     if gradient is not None:
         floor = _climbable(s, floor, gradient)
         for at, z, where in ((0, start[2], "from"), (-1, end.z, "to")):
@@ -321,7 +317,7 @@ def _target(terrain, altitude: float, x: float, y: float) -> float:
     """The height above home, m, that is ``altitude`` above the ground at (x, y)."""
     ground = float(terrain.height(x, y))
     if not math.isfinite(ground):
-        raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f})")
+        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f})")
     return ground - terrain.base_amsl + altitude
 
 
@@ -334,7 +330,7 @@ def _split(terrain, altitude: float, a, b, gradient=None, uav: str = "") -> list
         return []
     if not np.isfinite(ground).all():
         k = int(np.flatnonzero(~np.isfinite(ground))[0])
-        raise MissionError(f"{_dem(terrain)} has no height {s[k]:.0f} m along the line from "
+        raise MissionError(f"{dem_name(terrain)} has no height {s[k]:.0f} m along the line from "
                          f"({a[0]:.0f}, {a[1]:.0f}) to ({b[0]:.0f}, {b[1]:.0f})")
     low = ground - terrain.base_amsl + altitude
     high = low + terrain.tolerance
@@ -389,55 +385,7 @@ def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray, gradient=No
         i, zi = j, zj
 
 
-@dataclass(frozen=True)
-class LowLeg:
-    """The closest a leg comes to the ground: the item index ending it, its kind (``"landing"`` for a fixed
-    wing's approach, after its DO_LAND_START), the height above ground m and where (local m)."""
-
-    index: int
-    kind: str
-    height_m: float
-    at: tuple[float, float]
-
-
-def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain) -> list[LowLeg]:
-    """Per moving leg of ``items`` its lowest height above the ground, sampled at half the model's spacing along
-    the straight leg; take-off, landing and vertical legs (a transit's climb from a pass lower than the clearance,
-    or its descent into one) are left out: they end on the ground or at a pass by design."""
-    out = []
-    here, landing = None, False
-    for k, item in enumerate(items):
-        if item.command == Command.DO_LAND_START:
-            landing = True
-        if not item.is_nav:
-            continue
-        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
-            here, landing = (home[0], home[1], item.z), False
-            continue
-        if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
-            here = None
-            continue
-        if math.hypot(item.x - here[0], item.y - here[1]) < 1e-6:
-            here = (item.x, item.y, item.z)
-            continue
-        s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
-        z = np.interp(s, [0.0, s[-1]], [here[2], item.z])
-        agl = z + terrain.base_amsl - ground
-        if not np.isfinite(agl).all():
-            k_void = int(np.flatnonzero(~np.isfinite(agl))[0])
-            f = s[k_void] / s[-1]
-            x, y = here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1])
-            raise MissionError(f"{_dem(terrain)} has no height at ({x:.0f}, {y:.0f}) under the leg to item {k + 1}")
-        m = int(np.argmin(agl))
-        f = s[m] / s[-1] if s[-1] > 0 else 0.0
-        at = (here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1]))
-        out.append(LowLeg(index=k, kind="landing" if landing else item.kind, height_m=float(agl[m]),
-                          at=(float(at[0]), float(at[1]))))
-        here = (item.x, item.y, item.z)
-    return out
-
-
-def _dem(terrain) -> str:
+def dem_name(terrain) -> str:
     """The elevation model's file name, to name it in a message."""
     return f"terrain.dem {terrain.source.name}" if terrain.source is not None else "the elevation model"
 
@@ -445,61 +393,3 @@ def _dem(terrain) -> str:
 def _last_nav(items: Sequence[MissionItem]) -> MissionItem:
     return next(i for i in reversed(items) if i.is_nav)
 
-
-@dataclass(frozen=True)
-class Heights:
-    """One UAV's heights above the ground, m: the lowest and highest along its scanning legs, the lowest of its
-    transits (a fixed wing's landing approach apart) and where (local m), as planned (the straight legs between
-    its waypoints); the lowest of its simulated flight outside take-off and landing, when (s) and where, once
-    flown."""
-
-    uav: str
-    scan_min_m: float
-    scan_max_m: float
-    transit_min_m: float
-    transit_at: tuple[float, float]
-    flown_min_m: float | None = None
-    flown_t_s: float | None = None
-    flown_at: tuple[float, float] | None = None
-
-
-def planned_heights(uav: str, items: Sequence[MissionItem], home: tuple[float, float], terrain) -> Heights:
-    """The :class:`Heights` of ``items`` as planned; NaN where a UAV has no such leg."""
-    legs = lowest_legs(items, home, terrain)
-    scan = [leg for leg in legs if leg.kind in SCAN_KINDS]
-    transit = [leg for leg in legs if leg.kind not in SCAN_KINDS and leg.kind != "landing"]
-    low = min(transit, key=lambda leg: leg.height_m, default=None)
-    return Heights(uav=uav, scan_min_m=min((leg.height_m for leg in scan), default=math.nan),
-                   scan_max_m=_highest_scan(items, home, terrain) if scan else math.nan,
-                   transit_min_m=low.height_m if low is not None else math.nan,
-                   transit_at=low.at if low is not None else (math.nan, math.nan))
-
-
-def _highest_scan(items: Sequence[MissionItem], home, terrain) -> float:
-    """The highest height above the ground along the scanning legs of ``items``, m."""
-    top, here = -math.inf, None
-    for item in items:
-        if not item.is_nav:
-            continue
-        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
-            here = (home[0], home[1], item.z)
-            continue
-        if item.kind in SCAN_KINDS and here is not None:
-            s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
-            z = np.interp(s, [0.0, s[-1]], [here[2], item.z]) if s[-1] > 0 else np.full(len(s), item.z)
-            top = max(top, float(np.nanmax(z + terrain.base_amsl - ground)))
-        here = (item.x, item.y, item.z) if item.command != Command.NAV_RETURN_TO_LAUNCH else None
-    return top
-
-
-def flown_lowest(heights: Heights, track, terrain) -> Heights:
-    """``heights`` with the lowest height above the ground of the simulated ``track`` (outside take-off and
-    landing: on the ground there by design), when and where."""
-    airborne = ~np.isin(track.state, ("takeoff", "landing", SWAP_STATE))
-    if not airborne.any():
-        return heights
-    above = terrain.above_ground(track.x, track.y, track.z)
-    above = np.where(airborne & np.isfinite(above), above, np.inf)
-    k = int(np.argmin(above))
-    return replace(heights, flown_min_m=float(above[k]), flown_t_s=float(track.t[k]),
-                   flown_at=(float(track.x[k]), float(track.y[k])))

@@ -17,7 +17,8 @@ from mission.inputs.scenario_file import load_scenario
 from mission.model.geodesy import Origin
 from mission.model.terrain import Grid, Terrain
 from mission.pipeline import plan_mission
-from mission.stages.terrain import SCAN_KINDS, follow_pass, lift_transits, lowest_legs
+from mission.stages.heights import lowest_legs
+from mission.stages.terrain import SCAN_KINDS, follow_pass, lift_transits
 from sim.coverage import coverage_of
 from sim.flight import Track
 from sim.items import Command, MissionItem
