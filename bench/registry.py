@@ -20,6 +20,7 @@ def _experiments() -> dict[str, Experiment]:
         sorties,
         startup,
         sweeps,
+        terrain,
         viewer,
     )
     from bench.paper import experiments as paper
@@ -29,7 +30,7 @@ def _experiments() -> dict[str, Experiment]:
             "recording": recording.EXPERIMENT, "limits": limits.EXPERIMENT, "scale": scale.EXPERIMENT,
             "sim": sim_runtime.EXPERIMENT, "sitl": sitl_flights.EXPERIMENT,
             "sorties": sorties.EXPERIMENT, "startup": startup.EXPERIMENT,
-            "sweeps": sweeps.EXPERIMENT, "viewer": viewer.EXPERIMENT,
+            "sweeps": sweeps.EXPERIMENT, "terrain": terrain.EXPERIMENT, "viewer": viewer.EXPERIMENT,
             **paper.EXPERIMENTS}
 
 
