@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from conftest import SCENARIOS
+
 from mission.cli.main import main
 
 
