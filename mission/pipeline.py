@@ -150,7 +150,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     plan_file = PlanFile.of_plan(scenario, plan, costs=costs, objective=objective,
                                  rounds=history.document() if history else None)
     plan_file = plan_file.with_missions(scenario, missions, patterns=patterns)
-    heights = _check_terrain(scenario, missions) if scenario.terrain is not None else None
+    heights = check_terrain(scenario, missions) if scenario.terrain is not None else None
     simulated = None
     approach = None
     if simulate:
@@ -161,14 +161,8 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if heights is not None:
-        if simulated is not None:
-            from mission.stages.heights import flown_lowest
-
-            flights = {f.uav: f for f in simulated.flights}
-            heights = [flown_lowest(h, flights[h.uav].track, scenario.terrain) if h.uav in flights else h
-                       for h in heights]
-        plan_file = dataclasses.replace(plan_file, terrain=PlanTerrain.of(scenario.terrain, heights,
-                                                                          terrain_frame=terrain_frame))
+        plan_file = dataclasses.replace(plan_file, terrain=terrain_block(scenario, heights, simulated,
+                                                                         terrain_frame=terrain_frame))
     if scenario.airspace is not None:
         plan_file = dataclasses.replace(plan_file, airspace=PlanAirspace.of(
             scenario.airspace, clearances(scenario, simulated.flights) if simulated is not None else None, approach))
@@ -176,7 +170,19 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
                          costs=costs, objective=objective, rounds=history, plan_file=plan_file)
 
 
-def _check_terrain(scenario: Scenario, missions) -> list:
+def terrain_block(scenario: Scenario, heights, simulated: SimResult | None, *, terrain_frame: bool) -> PlanTerrain:
+    """``plan.json``'s ``terrain`` block: the planned ``heights`` (:func:`check_terrain`) with the lowest point of
+    each simulated flight (None: not simulated)."""
+    if simulated is not None:
+        from mission.stages.heights import flown_lowest
+
+        flights = {f.uav: f for f in simulated.flights}
+        heights = [flown_lowest(h, flights[h.uav].track, scenario.terrain) if h.uav in flights else h
+                   for h in heights]
+    return PlanTerrain.of(scenario.terrain, heights, terrain_frame=terrain_frame)
+
+
+def check_terrain(scenario: Scenario, missions) -> list:
     """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
     without ``follow``, any leg) closer to the ground than ``terrain.clearance``, or a sweep below the UAV's
     altitude above the ground by more than the tolerance."""

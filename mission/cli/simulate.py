@@ -83,6 +83,14 @@ def run_simulate(args) -> int:
     check_mission_files(args.directory, scenario, missions)  # the .waypoints in DIR are what it flies
     simulated = simulate_missions(scenario, missions)
     plan = plan.with_sim(simulated, objective=plan.objective or "scanned")
+    if scenario.terrain is not None:  # the heights above the ground of this flight
+        import dataclasses
+
+        from mission.export import planned_terrain_frame
+        from mission.pipeline import check_terrain, terrain_block
+
+        plan = dataclasses.replace(plan, terrain=terrain_block(scenario, check_terrain(scenario, missions), simulated,
+                                                               terrain_frame=planned_terrain_frame(plan, source=path)))
     recording = path.with_name(RECORDING_NAME)
     written = [path]
     with staged_directory(args.directory, replaces=no_file, inputs=scenario.files) as staging:

@@ -378,3 +378,27 @@ def test_a_fixed_wing_or_vtol_follows_the_ground_within_its_climb_and_the_plan_h
     assert abs(error) <= abs(flat["sim"]["makespan_s"] / flat["makespan_s"] - 1) + 0.005
     assert abs(error) <= 0.025
     assert result.document["sim"]["coverage"][region.id] >= 0.99
+
+
+def test_simulate_rewrites_the_heights_above_the_ground_of_its_flight(tmp_path):
+    """``simulate DIR`` after the scenario's airframe changed (a copter that accelerates at half the rate) writes
+    plan.json's terrain block again from the new flight: the same frame and planned heights, the lowest simulated
+    points of this flight (at other times)."""
+    import json
+
+    from mission.cli.main import main
+
+    shutil.copy(SCENARIOS / "hills.tif", tmp_path / "hills.tif")
+    scenario = tmp_path / "hills.yaml"
+    scenario.write_text((SCENARIOS / "hills.yaml").read_text())
+    out = tmp_path / "out"
+    assert main(["plan", str(scenario), "--out", str(out), "--no-pictures", "--no-recording"]) == 0
+    before = json.loads((out / "plan.json").read_text())["terrain"]
+    scenario.write_text(scenario.read_text().replace("uavs:\n", "sim: {accel: 1.25}\nuavs:\n", 1))
+    assert main(["simulate", str(out), "--no-pictures"]) == 0
+    after = json.loads((out / "plan.json").read_text())["terrain"]
+    assert after["frame"] == before["frame"]
+    strip = ("flown_min_m", "flown_t_s", "flown_at")
+    assert [{k: v for k, v in h.items() if k not in strip} for h in after["heights"]] == \
+        [{k: v for k, v in h.items() if k not in strip} for h in before["heights"]]
+    assert [h["flown_t_s"] for h in after["heights"]] != [h["flown_t_s"] for h in before["heights"]]
