@@ -84,7 +84,11 @@ def airframe_for(scenario, uav) -> Airframe:
     """The multirotor airframe of ``uav``: defaults, overridden by the scenario's ``sim:`` and then the UAV's
     ``sim:`` (a fixed wing's ``sim:`` is its wing's)."""
     own = {} if getattr(uav, "wing", None) is not None else dict(getattr(uav, "sim", None) or {})
-    airframe = Airframe(**{**dict(getattr(scenario, "sim", None) or {}), **own})
+    wind = getattr(scenario, "wind", None)
+    values = {**dict(getattr(scenario, "sim", None) or {}), **own}
+    if wind is not None and "wind" not in own:  # the scenario's wind at the UAV's altitude (its own sim.wind wins)
+        values["wind"] = wind.at(uav.altitude)
+    airframe = Airframe(**values)
     terrain = getattr(scenario, "terrain", None)  # its climb and descent limits, where lower
     if terrain is not None and (terrain.max_climb is not None or terrain.max_descent is not None):
         airframe = dataclasses.replace(

@@ -19,6 +19,7 @@ from mission.inputs.airspace import airspace_document, check_airspace, cut_regio
 from mission.inputs.files import load_yaml, read_text
 from mission.inputs.reader import Reader, parse_polygon, parse_sim, parse_speeds, with_holes
 from mission.inputs.uavs import parse_uavs
+from mission.inputs.wind import check_wind, parse_wind, wind_document
 from mission.model.choices import OBJECTIVES
 from mission.model.geodesy import Origin
 from mission.model.limits import (
@@ -33,7 +34,7 @@ from mission.model.limits import (
 from mission.model.scenario import UAV, Region, Scenario
 
 SCENARIO_KEYS = {"name", "base", "uavs", "regions", "origin", "regions_geojson", "sim", "objective", "survey",
-                 "regions_kml", "defaults", "no_fly", "airspace", "terrain"}
+                 "regions_kml", "defaults", "no_fly", "airspace", "terrain", "wind"}
 #: what ``defaults:`` may give every region that gives none of its own
 DEFAULTS_KEYS = {"scan_speed", "drag"}
 REGION_KEYS = {"id", "polygon", "holes", "center", "area", "scan_speed", "drag", "sweep_angle", "crosshatch"}
@@ -92,6 +93,9 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         raise reader.fail("regions", f"{len(regions)} regions: at most {MAX_REGIONS}")
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
+    wind = parse_wind(reader, doc, sim)  # takes sim.wind out of sim
+    if wind is not None:
+        check_wind(reader, wind, uavs)
     regions = _cap_scan_speeds(reader, regions, uavs)
     airspace = parse_airspace(reader, doc, file_zones)
     if airspace is not None:
@@ -115,7 +119,7 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         raise reader.fail("objective", "a scenario with endurances is planned to the last landing: give 'landed' "
                                        "or leave it out")
     return Scenario(name=name, base=base, uavs=uavs, regions=regions, source=Path(path), origin=origin, sim=sim,
-                    objective=objective, geojson=geojson, kml=kml, airspace=airspace, terrain=terrain)
+                    objective=objective, geojson=geojson, kml=kml, airspace=airspace, terrain=terrain, wind=wind)
 
 
 def _check_airframes(reader: Reader, sim: Mapping, uavs: tuple[UAV, ...]) -> None:
@@ -297,6 +301,8 @@ def scenario_document(scenario: Scenario) -> dict:
     document["regions"] = [_region_document(r) for r in scenario.regions]
     if scenario.airspace is not None:
         document.update(airspace_document(scenario.airspace))
+    if scenario.wind is not None:
+        document["wind"] = wind_document(scenario.wind)
     if scenario.terrain is not None:
         from mission.inputs.terrain import terrain_document
 

@@ -137,6 +137,9 @@ class Scenario:
     airspace: object | None = None
     """The no-fly zones and limits (:class:`mission.model.airspace.Airspace`), None without ``no_fly`` and
     ``airspace`` (the regions are those the zones left)."""
+    wind: object | None = None
+    """The forecast wind (:class:`mission.model.wind.Wind`), None for calm air: every UAV's simulated and costed
+    flight is in it (the wind at its altitude)."""
     terrain: object | None = None
     """The ground under the survey (:class:`mission.model.terrain.Terrain`: its elevation model and the
     ``terrain:`` settings), None over a flat world (every altitude above the base)."""
