@@ -35,6 +35,8 @@ DEFAULT_ROUNDS = 4
 FIRST_ROUND_SHARE = 0.5
 #: with a time limit, rounds that end early leave the rest to one more plan if it is at least this share
 REPLAN_SHARE = 0.1
+#: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
+CALM_SHARE = 0.2
 
 
 @dataclass(frozen=True)
@@ -136,8 +138,15 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 
         model = FlightCosts(scenario, sweep_angle=sweep_angle)
         _within_reach(scenario, model.problem(objective))
+        calm = None
+        if scenario.wind is not None and not scenario.wind.calm:
+            # the plan made for calm air is a candidate too: the plan that knows the wind never flies slower
+            share = None if time_limit is None else CALM_SHARE * time_limit
+            calm_model = FlightCosts(dataclasses.replace(scenario, wind=None), sweep_angle=sweep_angle)
+            calm = solve(_problem(calm_model, objective), planner, seed=seed, time_limit=share, params=params)
+            time_limit = None if time_limit is None else time_limit - share
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=time_limit,
-                                                       params=params, rounds=rounds)
+                                                       params=params, rounds=rounds, candidate=calm)
         chosen = model.chosen_patterns(plan.routes, objective)
         lines_for = {rid: (angle, lines) for rid, (angle, lines, _) in chosen.items()}
         patterns = {rid: index for rid, (_, _, index) in chosen.items()}
@@ -250,9 +259,10 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
-                          rounds: int) -> tuple[Problem, Plan, CostRounds]:
+                          rounds: int, candidate: Plan | None = None) -> tuple[Problem, Plan, CostRounds]:
     """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
-    fastest. Stops when a plan's predicted makespan is its flown one, a plan comes back, a re-plan predicts
+    fastest (``candidate``'s routes, timed the same way, are kept if they fly faster still: the plan made for calm
+    air, in a wind). Stops when a plan's predicted makespan is its flown one, a plan comes back, a re-plan predicts
     no better than the best flown so far, or after ``rounds``; with a time limit, what is left of it then goes
     to one last plan on the corrected costs (anytime planners use it)."""
     from mission.stages.costs import refine
@@ -296,6 +306,13 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
                 break
             last = True
         problem = _problem(model, objective, overrides)
+    if candidate is not None and candidate.success and _scannable(_problem(model, objective), candidate.routes):
+        own = {}
+        exact = float(refine(model, candidate.routes, objective, own).max())
+        if problem.sorties:
+            exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)
+        if exact < best[2] - 1e-9:
+            best = (candidate, own, exact, best[3], False)
     plan, own, exact, chosen, converged = best
     problem = _problem(model, objective, {**overrides, **own})
     finish = finish_times(problem, plan.routes)
@@ -303,6 +320,11 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
     return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen)
+
+
+def _scannable(problem: Problem, routes) -> bool:
+    """Whether every UAV of ``routes`` can scan (and, with sorties, reach) every region its route holds."""
+    return all(problem.can_scan[i, k] for i, route in enumerate(routes) for k in route)
 
 
 def _problem(model, objective: str, overrides=None) -> Problem:
