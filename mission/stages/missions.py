@@ -15,6 +15,7 @@ the transit's rounded corners do not cut its ends.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -34,6 +35,7 @@ from mission.stages.sweeps import (
     sweep_direction,
 )
 from mission.stages.terrain import follow_pass, lift_transits
+from mission.stages.wind_lines import sweep_wind
 from mission.stages.wing_missions import (
     WingCoverageTime,
     landing_heading,
@@ -135,10 +137,15 @@ def build_missions(scenario: Scenario, plan: Plan, *, sweep_angle: float | Mappi
                  for uav, route in zip(scenario.uavs, plan.routes))
 
 
-def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = None) -> Sweeps:
+def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = None,
+                       wind: tuple[float, float] | None = None) -> Sweeps:
     """The sweeps of ``region`` for ``uav``: fixed direction if given (argument, then the region's own),
     else the fastest one. A fixed direction is rounded to 0.001 degrees like a searched one
-    (:func:`mission.stages.sweeps.sweep_direction`), so the direction plan.json records replays the same lines."""
+    (:func:`mission.stages.sweeps.sweep_direction`), so the direction plan.json records replays the same lines.
+
+    ``wind`` (east, north m/s: the UAV's, ``airframe_for(scenario, uav).wind``; None: calm) makes a multirotor's
+    search time every candidate's legs at their ground speed in it (:class:`mission.stages.sweeps.CoverageTime`);
+    a wind that caps no leg at ``V_ij`` gives the calm sweeps. A fixed wing's search ignores it."""
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     polygon = swept_polygon(region, uav)
     if angle is not None:
@@ -147,7 +154,9 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     if uav.fixed_wing:
         return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
                                uav.wing.run_in(speed))
-    return clipped(_fastest_sweeps(polygon.wkb, float(uav.scan_width), speed), region.keep_out, polygon)
+    wind = sweep_wind(speed, uav.max_speed, wind)
+    windy = {} if wind is None else {"wind": wind, "max_speed": float(uav.max_speed)}  # calm: the calm key
+    return clipped(_fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, **windy), region.keep_out, polygon)
 
 
 def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
@@ -161,12 +170,15 @@ def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
 
 @lru_cache(maxsize=128)
 def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float, radius: float | None = None,
-                    run: float = 0.0) -> Sweeps:
-    """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed, lines read-only.
+                    run: float = 0.0, *, wind: tuple[float, float] | None = None,
+                    max_speed: float = math.inf) -> Sweeps:
+    """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed (and a
+    multirotor's ``wind`` and ``max_speed``, part of the key), lines read-only.
     Kept for the next asks (at most 128, about 80 MB with the largest regions the limits allow): a plan costs
     every UAV on every region, then builds the missions of the pairs it chose, and a re-plan in flight, a
     ``refly`` or a benchmark's next planner asks for the same pairs again; the direction search is slow."""
-    objective = CoverageTime(speed) if radius is None else WingCoverageTime(speed, radius, run)
+    objective = (CoverageTime(speed, wind=wind, max_speed=max_speed) if radius is None
+                 else WingCoverageTime(speed, radius, run))
     sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, objective)
     for cell in sweeps.cells:
         cell.flags.writeable = False
@@ -218,7 +230,8 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
             angle, lines = lines_for[region.id]
         else:
             following = scenario.regions[route[s + 1]].center if s + 1 < len(route) else home
-            sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
+            sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id),
+                                        wind=airframe.wind)
             second = crosshatch_sweeps(region, uav, sweeps)
             angle = float(sweeps.angle_deg)
             if second is None:

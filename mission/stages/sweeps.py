@@ -20,6 +20,7 @@ from scipy.optimize import minimize_scalar
 from shapely.geometry import Polygon
 
 from mission.stages.decompose import Cells, decompose
+from sim.flight import ground_speed_cap
 
 #: default horizontal acceleration, m/s^2: ArduCopter's WPNAV_ACCEL (the calibration flights' value)
 DEFAULT_ACCEL = 2.5
@@ -65,19 +66,44 @@ class CoverageTime:
     :func:`flying_order`; greedy beyond :data:`OBJECTIVE_EXACT_CELLS` cells) are flown at ``speed`` (m/s);
     every leg adds ``speed / accel`` seconds for the stop-and-go at its ends (the upper bound measured on
     ArduCopter, see the calibration flights). Fewer turns and less length both lower it.
+
+    In a ``wind`` (east, north m/s, where the air moves; None: calm) each leg is flown, as the simulator flies
+    it, at the ground speed ``min(speed, ground_speed_cap(leg, wind, max_speed))`` (the airspeed kept within
+    ``max_speed``, :func:`sim.flight.ground_speed_cap`), in the order and direction the serpentine flies it,
+    and its stop-and-go at that speed. A wind too weak to cap any leg (``speed <= max_speed - |wind|``) gives
+    exactly the calm time.
     """
 
     speed: float
     accel: float = DEFAULT_ACCEL
+    wind: tuple[float, float] | None = None
+    max_speed: float = math.inf
 
     def __post_init__(self):
         if not (self.speed > 0 and self.accel > 0):
             raise ValueError(f"speed and accel must be > 0, got {self.speed}, {self.accel}")
+        if self.wind is not None and not self.max_speed > math.hypot(*self.wind):
+            raise ValueError(f"max_speed must exceed the wind's {math.hypot(*self.wind):g} m/s, got {self.max_speed}")
+
+    @property
+    def windy(self) -> bool:
+        """Whether the wind can cap a leg's ground speed below ``speed`` (else the calm time)."""
+        return self.wind is not None and self.speed > self.max_speed - math.hypot(*self.wind)
 
     def __call__(self, sweeps: Sweeps) -> float:
         chain, connecting = chain_cells(sweeps, None, None, exact_cells=OBJECTIVE_EXACT_CELLS)
         lines = sum(len(c) for c in chain)
-        return (sweeps.sweep_length + connecting) / self.speed + max(2 * lines - 1, 0) * self.speed / self.accel
+        if not self.windy:
+            return (sweeps.sweep_length + connecting) / self.speed + max(2 * lines - 1, 0) * self.speed / self.accel
+        points = np.concatenate(chain).reshape(-1, 2)       # line starts and ends in flying order
+        legs = np.diff(points, axis=0)                      # lines, cross-legs and moves between cells
+        length = np.linalg.norm(legs, axis=1)
+        cap = ground_speed_cap(legs, self.wind, self.max_speed)
+        ground = np.minimum(self.speed, np.where(cap > 0, cap, 0.0))   # NaN or <= 0: no way made
+        moving = length > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            seconds = np.where(moving, length / ground, 0.0)
+        return float(seconds.sum() + (ground[moving] / self.accel).sum())
 
 
 def sweep_lines(cell: Polygon, width: float) -> np.ndarray:

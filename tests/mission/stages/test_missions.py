@@ -228,3 +228,108 @@ def test_turnaround_runs_every_line_in_and_out_by_that_distance():
     inside = np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()
     cross = np.linalg.norm((lines[1:, 0] - 10 * direction[1:]) - (lines[:-1, 1] + 10 * direction[:-1]), axis=1).sum()
     assert wide.scan_distance_m == pytest.approx(inside + cross + 20 * len(lines), abs=1e-6)
+
+
+def windy_field(wind, *, sweep_angle=None, height=300):
+    """One multirotor (Vmax 12 m/s, scanning at 11, 30 m swath) and a 600 m x ``height`` field, in ``wind``."""
+    import dataclasses
+
+    region = {"id": "F", "polygon": [[0, 0], [600, 0], [600, height], [0, height]], "scan_speed": {"U": 11}}
+    if sweep_angle is not None:
+        region["sweep_angle"] = sweep_angle
+    scenario = parse_scenario({"base": [300, -300],
+                               "uavs": [{"id": "U", "max_speed": 12, "altitude": 50, "scan_width": 30}],
+                               "regions": [region]})
+    return dataclasses.replace(scenario, wind=wind)
+
+
+def test_a_strong_wind_near_vmax_turns_the_sweeps_across_it_and_the_flight_is_faster():
+    """Calm, the 600 x 300 m field is swept along its length (10 lines). In a 6 m/s wind from the east, at 11 of
+    12 m/s, every westbound line would make 6 m/s over the ground: the search turns the lines across the wind
+    (90 degrees, 20 lines at 10.4 m/s), and the simulator flies that mission in the wind about 9 % faster (833
+    s against 915 to the last sweep) than the calm direction's flown in the same wind."""
+    from mission.model.wind import Wind
+    from sim.run import airframe_for, simulate_missions
+
+    scenario = windy_field(Wind.steady(6.0, 90.0))
+    region, uav = scenario.regions[0], scenario.uavs[0]
+    calm = missions_module().region_pass_sweeps(region, uav)
+    windy = missions_module().region_pass_sweeps(region, uav, wind=airframe_for(scenario, uav).wind)
+    assert calm.angle_deg == 0.0 and len(calm.lines) == 10
+    assert windy.angle_deg == pytest.approx(90.0) and len(windy.lines) == 20
+    plan = plan_for(scenario, [[0]])
+    knowing = simulate_missions(scenario, build_missions(scenario, plan)).makespan_s
+    unaware = simulate_missions(scenario, build_missions(scenario, plan, sweep_angle=calm.angle_deg)).makespan_s
+    assert build_missions(scenario, plan)[0].passes[0].angle_deg == pytest.approx(90.0)
+    assert knowing < 0.95 * unaware
+
+
+def test_across_the_wind_is_not_always_best():
+    """In a 2 m/s wind from the east the westbound lines still make 10 m/s: the field's shape wins, its lines
+    stay along its length (and along the wind), as in calm air, and the mission in the wind says so."""
+    from mission.model.wind import Wind
+    from sim.run import airframe_for
+
+    scenario = windy_field(Wind.steady(2.0, 90.0))
+    region, uav = scenario.regions[0], scenario.uavs[0]
+    windy = missions_module().region_pass_sweeps(region, uav, wind=airframe_for(scenario, uav).wind)
+    assert windy.angle_deg == 0.0
+    assert build_missions(scenario, plan_for(scenario, [[0]]))[0].passes[0].angle_deg == 0.0
+
+
+def test_calm_air_and_a_wind_that_caps_nothing_give_the_calm_sweeps(farm):
+    """No wind, a zero wind and a wind too weak to cap V_ij (at most Vmax - |wind|) all return the very sweeps
+    the calm search keeps (one search), on every region of the farm; a strong wind is searched apart."""
+    missions = missions_module()
+    uav = farm.uavs[0]
+    for region in farm.regions:
+        calm = missions.region_pass_sweeps(region, uav)
+        for wind in ((0.0, 0.0), (1.0, -2.0)):
+            same = missions.region_pass_sweeps(region, uav, wind=wind)
+            assert same.angle_deg == calm.angle_deg and np.array_equal(same.lines, calm.lines)
+    square = farm.regions[1]
+    strong = missions.region_pass_sweeps(square, uav, wind=(0.0, 11.0))
+    assert strong is missions.region_pass_sweeps(square, uav, wind=(0.0, 11.0))
+    assert strong is not missions.region_pass_sweeps(square, uav)
+
+
+def test_flight_costs_fly_an_odd_count_of_lines_from_the_upwind_end_in_wind():
+    """Five 600 m lines along a 6 m/s wind from the west (fixed direction), at 11 of 12 m/s: a line flown
+    upwind makes 6 m/s, downwind 11. Of the four orders the flight-time costs time, the chosen one flies its
+    first line downwind (three downwind lines, two upwind), about 40 s faster than starting upwind; in calm air
+    the four take the same time."""
+    from mission.model.wind import Wind
+    from mission.stages import multirotor_costs
+    from mission.stages.costs import FlightCosts
+
+    scenario = windy_field(Wind.steady(6.0, 270.0), sweep_angle=0, height=150)
+    angle, lines, index = FlightCosts(scenario).chosen_patterns([[0]], "scanned")["F"]
+    assert len(lines) == 5 and lines[0, 1, 0] > lines[0, 0, 0]        # the first line eastbound: downwind
+    vehicle = multirotor_costs.vehicle(scenario, scenario.uavs[0])
+    sweeps = missions_module().region_pass_sweeps(scenario.regions[0], scenario.uavs[0])
+    times = multirotor_costs.time_patterns(scenario.regions[0], vehicle, sweeps).time
+    downwind_first = np.array([o[0, 1, 0] > o[0, 0, 0] for o in multirotor_costs.pattern_lines(sweeps)])
+    assert times[downwind_first].max() < times[~downwind_first].min() - 30.0
+    calm = windy_field(None, sweep_angle=0, height=150)
+    calm_times = multirotor_costs.time_patterns(calm.regions[0], multirotor_costs.vehicle(calm, calm.uavs[0]),
+                                                sweeps).time
+    assert np.ptp(calm_times) < 1.0
+
+
+@pytest.mark.xfail(strict=True, reason="mission/stages/multirotor_costs.py::exact_patterns does not pass the wind "
+                   "to region_pass_sweeps yet (wind=vehicle.airframe.wind): the costs search calm directions")
+def test_flight_costs_search_the_sweep_direction_in_the_uavs_wind():
+    """The flight-time costs' exact pattern of a region is the mission layer's sweep direction in the UAV's
+    wind (90 degrees for the 600 x 300 m field in a 6 m/s wind from the east), so a plan made on them flies it."""
+    from mission.model.wind import Wind
+    from mission.stages.costs import FlightCosts
+
+    scenario = windy_field(Wind.steady(6.0, 90.0))
+    angle, _, _ = FlightCosts(scenario).chosen_patterns([[0]], "scanned")["F"]
+    assert angle == pytest.approx(90.0)
+
+
+def missions_module():
+    import mission.stages.missions as missions
+
+    return missions

@@ -191,3 +191,35 @@ def test_random_fields_are_covered_within_half_a_swath():
         lines = flying_order(region_sweeps(polygon, width, angle), (-500.0, 0.0), (500.0, 0.0))
         assert polygon.intersection(footprints(lines, width)).area / polygon.area >= 0.995
         assert shapely.distance(polygon, shapely.points(lines.reshape(-1, 2))).max() <= width / 2 + 1e-6
+
+
+def test_objective_in_a_weak_wind_is_the_calm_objective_to_the_bit():
+    """A wind that cannot cap the scan speed on any leg (speed <= max_speed - |wind|) leaves the objective
+    exactly the calm one on every shape and direction, so calm-air sweeps stay what they were."""
+    calm = CoverageTime(6.0)
+    weak = CoverageTime(6.0, wind=(3.0, -4.0), max_speed=11.0)
+    assert not weak.windy
+    for name in sorted(SHAPES):
+        for angle in ANGLES:
+            sweeps = region_sweeps(SHAPES[name], 25.0, angle)
+            assert weak(sweeps) == calm(sweeps)
+
+
+def test_objective_in_wind_times_each_leg_at_its_capped_ground_speed():
+    """Three 300 m lines along a 6 m/s wind towards the east at 11 m/s, Vmax 12: eastbound at 11, westbound at
+    12 - 6 = 6 m/s (the airspeed capped), the two 20 m cross-legs across the wind at min(11, sqrt(144 - 36));
+    each leg's stop-and-go at its own ground speed. By hand, against the objective."""
+    sweeps = region_sweeps(box(0, 0, 300, 60), 20.0, 0.0)
+    assert len(sweeps.lines) == 3
+    objective = CoverageTime(11.0, accel=2.5, wind=(6.0, 0.0), max_speed=12.0)
+    across = min(11.0, math.sqrt(144 - 36))
+    # the serpentine starts at the first line's start: east, west, east
+    expected = (2 * 300 / 11 + 300 / 6 + 2 * 20 / across) + (2 * 11 + 6 + 2 * across) / 2.5
+    assert objective(sweeps) == pytest.approx(expected)
+    assert objective(sweeps) > CoverageTime(11.0)(sweeps)
+
+
+def test_objective_refuses_a_wind_the_uav_cannot_fly_against():
+    """A wind as strong as max_speed would give no way upwind: refused where the objective is made."""
+    with pytest.raises(ValueError, match="max_speed"):
+        CoverageTime(8.0, wind=(0.0, 10.0), max_speed=10.0)
