@@ -22,6 +22,7 @@ def _experiments() -> dict[str, Experiment]:
         sweeps,
         terrain,
         viewer,
+        wind,
     )
     from bench.paper import experiments as paper
 
@@ -31,6 +32,7 @@ def _experiments() -> dict[str, Experiment]:
             "sim": sim_runtime.EXPERIMENT, "sitl": sitl_flights.EXPERIMENT,
             "sorties": sorties.EXPERIMENT, "startup": startup.EXPERIMENT,
             "sweeps": sweeps.EXPERIMENT, "terrain": terrain.EXPERIMENT, "viewer": viewer.EXPERIMENT,
+            "wind": wind.EXPERIMENT,
             **paper.EXPERIMENTS}
 
 

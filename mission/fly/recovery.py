@@ -353,8 +353,8 @@ def _amend(taker: Vehicle, lost: Vehicle, u, route: Sequence[int], sub: Scenario
         for s, k in enumerate(route):
             region = sub.regions[k]
             following = sub.regions[route[s + 1]].center if s + 1 < len(route) else taker.mission.home
-            flown, here = pass_items(region, u, region_lines(region, u, here, following), airframe, keep_out(sub, u),
-                                     sub.terrain)
+            flown, here = pass_items(region, u, region_lines(region, u, here, following, airframe.wind), airframe,
+                                     keep_out(sub, u), sub.terrain)
             items += flown
         items.append(MissionItem(Command.NAV_RETURN_TO_LAUNCH, *taker.mission.home, 0.0, kind="return"))
         routed = routed_items(items[len(free.keep):], free.at, keep_out(sub, u))
@@ -402,11 +402,11 @@ def _course_after(v: Vehicle, free: Handover) -> float:
     return v.mission.heading if v.link.course is None else v.link.course
 
 
-def region_lines(region: Region, u, here, following) -> np.ndarray:
+def region_lines(region: Region, u, here, following, wind=None) -> np.ndarray:
     """The lines ``[k, 2, 2]`` UAV ``u`` flies over ``region`` from ``here`` on towards ``following`` (local m), as
-    :func:`mission.stages.missions.uav_mission` lays them: a ``crosshatch`` region's second pass after its
-    first."""
-    sweeps = region_pass_sweeps(region, u)
+    :func:`mission.stages.missions.uav_mission` lays them (in ``wind``, east, north m/s): a ``crosshatch``
+    region's second pass after its first."""
+    sweeps = region_pass_sweeps(region, u, wind=wind)
     second = crosshatch_sweeps(region, u, sweeps)
     if second is None:
         return flying_order(sweeps, here, following)

@@ -53,7 +53,8 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
     """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
     fastest) flown in every order :func:`pattern_lines` gives, timed by the leg model."""
-    return time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle))
+    return time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
+                                                             wind=vehicle.airframe.wind))
 
 
 def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:

@@ -316,8 +316,6 @@ def test_flight_costs_fly_an_odd_count_of_lines_from_the_upwind_end_in_wind():
     assert np.ptp(calm_times) < 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="mission/stages/multirotor_costs.py::exact_patterns does not pass the wind "
-                   "to region_pass_sweeps yet (wind=vehicle.airframe.wind): the costs search calm directions")
 def test_flight_costs_search_the_sweep_direction_in_the_uavs_wind():
     """The flight-time costs' exact pattern of a region is the mission layer's sweep direction in the UAV's
     wind (90 degrees for the 600 x 300 m field in a 6 m/s wind from the east), so a plan made on them flies it."""

@@ -1,0 +1,43 @@
+"""Plans in the wind: the prediction is the flight in that wind, the plan that knows it never flies slower than the
+plan made for calm air flown in the same wind, and batteries keep their reserve on the headwind leg home."""
+
+import dataclasses
+import warnings
+
+import pytest
+from conftest import SCENARIOS
+
+from mission.inputs.scenario_file import load_scenario
+from mission.model.wind import Wind
+from mission.pipeline import plan_mission
+from sim.run import simulate_missions
+
+
+def load(name: str):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the cameras' scan-speed caps are announced on the first read
+        return load_scenario(SCENARIOS / name)
+
+
+@pytest.mark.parametrize("name, speed, source", [("orchards.yaml", 8.0, 250.0), ("wetland.yaml", 9.0, 20.0)])
+def test_a_plan_knowing_the_wind_is_its_flight_and_beats_the_calm_plan_in_that_wind(name, speed, source):
+    """In a steady 8-9 m/s wind the predicted makespan is within 2 % of the simulated one, and the plan made knowing
+    the wind, flown in it, ends no later than the plan made for calm air flown in the same wind (here sooner)."""
+    scenario = dataclasses.replace(load(name), wind=Wind.steady(speed, source))
+    knowing = plan_mission(scenario, time_limit=3.0)
+    document = knowing.document
+    assert abs(document["sim"]["makespan_s"] / document["makespan_s"] - 1) <= 0.02
+    calm = plan_mission(dataclasses.replace(scenario, wind=None), time_limit=3.0, simulate=False)
+    calm_in_wind = simulate_missions(scenario, calm.missions)
+    assert knowing.simulation.makespan_s < calm_in_wind.makespan_s
+    assert min(knowing.simulation.coverage.values()) >= 0.99
+
+
+def test_batteries_keep_their_reserve_on_the_headwind_leg_home():
+    """The wetland survey on batteries in a 9 m/s wind: its sorties are cut on the time in the wind, so no battery
+    lands below its reserve in the simulated wind."""
+    scenario = dataclasses.replace(load("wetland-sorties.yaml"), wind=Wind.steady(9.0, 200.0))
+    knowing = plan_mission(scenario, time_limit=3.0)
+    assert not knowing.simulation.below_reserve
+    assert all(s.reserve_s >= u.reserve - 1e-6 for f, u in zip(knowing.simulation.flights, scenario.uavs)
+               for s in f.sorties if s.reserve_s is not None)
