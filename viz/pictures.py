@@ -28,6 +28,7 @@ from mission.formats.plan_file import PlanFile, UAVPlan, as_plan_file
 from mission.model.scenario import Scenario
 from viz.scene import planned_legs, uav_colors
 from viz.terrain import straight_runs
+from viz.wind import draw_wind_arrow
 
 OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG = "overview.png", "overview.svg", "timeline.png"
 PICTURE_NAMES = (OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG)
@@ -200,7 +201,8 @@ def _uav_label(entry: UAVPlan, sim_finish: Mapping[str, float]) -> str:
 
 def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequence, sim_result=None) -> Figure:
     """The map: every field filled in the colour of the UAV that scans it, with its planned sweeps; each
-    route's transits with arrows; the base; a scale bar and a north arrow (local grid north, +y); and a
+    route's transits with arrows; the base; a scale bar and a north arrow (local grid north, +y); in a wind, the
+    wind arrow (the way the air moves, labelled ``8 m/s from 250°``, :func:`viz.wind.draw_wind_arrow`); and a
     legend naming each UAV with its fields and finish times (model and, if simulated, simulated). Over a
     terrain the ground is drawn under it all, lightly (height bands, labelled contours and a colour bar in
     m AMSL). ``plan`` is a :class:`PlanFile` or its ``plan.json`` document."""
@@ -272,6 +274,7 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         ax.annotate("N", xy=(0.96, 0.97), xytext=(0.96, 0.87), xycoords="axes fraction", ha="center", va="top",
                     fontweight="bold", fontsize=12,
                     arrowprops={"arrowstyle": "-|>", "color": "black", "linewidth": 1.5})
+        draw_wind_arrow(ax, getattr(scenario, "wind", None), scenario.uavs)
         ax.set_xlabel("east (m)")
         ax.set_ylabel("north (m)")
         makespan = f"makespan {_minutes(float(plan.makespan_s))} (model)"

@@ -17,6 +17,7 @@ from mission.formats.plan_file import PlanFile, as_plan_file
 from mission.model.scenario import Scenario
 from sim.items import Command
 from viz import terrain as draped
+from viz.wind import log_wind
 
 WORLD = "world"
 BASE = f"{WORLD}/base"
@@ -303,7 +304,8 @@ def log_scene(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Mapp
               sim_result=None) -> dict[str, np.ndarray]:
     """Log the whole static scene of ``plan`` (a :class:`PlanFile`, or its ``plan.json`` document); returns the
     UAV colours used, for the timeline. Over a terrain the ground is a shaded mesh (:mod:`viz.terrain`) under
-    the fields, base, planned paths and simulated tracks, and the fields lie on it."""
+    the fields, base, planned paths and simulated tracks, and the fields lie on it; in a wind, an arrow at the
+    base shows it (:func:`viz.wind.log_wind`)."""
     plan = as_plan_file(plan)
     colors = uav_colors([u.id for u in scenario.uavs])
     terrain = getattr(scenario, "terrain", None)
@@ -315,6 +317,7 @@ def log_scene(rec: rr.RecordingStream, scenario: Scenario, plan: PlanFile | Mapp
     log_base(rec, scenario, labelled=sim_result is None)
     log_regions(rec, scenario, plan, colors, ground)
     log_airspace(rec, scenario)
+    log_wind(rec, scenario)
     log_planned_paths(rec, missions, colors)
     log_footprints(rec, missions, colors, terrain)
     log_summary(rec, scenario, plan, sim_result)

@@ -81,6 +81,27 @@ def sweep_angle(text: str) -> float:
     return value
 
 
+def wind_option(text: str) -> tuple[float, float]:
+    """``--wind SPEED,FROM``: m/s and the degrees it blows from, clockwise from north (``0,0``: calm air); an
+    :class:`OptionError` of one line for anything else."""
+    from mission.model.limits import MAX_SPEED
+
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise OptionError("--wind", f"expected SPEED,FROM (m/s, degrees it blows from, e.g. 8,250), got "
+                                    f"{text[:60]!r}")
+    try:
+        speed, source = (float(part) for part in parts)
+    except ValueError:
+        raise OptionError("--wind", f"expected two numbers SPEED,FROM (e.g. 8,250), got {text[:60]!r}") from None
+    if not (math.isfinite(speed) and 0 <= speed <= MAX_SPEED):
+        raise OptionError("--wind", f"the speed must lie in [0, {MAX_SPEED:g}] m/s, got {parts[0].strip()[:20]}")
+    if not (math.isfinite(source) and 0 <= source <= 360):
+        raise OptionError("--wind", f"the direction it blows from must lie in [0, 360] degrees clockwise from "
+                                    f"north, got {parts[1].strip()[:20]}")
+    return speed, source % 360.0
+
+
 def folder(text: str) -> Path:
     """An output folder: a non-empty path (``''`` would be the current folder)."""
     if not text.strip():

@@ -105,7 +105,8 @@ def run_plan(args) -> int:
         raise OptionError("--out", f"{out}: the output folder is an existing file")
     # the input is good: now the heavy modules (sweeps, costs, solvers, the recording)
     with uninterrupted():
-        from mission.cli.report import airspace_table, plan_table, sim_table, terrain_table
+        from mission.cli.report import airspace_table, plan_table, sim_table, terrain_table, wind_table
+        from mission.inputs.wind import deprecation_note
         from mission.pipeline import plan_mission
         from mission.plan_folder import check_plan_folder, write_plan_folder
         if args.recording:
@@ -118,6 +119,7 @@ def run_plan(args) -> int:
                           seed=args.seed, time_limit=args.time_limit, params=params or None,
                           sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
     simulated = result.simulation
+    result = with_wind_block(result)
     files = write_plan_folder(out, result, firmware=args.firmware or "px4", dji=args.dji, recording=args.recording,
                               pictures=args.pictures)
     written, pictures = files.mission_files, files.pictures
@@ -130,6 +132,12 @@ def run_plan(args) -> int:
     if result.plan_file.terrain is not None:
         print()
         print(terrain_table(result.plan_file))
+    if result.plan_file.wind is not None:
+        print()
+        print(wind_table(result.plan_file))
+    note = deprecation_note(scenario.wind)
+    if note:
+        print(note)
     if scenario.origin is not None:
         kinds = ".waypoints, .plan, .kmz" if any(p.suffix == ".kmz" for p in written) else ".waypoints, .plan"
         if any(p.name.endswith(".fence.waypoints") for p in written):
@@ -148,3 +156,18 @@ def run_plan(args) -> int:
         if args.spawn:
             open_viewer(out / RECORDING_NAME)
     return coverage_status(simulated, args.strict)
+
+
+def with_wind_block(result):
+    """A :class:`mission.pipeline.MissionResult` with ``plan.json``'s ``wind`` block: in a wind, its missions
+    flown again in calm air (the same missions, ``wind=None``) to give what the wind costs or saves each UAV."""
+    scenario = result.scenario
+    if scenario.wind is None or result.plan_file.wind is not None:  # calm air, or the pipeline gave the block
+        return result
+    import dataclasses
+
+    from sim.run import simulate_missions
+
+    calm = (simulate_missions(dataclasses.replace(scenario, wind=None), result.missions)
+            if result.simulation is not None else None)
+    return dataclasses.replace(result, plan_file=result.plan_file.with_wind(scenario, result.simulation, calm))

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from mission.formats.plan_file import PlanFile, PlanSim, as_plan_file
+from mission.formats.plan_wind import layer_words, wind_words
 
 
 def plan_table(plan: PlanFile | Mapping) -> str:
@@ -135,6 +136,46 @@ def terrain_table(plan: PlanFile | Mapping) -> str:
                      ("lowest transit [m]", ">", lambda h: metres(h.transit_min_m)),
                      ("lowest simulated [m]", "<", flown)), terrain.heights)
     return "\n".join(lines)
+
+
+def wind_table(plan: PlanFile | Mapping) -> str:
+    """The wind line (``wind 8 m/s from 250 deg (at every height)``, and where it came from when not the
+    scenario's ``wind:``), then per UAV the wind at its altitude, its simulated finish in calm air and in the
+    wind, and the time the wind costs (+) or saves (-) against calm air, and the makespan's; empty without a
+    ``wind`` block."""
+    plan = as_plan_file(plan)
+    wind = plan.wind
+    if wind is None:
+        return ""
+    given = {"--wind": " (simulate --wind, not the scenario's)", "sim.wind": " (the scenario's sim.wind)"}
+    lines = [f"wind {wind_words(wind.layers)}{given.get(wind.source, '')}"]
+    flying = [u for u in wind.uavs if u.calm_finish_s is not None]
+    if not flying:
+        return "\n".join(lines)
+
+    def cost(entry) -> str:
+        if entry.difference_s is None:
+            return "-"
+        if entry.difference_s == 0:
+            return "no change"
+        verb = "costs" if entry.difference_s > 0 else "saves"
+        pct = f" ({entry.difference_pct:+.1f}%)" if entry.difference_pct is not None else ""
+        return f"{verb} {abs(entry.difference_s):.1f} s{pct}"
+
+    def minutes(value) -> str:
+        return "-" if value is None else f"{value / 60:.1f}"
+
+    rows = [{"id": u.uav, "wind": layer_words(u), "calm": u.calm_finish_s,
+             "windy": None if u.difference_s is None else u.calm_finish_s + u.difference_s, "entry": u}
+            for u in flying]
+    rows.append({"id": "makespan", "wind": "", "calm": wind.calm_makespan_s,
+                 "windy": None if wind.difference_s is None or wind.calm_makespan_s is None
+                 else wind.calm_makespan_s + wind.difference_s, "entry": wind})
+    columns = [("UAV", "<", lambda r: r["id"]), ("wind at its altitude", "<", lambda r: r["wind"]),
+               ("calm air [min]", ">", lambda r: minutes(r["calm"])),
+               ("in the wind [min]", ">", lambda r: minutes(r["windy"])),
+               ("the wind", "<", lambda r: cost(r["entry"]))]
+    return "\n".join([*lines, "simulated, the same missions in calm air and in the wind:", *_table(columns, rows)])
 
 
 def _sortie_lines(sim: PlanSim) -> list[str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from mission.cli.options import (
     key_value,
     saved_plan,
     uninterrupted,
+    wind_option,
 )
 from mission.errors import MissionError, OptionError
 from sim import COVERAGE_MIN
@@ -46,6 +48,12 @@ def add_simulate_parser(verbs) -> None:
     p.add_argument("--heading", type=finite, default=None, metavar="DEG",
                    help="with --waypoints and a fixed wing: the way it points on the ground, degrees clockwise from "
                         "north (default: towards the file's first waypoint)")
+    p.add_argument("--wind", default=None, metavar="SPEED,FROM",
+                   help="fly in this wind instead of the scenario's: SPEED m/s blowing from FROM degrees clockwise "
+                        "from north, the same at every height (0,0: calm air), e.g. to see what a calm-air plan "
+                        "costs on a windy day; plan.json's sim and wind blocks then record this flight (simulate "
+                        "DIR without --wind flies the scenario's wind again). With --waypoints FILE (a multirotor's): "
+                        "the file flown in that wind, as --sim wind=EAST,NORTH would")
     p.add_argument("--strict", action="store_true",
                    help=f"exit with status {EXIT_UNDER_COVERED} (after writing) when a region is under-covered")
     add_pictures_option(p)
@@ -53,6 +61,7 @@ def add_simulate_parser(verbs) -> None:
 
 
 def run_simulate(args) -> int:
+    wind = wind_option(args.wind) if args.wind is not None else None
     if args.waypoints is not None:
         if args.directory is not None:
             raise OptionError("simulate", "give DIR or --waypoints FILE, not both")
@@ -60,10 +69,15 @@ def run_simulate(args) -> int:
                                    ("--scenario", args.scenario is not None, "--waypoints flies the file alone"),
                                    ("--strict", args.strict, "--waypoints measures no coverage"),
                                    ("--heading", args.heading is not None and args.airframe == "multirotor",
-                                    "--heading is a fixed wing's (--airframe fixed_wing or vtol)")):
+                                    "--heading is a fixed wing's (--airframe fixed_wing or vtol)"),
+                                   ("--wind", wind is not None and args.airframe != "multirotor",
+                                    "--waypoints flies a fixed wing's or VTOL's file in still air (--airframe "
+                                    "multirotor flies a file in a wind)"),
+                                   ("--wind", wind is not None and any(key == "wind" for key, _ in args.sim),
+                                    "give the wind once: --wind SPEED,FROM or --sim wind=EAST,NORTH")):
             if given:
                 raise OptionError(option, why)
-        return _simulate_waypoints(args)
+        return _simulate_waypoints(args, wind)
     if args.directory is None:
         raise OptionError("simulate", "give DIR (a plan folder) or --waypoints FILE")
     for option, given in (("--speed", args.speed is not None), ("--sim", bool(args.sim))):
@@ -71,9 +85,10 @@ def run_simulate(args) -> int:
             raise OptionError(option, "only with --waypoints FILE (a saved plan flies with its scenario's UAVs "
                                       "and sim: values)")
     with uninterrupted():
-        from mission.cli.report import sim_table
+        from mission.cli.report import sim_table, wind_table
         from mission.export import check_mission_files, replay_plan
         from mission.formats.output import no_file, staged_directory
+        from mission.formats.plan_wind import wind_words
         from sim.run import simulate_missions
         from viz.recording import write_recording
         from viz.viewer import RECORDING_NAME
@@ -81,35 +96,65 @@ def run_simulate(args) -> int:
     path, plan, scenario = saved_plan(args)
     missions = replay_plan(plan, scenario, source=path)
     check_mission_files(args.directory, scenario, missions)  # the .waypoints in DIR are what it flies
-    simulated = simulate_missions(scenario, missions)
+    flown = _in_wind(scenario, wind)  # the scenario in the wind it is flown in: --wind, or its own
+    simulated = simulate_missions(flown, missions)
     plan = plan.with_sim(simulated, objective=plan.objective or "scanned")
+    if flown.wind is not None:  # the same missions in calm air: what the wind costs or saves
+        calm = simulated if flown.wind.calm else simulate_missions(dataclasses.replace(flown, wind=None), missions)
+        plan = plan.with_wind(flown, simulated, calm, source="--wind" if wind is not None else None)
+    else:
+        plan = dataclasses.replace(plan, wind=None)
     if scenario.terrain is not None:  # the heights above the ground of this flight
-        import dataclasses
-
         from mission.export import planned_terrain_frame
         from mission.pipeline import check_terrain, terrain_block
 
-        plan = dataclasses.replace(plan, terrain=terrain_block(scenario, check_terrain(scenario, missions), simulated,
+        plan = dataclasses.replace(plan, terrain=terrain_block(flown, check_terrain(scenario, missions), simulated,
                                                                terrain_frame=planned_terrain_frame(plan, source=path)))
     recording = path.with_name(RECORDING_NAME)
     written = [path]
     with staged_directory(args.directory, replaces=no_file, inputs=scenario.files) as staging:
         if recording.exists():
-            write_recording(staging / RECORDING_NAME, scenario, plan, missions, simulated)
+            write_recording(staging / RECORDING_NAME, flown, plan, missions, simulated)
             written.append(recording)
         if args.pictures:
             with uninterrupted():
                 from viz.pictures import write_pictures
-            written += [path.with_name(p.name) for p in write_pictures(staging, scenario, plan, missions,
+            written += [path.with_name(p.name) for p in write_pictures(staging, flown, plan, missions,
                                                                        simulated)]
         plan.write(staging / path.name)
     print(sim_table(plan))
+    if plan.wind is not None:
+        print()
+        print(wind_table(plan))
+    if wind is not None:
+        own = wind_words(scenario.wind.layers) if scenario.wind is not None else "calm air"
+        print(f"--wind {args.wind}: {path.name}'s sim and wind blocks are this flight's, not the scenario's wind "
+              f"({own}), which simulate without --wind flies again")
     for final in written:
         print(f"wrote {final}")
     return coverage_status(simulated, args.strict)
 
 
-def _simulate_waypoints(args) -> int:
+def _in_wind(scenario, wind: tuple[float, float] | None):
+    """``scenario`` in the steady ``--wind`` (speed m/s, degrees it blows from; None: its own wind), checked
+    against every UAV as a scenario's ``wind:`` is (an :class:`OptionError` naming the UAV); ``--wind 0,0`` over
+    a calm scenario is the scenario itself."""
+    if wind is None or (wind[0] == 0 and scenario.wind is None):
+        return scenario
+    from mission.errors import ScenarioError
+    from mission.inputs.reader import Reader
+    from mission.inputs.wind import check_wind
+    from mission.model.wind import Wind
+
+    steady = Wind.steady(*wind)
+    try:
+        check_wind(Reader("--wind"), steady, scenario.uavs)
+    except ScenarioError as exc:
+        raise OptionError("--wind", exc.message) from None
+    return dataclasses.replace(scenario, wind=steady)
+
+
+def _simulate_waypoints(args, wind: tuple[float, float] | None = None) -> int:
     with uninterrupted():
         import numpy as np
 
@@ -126,6 +171,10 @@ def _simulate_waypoints(args) -> int:
             given[key] = [float(v) for v in text.split(",")] if key == "wind" else float(text)
         except ValueError:
             raise OptionError(f"--sim {key}", f"expected a number, got {text[:60]!r}") from None
+    if wind is not None:
+        from mission.model.wind import Wind
+
+        given["wind"] = list(Wind.steady(*wind).at(0.0))
     speeds = [item.params[1] for item in mission.items if item.command == Command.DO_CHANGE_SPEED]
     top = args.speed if args.speed is not None else max([10.0, *speeds])
     if not 0 < top <= 100:
@@ -137,7 +186,8 @@ def _simulate_waypoints(args) -> int:
         airframe = Airframe(**parse_sim_options(given, "--sim"))
         wind = math.hypot(*airframe.wind)
         if wind >= top:
-            raise OptionError("--sim wind", f"{wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
+            raise OptionError("--sim wind" if args.wind is None else "--wind",
+                              f"{wind:g} m/s is as strong as or stronger than the top speed {top:g} m/s")
         flight = fly(mission.items, airframe, max_speed=top)
     print(f"{args.waypoints}: {len(mission.items)} items, home {mission.home.lat:.7f}, {mission.home.lon:.7f}, "
           f"top speed {top:g} m/s, {args.airframe.replace('_', ' ')}")

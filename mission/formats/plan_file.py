@@ -38,6 +38,7 @@ from mission.formats.document import (
 from mission.formats.plan_airspace import PlanAirspace
 from mission.formats.plan_schema import read_plan_json
 from mission.formats.plan_terrain import PlanTerrain
+from mission.formats.plan_wind import PlanWind
 from mission.model.limits import short
 from mission.model.scenario import Scenario
 from planner import Plan
@@ -220,6 +221,9 @@ class PlanFile(DocumentPart):
     terrain
         the elevation model, the altitude frame of the mission files and the heights above the ground
         (:class:`PlanTerrain`), over a terrain only.
+    wind
+        the wind the simulation was flown in, per UAV the wind at its altitude and what it costs against calm air
+        (:class:`PlanWind`), with a wind only.
 
     Every field but ``uavs`` is None when the file lacks it (and left out of :meth:`document` then).
     """
@@ -240,6 +244,7 @@ class PlanFile(DocumentPart):
     sim: PlanSim | None = optional_field(part_of(PlanSim))
     airspace: PlanAirspace | None = optional_field(part_of(PlanAirspace))
     terrain: PlanTerrain | None = optional_field(part_of(PlanTerrain))
+    wind: PlanWind | None = optional_field(part_of(PlanWind))
 
     @classmethod
     def read(cls, path: Path) -> PlanFile:
@@ -320,6 +325,15 @@ class PlanFile(DocumentPart):
         ``objective``, by default the plan's own)."""
         objective = objective if objective is not None else self.objective or "scanned"
         return dataclasses.replace(self, sim=PlanSim.of(result, objective=objective, delays=self.start_delays()))
+
+    def with_wind(self, scenario: Scenario, simulated=None, calm_simulated=None, *,
+                  source: str | None = None) -> PlanFile:
+        """This plan with the ``wind`` block of ``scenario``'s wind (:meth:`PlanWind.of`; none without a wind):
+        ``simulated`` flown in it, ``calm_simulated`` the same missions in calm air, in the sense of the plan's
+        objective and on the fleet's clock (:meth:`start_delays`)."""
+        return dataclasses.replace(self, wind=PlanWind.of(scenario, simulated, calm_simulated,
+                                                          objective=self.objective or "scanned",
+                                                          delays=self.start_delays(), source=source))
 
     def start_delays(self) -> dict[str, float]:
         """Per UAV held back for separation, its take-off's delay after the fleet's first, s."""

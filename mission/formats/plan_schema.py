@@ -10,6 +10,7 @@ from pathlib import Path
 import jsonschema
 
 from mission.errors import PlanFileError
+from mission.formats.plan_wind import SOURCES as WIND_SOURCES
 from mission.inputs.files import read_text
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.limits import MAX_COORDINATE, MAX_ID_LENGTH, MAX_SWEEP_ANGLE, short
@@ -59,6 +60,19 @@ _SIM = {"type": "object",
             "coverage_min": _FRACTION,
             "under_covered": {"type": "array", "items": _ID},
             "below_reserve": {"type": "array", "items": {"type": "string", "maxLength": 2 * MAX_ID_LENGTH + 16}}}}
+_FROM = {"type": "number", "minimum": 0, "maximum": 360}
+#: the ``wind`` block (:class:`mission.formats.plan_wind.PlanWind`): speeds m/s, directions it blows from, degrees
+_WIND = {"type": "object", "required": ["source", "layers", "uavs"],
+         "properties": {
+             "source": {"enum": list(WIND_SOURCES)},
+             "layers": {"type": "array", "minItems": 1, "items": {
+                 "type": "object", "required": ["speed", "from"],
+                 "properties": {"speed": _LENGTH, "from": _FROM, "up_to": _POSITIVE}}},
+             "uavs": {"type": "array", "items": {
+                 "type": "object", "required": ["uav", "speed", "from"],
+                 "properties": {"uav": _ID, "speed": _LENGTH, "from": _FROM, "calm_finish_s": _TIME,
+                                "difference_s": _NUMBER, "difference_pct": _NUMBER}}},
+             "calm_makespan_s": _TIME, "difference_s": _NUMBER, "difference_pct": _NUMBER}}
 #: every field of plan.json the tool writes; the planner's extras (``best``, ``milp``) are kept as they are, but
 #: no number anywhere may be non-finite (:func:`read_plan_json`)
 PLAN_SCHEMA = {
@@ -113,6 +127,7 @@ PLAN_SCHEMA = {
                                            "scan_max_m": {"type": "number"}, "transit_min_m": {"type": "number"},
                                            "transit_at": _POINT, "flown_min_m": {"type": "number"},
                                            "flown_t_s": _TIME, "flown_at": _POINT}}}}},
+        "wind": _WIND,
         "airspace": {"type": "object", "required": ["zones", "cuts"], "properties": {
             "zones": {"type": "array", "items": _ID},
             "cuts": {"type": "array", "items": {
