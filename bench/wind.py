@@ -38,8 +38,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--endurance", action="store_true",
                         help="give the generated UAVs batteries (15-40 min, 20 %% reserve)")
     parser.add_argument("--planner", default="best", help="planner (default best)")
-    parser.add_argument("--time-limit", type=float, default=2.0, metavar="S",
-                        help="planner wall-clock limit per plan, s (default 2)")
+    parser.add_argument("--time-limit", type=float, default=None, metavar="S",
+                        help="planner wall-clock limit per plan, s (default none: the planner's own budget, with "
+                             "which the calm plan is exactly the candidate the plan knowing the wind weighs)")
     parser.add_argument("--seed", type=random_seed, default=0, help="first scenario seed (default 0)")
 
 
@@ -119,7 +120,8 @@ def run(args) -> int:
             and r["coverage"] >= 0.99 and r["reserve"] for r in rows]
     if rows:
         ratio = np.array([r["simulated_s"] / r["calm_s"] for r in rows])
-        lines += ["", f"{len(rows)} scenarios, planner {args.planner}, time limit {args.time_limit:g} s: knowing / "
+        limit = "none" if args.time_limit is None else f"{args.time_limit:g} s"
+        lines += ["", f"{len(rows)} scenarios, planner {args.planner}, time limit {limit}: knowing / "
                       f"calm mean {ratio.mean():.3f} (max {ratio.max():.3f}); {sum(good)} of {len(rows)} within 2 %, "
                       "never slower than the calm plan, >= 99 % covered and every reserve kept"]
     print("\n".join(lines))

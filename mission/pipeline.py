@@ -36,7 +36,7 @@ FIRST_ROUND_SHARE = 0.5
 #: with a time limit, rounds that end early leave the rest to one more plan if it is at least this share
 REPLAN_SHARE = 0.1
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
-CALM_SHARE = 0.2
+CALM_SHARE = 0.3
 
 
 @dataclass(frozen=True)
@@ -140,10 +140,12 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         _within_reach(scenario, model.problem(objective))
         calm = None
         if scenario.wind is not None and not scenario.wind.calm:
-            # the plan made for calm air is a candidate too: the plan that knows the wind never flies slower
+            # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
+            # plan that knows the wind never flies slower than it does in this wind
             share = None if time_limit is None else CALM_SHARE * time_limit
             calm_model = FlightCosts(dataclasses.replace(scenario, wind=None), sweep_angle=sweep_angle)
-            calm = solve(_problem(calm_model, objective), planner, seed=seed, time_limit=share, params=params)
+            _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
+                                               params=params, rounds=rounds)
             time_limit = None if time_limit is None else time_limit - share
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=time_limit,
                                                        params=params, rounds=rounds, candidate=calm)
@@ -169,6 +171,9 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             approach, delays = _check_separation(scenario, simulated)
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
+    if scenario.wind is not None:  # what the wind costs or saves: the same missions flown in calm air
+        calm = simulate_missions(dataclasses.replace(scenario, wind=None), missions) if simulate else None
+        plan_file = plan_file.with_wind(scenario, simulated, calm)
     if heights is not None:
         plan_file = dataclasses.replace(plan_file, terrain=terrain_block(scenario, heights, simulated,
                                                                          terrain_frame=terrain_frame))

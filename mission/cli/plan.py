@@ -119,7 +119,6 @@ def run_plan(args) -> int:
                           seed=args.seed, time_limit=args.time_limit, params=params or None,
                           sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
     simulated = result.simulation
-    result = with_wind_block(result)
     files = write_plan_folder(out, result, firmware=args.firmware or "px4", dji=args.dji, recording=args.recording,
                               pictures=args.pictures)
     written, pictures = files.mission_files, files.pictures
@@ -156,18 +155,3 @@ def run_plan(args) -> int:
         if args.spawn:
             open_viewer(out / RECORDING_NAME)
     return coverage_status(simulated, args.strict)
-
-
-def with_wind_block(result):
-    """A :class:`mission.pipeline.MissionResult` with ``plan.json``'s ``wind`` block: in a wind, its missions
-    flown again in calm air (the same missions, ``wind=None``) to give what the wind costs or saves each UAV."""
-    scenario = result.scenario
-    if scenario.wind is None or result.plan_file.wind is not None:  # calm air, or the pipeline gave the block
-        return result
-    import dataclasses
-
-    from sim.run import simulate_missions
-
-    calm = (simulate_missions(dataclasses.replace(scenario, wind=None), result.missions)
-            if result.simulation is not None else None)
-    return dataclasses.replace(result, plan_file=result.plan_file.with_wind(scenario, result.simulation, calm))

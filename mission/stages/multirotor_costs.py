@@ -52,9 +52,19 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
 
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
     """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
-    fastest) flown in every order :func:`pattern_lines` gives, timed by the leg model."""
-    return time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
-                                                             wind=vehicle.airframe.wind))
+    fastest) flown in every order :func:`pattern_lines` gives, timed by the leg model. In a wind the direction
+    the search finds for it and the calm-air one are both timed, and the faster kept (the search's objective is an
+    estimate)."""
+    wind = vehicle.airframe.wind
+    found = time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
+                                                              wind=wind))
+    if sweep_angle is None and any(wind):
+        calm = region_pass_sweeps(region, vehicle.uav)
+        if calm.angle_deg != found.angle_deg:
+            other = time_patterns(region, vehicle, calm)
+            if other.time.min() < found.time.min() - 1e-9:
+                return other
+    return found
 
 
 def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:

@@ -24,10 +24,10 @@ def test_a_plan_knowing_the_wind_is_its_flight_and_beats_the_calm_plan_in_that_w
     """In a steady 8-9 m/s wind the predicted makespan is within 2 % of the simulated one, and the plan made knowing
     the wind, flown in it, ends no later than the plan made for calm air flown in the same wind (here sooner)."""
     scenario = dataclasses.replace(load(name), wind=Wind.steady(speed, source))
-    knowing = plan_mission(scenario, time_limit=3.0)
+    knowing = plan_mission(scenario)
     document = knowing.document
     assert abs(document["sim"]["makespan_s"] / document["makespan_s"] - 1) <= 0.02
-    calm = plan_mission(dataclasses.replace(scenario, wind=None), time_limit=3.0, simulate=False)
+    calm = plan_mission(dataclasses.replace(scenario, wind=None), simulate=False)
     calm_in_wind = simulate_missions(scenario, calm.missions)
     assert knowing.simulation.makespan_s < calm_in_wind.makespan_s
     assert min(knowing.simulation.coverage.values()) >= 0.99
