@@ -17,9 +17,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import special
 
 WORDS = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
 _TURN = {"L": 1.0, "S": 0.0, "R": -1.0}
+#: ``[6, 3]`` the turn of each segment of each word (1 left, 0 straight, -1 right)
+_WORD_TURNS = np.array([[_TURN[c] for c in word] for word in WORDS])
 _TWO_PI = 2.0 * math.pi
 #: normalised slack: an arc this close to a full turn is none; circles this close are coincident or tangent
 _EPS = 1e-12
@@ -121,6 +124,45 @@ def pair_lengths(starts, ends, radius: float) -> np.ndarray:
     if starts.shape[-1:] != (3,):
         raise ValueError(f"expected poses of shape [..., 3], not {list(starts.shape)}")
     return _segments(starts, ends, radius).sum(axis=-1).min(axis=-1)
+
+
+def pair_times(starts, ends, radius: float, speed: float, wind) -> np.ndarray:
+    """Seconds ``[...]`` to fly the shortest Dubins path (the one :func:`pair_lengths` measures) from each pose of
+    ``starts`` to the matching pose of ``ends`` (``[..., 3]``, broadcast) at the airspeed ``speed`` m/s in the
+    steady ``wind`` (east, north) m/s, the path held over the ground: the integral of ``ds / g(track)``, with
+    ``g = sqrt(V^2 - w_perp^2) + w_par`` the ground speed along the track of an aircraft crabbing into the
+    wind. In closed form: ``1 / g(a) = (sqrt(V^2 - w^2 sin^2 a) - w cos a) / (V^2 - w^2)``, ``a`` the track from
+    the wind's downwind direction, whose integral over an arc is an incomplete elliptic integral of the second
+    kind. Calm air gives the lengths over ``speed``; a wind as fast as the airspeed, inf."""
+    radius, speed = _check_radius(radius), float(speed)
+    starts, ends = np.broadcast_arrays(np.asarray(starts, float), np.asarray(ends, float))
+    if starts.shape[-1:] != (3,):
+        raise ValueError(f"expected poses of shape [..., 3], not {list(starts.shape)}")
+    east, north = (float(v) for v in wind)
+    w = math.hypot(east, north)
+    segments = _segments(starts, ends, radius)
+    if w == 0.0:
+        return segments.sum(axis=-1).min(axis=-1) / speed
+    if w >= speed:
+        return np.full(starts.shape[:-1], np.inf)
+    best = np.argmin(segments.sum(axis=-1), axis=-1)
+    flown = np.take_along_axis(segments, best[..., None, None], axis=-2)[..., 0, :]     # [..., 3] m
+    turns = _WORD_TURNS[best]                                                           # [..., 3]
+    m, slack = (w / speed) ** 2, speed * speed - w * w
+
+    def across(a):  # the integral of (V^2 - w^2) / g over the track angle, from 0 to a
+        return speed * special.ellipeinc(a, m) - w * np.sin(a)
+
+    a = starts[..., 2] - math.atan2(north, east)
+    seconds = np.zeros(best.shape)
+    for k in range(3):
+        turn, length = turns[..., k], flown[..., k]
+        b = a + turn * length / radius
+        arc = radius * turn * (across(b) - across(a))
+        straight = length * (np.sqrt(speed * speed - w * w * np.sin(a) ** 2) - w * np.cos(a))
+        seconds += np.where(turn != 0.0, arc, straight)
+        a = b
+    return seconds / slack
 
 
 def _segments(start: np.ndarray, end: np.ndarray, radius: float) -> np.ndarray:

@@ -1,19 +1,24 @@
 """Fly one fixed wing's or VTOL's mission items: a kinematic aircraft steered as ArduPlane steers it.
 
-The aircraft flies at its airspeed (no wind: ground speed), between ``min_speed`` and ``max_speed``, and turns
-by banking: the L1 guidance of ArduPlane's ``AP_L1_Control`` gives a lateral acceleration towards a point one
-L1 distance ahead on the track from the previous waypoint to the next, the bank follows its demand with a
-first-order lag and is limited to ``roll_limit``, and the heading turns at ``g tan(bank) / v``. A waypoint is
+The aircraft flies at its airspeed in the air mass, between ``min_speed`` and ``max_speed``, and turns by
+banking: the L1 guidance of ArduPlane's ``AP_L1_Control`` gives a lateral acceleration towards a point one L1
+distance ahead on the track from the previous waypoint to the next (from the ground velocity: air velocity plus
+the steady ``wind``, so a crosswind leg is flown crabbed), the bank follows its demand with a first-order lag
+and is limited to ``roll_limit``, and the heading turns at ``g tan(bank) / v`` (``v`` the airspeed: a turn at a
+steady bank is a circle in the air mass, drifting downwind over the ground). A waypoint is
 reached as ArduPlane reaches it: within ``min(wp_radius, L1) * min(1, turn / 90 degrees)`` of it, or once past
 the line through it square to the track. So a line is captured with the overshoot the guidance shows, and
 a turn is flown with the radius the bank allows, not on the spot. Altitude moves towards each waypoint's in
 proportion to the leg flown, within the climb and sink rates.
 
-Take-off: NAV_TAKEOFF rolls along the take-off heading to ``min_speed`` and climbs straight ahead at
-``takeoff_pitch`` (at most ``climb_rate``) to its altitude; NAV_VTOL_TAKEOFF climbs vertically at
+Take-off: NAV_TAKEOFF rolls along the take-off heading until its airspeed (the ground speed less the
+tailwind component) is ``min_speed`` and climbs holding that heading at ``takeoff_pitch`` (at most
+``climb_rate``) to its altitude; NAV_VTOL_TAKEOFF climbs vertically at
 ``hover_climb``, then the aircraft turns on the spot to its next waypoint and accelerates to flying speed
-(the transition). Landing: NAV_LAND glides from the previous waypoint's altitude to the touch-down point
-and rolls out; NAV_VTOL_LAND brakes to a hover over its point (the back transition) and descends. Times
+(the transition: from the headwind component's airspeed, drifting with the wind). Landing: NAV_LAND glides
+from the previous waypoint's altitude to the touch-down point and rolls out from its ground speed along its
+track; NAV_VTOL_LAND brakes from its ground speed to a hover over its point (the back transition) and
+descends. Hovering (the vertical climb and descent, the braking) holds its position: no drift. Times
 count from the take-off command, every step ``dt`` long (the integration step, 0.1 s).
 
 The camera counts (track state ``"scanning"``) only on a sweep leg flown with less than
@@ -48,8 +53,10 @@ _TURN_TARGETS = frozenset({Command.NAV_WAYPOINT, Command.NAV_LAND, Command.NAV_V
 class _Aircraft:
     """The integrated state and the sampled track of one flight."""
 
-    def __init__(self, wing: Wing, home, heading: float, speed: float, dt: float):
+    def __init__(self, wing: Wing, home, heading: float, speed: float, dt: float, wind=(0.0, 0.0)):
         self.wing, self.dt = wing, dt
+        self.we, self.wn = float(wind[0]), float(wind[1])
+        self.windy = self.we != 0.0 or self.wn != 0.0
         self.x, self.y, self.z = float(home[0]), float(home[1]), 0.0
         self.psi, self.v, self.bank = float(heading), 0.0, 0.0
         self.commanded = wing.speed(speed)
@@ -63,11 +70,28 @@ class _Aircraft:
         """Where the aircraft is: local m, altitude m."""
         return self.x, self.y, self.z
 
-    def record(self, vertical: float = 0.0) -> None:
+    def record(self, vertical: float = 0.0, ground: float | None = None) -> None:
+        """Sample the state; the speed is the 3-D ground speed (``ground``: the horizontal one, default the
+        airspeed, as in calm air)."""
         state = self.state
         if state == "scanning" and abs(math.tan(self.bank)) >= _LEVEL:
             state = "turning"
-        self.samples.append((self.t, self.x, self.y, self.z, math.hypot(self.v, vertical), state, self.region))
+        self.samples.append((self.t, self.x, self.y, self.z, math.hypot(self.v if ground is None else ground, vertical),
+                             state, self.region))
+
+    def ground_velocity(self) -> tuple[float, float, float]:
+        """``(east, north, speed)`` m/s over the ground at an airspeed of at least 1 m/s (as the guidance
+        reads it)."""
+        v = max(self.v, 1.0)
+        vx, vy = v * math.cos(self.psi), v * math.sin(self.psi)
+        if not self.windy:
+            return vx, vy, v
+        vx, vy = vx + self.we, vy + self.wn
+        return vx, vy, max(math.hypot(vx, vy), 1.0)
+
+    def tailwind(self) -> float:
+        """The wind's component along the heading, m/s (negative: a headwind)."""
+        return self.we * math.cos(self.psi) + self.wn * math.sin(self.psi)
 
     def _advance(self, turn_accel: float, climb: float) -> None:
         wing, dt = self.wing, self.dt
@@ -78,11 +102,18 @@ class _Aircraft:
         self.psi = (self.psi + math.pi) % (2 * math.pi) - math.pi
         step = wing.speed_accel * dt
         self.v += max(-step, min(step, self.commanded - self.v))
-        self.x += self.v * math.cos(self.psi) * dt
-        self.y += self.v * math.sin(self.psi) * dt
+        if self.windy:
+            gx, gy = self.v * math.cos(self.psi) + self.we, self.v * math.sin(self.psi) + self.wn
+            self.x += gx * dt
+            self.y += gy * dt
+            ground = math.hypot(gx, gy)
+        else:
+            self.x += self.v * math.cos(self.psi) * dt
+            self.y += self.v * math.sin(self.psi) * dt
+            ground = None
         self.z = max(self.z + climb * dt, 0.0)
         self.t += dt
-        self.record(climb)
+        self.record(climb, ground)
         if self.t > MAX_FLIGHT_S:
             raise ValueError(f"the aircraft did not reach its waypoint in {MAX_FLIGHT_S / 3600:g} h of flight")
 
@@ -92,12 +123,11 @@ class _Aircraft:
         w = self.wing
         return max(-w.sink_rate, min(w.climb_rate, (target_z - self.z) / max(self.dt, ALTITUDE_TAU)))
 
-    def l1_accel(self, a, b) -> float:
+    def l1_accel(self, a, b, velocity=None) -> float:
         """Lateral acceleration m/s^2 (positive turns left) tracking the leg ``a -> b`` (ArduPlane's
-        ``update_waypoint``)."""
-        wing, v = self.wing, max(self.v, 1.0)
-        l1 = wing.l1_distance(v)
-        vx, vy = v * math.cos(self.psi), v * math.sin(self.psi)
+        ``update_waypoint``), from the ground ``velocity`` (default :meth:`ground_velocity`)."""
+        vx, vy, v = self.ground_velocity() if velocity is None else velocity
+        l1 = self.wing.l1_distance(v)
         abx, aby = b[0] - a[0], b[1] - a[1]
         length = math.hypot(abx, aby)
         if length < 0.1:
@@ -137,14 +167,16 @@ class _Aircraft:
             bcx, bcy = after[0] - b[0], after[1] - b[1]
             if math.hypot(bcx, bcy) > 0.1:
                 turn = abs(math.atan2(abx * bcy - aby * bcx, abx * bcx + aby * bcy))
+        share = min(1.0, turn / (math.pi / 2))
         while True:
-            accept = min(wing.wp_radius, wing.l1_distance(max(self.v, 1.0))) * min(1.0, turn / (math.pi / 2))
+            velocity = self.ground_velocity()
+            accept = min(wing.wp_radius, wing.l1_distance(velocity[2])) * share
             dx, dy = self.x - b[0], self.y - b[1]
             if math.hypot(dx, dy) <= accept or (length > 0.1 and dx * abx + dy * aby > 0):
                 return
             progress = 1.0 if length <= 0.1 else min(max(((self.x - a[0]) * abx + (self.y - a[1]) * aby)
                                                          / length ** 2, 0.0), 1.0)
-            self._advance(self.l1_accel(a, b), self._climb(a[2] + (b[2] - a[2]) * progress))
+            self._advance(self.l1_accel(a, b, velocity), self._climb(a[2] + (b[2] - a[2]) * progress))
 
     def wait(self, seconds: float) -> None:
         end = self.t + seconds
@@ -152,17 +184,34 @@ class _Aircraft:
             self.t = min(self.t + self.dt, end)
             self.record()
 
-    def _straight(self, speed: float) -> None:
-        """One step straight along the heading at ``speed`` m/s, unbanked (on the ground or hovering)."""
-        self.v = speed
+    def _straight(self, speed: float, airspeed: float | None = None) -> None:
+        """One step straight along the heading at ``speed`` m/s over the ground, unbanked (on the ground or
+        hovering; ``airspeed``: the airspeed then, default ``speed``)."""
+        self.v = speed if airspeed is None else airspeed
         self.x += speed * math.cos(self.psi) * self.dt
         self.y += speed * math.sin(self.psi) * self.dt
         self.t += self.dt
-        self.record()
+        self.record(ground=None if airspeed is None else speed)
+
+    def _drifting(self, airspeed: float) -> None:
+        """One step straight along the heading at ``airspeed`` m/s in the air mass, unbanked (a transition)."""
+        self.v = airspeed
+        gx, gy = airspeed * math.cos(self.psi) + self.we, airspeed * math.sin(self.psi) + self.wn
+        self.x += gx * self.dt
+        self.y += gy * self.dt
+        self.t += self.dt
+        self.record(ground=math.hypot(gx, gy))
 
     def runway_takeoff(self, z: float) -> None:
         wing = self.wing
         self.wait(wing.takeoff_delay)
+        if self.windy:  # the roll is over the ground: it lifts off once its airspeed is min_speed
+            tail, ground = self.tailwind(), 0.0
+            rotate = max(wing.min_speed + tail, 0.0)
+            while ground < rotate - 1e-9:
+                ground = min(ground + wing.takeoff_accel * self.dt, rotate)
+                self._straight(ground, max(ground - tail, 0.0))
+            self.v = wing.min_speed
         while self.v < wing.min_speed - 1e-9:
             self._straight(min(self.v + wing.takeoff_accel * self.dt, wing.min_speed))
         pitch = math.radians(wing.takeoff_pitch)
@@ -180,6 +229,12 @@ class _Aircraft:
         """From a hover, face ``towards`` and accelerate to flying speed along it."""
         self.psi = math.atan2(towards[1] - self.y, towards[0] - self.x)
         self.bank = 0.0
+        if self.windy:  # holding its position it already flew the headwind's airspeed
+            airspeed = min(max(-self.tailwind(), 0.0), self.wing.min_speed)
+            while airspeed < self.wing.min_speed - 1e-9:
+                airspeed = min(airspeed + self.wing.transition_accel * self.dt, self.wing.min_speed)
+                self._drifting(airspeed)
+            return
         while self.v < self.wing.min_speed - 1e-9:
             self._straight(min(self.v + self.wing.transition_accel * self.dt, self.wing.min_speed))
 
@@ -197,6 +252,9 @@ class _Aircraft:
                 climb = -min(wing.sink_rate, self.z / self.dt)
             self._advance(self.l1_accel(a, point), climb)
         self.bank = 0.0
+        if self.windy:  # on its wheels: along its track, from its ground speed
+            gx, gy, _ = self.ground_velocity()
+            self.psi, self.v = math.atan2(gy, gx), math.hypot(gx, gy)
         while self.v > 1e-9:
             self._straight(max(self.v - wing.landing_decel * self.dt, 0.0))
         self.wait(wing.land_disarm_delay)
@@ -206,10 +264,14 @@ class _Aircraft:
         wing = self.wing
         while True:
             gap = math.hypot(point[0] - self.x, point[1] - self.y)
-            if gap <= self.v ** 2 / (2 * wing.transition_decel) or gap < 1.0:
+            speed = self.ground_velocity()[2] if self.windy else self.v
+            if gap <= speed ** 2 / (2 * wing.transition_decel) or gap < 1.0:
                 break
             self._advance(self.l1_accel(a, point), self._climb(a[2]))
         self.bank = 0.0
+        if self.windy:  # the braking holds its position over the ground: from its ground speed, drift-free
+            gx, gy, _ = self.ground_velocity()
+            self.psi, self.v = math.atan2(gy, gx), math.hypot(gx, gy)
         while self.v > 1e-9:
             gap = math.hypot(point[0] - self.x, point[1] - self.y)
             decel = min(self.v ** 2 / (2 * gap) if gap > 0.5 else math.inf, 4 * wing.transition_decel)
@@ -223,7 +285,8 @@ class _Aircraft:
 
 
 def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.0, 0.0), heading: float = 0.0,
-             uav: str = "", sample_dt: float = SAMPLE_DT, start=None, dt: float = DT) -> Flight:
+             uav: str = "", sample_dt: float = SAMPLE_DT, start=None, dt: float = DT,
+             wind=(0.0, 0.0)) -> Flight:
     """Fly ``items`` (local metres, altitudes above home) with the fixed-wing model.
 
     Parameters
@@ -243,8 +306,10 @@ def fly_wing(items: Sequence[MissionItem], wing: Wing, *, speed: float, home=(0.
         the items then begin with the leg from there.
     sample_dt
         spacing of the track samples, s.
+    wind
+        the steady wind, (east, north) m/s: where the air moves. The track's speeds are ground speeds.
     """
-    craft = _Aircraft(wing, home, heading, speed, dt)
+    craft = _Aircraft(wing, home, heading, speed, dt, wind)
     hovering, airborne, landed = False, False, False
     if start is not None:
         craft.x, craft.y, craft.z, craft.psi, craft.v = (float(v) for v in start)

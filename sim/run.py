@@ -126,11 +126,13 @@ def swath(scenario, uav, track):
 
 def fly_mission(items: Sequence, mission, airframe: Airframe, *, sample_dt: float = SAMPLE_DT) -> Flight:
     """Fly ``items`` as ``mission``'s UAV flies them: a multirotor with ``airframe``, a fixed wing or VTOL
-    with its wing (:func:`sim.fixed_wing.fly_wing`, standing at the mission's ``heading``)."""
+    with its wing (:func:`sim.fixed_wing.fly_wing`, standing at the mission's ``heading``, in the airframe's
+    wind)."""
     uav = mission.uav
     if getattr(uav, "wing", None) is not None:
         return fly_wing(items, uav.wing, speed=uav.max_speed, home=mission.home,
-                        heading=getattr(mission, "heading", 0.0), uav=uav.id, sample_dt=sample_dt)
+                        heading=getattr(mission, "heading", 0.0), uav=uav.id, sample_dt=sample_dt,
+                        wind=airframe.wind)
     return fly(items, airframe, max_speed=uav.max_speed, home=mission.home, uav=uav.id, sample_dt=sample_dt)
 
 

@@ -7,6 +7,10 @@ heading at its entry), plus the time the aircraft loses speeding up to ``Vmax_i`
 take-off and the landing are the aircraft's own sequences (:func:`mission.stages.wing_missions.mission_ends`),
 flown once.
 
+In a wind (the vehicle's ``airframe.wind``, the scenario's at the UAV's altitude) the passes, the take-off and the
+landing are flown in it and a transit takes the integral of ``ds / ground speed`` along its Dubins path
+(:func:`sim.dubins.pair_times`): the aircraft holds the path over the ground, crabbing into the crosswind.
+
 The same interface as :mod:`mission.stages.multirotor_costs`: :func:`vehicle`, :func:`exact_patterns`,
 :func:`estimates`, :func:`arc_matrix`, :func:`route_steps`, :func:`from_point`.
 """
@@ -24,12 +28,14 @@ from mission.stages.patterns import Patterns, Rectangles, Vehicle
 from mission.stages.wing_missions import (
     Ends,
     WingCoverageTime,
+    crabbed_heading,
     first_poses,
     mission_ends,
     pattern_pose_arrays,
+    transition_times,
     wing_pass_items,
 )
-from sim.dubins import pair_lengths
+from sim.dubins import pair_lengths, pair_times
 from sim.fixed_wing import fly_wing
 from sim.run import airframe_for
 
@@ -46,19 +52,25 @@ def speed_lag(uav: UAV, from_speed) -> np.ndarray:
     return gap ** 2 / (2 * wing.speed_accel * top)
 
 
-def transit_times(uav: UAV, starts, ends, from_speed) -> np.ndarray:
+def transit_times(uav: UAV, starts, ends, from_speed, wind=(0.0, 0.0)) -> np.ndarray:
     """``[...]`` seconds of Dubins transits from poses ``starts`` to ``ends`` (``[..., 3]``, broadcast) at
-    ``Vmax_i``, starting at ``from_speed`` m/s."""
+    ``Vmax_i``, starting at ``from_speed`` m/s, in the steady ``wind`` (east, north) m/s."""
     top = uav.wing.speed(uav.max_speed)
-    return pair_lengths(starts, ends, uav.wing.radius(uav.max_speed)) / top + speed_lag(uav, from_speed)
+    radius = uav.wing.radius(uav.max_speed)
+    if not any(wind):
+        return pair_lengths(starts, ends, radius) / top + speed_lag(uav, from_speed)
+    return pair_times(starts, ends, radius, top, wind) + speed_lag(uav, from_speed)
 
 
-def pass_time(region: Region, uav: UAV, lines: np.ndarray, terrain=None) -> float:
-    """Seconds from a pass's first run-in (reached at ``Vmax_i``) to its last run-out, as the model flies it (over
-    a ``terrain`` it follows, at its heights above the ground)."""
+def pass_time(region: Region, uav: UAV, lines: np.ndarray, terrain=None, wind=(0.0, 0.0)) -> float:
+    """Seconds from a pass's first run-in (reached at ``Vmax_i``, crabbed onto its line in a ``wind``) to its last
+    run-out, as the model flies it (over a ``terrain`` it follows, at its heights above the ground; in the steady
+    ``wind``, east and north m/s)."""
     items, entry, _ = wing_pass_items(region, uav, lines, terrain)
-    flight = fly_wing(items, uav.wing, speed=uav.max_speed, home=(entry.x, entry.y),
-                      start=(entry.x, entry.y, entry.z, entry.heading, uav.wing.speed(uav.max_speed)))
+    top = uav.wing.speed(uav.max_speed)
+    heading = crabbed_heading(entry.heading, top, wind)
+    flight = fly_wing(items, uav.wing, speed=uav.max_speed, home=(entry.x, entry.y), wind=wind,
+                      start=(entry.x, entry.y, entry.z, heading, top))
     return float(np.nanmax(flight.item_times)) if len(items) else 0.0
 
 
@@ -80,27 +92,33 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
     entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed), uav.wing.lead_in(speed))
     none = np.zeros((len(orders), 2))
     return Patterns(approach=entries[:, :2], leave=exits[:, :2],
-                    time=np.array([pass_time(region, uav, lines, vehicle.terrain) for lines in orders]), first=none,
+                    time=np.array([pass_time(region, uav, lines, vehicle.terrain, _wind(vehicle)) for lines in orders]),
+                    first=none,
                     last=none,
                     lines=tuple(orders), angle_deg=angle, exact=True, entry_heading=entries[:, 2],
                     exit_heading=exits[:, 2])
 
 
-def from_base(uav: UAV, ends: Ends, entries: np.ndarray) -> np.ndarray:
+def _wind(vehicle: Vehicle) -> tuple[float, float]:
+    """The steady wind ``vehicle`` flies in, (east, north) m/s."""
+    return tuple(float(v) for v in vehicle.airframe.wind)
+
+
+def from_base(uav: UAV, ends: Ends, entries: np.ndarray, wind=(0.0, 0.0)) -> np.ndarray:
     """``[P]`` seconds from the take-off command to each entry pose ``[P, 3]``: the climb, a VTOL's transition,
-    the first transit and the speed-up."""
-    starts = first_poses(ends, uav, entries)
+    the first transit and the speed-up (in the steady ``wind``, east and north m/s)."""
+    starts = first_poses(ends, uav, entries, wind)
     if uav.airframe == "vtol":
         wing = uav.wing
-        return ends.takeoff_s + wing.min_speed / wing.transition_accel + transit_times(uav, starts, entries,
-                                                                                       wing.min_speed)
-    return ends.takeoff_s + transit_times(uav, starts, entries, ends.climbed_speed)
+        return ends.takeoff_s + transition_times(uav, ends, entries, wind) + transit_times(uav, starts, entries,
+                                                                                           wing.min_speed, wind)
+    return ends.takeoff_s + transit_times(uav, starts, entries, ends.climbed_speed, wind)
 
 
-def returns(uav: UAV, ends: Ends, exits: np.ndarray, from_speed: float) -> np.ndarray:
+def returns(uav: UAV, ends: Ends, exits: np.ndarray, from_speed: float, wind=(0.0, 0.0)) -> np.ndarray:
     """``[K]`` seconds from exit poses ``[K, 3]`` to disarmed at the base: the transit to the landing's
-    approach and the landing."""
-    return transit_times(uav, exits, ends.approach.plane, from_speed) + ends.landing_s
+    approach and the landing (in the steady ``wind``, east and north m/s)."""
+    return transit_times(uav, exits, ends.approach.plane, from_speed, wind) + ends.landing_s
 
 
 def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
@@ -111,21 +129,26 @@ def from_point(vehicle: Vehicle, patterns: Patterns, point) -> float:
     point = np.asarray(point, float)[:2]
     heading = np.arctan2(entries[:, 1] - point[1], entries[:, 0] - point[0])
     starts = np.column_stack([np.broadcast_to(point, (len(entries), 2)), heading])
-    return float((transit_times(uav, starts, entries, uav.wing.speed(uav.max_speed)) + patterns.time).min())
+    top = uav.wing.speed(uav.max_speed)
+    return float((transit_times(uav, starts, entries, top, _wind(vehicle)) + patterns.time).min())
 
 
-def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float) -> float:
+def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float, wind=(0.0, 0.0),
+             heading: float = 0.0) -> float:
     """Seconds of a pass estimated from its line count, mean line length and spacing (m) at ``speed`` m/s, as
-    :class:`mission.stages.wing_missions.WingCoverageTime` times one cell."""
+    :class:`mission.stages.wing_missions.WingCoverageTime` times one cell (in the steady ``wind``, east and
+    north m/s, the lines along ``heading``, radians counter-clockwise from east)."""
     wing = uav.wing
-    objective = WingCoverageTime(speed, wing.radius(speed), wing.run_in(speed))
-    return objective.flown(lines, lines * chord, spacing) / speed
+    objective = WingCoverageTime(speed, wing.radius(speed), wing.run_in(speed), wind=tuple(wind))
+    if not any(wind):
+        return objective.flown(lines, lines * chord, spacing) / speed
+    return objective.seconds(lines, lines * chord, spacing, heading)
 
 
 def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:
     """A fixed wing's or VTOL's four patterns per region on its minimum rotated rectangle ``rect`` (lines along
     the long side, from each corner, with their run-ins and run-outs), timed by :func:`estimate`."""
-    uav = vehicle.uav
+    uav, wind = vehicle.uav, _wind(vehicle)
     speed = np.array([max(r.scan_speed.get(uav.id, uav.max_speed), uav.wing.min_speed) for r in scenario.regions])
     run = np.array([uav.wing.run_in(s) for s in speed])
     lines, spacing = rect.line_layout(uav.scan_width)
@@ -136,8 +159,8 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
     exit_heading = np.where(along_out, heading, heading + math.pi)
     none = np.zeros((4, 2))
     return [Patterns(approach=approach[k], leave=leave[k],
-                     time=np.full(4, estimate(uav, lines[k], rect.chord[k], spacing[k], speed[k])
-                                  * (2.0 if region.crosshatch else 1.0)),
+                     time=np.full(4, estimate(uav, lines[k], rect.chord[k], spacing[k], speed[k], wind,
+                                              float(heading[k, 0])) * (2.0 if region.crosshatch else 1.0)),
                      first=none, last=none, entry_heading=entry_heading[k], exit_heading=exit_heading[k])
             for k, region in enumerate(scenario.regions)]
 
@@ -146,22 +169,22 @@ def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence
     """A fixed wing's or VTOL's route as :func:`mission.stages.multirotor_costs.route_steps` gives a
     multirotor's: Dubins
     transits between the patterns' poses."""
-    uav, ends = vehicle.uav, vehicle.ends
+    uav, ends, wind = vehicle.uav, vehicle.ends, _wind(vehicle)
     entries, _ = patterns[0].poses()
-    steps = [(from_base(uav, ends, entries) + patterns[0].time)[None, :]]
+    steps = [(from_base(uav, ends, entries, wind) + patterns[0].time)[None, :]]
     for a, b, speed in zip(patterns[:-1], patterns[1:], speeds):
         _, exits = a.poses()
         entries, _ = b.poses()
-        steps.append(transit_times(uav, exits[:, None, :], entries[None, :, :], speed) + b.time[None, :])
+        steps.append(transit_times(uav, exits[:, None, :], entries[None, :, :], speed, wind) + b.time[None, :])
     _, exits = patterns[-1].poses()
-    return steps, returns(uav, ends, exits, speeds[-1])
+    return steps, returns(uav, ends, exits, speeds[-1], wind)
 
 
 def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
     """A fixed wing's or VTOL's ``[m + 1, m + 1]`` arc costs (node 0 the base, column 0 the return; the pattern
     of the target included), each the fastest over every pair of patterns (Dubins transits between their
     poses), and its ``[m]`` fastest pattern times."""
-    m, uav, ends = len(patterns), vehicle.uav, vehicle.ends
+    m, uav, ends, wind = len(patterns), vehicle.uav, vehicle.ends, _wind(vehicle)
     size = max(len(p.time) for p in patterns)
     entry = np.full((m, size, 3), np.nan)
     exit_ = np.full((m, size, 3), np.nan)
@@ -174,17 +197,17 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     arcs = np.zeros((m + 1, m + 1))
     valid = np.isfinite(entry[..., 0])
     safe_entry = np.where(valid[..., None], entry, 0.0)
-    takeoff = from_base(uav, ends, safe_entry.reshape(-1, 3)).reshape(m, size)
+    takeoff = from_base(uav, ends, safe_entry.reshape(-1, 3), wind).reshape(m, size)
     arcs[0, 1:] = np.where(valid, takeoff + time, np.inf).min(axis=1)
     speed = np.where(scan_speed > 0, scan_speed, uav.wing.min_speed)
     flat_exit = np.where(valid[..., None], exit_, 0.0)
-    back = returns(uav, ends, flat_exit.reshape(-1, 3), np.repeat(speed, size)).reshape(m, size)
+    back = returns(uav, ends, flat_exit.reshape(-1, 3), np.repeat(speed, size), wind).reshape(m, size)
     arcs[1:, 0] = np.where(valid, back, np.inf).min(axis=1)
     block = max(1, _PAIRS // max(1, m * size * size))
     for lo in range(0, m, block):
         hi = min(lo + block, m)
         transit = transit_times(uav, flat_exit[lo:hi, :, None, None, :], safe_entry[None, None, :, :, :],
-                                           speed[lo:hi, None, None, None])           # [b, P, m, P]
+                                speed[lo:hi, None, None, None], wind)           # [b, P, m, P]
         total = transit + time[None, None, :, :]
         total = np.where(valid[lo:hi, :, None, None] & valid[None, None], total, np.inf)
         arcs[lo + 1:hi + 1, 1:] = total.min(axis=(1, 3))

@@ -13,12 +13,14 @@ Stage 3 of ``polygon -> cells -> sweeps -> route -> items`` for a UAV whose ``ai
 - transits are Dubins paths at ``Vmax_i`` from the pose the aircraft is in to the next region's first run-in,
   written as waypoints every :data:`ARC_STEP_DEG` degrees along their arcs;
 - a fixed wing takes off along its runway heading (NAV_TAKEOFF, its climb pitch) and lands straight in on
-  ``landing_heading``: DO_LAND_START, a waypoint where the glide starts, another ``approach_distance``
-  before the touch-down and NAV_LAND at the base. A VTOL takes off vertically (NAV_VTOL_TAKEOFF), flies as
-  a fixed wing and lands vertically at the base (NAV_VTOL_LAND) after a straight braking leg.
+  ``landing_heading`` (by default into the wind, if there is one): DO_LAND_START, a waypoint where the glide
+  starts, another ``approach_distance`` before the touch-down and NAV_LAND at the base. A VTOL takes off
+  vertically (NAV_VTOL_TAKEOFF), flies as a fixed wing and lands vertically at the base (NAV_VTOL_LAND) after a
+  straight braking leg.
 
 The camera runs on the lines only (DO_SET_CAM_TRIGG_DIST on at each line's start, 0 at its end) and the speed
-changes are airspeeds (DO_CHANGE_SPEED speed type 0).
+changes are airspeeds (DO_CHANGE_SPEED speed type 0). In a wind (the UAV's, :func:`wind_of`) the take-off, the
+landing and the passes are flown in it, and the lines are timed at their ground speeds (:class:`WingCoverageTime`).
 """
 
 from __future__ import annotations
@@ -29,12 +31,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from scipy import special
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.terrain import follow_pass, lift_transits, target_height
 from sim.dubins import pair_lengths, shortest_path
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
+from sim.run import airframe_for
 from sim.wing import Wing
 
 #: most degrees of arc between two waypoints of a turn
@@ -61,11 +65,23 @@ class Pose:
         return np.array([self.x, self.y, self.heading])
 
 
+def wind_of(scenario: Scenario, uav: UAV) -> tuple[float, float]:
+    """The steady wind ``uav`` flies in, (east, north) m/s: the scenario's at its altitude, as the simulator flies
+    it (``airframe_for(scenario, uav).wind``; calm: ``(0, 0)``)."""
+    return tuple(float(v) for v in airframe_for(scenario, uav).wind)
+
+
 def landing_heading(scenario: Scenario, uav: UAV) -> float:
     """The heading ``uav`` lands along (and takes off along), radians counter-clockwise from east: its
-    ``landing_heading`` (degrees clockwise from north), else from the base towards the middle of the fields."""
+    ``landing_heading`` (degrees clockwise from north), else into the surface wind (the scenario's lowest
+    layer: towards where it blows from) if there is one, else from the base towards the middle of the fields."""
     if uav.landing_heading is not None:
         return math.radians(90.0 - uav.landing_heading)
+    wind = getattr(scenario, "wind", None)
+    if wind is not None and not wind.calm:
+        east, north = wind.at(0.0)
+        if math.hypot(east, north) > 0.0:
+            return float(math.atan2(-north, -east))
     base = np.asarray(scenario.base, float)
     centres = np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]
     towards = centres.mean(axis=0) - base
@@ -102,19 +118,47 @@ def dubins_waypoints(start: Pose, end: Pose, radius: float, *, kind: str, region
 class WingCoverageTime:
     """Objective: seconds a fixed wing takes over a region's sweeps at ``speed`` m/s, turning on ``radius`` m
     with ``run`` m of run-in and run-out per line: the lines, their runs and per turn a U-turn (spacing at
-    least two radii), else the shorter of a bulb turn and a turn over every ``k``-th line."""
+    least two radii), else the shorter of a bulb turn and a turn over every ``k``-th line.
+
+    In a ``wind`` (east, north m/s) the lines and their runs are flown half each way at the ground speed along
+    them (a pair of lines ``L`` long along the wind takes ``L / (V - w) + L / (V + w)``, across it
+    ``2 L / sqrt(V^2 - w^2)``) and the turns at the mean of ``1 / ground speed`` over every heading; calm air
+    gives the metres over ``speed``."""
 
     speed: float
     radius: float
     run: float
+    wind: tuple[float, float] = (0.0, 0.0)
 
     def __call__(self, sweeps) -> float:
         total = 0.0
+        calm = not any(self.wind)
         for lines in sweeps.cells:
             if len(lines):
-                total += self.flown(len(lines), float(np.linalg.norm(lines[:, 1] - lines[:, 0], axis=1).sum()),
-                                    _spacing(lines))
-        return total / self.speed
+                d = lines[:, 1] - lines[:, 0]
+                length = float(np.linalg.norm(d, axis=1).sum())
+                if calm:
+                    total += self.flown(len(lines), length, _spacing(lines))
+                else:
+                    total += self.seconds(len(lines), length, _spacing(lines), math.atan2(d[0, 1], d[0, 0]))
+        return total / self.speed if calm else total
+
+    def seconds(self, count: int, length: float, spacing: float, heading: float) -> float:
+        """Seconds over one cell of ``count`` lines ``length`` m long together, ``spacing`` m apart, along
+        ``heading`` (radians counter-clockwise from east) one way and back the other, in the wind."""
+        v, (east, north) = self.speed, self.wind
+        w = math.hypot(east, north)
+        if w == 0.0:
+            return self.flown(count, length, spacing) / v
+        if w >= v:
+            return math.inf
+        a = heading - math.atan2(north, east)
+        cross = math.sqrt(v * v - w * w * math.sin(a) ** 2)
+        # 1/g(a) + 1/g(a + pi), halved, with 1/g = (sqrt(V^2 - w^2 sin^2 a) - w cos a) / (V^2 - w^2)
+        along = cross / (v * v - w * w)
+        turns = (count - 1) * self.turn(spacing) if count > 1 else 0.0
+        circle = 2 * v * float(special.ellipe((w / v) ** 2)) / (math.pi * (v * v - w * w))
+        return (length + 2 * self.run * count) * along + turns * circle
 
     def flown(self, count: int, length: float, spacing: float) -> float:
         """Metres flown over one cell of ``count`` lines ``length`` m long together, ``spacing`` m apart: the
@@ -284,18 +328,18 @@ class Ends:
 
 
 def mission_ends(scenario: Scenario, uav: UAV) -> Ends:
-    """The take-off and landing of ``uav`` at the scenario's base (computed once per aircraft)."""
-    return _ends(uav, tuple(float(v) for v in scenario.base), landing_heading(scenario, uav))
+    """The take-off and landing of ``uav`` at the scenario's base (computed once per aircraft), in its wind."""
+    return _ends(uav, tuple(float(v) for v in scenario.base), landing_heading(scenario, uav), wind_of(scenario, uav))
 
 
 @lru_cache(maxsize=64)
-def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
+def _ends(uav: UAV, home: tuple[float, float], heading: float, wind: tuple[float, float] = (0.0, 0.0)) -> Ends:
     wing: Wing = uav.wing
     z, vmax = uav.altitude, uav.max_speed
     unit = np.array([math.cos(heading), math.sin(heading)])
     if uav.airframe == "vtol":
         takeoff = (MissionItem(Command.NAV_VTOL_TAKEOFF, *home, z, kind="takeoff"),)
-        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading)
+        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading, wind=wind)
         climbed = Pose(*home, z, heading)
         brake = wing.speed(vmax) ** 2 / (2 * wing.transition_decel) + BRAKE_MARGIN_S * wing.speed(vmax)
         start = np.asarray(home) - unit * brake
@@ -306,9 +350,13 @@ def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
     else:
         takeoff = (MissionItem(Command.NAV_TAKEOFF, *home, z, params=(wing.takeoff_pitch, 0.0, 0.0, 0.0),
                                kind="takeoff"),)
-        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading)
+        flight = fly_wing(takeoff, wing, speed=vmax, home=home, heading=heading, wind=wind)
         end = flight.track
-        climbed = Pose(float(end.x[-1]), float(end.y[-1]), z, heading)
+        course = heading
+        if any(wind):  # it climbs out holding the runway heading: its track over the ground drifts
+            course = math.atan2(math.sin(heading) * wing.speed(vmax) + wind[1],
+                                math.cos(heading) * wing.speed(vmax) + wind[0])
+        climbed = Pose(float(end.x[-1]), float(end.y[-1]), z, course)
         slope = math.tan(math.radians(wing.glide_slope))
         glide = max(uav.approach_distance, z / slope)
         start = np.asarray(home) - unit * glide
@@ -320,24 +368,67 @@ def _ends(uav: UAV, home: tuple[float, float], heading: float) -> Ends:
                                kind="return"),
                    MissionItem(Command.NAV_LAND, *home, 0.0, kind="land"))
     takeoff = (*takeoff, speed_item(vmax, home, z, speed_type=SPEED_TYPE_AIRSPEED))
-    down = fly_wing(landing, wing, speed=vmax, home=home, start=(approach.x, approach.y, z, heading, wing.speed(vmax)))
-    return Ends(takeoff=takeoff, climbed=climbed, takeoff_s=float(flight.item_times[0]),
-                climbed_speed=0.0 if uav.airframe == "vtol" else float(flight.track.speed[-1]), approach=approach,
-                landing=landing, landing_s=float(down.landed_s))
+    top = wing.speed(vmax)
+    down = fly_wing(landing, wing, speed=vmax, home=home, wind=wind,
+                    start=(approach.x, approach.y, z, crabbed_heading(heading, top, wind), top))
+    climbed_speed = 0.0 if uav.airframe == "vtol" else float(flight.track.speed[-1])
+    if any(wind) and uav.airframe != "vtol":  # the track's speed is over the ground: the airspeed it climbed to
+        t = flight.track
+        dt = max(float(t.t[-1] - t.t[-2]), 1e-9)
+        climbed_speed = math.hypot((t.x[-1] - t.x[-2]) / dt - wind[0], (t.y[-1] - t.y[-2]) / dt - wind[1],
+                                   (t.z[-1] - t.z[-2]) / dt)
+    return Ends(takeoff=takeoff, climbed=climbed, takeoff_s=float(flight.item_times[0]), climbed_speed=climbed_speed,
+                approach=approach, landing=landing, landing_s=float(down.landed_s))
 
 
-def first_poses(ends: Ends, uav: UAV, targets: np.ndarray) -> np.ndarray:
+def crabbed_heading(track: float, airspeed: float, wind) -> float:
+    """The heading, radians, that holds the ground ``track`` (radians) at ``airspeed`` m/s in ``wind`` (east,
+    north m/s): turned into the crosswind by its crab angle (``track`` itself in calm air)."""
+    if not any(wind):
+        return track
+    across = math.cos(track) * wind[1] - math.sin(track) * wind[0]   # the wind's component to the track's left
+    return track - math.asin(max(-1.0, min(1.0, across / airspeed)))
+
+
+def first_poses(ends: Ends, uav: UAV, targets: np.ndarray, wind=(0.0, 0.0)) -> np.ndarray:
     """``[P, 3]`` Dubins poses where the first transit towards each of ``targets`` ``[P, 3]`` starts: a fixed
     wing's climb-out end; a VTOL faces the target (its own heading when over it) and starts where its
-    transition reaches ``min_speed``."""
+    transition reaches ``min_speed`` (in a ``wind``, east and north m/s: from the headwind's airspeed, drifting
+    with the wind, :func:`transition_times`)."""
     c = ends.climbed
     targets = np.asarray(targets, float).reshape(-1, 3)
     if uav.airframe != "vtol":
         return np.tile(c.plane, (len(targets), 1))
     dx, dy = targets[:, 0] - c.x, targets[:, 1] - c.y
     heading = np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
-    run = uav.wing.min_speed ** 2 / (2 * uav.wing.transition_accel)
-    return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
+    wing = uav.wing
+    if not any(wind):
+        run = wing.min_speed ** 2 / (2 * wing.transition_accel)
+        return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
+    start = _transition_start(wing, heading, wind)
+    seconds = (wing.min_speed - start) / wing.transition_accel
+    run = (wing.min_speed ** 2 - start ** 2) / (2 * wing.transition_accel)
+    east, north = run * np.cos(heading) + wind[0] * seconds, run * np.sin(heading) + wind[1] * seconds
+    course = np.arctan2(wing.min_speed * np.sin(heading) + wind[1], wing.min_speed * np.cos(heading) + wind[0])
+    return np.column_stack([c.x + east, c.y + north, course])
+
+
+def _transition_start(wing: Wing, heading, wind) -> np.ndarray:
+    """The airspeed m/s a VTOL's transition along ``heading`` (radians) starts from: the headwind it held its
+    position in (within ``[0, min_speed]``)."""
+    tail = wind[0] * np.cos(heading) + wind[1] * np.sin(heading)
+    return np.clip(-tail, 0.0, wing.min_speed)
+
+
+def transition_times(uav: UAV, ends: Ends, targets: np.ndarray, wind=(0.0, 0.0)) -> np.ndarray:
+    """``[P]`` seconds of a VTOL's transition towards each of ``targets`` ``[P, 3]`` (:func:`first_poses`)."""
+    wing, c = uav.wing, ends.climbed
+    targets = np.asarray(targets, float).reshape(-1, 3)
+    if not any(wind):
+        return np.full(len(targets), wing.min_speed / wing.transition_accel)
+    dx, dy = targets[:, 0] - c.x, targets[:, 1] - c.y
+    heading = np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
+    return (wing.min_speed - _transition_start(wing, heading, wind)) / wing.transition_accel
 
 
 def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]], *,
@@ -348,8 +439,8 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     from) there is no take-off, and the landing comes even without a pass; ``heading``: the landing heading,
     radians (default :func:`landing_heading`: the one its mission was planned with must be kept, since the
     default depends on the scenario's regions)."""
-    home = tuple(float(v) for v in scenario.base)
-    ends = _ends(uav, home, landing_heading(scenario, uav) if heading is None else float(heading))
+    home, wind = tuple(float(v) for v in scenario.base), wind_of(scenario, uav)
+    ends = _ends(uav, home, landing_heading(scenario, uav) if heading is None else float(heading), wind)
     wing: Wing = uav.wing
     radius = wing.radius(uav.max_speed)
     items = [] if start is not None else list(ends.takeoff)
@@ -358,7 +449,7 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     for region, lines in passes:
         flown, entry, leave = wing_pass_items(region, uav, lines, terrain)
         if here is None:
-            x, y, course = first_poses(ends, uav, entry.plane)[0]
+            x, y, course = first_poses(ends, uav, entry.plane, wind)[0]
             here = Pose(float(x), float(y), ends.climbed.z, float(course))
             if uav.airframe == "vtol":
                 items.append(MissionItem(Command.NAV_WAYPOINT, here.x, here.y, here.z, kind="transit"))

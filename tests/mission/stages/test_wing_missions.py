@@ -1,17 +1,22 @@
 """Fixed-wing and VTOL missions (mission.stages.wing_missions) and their costs: flyable lines and turns, the
-airframe's own take-off and landing, and predicted times that are the simulated ones."""
+airframe's own take-off and landing, and predicted times that are the simulated ones, in calm air and in wind
+(landing into it, lines timed at their ground speeds)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
+import shapely
 from conftest import ROOT, SCENARIOS
 
 from mission.inputs.scenario_file import load_scenario
+from mission.model.wind import Wind
 from mission.pipeline import plan_mission
-from mission.stages.wing_missions import cell_order, line_orders, turn_length
+from mission.stages.sweeps import best_sweeps
+from mission.stages.wing_missions import WingCoverageTime, cell_order, landing_heading, line_orders, turn_length
 from sim.items import Command
 
 MIXED = SCENARIOS / "mixed-fleet.yaml"
@@ -183,3 +188,75 @@ def test_a_fixed_wing_and_a_vtol_on_batteries_fly_sorties_each_a_whole_mission_o
         simulated = [s.flight_s for s in flights[mission.uav.id].sorties]
         assert simulated == pytest.approx([s.flight_s for s in mission.sorties], abs=0.5)
     assert min(planned.simulation.coverage.values()) >= 0.99
+
+
+# -- in a wind ----------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module", params=[(8.0, 250.0), (10.0, 315.0)], ids=["8-from-250", "10-from-315"])
+def windy(request):
+    """The mixed fleet planned and flown in a steady wind (speed m/s, from degrees)."""
+    speed, source = request.param
+    return plan_mission(dataclasses.replace(load_scenario(MIXED), wind=Wind.steady(speed, source)))
+
+
+def test_in_wind_every_wing_s_predicted_finish_is_within_2_percent_of_the_simulated(windy):
+    """In a 8-10 m/s wind the fixed wing's and the VTOL's predicted finish (Dubins transits timed at their
+    ground speeds, passes, take-off and landing flown in the wind) is within 2 % of the simulator's flying the
+    same missions in that wind, the makespan too, and every region is still seen at least 99 %."""
+    predicted = {u.id: u.finish_s for u in windy.plan_file.uavs}
+    wings = [f for f, m in zip(windy.simulation.flights, windy.missions) if m.uav.fixed_wing]
+    assert len(wings) == 2
+    for flight in wings:
+        assert flight.finish_s == pytest.approx(predicted[flight.uav], rel=0.02)
+    assert windy.simulation.makespan_s == pytest.approx(windy.plan_file.makespan_s, rel=0.02)
+    assert min(windy.simulation.coverage.values()) >= 0.99
+
+
+def test_a_vtol_without_a_landing_heading_lands_into_the_wind_and_a_given_one_is_kept(windy):
+    """The VTOL (no landing_heading) lands heading where the wind blows from: its approach waypoint lies
+    downwind of the base. The fixed wing's own landing_heading (60 degrees) is kept, wind or not."""
+    source = windy.scenario.wind.layers[0].from_deg
+    into = math.radians(90.0 - source)
+    vtol = next(u for u in windy.scenario.uavs if u.id == "VTOL")
+    assert math.cos(landing_heading(windy.scenario, vtol) - into) == pytest.approx(1.0, abs=1e-12)
+    for mission in windy.missions:
+        if not mission.uav.fixed_wing:
+            continue
+        start = next(k for k, i in enumerate(mission.items) if i.command == Command.DO_LAND_START)
+        approach = mission.items[start + 1]
+        bearing = math.atan2(mission.home[1] - approach.y, mission.home[0] - approach.x)
+        expected = into if mission.uav.id == "VTOL" else math.radians(90 - 60)
+        assert math.cos(bearing - expected) == pytest.approx(1.0, abs=1e-9)
+        assert mission.heading == pytest.approx(landing_heading(windy.scenario, mission.uav))
+
+
+def test_in_calm_air_the_default_landing_heading_is_still_towards_the_fields():
+    """A calm ``wind`` (0 m/s) leaves the default landing heading as without one: from the base towards the
+    middle of the fields."""
+    scenario = load_scenario(MIXED)
+    vtol = next(u for u in scenario.uavs if u.id == "VTOL")
+    calm = dataclasses.replace(scenario, wind=Wind.steady(0.0, 250.0))
+    assert landing_heading(calm, vtol) == landing_heading(scenario, vtol)
+    centre = np.mean([r.center for r in scenario.regions], axis=0)
+    assert landing_heading(scenario, vtol) == pytest.approx(math.atan2(centre[1], centre[0]))
+
+
+def test_a_pair_of_lines_is_timed_at_its_ground_speeds_each_way():
+    """WingCoverageTime in an 8 m/s wind at 20 m/s: a pair of 1 km lines along the wind takes 1000 / 12 +
+    1000 / 28 s, across it 2 * 1000 / sqrt(20^2 - 8^2) s (no turns: lines far apart, no runs); calm air, the
+    metres over the speed."""
+    windy_time = WingCoverageTime(20.0, 60.0, 0.0, wind=(8.0, 0.0))
+    assert windy_time.seconds(2, 2000.0, math.inf, 0.0) == pytest.approx(1000 / 12 + 1000 / 28)
+    assert windy_time.seconds(2, 2000.0, math.inf, math.pi / 2) == pytest.approx(2000 / math.sqrt(20 ** 2 - 8 ** 2))
+    calm = WingCoverageTime(20.0, 60.0, 100.0)
+    assert calm.seconds(5, 5000.0, 150.0, 0.3) == calm.flown(5, 5000.0, 150.0) / 20.0
+
+
+def test_the_sweep_direction_of_a_wing_turns_across_a_strong_wind():
+    """A 1200 m (east) x 1000 m field: in calm air the fewest turns win (lines east-west); in an 8 m/s wind
+    along them the lines cost 9 % more than across it, and the search turns them north-south, two turns more."""
+    field = shapely.Polygon([(0, 0), (1200, 0), (1200, 1000), (0, 1000)])
+    calm = best_sweeps(field, 100.0, WingCoverageTime(20.0, 60.0, 100.0))
+    windy_sweeps = best_sweeps(field, 100.0, WingCoverageTime(20.0, 60.0, 100.0, wind=(8.0, 0.0)))
+    assert math.sin(math.radians(calm.angle_deg)) == pytest.approx(0.0, abs=1e-3)
+    assert math.cos(math.radians(windy_sweeps.angle_deg)) == pytest.approx(0.0, abs=1e-3)
