@@ -13,6 +13,11 @@ k])`` and every planner runs with ``seed=k``), side by side in one run:
   restricted to the vehicles that can scan them, path-cheapest-arc start, guided local search. Its solver
   limit is the budget minus the time spent building the model, so its wall time matches the budget.
 
+``--param PEER.KEY=VALUE`` (repeatable) sets a parameter of a peer for the whole run: for ``best``, ``appa``,
+``exact`` and ``milp`` a planner parameter, checked and passed to every ``solve`` of that planner as ``plan
+--param`` does (the reference runs of ``best`` too); for ``ortools`` the fields of :class:`OrtoolsParams`. A bad
+peer, key or value is refused before any work; the parameters given are printed in the run's first line.
+
 Per size and budget the table gives the mean deviation from the optimum (where known) in %, the mean makespan
 ratio to OR-Tools (below 1: shorter than OR-Tools), wins/ties/losses of ``best`` against OR-Tools (ties within
 0.01 %) and the mean wall times.
@@ -33,6 +38,7 @@ are left out and the run says so.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -41,8 +47,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bench.experiment import BENCH_EXTRA, Experiment
-from mission.errors import MissionError
+from mission.cli.options import check_planner, key_value
+from mission.errors import MissionError, OptionError
 from mission.model.limits import random_seed
+from planner.errors import ParamError
+from planner.params import build_params, check_range
 
 if TYPE_CHECKING:
     from planner import Problem
@@ -54,6 +63,117 @@ REFERENCES = Path(__file__).parent / "data" / "peers" / "references.json"
 """The shipped best-known plans of the benchmark's instances (see the module docstring)."""
 
 
+PLANNER_PEERS = ("best", "appa", "exact", "milp")
+"""The planners of the run that ``--param`` may set."""
+
+PEERS = (*PLANNER_PEERS, "ortools")
+"""Every peer ``--param`` names: the planners and OR-Tools."""
+
+
+@dataclasses.dataclass(frozen=True)
+class OrtoolsParams:
+    """OR-Tools' search options in :func:`ortools_routes` (``--param ortools.KEY=VALUE``).
+
+    Parameters
+    ----------
+    first_solution
+        a ``routing_enums_pb2.FirstSolutionStrategy`` name, e.g. ``SAVINGS``.
+    metaheuristic
+        a ``routing_enums_pb2.LocalSearchMetaheuristic`` name, e.g. ``TABU_SEARCH``.
+    span_coefficient
+        the time dimension's global span cost coefficient (0: the sum of the routes alone).
+    """
+
+    first_solution: str = "PATH_CHEAPEST_ARC"
+    metaheuristic: str = "GUIDED_LOCAL_SEARCH"
+    span_coefficient: int = 100
+
+    def __post_init__(self):
+        check_range("span_coefficient", self.span_coefficient, 0, 1_000_000)
+        if self.first_solution in UNSUPPORTED_FIRST_SOLUTIONS:
+            raise ParamError("first_solution", f"{self.first_solution} needs "
+                                               f"{UNSUPPORTED_FIRST_SOLUTIONS[self.first_solution]}, which this "
+                                               "model does not set")
+        for name, enum in (("first_solution", "FirstSolutionStrategy"), ("metaheuristic", "LocalSearchMetaheuristic")):
+            valid = ortools_enum_names(enum)
+            if valid is not None and getattr(self, name) not in valid:
+                usable = [v for v in valid if v not in UNSUPPORTED_FIRST_SOLUTIONS]
+                raise ParamError(name, f"not an OR-Tools {enum} name; valid: {', '.join(usable)}")
+
+
+UNSUPPORTED_FIRST_SOLUTIONS = {"EVALUATOR_STRATEGY": "a first solution evaluator", "SWEEP": "a sweep arranger"}
+"""First solution strategies OR-Tools refuses on :func:`ortools_routes`' model, and what each would need."""
+
+
+def ortools_enum(enum: str):
+    """OR-Tools' enum ``routing_enums_pb2.<enum>.Value`` (``.keys()``: its names, ``.Value(name)``: a number)."""
+    from ortools.constraint_solver import routing_enums_pb2
+
+    return getattr(routing_enums_pb2, enum).Value
+
+
+def ortools_enum_names(enum: str) -> tuple[str, ...] | None:
+    """The names of ``routing_enums_pb2.<enum>``; None without OR-Tools."""
+    return tuple(ortools_enum(enum).keys()) if ortools_available() else None
+
+
+@dataclasses.dataclass(frozen=True)
+class PeerParams:
+    """What ``--param`` sets: per planner the ``KEY: VALUE`` strings given, OR-Tools' options, and the
+    ``PEER.KEY=VALUE`` items as the run's header prints them."""
+
+    planners: dict[str, dict[str, str]]
+    ortools: OrtoolsParams
+    given: tuple[str, ...] = ()
+
+    def of(self, planner: str) -> dict[str, str] | None:
+        """``planner``'s parameters for :func:`planner.solve` (None when none were given)."""
+        return self.planners.get(planner) or None
+
+    def label(self, peer: str) -> str:
+        """`` (KEY=VALUE ...)`` of ``peer``'s given parameters, for a plan's recorded source; '' if none."""
+        items = [item.partition(".")[2] for item in self.given if item.startswith(f"{peer}.")]
+        return f" ({' '.join(items)})" if items else ""
+
+
+def parse_peer_params(items, *, idle: dict[str, str] | None = None) -> PeerParams:
+    """The ``--param`` items ``[(PEER.KEY, VALUE), ...]`` (from :func:`mission.cli.options.key_value`) checked
+    before any work.
+
+    Planner parameters are checked by :func:`mission.cli.options.check_planner`, as ``plan --param`` is;
+    OR-Tools' by :class:`OrtoolsParams`. ``idle`` gives, per peer this run never runs, why (its parameters would
+    do nothing, so they are refused). Raises :class:`OptionError` naming the option.
+    """
+    planners: dict[str, dict[str, str]] = {}
+    ortools: dict[str, str] = {}
+    for key, value in items:
+        peer, sep, name = key.partition(".")
+        if not sep or not name or peer not in PEERS:
+            raise OptionError(f"--param {key}", f"expected PEER.KEY=VALUE with PEER one of {', '.join(PEERS)}")
+        if idle and peer in idle:
+            raise OptionError(f"--param {key}", f"{peer} does not run ({idle[peer]}), so it would do nothing")
+        if peer == "ortools":
+            ortools[name] = value.upper() if name in ("first_solution", "metaheuristic") else value
+        else:
+            planners.setdefault(peer, {})[name] = value
+    for peer, params in planners.items():
+        try:
+            check_planner(peer, params)
+        except OptionError as exc:
+            raise OptionError(exc.option.replace("--param ", f"--param {peer}.", 1), exc.message) from None
+        except ValueError as exc:  # a planner that is not registered here (milp without its solver)
+            raise OptionError(f"--param {peer}.{next(iter(params))}", str(exc)) from None
+    if ortools and not ortools_available():
+        raise OptionError(f"--param ortools.{next(iter(ortools))}", f"OR-Tools is not installed ({BENCH_EXTRA})")
+    try:
+        options = build_params(OrtoolsParams, ortools)
+    except ParamError as exc:
+        raise OptionError(f"--param ortools.{exc.name}", exc.message) from None
+    given = tuple(f"{peer}.{name}={value}" for peer, params in planners.items() for name, value in params.items())
+    given += tuple(f"ortools.{name}={value}" for name, value in ortools.items())
+    return PeerParams(planners, options, given)
+
+
 def ortools_available() -> bool:
     try:
         import ortools.constraint_solver.pywrapcp  # noqa: F401
@@ -62,12 +182,16 @@ def ortools_available() -> bool:
     return True
 
 
-def ortools_routes(problem: Problem, time_limit: float) -> tuple[tuple[int, ...], ...] | None:
-    """Routes from OR-Tools' routing solver with a global span cost, within ``time_limit`` wall seconds.
+def ortools_routes(problem: Problem, time_limit: float,
+                   options: OrtoolsParams | None = None) -> tuple[tuple[int, ...], ...] | None:
+    """Routes from OR-Tools' routing solver with a global span cost, within ``time_limit`` wall seconds, searched
+    with ``options`` (default :class:`OrtoolsParams`: path-cheapest-arc, guided local search, span cost 100).
 
     Returns None if OR-Tools found no solution in time.
     """
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+    from ortools.constraint_solver import pywrapcp
+
+    options = OrtoolsParams() if options is None else options
 
     start = time.perf_counter()
     n, m = problem.num_uavs, problem.num_regions
@@ -86,14 +210,14 @@ def ortools_routes(problem: Problem, time_limit: float) -> tuple[tuple[int, ...]
         transits.append(transit)
     horizon = int(np.rint(scale * (problem.flight_time.max() * (m + 1) + scan.max(axis=0).sum()))) + 1
     routing.AddDimensionWithVehicleTransits(transits, 0, horizon, True, "time")
-    routing.GetDimensionOrDie("time").SetGlobalSpanCostCoefficient(100)
+    routing.GetDimensionOrDie("time").SetGlobalSpanCostCoefficient(options.span_coefficient)
     for k in range(m):
         forbidden = [int(v) for v in np.flatnonzero(~problem.can_scan[:, k])]
         if forbidden:
             routing.VehicleVar(manager.NodeToIndex(k + 1)).RemoveValues(forbidden)
     search = pywrapcp.DefaultRoutingSearchParameters()
-    search.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
-    search.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+    search.first_solution_strategy = ortools_enum("FirstSolutionStrategy").Value(options.first_solution)
+    search.local_search_metaheuristic = ortools_enum("LocalSearchMetaheuristic").Value(options.metaheuristic)
     left = max(0.01, time_limit - (time.perf_counter() - start))
     search.time_limit.FromMilliseconds(max(10, int(left * 1000)))
     solution = routing.SolveWithParameters(search)
@@ -135,6 +259,13 @@ def add_arguments(parser) -> None:
                         help="also print each instance's reference, bound and makespans")
     parser.add_argument("--update-references", action="store_true",
                         help="write better plans found by this run back to --references")
+    parser.add_argument("--param", type=key_value, action="append", default=[], metavar="PEER.KEY=VALUE",
+                        help="a peer's parameter for the whole run, repeatable; PEER: best, appa, exact, milp (their "
+                             "planner parameters, as plan --param) or ortools (first_solution: a "
+                             "FirstSolutionStrategy name, default PATH_CHEAPEST_ARC; metaheuristic: a "
+                             "LocalSearchMetaheuristic name, default GUIDED_LOCAL_SEARCH; span_coefficient: the "
+                             "global span cost coefficient, default 100), e.g. --param best.patience=50 "
+                             "--param ortools.metaheuristic=TABU_SEARCH")
 
 
 def parse_sizes(text: str) -> list[tuple[int, int]]:
@@ -234,11 +365,20 @@ def run(args) -> int:
         raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")
     if args.reference_limit < 0 or args.reference_seeds < 0:
         raise MissionError("--reference-limit, --reference-seeds: expected non-negative numbers")
-    references = load_references(args.references)
     has_ortools = ortools_available()
     has_milp = "milp" in PLANNERS and args.milp_max > 0
+    idle = {}
+    if not any(m <= MAX_REGIONS for m, _ in sizes):
+        idle["exact"] = f"no size has at most {MAX_REGIONS} regions"
+    if not has_milp:
+        idle["milp"] = "--milp-max 0" if "milp" in PLANNERS else "planner 'milp' not registered"
+    elif not any(m <= args.milp_max for m, _ in sizes):
+        idle["milp"] = f"no size has at most --milp-max {args.milp_max} regions"
+    params = parse_peer_params(args.param, idle=idle)
+    references = load_references(args.references)
+    used = f", params {' '.join(params.given)}" if params.given else ""
     print(f"peers: {args.instances} instances per size, u={args.area_ratio}, d={args.drag}, "
-          f"unscannable={args.unscannable}, grid seed {args.seed}")
+          f"unscannable={args.unscannable}, grid seed {args.seed}{used}")
     if not has_ortools:
         print(f"OR-Tools is NOT installed ({BENCH_EXTRA}): its columns are left out")
     if not has_milp:
@@ -271,36 +411,39 @@ def run(args) -> int:
             optimum, exact_s, milp_s = None, None, None
             bound, bound_source = lower_bound(problem), "planner.bounds.lower_bound"
             if m <= MAX_REGIONS:
-                plan = solve(problem, "exact", seed=k)
+                plan = solve(problem, "exact", seed=k, params=params.of("exact"))
                 optimum, exact_s = plan.makespan, plan.runtime
                 keep(plan.routes, "exact (proved optimal)")
             if has_milp and m <= args.milp_max:
                 limit = max(budgets) * args.milp_factor
-                plan = solve(problem, "milp", seed=k, time_limit=limit)
+                plan = solve(problem, "milp", seed=k, time_limit=limit, params=params.of("milp"))
                 milp_s = plan.runtime
-                keep(plan.routes, f"milp {limit:g} s ({plan.status})")
+                keep(plan.routes, f"milp {limit:g} s ({plan.status}){params.label('milp')}")
                 milp_bound = float(plan.extras.get("milp", {}).get("bound_s", 0.0))
                 if milp_bound > bound:
                     bound, bound_source = milp_bound, f"milp {limit:g} s dual bound"
                 if plan.status == "optimal" and optimum is None:
                     optimum = plan.makespan
-            appa_span = keep(solve(problem, "appa", seed=k).routes, "appa")
+            appa_span = keep(solve(problem, "appa", seed=k, params=params.of("appa")).routes,
+                             f"appa{params.label('appa')}")
             for seed in range(args.reference_seeds if args.reference_limit > 0 else 0):
-                plan = solve(problem, "best", seed=1000 + seed, time_limit=args.reference_limit)
-                keep(plan.routes, f"best {args.reference_limit:g} s seed {1000 + seed}")
+                plan = solve(problem, "best", seed=1000 + seed, time_limit=args.reference_limit,
+                             params=params.of("best"))
+                keep(plan.routes, f"best {args.reference_limit:g} s seed {1000 + seed}{params.label('best')}")
             if has_ortools and args.reference_limit > 0:
-                routes = ortools_routes(problem, args.reference_limit)
+                routes = ortools_routes(problem, args.reference_limit, params.ortools)
                 if routes is not None:
-                    keep(routes, f"ortools {args.reference_limit:g} s")
+                    keep(routes, f"ortools {args.reference_limit:g} s{params.label('ortools')}")
             for budget in budgets:
-                plan = solve(problem, "best", seed=k, time_limit=budget)
-                keep(plan.routes, f"best {budget:g} s seed {k}")
+                plan = solve(problem, "best", seed=k, time_limit=budget, params=params.of("best"))
+                keep(plan.routes, f"best {budget:g} s seed {k}{params.label('best')}")
                 ort_span, ort_s = None, None
                 if has_ortools:
                     started = time.perf_counter()
-                    routes = ortools_routes(problem, budget)
+                    routes = ortools_routes(problem, budget, params.ortools)
                     ort_s = time.perf_counter() - started
-                    ort_span = keep(routes, f"ortools {budget:g} s") if routes is not None else None
+                    ort_span = (keep(routes, f"ortools {budget:g} s{params.label('ortools')}")
+                                if routes is not None else None)
                 rows[budget].append({"optimum": optimum, "appa": appa_span, "best": plan.makespan,
                                      "ortools": ort_span, "s_best": plan.runtime, "s_ort": ort_s,
                                      "s_exact": exact_s, "s_milp": milp_s})
