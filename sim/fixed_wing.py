@@ -234,6 +234,7 @@ class _Aircraft:
             while airspeed < self.wing.min_speed - 1e-9:
                 airspeed = min(airspeed + self.wing.transition_accel * self.dt, self.wing.min_speed)
                 self._drifting(airspeed)
+            self.v = airspeed
             return
         while self.v < self.wing.min_speed - 1e-9:
             self._straight(min(self.v + self.wing.transition_accel * self.dt, self.wing.min_speed))

@@ -66,7 +66,7 @@ def pass_time(region: Region, uav: UAV, lines: np.ndarray, terrain=None, wind=(0
     """Seconds from a pass's first run-in (reached at ``Vmax_i``, crabbed onto its line in a ``wind``) to its last
     run-out, as the model flies it (over a ``terrain`` it follows, at its heights above the ground; in the steady
     ``wind``, east and north m/s)."""
-    items, entry, _ = wing_pass_items(region, uav, lines, terrain)
+    items, entry, _ = wing_pass_items(region, uav, lines, terrain, wind)
     top = uav.wing.speed(uav.max_speed)
     heading = crabbed_heading(entry.heading, top, wind)
     flight = fly_wing(items, uav.wing, speed=uav.max_speed, home=(entry.x, entry.y), wind=wind,
@@ -89,7 +89,7 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
     uav = vehicle.uav
     angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle)
     speed = float(region.scan_speed[uav.id])
-    entries, exits = pattern_pose_arrays(orders, uav.wing.run_in(speed), uav.wing.lead_in(speed))
+    entries, exits = pattern_pose_arrays(orders, uav.wing, speed, _wind(vehicle))
     none = np.zeros((len(orders), 2))
     return Patterns(approach=entries[:, :2], leave=exits[:, :2],
                     time=np.array([pass_time(region, uav, lines, vehicle.terrain, _wind(vehicle)) for lines in orders]),

@@ -192,19 +192,38 @@ def line_orders(count: int, skip: int) -> list[list[int]]:
     return [zigzag, forwards] if zigzag != forwards else [zigzag]
 
 
-def _line_poses(lines: np.ndarray, run: float, lead: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> tuple[np.ndarray, np.ndarray]:
     """``[k, 3]`` run-in poses (a ``run`` before each line's start, heading along it; ``lead`` before the first
-    one's, if given) and ``[k, 3]`` run-out poses (``run`` past its end) of lines ``[k, 2, 2]`` as flown."""
+    one's, if given) and ``[k, 3]`` run-out poses (``out`` past its end, default ``run``; each a number or ``[k]``)
+    of lines ``[k, 2, 2]`` as flown."""
     d = lines[:, 1] - lines[:, 0]
     length = np.linalg.norm(d, axis=1)
     unit = np.divide(d, length[:, None], out=np.tile([1.0, 0.0], (len(d), 1)), where=length[:, None] > 0)
     heading = np.arctan2(unit[:, 1], unit[:, 0])
-    back = np.full(len(lines), float(run))
+    back = np.full(len(lines), float(run)) if np.ndim(run) == 0 else np.array(run, float)
     if lead is not None and len(lines):
         back[0] = lead
+    out = run if out is None else out
     entry = np.column_stack([lines[:, 0] - back[:, None] * unit, heading])
-    leave = np.column_stack([lines[:, 1] + run * unit, heading])
+    ahead = out * unit if np.ndim(out) == 0 else np.asarray(out, float)[:, None] * unit
+    leave = np.column_stack([lines[:, 1] + ahead, heading])
     return entry, leave
+
+
+def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
+    """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s:
+    :meth:`sim.wing.Wing.run_in`, :meth:`~sim.wing.Wing.lead_in` for the first line, and the run-out as the run-in
+    (None). In a ``wind`` (east, north m/s) a turn drifts downwind: a line flown with a tailwind ``w_par`` gets
+    ``w_par * T / 2`` more run-in (``T`` the time of a half circle, ``pi r / V``) and the line before it, into the
+    wind, as much more run-out (``[k]`` runs), so that the guidance has settled before the camera's part."""
+    run, lead = wing.run_in(speed), wing.lead_in(speed)
+    if not any(wind):
+        return run, lead, None
+    d = lines[:, 1] - lines[:, 0]
+    tail = (d[:, 0] * wind[0] + d[:, 1] * wind[1]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
+    half = math.pi * wing.radius(speed) / wing.speed(speed) / 2
+    extra = np.maximum(tail, 0.0) * half
+    return run + extra, lead + (float(extra[0]) if len(lines) else 0.0), run + np.maximum(-tail, 0.0) * half
 
 
 def turn_length(lines: np.ndarray, radius: float, run: float) -> float:
@@ -262,7 +281,7 @@ def wing_patterns(cells: Sequence[np.ndarray], radius: float, run: float) -> tup
 
 # -- the items ----------------------------------------------------------------------------------------------
 
-def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None
+def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None, wind=(0.0, 0.0)
                     ) -> tuple[list[MissionItem], Pose, Pose]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), from its first run-in
     point (the transit's end, not among the items) to its last run-out point, and the poses there; over a
@@ -270,8 +289,8 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None
     leg steeper than it climbs or sinks at the scan speed), the poses at those heights."""
     wing: Wing = uav.wing
     speed = float(region.scan_speed[uav.id])
-    z, rid, run, radius = uav.altitude, region.id, wing.run_in(speed), wing.radius(speed)
-    entry, leave = _line_poses(lines, run, wing.lead_in(speed))
+    z, rid, radius = uav.altitude, region.id, wing.radius(speed)
+    entry, leave = _line_poses(lines, *line_runs(wing, speed, lines, wind))
     items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
     for k, (start, end) in enumerate(lines):
         if k:
@@ -447,7 +466,7 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     here: Pose | None = start
     terrain = scenario.terrain if scenario.terrain is not None and scenario.terrain.follow else None
     for region, lines in passes:
-        flown, entry, leave = wing_pass_items(region, uav, lines, terrain)
+        flown, entry, leave = wing_pass_items(region, uav, lines, terrain, wind)
         if here is None:
             x, y, course = first_poses(ends, uav, entry.plane, wind)[0]
             here = Pose(float(x), float(y), ends.climbed.z, float(course))
@@ -466,13 +485,13 @@ def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region
     return items
 
 
-def pattern_pose_arrays(lines_list: Sequence[np.ndarray], run: float,
-                        lead: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """``[P, 3]`` entry (the first line's run-in, ``lead`` if given) and ``[P, 3]`` exit (last run-out) Dubins
-    poses of patterns."""
+def pattern_pose_arrays(lines_list: Sequence[np.ndarray], wing: Wing, speed: float,
+                        wind=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """``[P, 3]`` entry (the first line's lead-in) and ``[P, 3]`` exit (last run-out) Dubins poses of patterns
+    flown at ``speed`` m/s (in the steady ``wind``, :func:`line_runs`)."""
     entries, exits = [], []
     for lines in lines_list:
-        entry, leave = _line_poses(lines, run, lead)
+        entry, leave = _line_poses(lines, *line_runs(wing, speed, lines, wind))
         entries.append(entry[0])
         exits.append(leave[-1])
     return np.array(entries).reshape(-1, 3), np.array(exits).reshape(-1, 3)
