@@ -77,11 +77,9 @@ def landing_heading(scenario: Scenario, uav: UAV) -> float:
     layer: towards where it blows from) if there is one, else from the base towards the middle of the fields."""
     if uav.landing_heading is not None:
         return math.radians(90.0 - uav.landing_heading)
-    wind = getattr(scenario, "wind", None)
-    if wind is not None and not wind.calm:
-        east, north = wind.at(0.0)
-        if math.hypot(east, north) > 0.0:
-            return float(math.atan2(-north, -east))
+    east, north = scenario.wind.at(0.0) if getattr(scenario, "wind", None) is not None else (0.0, 0.0)
+    if east or north:
+        return float(math.atan2(-north, -east))
     base = np.asarray(scenario.base, float)
     centres = np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]
     towards = centres.mean(axis=0) - base
@@ -403,51 +401,55 @@ def _ends(uav: UAV, home: tuple[float, float], heading: float, wind: tuple[float
 def crabbed_heading(track: float, airspeed: float, wind) -> float:
     """The heading, radians, that holds the ground ``track`` (radians) at ``airspeed`` m/s in ``wind`` (east,
     north m/s): turned into the crosswind by its crab angle (``track`` itself in calm air)."""
-    if not any(wind):
-        return track
     across = math.cos(track) * wind[1] - math.sin(track) * wind[0]   # the wind's component to the track's left
-    return track - math.asin(max(-1.0, min(1.0, across / airspeed)))
+    return track - math.asin(max(-1.0, min(1.0, across / airspeed))) if any(wind) else track
 
 
 def first_poses(ends: Ends, uav: UAV, targets: np.ndarray, wind=(0.0, 0.0)) -> np.ndarray:
     """``[P, 3]`` Dubins poses where the first transit towards each of ``targets`` ``[P, 3]`` starts: a fixed
     wing's climb-out end; a VTOL faces the target (its own heading when over it) and starts where its
-    transition reaches ``min_speed`` (in a ``wind``, east and north m/s: from the headwind's airspeed, drifting
-    with the wind, :func:`transition_times`)."""
+    transition reaches ``min_speed`` (in a ``wind``, east and north m/s, on ahead: :func:`_windy_transition`)."""
     c = ends.climbed
     targets = np.asarray(targets, float).reshape(-1, 3)
     if uav.airframe != "vtol":
         return np.tile(c.plane, (len(targets), 1))
-    dx, dy = targets[:, 0] - c.x, targets[:, 1] - c.y
-    heading = np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
-    wing = uav.wing
-    if not any(wind):
-        run = wing.min_speed ** 2 / (2 * wing.transition_accel)
-        return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
-    start = _transition_start(wing, heading, wind)
-    seconds = (wing.min_speed - start) / wing.transition_accel
-    run = (wing.min_speed ** 2 - start ** 2) / (2 * wing.transition_accel)
-    east, north = run * np.cos(heading) + wind[0] * seconds, run * np.sin(heading) + wind[1] * seconds
-    course = np.arctan2(wing.min_speed * np.sin(heading) + wind[1], wing.min_speed * np.cos(heading) + wind[0])
-    return np.column_stack([c.x + east, c.y + north, course])
-
-
-def _transition_start(wing: Wing, heading, wind) -> np.ndarray:
-    """The airspeed m/s a VTOL's transition along ``heading`` (radians) starts from: the headwind it held its
-    position in (within ``[0, min_speed]``)."""
-    tail = wind[0] * np.cos(heading) + wind[1] * np.sin(heading)
-    return np.clip(-tail, 0.0, wing.min_speed)
+    heading = _transition_heading(c, targets)
+    if any(wind):
+        return np.column_stack([_windy_transition(uav, c, heading, wind)[0], heading])
+    run = uav.wing.min_speed ** 2 / (2 * uav.wing.transition_accel)
+    return np.column_stack([c.x + run * np.cos(heading), c.y + run * np.sin(heading), heading])
 
 
 def transition_times(uav: UAV, ends: Ends, targets: np.ndarray, wind=(0.0, 0.0)) -> np.ndarray:
-    """``[P]`` seconds of a VTOL's transition towards each of ``targets`` ``[P, 3]`` (:func:`first_poses`)."""
-    wing, c = uav.wing, ends.climbed
+    """``[P]`` seconds of a VTOL's transition towards each of ``targets`` ``[P, 3]`` to :func:`first_poses`."""
     targets = np.asarray(targets, float).reshape(-1, 3)
-    if not any(wind):
-        return np.full(len(targets), wing.min_speed / wing.transition_accel)
+    if any(wind):
+        return _windy_transition(uav, ends.climbed, _transition_heading(ends.climbed, targets), wind)[1]
+    return np.full(len(targets), uav.wing.min_speed / uav.wing.transition_accel)
+
+
+def _transition_heading(c: Pose, targets: np.ndarray) -> np.ndarray:
     dx, dy = targets[:, 0] - c.x, targets[:, 1] - c.y
-    heading = np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
-    return (wing.min_speed - _transition_start(wing, heading, wind)) / wing.transition_accel
+    return np.where(np.hypot(dx, dy) > 1, np.arctan2(dy, dx), c.heading)
+
+
+def _windy_transition(uav: UAV, c: Pose, heading: np.ndarray, wind) -> tuple[np.ndarray, np.ndarray]:
+    """A VTOL's transition from its hover at ``c`` along ``heading`` ``[P]`` in a ``wind``: from the headwind's
+    airspeed (it held its position in) to ``min_speed``, drifting with the wind. Its waypoint is on the heading's
+    ray past where it ends (three times its sideways drift, at least an L1 distance: the aircraft faces it and
+    flies on to it, not back). ``([P, 2]`` that waypoint, ``[P]`` seconds to it, the last part at ``Vmax``)."""
+    wing = uav.wing
+    ux, uy = np.cos(heading), np.sin(heading)
+    start = np.clip(-(wind[0] * ux + wind[1] * uy), 0.0, wing.min_speed)
+    seconds = (wing.min_speed - start) / wing.transition_accel
+    run = (wing.min_speed ** 2 - start ** 2) / (2 * wing.transition_accel)
+    ex, ey = run * ux + wind[0] * seconds, run * uy + wind[1] * seconds        # where it ends, from c
+    ahead = ex * ux + ey * uy + np.maximum(wing.l1_distance(wing.min_speed), 3 * np.abs(ux * ey - uy * ex))
+    dx, dy = ahead * ux - ex, ahead * uy - ey
+    gap = np.maximum(np.hypot(dx, dy), 1e-9)
+    top = wing.speed(uav.max_speed)
+    ground = np.sqrt(top ** 2 - ((wind[1] * dx - wind[0] * dy) / gap) ** 2) + (wind[0] * dx + wind[1] * dy) / gap
+    return np.column_stack([c.x + ahead * ux, c.y + ahead * uy]), seconds + gap / ground
 
 
 def wing_route_items(scenario: Scenario, uav: UAV, passes: Sequence[tuple[Region, np.ndarray]], *,
