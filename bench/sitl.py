@@ -27,6 +27,33 @@ FRAME_RATE_HZ = 800
 MODELS = {"multirotor": "+", "fixed_wing": "plane", "vtol": "quadplane"}
 
 
+#: the height, m, under which the SITL wind of :func:`wind_params` dies down to calm at the ground
+WIND_GROUND_LAYER_M = 5.0
+
+
+def wind_params(speed: float, from_deg: float, ground_layer: float = WIND_GROUND_LAYER_M) -> dict:
+    """The SITL parameters of a steady wind of ``speed`` m/s blowing from ``from_deg`` degrees clockwise from
+    north (the meteorological convention, the scenario's ``wind: {speed, from}``), without gusts, the same at every
+    height from ``ground_layer`` m up and calm at the ground.
+
+    ArduPilot's physics model takes ``SIM_WIND_DIR`` as the direction the wind comes from (libraries/SITL/SITL.cpp:
+    "Direction simulated wind is coming from", true degrees; SIM_Aircraft.cpp's ``update_wind`` builds the NED
+    vector (cos, sin) of it times ``SIM_WIND_SPD`` and negates it into the air's velocity, so the air moves
+    towards ``SIM_WIND_DIR + 180``). ``SIM_WIND_T`` (libraries/AP_HAL_SITL/SITL_State.cpp) is the profile over the
+    barometric height: 1 (``WIND_TYPE_NO_LIMIT``) the same speed at every height, 0 (``WIND_TYPE_SQRT``) the
+    speed times ``sqrt(height / SIM_WIND_T_ALT)`` under ``SIM_WIND_T_ALT``, 2 the speed plus ``(height -
+    SIM_WIND_T_ALT) * SIM_WIND_T_COEF``. A copter standing in a wind does not see itself landed (measured: two
+    ArduCopter SITLs stood armed on the ground in AUTO for over 5000 s after their RTL with ``SIM_WIND_T`` 1 at
+    8 m/s; presumably its accelerometers feel the drag), so the wind is the sqrt profile under ``ground_layer`` m (the full wind
+    from there up: every transit and sweep line) unless ``ground_layer`` is 0 (``SIM_WIND_T`` 1).
+    ``SIM_WIND_TURB`` 0: no random variation; ``SIM_WIND_DIR_Z`` 0: a level wind (90 would be a pure updraft)."""
+    params = {"SIM_WIND_SPD": float(speed), "SIM_WIND_DIR": float(from_deg) % 360.0, "SIM_WIND_TURB": 0,
+              "SIM_WIND_DIR_Z": 0}
+    if ground_layer > 0:
+        return {**params, "SIM_WIND_T": 0, "SIM_WIND_T_ALT": float(ground_layer)}
+    return {**params, "SIM_WIND_T": 1}
+
+
 @dataclass
 class Instance:
     """A running SITL vehicle: its process, folder and MAVLink URL, the speed-up it runs at and whether it

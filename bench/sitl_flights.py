@@ -10,6 +10,12 @@ sweep point; its last landing for a plan in sorties) and of its landing, the flo
 prediction, the seconds of its lines flown banked (fixed wings and VTOLs), and the coverage of its regions from the
 flown tracks. The default scenario, ``bench/data/mixed-sitl.yaml``, is a mixed fleet whose aircraft are these SITL
 airframes.
+
+In wind (issue 30): ``--wind SPEED,FROM`` plans each scenario with ``wind: {speed: SPEED, from: FROM}`` (m/s, and
+the degrees clockwise from north it blows from) in place of its own, and sets every SITL's air to that wind
+(:func:`bench.sitl.wind_params`: ``SIM_WIND_SPD``, ``SIM_WIND_DIR``, the same from 5 m up, no gusts); without it
+a scenario's own steady ``wind:`` is set in its SITLs. ``bench/data/copter-wind-sitl.yaml`` is a copter fleet in an
+8 m/s wind.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from bench.experiment import Experiment
 from mission.errors import MissionError, OptionError
@@ -49,6 +56,59 @@ def add_arguments(parser) -> None:
                         help="keep each flight's folder (plan, mission files, flight.json, tlogs) in DIR/<scenario>")
     parser.add_argument("--speedup", type=int, default=30, metavar="K",
                         help="the SITLs' speed-up (default 30: four SITLs keep up on two cores)")
+    parser.add_argument("--wind", default=None, metavar="SPEED,FROM",
+                        help="plan each scenario in a steady wind of SPEED m/s blowing from FROM degrees (clockwise "
+                             "from north), in place of its own wind, and fly the SITLs in it (SIM_WIND_SPD, "
+                             "SIM_WIND_DIR); without it a scenario's own steady wind is set in the SITLs")
+
+
+def parse_wind(text: str | None) -> tuple[float, float] | None:
+    """``--wind SPEED,FROM``: (m/s, degrees it blows from), or an :class:`OptionError` naming the option."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        speed, source = (float(v) for v in parts)
+    except ValueError:
+        raise OptionError("--wind", f"expected SPEED,FROM (m/s, degrees it blows from), got {text!r}") from None
+    if not (math.isfinite(speed) and math.isfinite(source)) or speed < 0 or not 0 <= source <= 360:
+        raise OptionError("--wind", f"{text!r}: the speed is m/s >= 0, the direction 0..360 degrees")
+    return speed, source % 360.0
+
+
+#: the scenario keys that name a file, read relative to the scenario's folder
+FILE_KEYS = ("regions_geojson", "regions_kml")
+
+
+def scenario_in_wind(path: Path, wind: tuple[float, float], folder: Path) -> Path:
+    """A copy of the scenario ``path`` in ``folder`` whose ``wind:`` is the steady ``wind`` (speed, from) in place of
+    its own (and of the older ``sim.wind``); the files it names are given by their absolute paths."""
+    document = yaml.safe_load(path.read_text())
+    document["wind"] = {"speed": wind[0], "from": wind[1]}
+    document.get("sim", {}).pop("wind", None)
+    for uav in document.get("uavs", []):
+        if isinstance(uav, dict) and isinstance(uav.get("sim"), dict):
+            uav["sim"].pop("wind", None)
+    for key in FILE_KEYS:
+        if isinstance(document.get(key), str):
+            document[key] = str((path.parent / document[key]).resolve())
+    if isinstance(document.get("terrain"), dict) and isinstance(document["terrain"].get("dem"), str):
+        document["terrain"]["dem"] = str((path.parent / document["terrain"]["dem"]).resolve())
+    copy = folder / path.name
+    copy.write_text(yaml.safe_dump(document, sort_keys=False))
+    return copy
+
+
+def _sitl_wind(scenario) -> tuple[float, float] | None:
+    """The steady wind (speed, from) a scenario's SITLs fly in: its own ``wind:``, None for calm air; a wind in
+    layers is refused (a SITL has one wind at every height)."""
+    wind = getattr(scenario, "wind", None)
+    if wind is None or wind.calm:
+        return None
+    if len(wind.layers) > 1:
+        raise OptionError("--wind", f"{scenario.name}: its wind has {len(wind.layers)} layers, and a SITL flies one "
+                                    "steady wind: give --wind SPEED,FROM")
+    return wind.layers[0].speed, wind.layers[0].from_deg
 
 
 def _binaries(args, scenario) -> dict[str, str]:
@@ -79,13 +139,17 @@ def fly_scenario(path: Path, args) -> list[dict]:
     from mission.model.scenario import require_origin
     from mission.stages.wing_missions import landing_heading
 
-    scenario = load_scenario(path)
-    origin = require_origin(scenario)
-    binaries = _binaries(args, scenario)
-    home = tuple(float(v) for v in origin.to_geodetic(*scenario.base, 0.0))
     with tempfile.TemporaryDirectory(prefix="bench-sitl-") as work:
+        given = parse_wind(getattr(args, "wind", None))
+        planned_from = path if given is None else scenario_in_wind(path, given, Path(work))
+        scenario = load_scenario(planned_from)
+        origin = require_origin(scenario)
+        binaries = _binaries(args, scenario)
+        wind = _sitl_wind(scenario)
+        home = tuple(float(v) for v in origin.to_geodetic(*scenario.base, 0.0))
         folder = Path(work) / "plan"
-        planned = _mission("plan", str(path), "--out", str(folder), "--no-recording", "--no-pictures", timeout=600)
+        planned = _mission("plan", str(planned_from), "--out", str(folder), "--no-recording", "--no-pictures",
+                           timeout=600)
         if planned.returncode != 0:
             raise MissionError(f"{path}: plan failed: {planned.stderr.strip()[-300:]}")
         plan = json.loads((folder / "plan.json").read_text())
@@ -98,8 +162,9 @@ def fly_scenario(path: Path, args) -> list[dict]:
                 model = sitl.MODELS[uav.airframe]
                 # a fixed wing stands on its runway, pointing along its take-off (landing) heading
                 runway = (90.0 - math.degrees(landing_heading(scenario, uav))) % 360.0 if uav.fixed_wing else 0.0
+                params = {**({} if model == "+" else PLANE_PARAMS), **(sitl.wind_params(*wind) if wind else {})}
                 instance = sitl.start(binaries[uav.airframe], n, home, speedup=args.speedup, model=model,
-                                      params=None if model == "+" else PLANE_PARAMS, heading=runway)
+                                      params=params or None, heading=runway)
                 instances.append(instance)
                 vehicles[uav.id] = instance.url
             started = time.perf_counter()
@@ -126,6 +191,7 @@ def fly_scenario(path: Path, args) -> list[dict]:
         event = "landed_s" if flight.get("objective") == "landed" else "finish_s"
         predicted, finish = entry.get("predicted_s"), entry[event]
         rows.append({"scenario": scenario.name, "uav": uav.id, "airframe": uav.airframe, "status": entry["status"],
+                     "wind": "calm" if wind is None else f"{wind[0]:g} m/s from {wind[1]:g}",
                      "objective": flight.get("objective", "scanned"),
                      "predicted_s": predicted, "simulated_s": sim.get(event), "flown_s": finish,
                      "error_pct": None if predicted is None or finish is None else 100 * (finish / predicted - 1),
@@ -145,17 +211,19 @@ def _pct(value) -> str:
 
 
 def run(args) -> int:
+    parse_wind(args.wind)  # a bad --wind stops before any SITL starts
     rows = []
     for path in args.scenarios:
         rows += fly_scenario(path, args)
         print(f"{path}: flown in {rows[-1]['wall_s']:.0f} s wall" if rows else f"{path}: nothing flew",
               file=sys.stderr)
-    head = ["scenario", "UAV", "airframe", "status", "objective", "predicted s", "simulated s", "SITL s",
+    head = ["scenario", "UAV", "airframe", "wind", "status", "objective", "predicted s", "simulated s", "SITL s",
             "SITL vs predicted",
             "simulated landing s", "SITL landing s", "lines banked s", "coverage"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['status']} | {r['objective']} | "
+        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['wind']} | {r['status']} | "
+                     f"{r['objective']} | "
                      f"{_s(r['predicted_s'])} | "
                      f"{_s(r['simulated_s'])} | {_s(r['flown_s'])} | "
                      f"{_pct(r['error_pct'])} | "
