@@ -44,8 +44,8 @@ def wind_params(speed: float, from_deg: float, ground_layer: float = WIND_GROUND
     speed times ``sqrt(height / SIM_WIND_T_ALT)`` under ``SIM_WIND_T_ALT``, 2 the speed plus ``(height -
     SIM_WIND_T_ALT) * SIM_WIND_T_COEF``. A copter standing in a wind does not see itself landed (measured: two
     ArduCopter SITLs stood armed on the ground in AUTO for over 5000 s after their RTL with ``SIM_WIND_T`` 1 at
-    8 m/s; presumably its accelerometers feel the drag), so the wind is the sqrt profile under ``ground_layer`` m (the full wind
-    from there up: every transit and sweep line) unless ``ground_layer`` is 0 (``SIM_WIND_T`` 1).
+    8 m/s; presumably its accelerometers feel the drag), so the wind is the sqrt profile under ``ground_layer`` m
+    (the full wind from there up: every transit and sweep line) unless ``ground_layer`` is 0 (``SIM_WIND_T`` 1).
     ``SIM_WIND_TURB`` 0: no random variation; ``SIM_WIND_DIR_Z`` 0: a level wind (90 would be a pure updraft)."""
     params = {"SIM_WIND_SPD": float(speed), "SIM_WIND_DIR": float(from_deg) % 360.0, "SIM_WIND_TURB": 0,
               "SIM_WIND_DIR_Z": 0}

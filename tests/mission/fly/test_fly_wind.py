@@ -31,9 +31,10 @@ the top airspeed of the SITL airframe into the wind, measured: 10.5 m/s (default
 wind 40 degrees or more off the nose it reaches 11.3, so the copters' lines run across the wind below it). Their
 transits at ``max_speed`` are flown at that airspeed: where the wind matters most.
 
-Measured (the copters in three runs at 100x, the wing in two at 50x): the copters 150.0-150.5 s against 145.6 s predicted (+3.0-3.4 %) and
-102.0 s against 100.2 s (+1.8-1.9 %), 99.56-99.69 % covered; the fixed wing with the wind across its lines 348.8-349.1
-s against 359.9 s (-3.0-3.1 %), 100 % covered; along its lines, see :data:`ALONG_THE_LINES`.
+Measured (the copters in three runs at 100x, the wing in two at 50x): the copters 150.0-150.5 s against 145.6 s
+predicted (+3.0-3.4 %) and 102.0 s against 100.2 s (+1.8-1.9 %), 99.56-99.69 % covered; the fixed wing with the
+wind across its lines 348.8-349.1 s against 359.9 s (-3.0-3.1 %), 100 % covered; along its lines, see
+:data:`ALONG_THE_LINES`.
 """
 
 from __future__ import annotations
