@@ -385,7 +385,7 @@ def _wing_route(taker: Vehicle, u, route: Sequence[int], sub: Scenario, free: Ha
     """The items a fixed wing or VTOL flies after the ones it keeps: Dubins transits and ``route``'s passes
     from the pose it is free in (it flies on: it cannot stop for the upload), then its planned landing."""
     start = Pose(*free.at, u.altitude, _course_after(taker, free))
-    passes = wing_passes([sub.regions[k] for k in route], u, free.at)
+    passes = wing_passes([sub.regions[k] for k in route], u, free.at, wind=airframe_for(sub, u).wind)
     return wing_route_items(sub, u, [(sub.regions[k], p.lines) for k, p in zip(route, passes)], start=start,
                             heading=taker.mission.heading)
 

@@ -145,15 +145,17 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
 
     ``wind`` (east, north m/s: the UAV's, ``airframe_for(scenario, uav).wind``; None: calm) makes a multirotor's
     search time every candidate's legs at their ground speed in it (:class:`mission.stages.sweeps.CoverageTime`);
-    a wind that caps no leg at ``V_ij`` gives the calm sweeps. A fixed wing's search ignores it."""
+    a wind that caps no leg at ``V_ij`` gives the calm sweeps. A fixed wing's search times its lines at their
+    ground speeds in it (:class:`mission.stages.wing_missions.WingCoverageTime`)."""
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     polygon = swept_polygon(region, uav)
     if angle is not None:
         return clipped(region_sweeps(polygon, uav.scan_width, sweep_direction(angle)), region.keep_out, polygon)
     speed = float(region.scan_speed[uav.id])
     if uav.fixed_wing:
+        windy = {"wind": (float(wind[0]), float(wind[1]))} if wind is not None and any(wind) else {}
         return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
-                               uav.wing.run_in(speed))
+                               uav.wing.run_in(speed), **windy)
     wind = sweep_wind(speed, uav.max_speed, wind)
     windy = {} if wind is None else {"wind": wind, "max_speed": float(uav.max_speed)}  # calm: the calm key
     return clipped(_fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, **windy), region.keep_out, polygon)
@@ -172,13 +174,13 @@ def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
 def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float, radius: float | None = None,
                     run: float = 0.0, *, wind: tuple[float, float] | None = None,
                     max_speed: float = math.inf) -> Sweeps:
-    """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed (and a
-    multirotor's ``wind`` and ``max_speed``, part of the key), lines read-only.
+    """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed (and the ``wind``, a
+    multirotor's ``max_speed``, part of the key), lines read-only.
     Kept for the next asks (at most 128, about 80 MB with the largest regions the limits allow): a plan costs
     every UAV on every region, then builds the missions of the pairs it chose, and a re-plan in flight, a
     ``refly`` or a benchmark's next planner asks for the same pairs again; the direction search is slow."""
     objective = (CoverageTime(speed, wind=wind, max_speed=max_speed) if radius is None
-                 else WingCoverageTime(speed, radius, run))
+                 else WingCoverageTime(speed, radius, run, wind=wind or (0.0, 0.0)))
     sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, objective)
     for cell in sweeps.cells:
         cell.flags.writeable = False
@@ -248,11 +250,12 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
                       scan_distance_m=scan)
 
 
-def wing_pass_patterns(region: Region, uav: UAV, *, sweep_angle: float | None = None) -> tuple[float, tuple]:
+def wing_pass_patterns(region: Region, uav: UAV, *, sweep_angle: float | None = None,
+                       wind: tuple[float, float] | None = None) -> tuple[float, tuple]:
     """``(sweep angle deg, flying orders [k, 2, 2])`` a fixed wing or VTOL may fly ``region``'s pass in
-    (:func:`mission.stages.wing_missions.wing_patterns`); a crosshatch region's orders go on with the second
-    pass's fastest order from where the first ends."""
-    sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle)
+    (:func:`mission.stages.wing_missions.wing_patterns`; its direction searched in ``wind``); a crosshatch region's
+    orders go on with the second pass's fastest order from where the first ends."""
+    sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle, wind=wind)
     speed = float(region.scan_speed[uav.id])
     radius, run = uav.wing.radius(speed), uav.wing.run_in(speed)
     orders = wing_patterns(sweeps.cells, radius, run)
@@ -269,23 +272,24 @@ def _wing_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle, lines_for
     order from ``lines_for`` or, else, the one whose first run-in is nearest to where the aircraft comes from."""
     home = (float(scenario.base[0]), float(scenario.base[1]))
     passes = wing_passes([scenario.regions[j] for j in route], uav, mission_ends(scenario, uav).climbed.plane[:2],
-                         sweep_angle=sweep_angle, lines_for=lines_for)
+                         sweep_angle=sweep_angle, lines_for=lines_for, wind=airframe_for(scenario, uav).wind)
     items = wing_route_items(scenario, uav, [(scenario.regions[j], p.lines) for j, p in zip(route, passes)])
     flight, scan = path_distances(items, home)
     return UAVMission(uav=uav, home=home, items=tuple(items), passes=tuple(passes), flight_distance_m=flight,
                       scan_distance_m=scan, heading=landing_heading(scenario, uav))
 
 
-def wing_passes(regions: Sequence[Region], uav: UAV, here, *, sweep_angle=None, lines_for=None) -> list[RegionPass]:
+def wing_passes(regions: Sequence[Region], uav: UAV, here, *, sweep_angle=None, lines_for=None,
+                wind=None) -> list[RegionPass]:
     """The passes of a fixed wing or VTOL flying ``regions`` in order from ``here`` (local m): each region's
-    lines from ``lines_for`` (region id: (angle, lines)) or, else, the order of its best sweep direction whose
-    first run-in is nearest to where the aircraft comes from."""
+    lines from ``lines_for`` (region id: (angle, lines)) or, else, the order of its best sweep direction (in
+    ``wind``) whose first run-in is nearest to where the aircraft comes from."""
     passes, here = [], np.asarray(here, float)[:2]
     for region in regions:
         if lines_for is not None and region.id in lines_for:
             angle, lines = lines_for[region.id]
         else:
-            angle, orders = wing_pass_patterns(region, uav, sweep_angle=_angle_for(sweep_angle, region.id))
+            angle, orders = wing_pass_patterns(region, uav, sweep_angle=_angle_for(sweep_angle, region.id), wind=wind)
             lines = min(orders, key=lambda o: float(np.linalg.norm(o[0, 0] - here)))
         passes.append(_region_pass(region, uav, angle, lines))
         here = lines[-1, 1]

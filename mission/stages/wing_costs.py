@@ -87,7 +87,7 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) 
     :func:`mission.stages.missions.wing_pass_patterns` (``sweep_angle`` degrees, None: the fastest), with
     their entry and exit poses and each order's time as the model flies it."""
     uav = vehicle.uav
-    angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle)
+    angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle, wind=_wind(vehicle))
     speed = float(region.scan_speed[uav.id])
     entries, exits = pattern_pose_arrays(orders, uav.wing, speed, _wind(vehicle))
     none = np.zeros((len(orders), 2))
