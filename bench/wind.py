@@ -5,9 +5,11 @@ min) and any scenario files given (``--scenario``, e.g. ``scenarios/mixed-fleet.
 ``--speed`` m/s (default: drawn from 6-10) from a direction drawn per scenario, unless a file has its own. Each is
 planned twice through :func:`mission.pipeline.plan_mission`: knowing the wind, and for calm air; both plans' missions
 are flown by the simulator in the wind. Per scenario the table gives the wind, the plan's predicted and simulated
-makespans and their difference (the issue's target: within 2 %), the calm plan's makespan in the wind, the ratio
-(knowing / calm: never above 1 by construction, since the plan for calm air is one of the candidates the plan that
-knows the wind is chosen from), the lowest coverage, and whether every battery landed with its reserve.
+makespans and their difference (the issue's target: within 2 %), the calm plan's makespan in the wind and its lowest
+coverage there, the ratio (knowing / calm: never above 1 by construction, since the plan for calm air is one of the
+candidates the plan that knows the wind is chosen from, timed with what the wind adds: a fixed wing's longer run-ins
+onto downwind lines, without which a calm plan's wing leaves its fields under 99 % covered in the wind), the lowest
+coverage, and whether every battery landed with its reserve.
 """
 
 from __future__ import annotations
@@ -71,7 +73,7 @@ def run_one(name: str, scenario, planner: str, time_limit: float) -> dict:
     return {"scenario": name, "regions": len(scenario.regions), "uavs": len(scenario.uavs),
             "wings": sum(u.fixed_wing for u in scenario.uavs), "wind": f"{top.speed:g} from {top.from_deg:g}",
             "predicted_s": knowing.plan.makespan, "simulated_s": flown, "calm_s": calm_s,
-            "coverage": min(knowing.simulation.coverage.values()),
+            "coverage": min(knowing.simulation.coverage.values()), "calm_coverage": min(calm_flown.coverage.values()),
             "reserve": not knowing.simulation.below_reserve, "seconds": time.perf_counter() - started}
 
 
@@ -108,22 +110,25 @@ def run(args) -> int:
             continue
         print(f"fields-{seed}: {rows[-1]['seconds']:.0f} s", file=sys.stderr)
     head = ["scenario", "fields", "UAVs", "wings", "wind m/s from deg", "predicted min", "simulated min", "difference",
-            "calm plan in the wind min", "knowing / calm", "min coverage", "reserve kept"]
+            "calm plan in the wind min", "its min coverage", "knowing / calm", "min coverage", "reserve kept"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         lines.append(f"| {r['scenario']} | {r['regions']} | {r['uavs']} | {r['wings']} | {r['wind']} | "
                      f"{r['predicted_s'] / 60:.1f} | {r['simulated_s'] / 60:.1f} | "
                      f"{r['simulated_s'] / r['predicted_s'] - 1:+.2%} | {r['calm_s'] / 60:.1f} | "
+                     f"{r['calm_coverage']:.2%} | "
                      f"{r['simulated_s'] / r['calm_s']:.3f} | {r['coverage']:.2%} | "
                      f"{'yes' if r['reserve'] else 'NO'} |")
-    good = [abs(r["simulated_s"] / r["predicted_s"] - 1) <= 0.02 and r["simulated_s"] <= r["calm_s"] * (1 + 1e-9)
-            and r["coverage"] >= 0.99 and r["reserve"] for r in rows]
+    # never slower than a calm plan that covers its fields in the wind (one that does not is no alternative)
+    good = [abs(r["simulated_s"] / r["predicted_s"] - 1) <= 0.02 and r["coverage"] >= 0.99 and r["reserve"]
+            and (r["simulated_s"] <= r["calm_s"] * (1 + 1e-9) or r["calm_coverage"] < 0.99) for r in rows]
     if rows:
         ratio = np.array([r["simulated_s"] / r["calm_s"] for r in rows])
         limit = "none" if args.time_limit is None else f"{args.time_limit:g} s"
         lines += ["", f"{len(rows)} scenarios, planner {args.planner}, time limit {limit}: knowing / "
                       f"calm mean {ratio.mean():.3f} (max {ratio.max():.3f}); {sum(good)} of {len(rows)} within 2 %, "
-                      "never slower than the calm plan, >= 99 % covered and every reserve kept"]
+                      "never slower than a calm plan that covers its fields in the wind, >= 99 % covered and every "
+                      "reserve kept"]
     print("\n".join(lines))
     return 0 if all(good) else 1
 

@@ -6,10 +6,8 @@ Stage 3 of ``polygon -> cells -> sweeps -> route -> items`` for a UAV whose ``ai
 - every sweep line is flown level and at speed: it starts a *run-in* after the turn that leads onto it ends
   and a *run-out* before the next turn starts (:meth:`sim.wing.Wing.run_in`), both outside the camera's
   part of the line;
-- between lines it turns on Dubins paths of the radius its bank gives at the scan speed (a U-turn where the
-  lines are at least two radii apart, else a bulb turn); where the spacing is under two radii the lines
-  may be flown out of order, every ``k``-th line first (:func:`line_orders`), whichever order flies
-  fastest;
+- between lines it turns on Dubins paths of the radius its bank gives at the scan speed (a U-turn where the lines
+  are at least two radii apart, else a bulb turn, or every ``k``-th line first: :func:`line_orders`);
 - transits are Dubins paths at ``Vmax_i`` from the pose the aircraft is in to the next region's first run-in,
   written as waypoints every :data:`ARC_STEP_DEG` degrees along their arcs;
 - a fixed wing takes off along its runway heading (NAV_TAKEOFF, its climb pitch) and lands straight in on
@@ -66,23 +64,21 @@ class Pose:
 
 
 def wind_of(scenario: Scenario, uav: UAV) -> tuple[float, float]:
-    """The steady wind ``uav`` flies in, (east, north) m/s: the scenario's at its altitude, as the simulator flies
-    it (``airframe_for(scenario, uav).wind``; calm: ``(0, 0)``)."""
+    """The steady wind ``uav`` flies in, (east, north) m/s, as the simulator flies it (calm: ``(0, 0)``)."""
     return tuple(float(v) for v in airframe_for(scenario, uav).wind)
 
 
 def landing_heading(scenario: Scenario, uav: UAV) -> float:
-    """The heading ``uav`` lands along (and takes off along), radians counter-clockwise from east: its
-    ``landing_heading`` (degrees clockwise from north), else into the surface wind (the scenario's lowest
-    layer: towards where it blows from) if there is one, else from the base towards the middle of the fields."""
+    """The heading ``uav`` lands (and takes off) along, radians counter-clockwise from east: its ``landing_heading``
+    (degrees clockwise from north), else into the surface wind (the lowest layer), else towards the fields' middle."""
     if uav.landing_heading is not None:
         return math.radians(90.0 - uav.landing_heading)
     east, north = scenario.wind.at(0.0) if getattr(scenario, "wind", None) is not None else (0.0, 0.0)
     if east or north:
         return float(math.atan2(-north, -east))
     base = np.asarray(scenario.base, float)
-    centres = np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]
-    towards = centres.mean(axis=0) - base
+    towards = (np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]).mean(axis=0) \
+        - base
     return float(math.atan2(towards[1], towards[0])) if np.hypot(*towards) > 1.0 else 0.0
 
 
@@ -208,18 +204,23 @@ def _line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> 
     return entry, leave
 
 
+#: a downwind line's extra run-in, in half-circle times of its tailwind (ArduPlane SITL's wing overshoots the turn
+#: onto a downwind line by about 45 m in 7 m/s and is level on it 80 m on: 1.75 covers its field, 0.5 left 95-97 %)
+DOWNWIND_RUN = 1.75
+
+
 def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
     """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s:
     :meth:`sim.wing.Wing.run_in`, :meth:`~sim.wing.Wing.lead_in` for the first line, and the run-out as the run-in
     (None). In a ``wind`` (east, north m/s) a turn drifts downwind: a line flown with a tailwind ``w_par`` gets
-    ``w_par * T / 2`` more run-in (``T`` the time of a half circle, ``pi r / V``) and the line before it, into the
-    wind, as much more run-out (``[k]`` runs), so that the guidance has settled before the camera's part."""
+    ``w_par * T * DOWNWIND_RUN`` more run-in (``T`` the time of a half circle, ``pi r / V``) and the line before it,
+    into the wind, as much more run-out (``[k]`` runs), so that the guidance has settled before the camera's part."""
     run, lead = wing.run_in(speed), wing.lead_in(speed)
     if not any(wind):
         return run, lead, None
     d = lines[:, 1] - lines[:, 0]
     tail = (d[:, 0] * wind[0] + d[:, 1] * wind[1]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
-    half = math.pi * wing.radius(speed) / wing.speed(speed) / 2
+    half = math.pi * wing.radius(speed) / wing.speed(speed) * DOWNWIND_RUN
     extra = np.maximum(tail, 0.0) * half
     return run + extra, lead + (float(extra[0]) if len(lines) else 0.0), run + np.maximum(-tail, 0.0) * half
 

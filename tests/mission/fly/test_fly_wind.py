@@ -161,9 +161,11 @@ def test_copters_in_an_8_m_s_sitl_wind_finish_within_5_percent_of_the_plan_made_
 #: the fixed wing's flights: the scenario's wind across its lines, and the same wind turned to blow along them
 ALONG_THE_LINES = pytest.param(
     90.0, id="along-its-lines", marks=pytest.mark.xfail(strict=False, reason=(
-        "measured (wind 6-7 m/s from 90 or 270, before and after 50c5448's longer downwind run-ins): the SITL wing's "
-        "turn onto each downwind line overshoots it by about 45 m, so it is on the line (within 4 m) and level only "
-        "some 80 m inside the field; the field ends 95.0-97.0 % covered, the last sweep point 2.6-5.2 % early")))
+        "measured (wind 7 m/s from 90): with the downwind lines' run-ins of 1.75 half-circle times of their tailwind "
+        "(mission.stages.wing_missions.DOWNWIND_RUN) the field is 100 % covered (95-97 % with half a half-circle "
+        "time: the SITL wing overshoots its turn onto a downwind line by about 45 m), but the SITL wing reaches its "
+        "last sweep point 6.4 % before the prediction (389 s against 416 s): its turns along the wind are shorter "
+        "than the model's")))
 
 
 @pytest.mark.parametrize("source", [pytest.param(None, id="across-its-lines"), ALONG_THE_LINES])

@@ -17,6 +17,7 @@ from mission.model.wind import Wind
 from mission.pipeline import plan_mission
 from mission.stages.sweeps import best_sweeps
 from mission.stages.wing_missions import (
+    DOWNWIND_RUN,
     WingCoverageTime,
     cell_order,
     landing_heading,
@@ -272,12 +273,12 @@ def test_the_sweep_direction_of_a_wing_turns_across_a_strong_wind():
 
 def test_a_line_flown_downwind_gets_a_longer_run_in_and_the_line_before_it_as_much_run_out():
     """The turn onto a downwind line drifts along it: in an 8 m/s wind along the lines, the downwind lines' run-ins
-    and the upwind lines' run-outs grow by 8 m/s * pi r / V / 2 (the U-turn between them stays square); the others
-    keep the calm run, which is also what calm air gives every line."""
+    and the upwind lines' run-outs grow by 8 m/s * pi r / V * DOWNWIND_RUN (the U-turn between them stays square);
+    the others keep the calm run, which is also what calm air gives every line."""
     wing, speed = Wing(min_speed=13.0, max_speed=24.0, max_bank=35.0), 20.0
     lines = np.array([[[0.0, 0.0], [800.0, 0.0]], [[800.0, 150.0], [0.0, 150.0]], [[0.0, 300.0], [800.0, 300.0]]])
     run_in, lead, run_out = line_runs(wing, speed, lines, (8.0, 0.0))
-    extra = 8.0 * math.pi * wing.radius(speed) / wing.speed(speed) / 2
+    extra = 8.0 * math.pi * wing.radius(speed) / wing.speed(speed) * DOWNWIND_RUN
     calm = wing.run_in(speed)
     assert run_in == pytest.approx([calm + extra, calm, calm + extra])
     assert run_out == pytest.approx([calm, calm + extra, calm])
