@@ -47,7 +47,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bench.experiment import BENCH_EXTRA, Experiment
-from mission.cli.options import check_planner, key_value
 from mission.errors import MissionError, OptionError
 from mission.model.limits import random_seed
 from planner.errors import ParamError
@@ -137,16 +136,24 @@ class PeerParams:
 
 
 def parse_peer_params(items, *, idle: dict[str, str] | None = None) -> PeerParams:
-    """The ``--param`` items ``[(PEER.KEY, VALUE), ...]`` (from :func:`mission.cli.options.key_value`) checked
-    before any work.
+    """The ``--param`` items (``"PEER.KEY=VALUE"`` texts, or ``(PEER.KEY, VALUE)`` pairs) checked before any work.
 
-    Planner parameters are checked by :func:`mission.cli.options.check_planner`, as ``plan --param`` is;
+    Planner parameters are checked by :func:`planner.registry.check_input`, as ``plan --param``'s are;
     OR-Tools' by :class:`OrtoolsParams`. ``idle`` gives, per peer this run never runs, why (its parameters would
     do nothing, so they are refused). Raises :class:`OptionError` naming the option.
     """
+    from planner.registry import check_input
+
     planners: dict[str, dict[str, str]] = {}
     ortools: dict[str, str] = {}
-    for key, value in items:
+    for item in items:
+        if isinstance(item, str):
+            key, equals, value = item.partition("=")
+            if not equals or not key.strip():
+                raise OptionError("--param", f"expected PEER.KEY=VALUE, got {item!r}")
+            key, value = key.strip(), value.strip()
+        else:
+            key, value = item
         peer, sep, name = key.partition(".")
         if not sep or not name or peer not in PEERS:
             raise OptionError(f"--param {key}", f"expected PEER.KEY=VALUE with PEER one of {', '.join(PEERS)}")
@@ -158,9 +165,9 @@ def parse_peer_params(items, *, idle: dict[str, str] | None = None) -> PeerParam
             planners.setdefault(peer, {})[name] = value
     for peer, params in planners.items():
         try:
-            check_planner(peer, params)
-        except OptionError as exc:
-            raise OptionError(exc.option.replace("--param ", f"--param {peer}.", 1), exc.message) from None
+            check_input(peer, params=params)
+        except ParamError as exc:
+            raise OptionError(f"--param {peer}.{exc.name}", exc.message) from None
         except ValueError as exc:  # a planner that is not registered here (milp without its solver)
             raise OptionError(f"--param {peer}.{next(iter(params))}", str(exc)) from None
     if ortools and not ortools_available():
@@ -259,7 +266,7 @@ def add_arguments(parser) -> None:
                         help="also print each instance's reference, bound and makespans")
     parser.add_argument("--update-references", action="store_true",
                         help="write better plans found by this run back to --references")
-    parser.add_argument("--param", type=key_value, action="append", default=[], metavar="PEER.KEY=VALUE",
+    parser.add_argument("--param", action="append", default=[], metavar="PEER.KEY=VALUE",
                         help="a peer's parameter for the whole run, repeatable; PEER: best, appa, exact, milp (their "
                              "planner parameters, as plan --param) or ortools (first_solution: a "
                              "FirstSolutionStrategy name, default PATH_CHEAPEST_ARC; metaheuristic: a "
