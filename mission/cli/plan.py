@@ -134,6 +134,8 @@ def run_plan(args) -> int:
     if result.plan_file.wind is not None:
         print()
         print(wind_table(result.plan_file))
+        for line in camera_in_wind(result):
+            print(line)
     note = deprecation_note(scenario.wind)
     if note:
         print(note)
@@ -155,3 +157,21 @@ def run_plan(args) -> int:
         if args.spawn:
             open_viewer(out / RECORDING_NAME)
     return coverage_status(simulated, args.strict)
+
+
+def camera_in_wind(result) -> list[str]:
+    """Per fixed wing and region, where its downwind lines were slowed so as not to outrun its camera."""
+    from mission.stages.wind_lines import camera_reason, describe_lowered, wing_line_speeds
+    from sim.run import airframe_for
+
+    out = []
+    for m in result.missions:
+        if not m.uav.fixed_wing:
+            continue
+        wind = airframe_for(result.scenario, m.uav).wind
+        for p in m.passes:
+            slowed = wing_line_speeds(m.uav, p.lines, p.scan_speed, wind)
+            line = describe_lowered(m.uav.id, p.region, slowed, camera_reason(m.uav)) if slowed else None
+            if line:
+                out.append(line)
+    return out

@@ -161,3 +161,19 @@ def describe_lowered(uav: str, region: str, result: LineSpeeds, reason: str) -> 
     if over:
         parts.append(f"{over} still faster over the ground than {result.cap:.1f} m/s at the lowest speed")
     return (", " if count else " ").join(parts)
+
+
+def wing_line_speeds(uav, lines: np.ndarray, speed: float, wind: Sequence[float]) -> LineSpeeds | None:
+    """A fixed wing's or VTOL's commanded airspeed per line of ``lines`` (flying order) at scan speed ``speed``
+    in ``wind`` so that no line's ground speed outruns its camera (:func:`camera_ground_cap`), never below its
+    ``min_speed``; None where nothing is lowered (calm air, no camera cap, or every line within it)."""
+    cap = camera_ground_cap(uav)
+    if cap is None or not any(wind) or not len(lines):
+        return None
+    result = line_speeds(lines, speed, wind, cap_ground=cap, airspeed=True, min_airspeed=uav.wing.min_speed)
+    return result if result.lowered.any() else None
+
+
+def camera_reason(uav) -> str:
+    """The parenthesis of :func:`describe_lowered` for ``uav``'s camera."""
+    return f"the camera's {uav.camera.trigger_interval:g} s interval at {uav.trigger_spacing:g} m"

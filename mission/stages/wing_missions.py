@@ -1,24 +1,17 @@
 """Missions a turn-limited aircraft can fly: the fixed wing's and the VTOL's take-off, passes, transits, landing.
 
 Stage 3 of ``polygon -> cells -> sweeps -> route -> items`` for a UAV whose ``airframe`` is ``fixed_wing`` or
-``vtol``, local metres and altitudes above home. Such an aircraft neither stops nor turns on the spot:
+``vtol``, local metres and altitudes above home. Such an aircraft neither stops nor turns on the spot: every sweep
+line is flown level and at speed, from a *run-in* after its turn to a *run-out* before the next
+(:meth:`sim.wing.Wing.run_in`); between lines it turns on Dubins paths of its bank's radius (a U-turn, a bulb
+turn, or every ``k``-th line first: :func:`line_orders`); transits are Dubins paths at ``Vmax_i``, written as
+waypoints every :data:`ARC_STEP_DEG` degrees of their arcs. A fixed wing takes off along its runway heading
+(NAV_TAKEOFF) and lands straight in on ``landing_heading`` (by default into the wind): DO_LAND_START, a waypoint
+where the glide starts, another ``approach_distance`` out and NAV_LAND at the base; a VTOL takes off and lands
+vertically (NAV_VTOL_TAKEOFF, NAV_VTOL_LAND after a straight braking leg).
 
-- every sweep line is flown level and at speed: it starts a *run-in* after the turn that leads onto it ends
-  and a *run-out* before the next turn starts (:meth:`sim.wing.Wing.run_in`), both outside the camera's
-  part of the line;
-- between lines it turns on Dubins paths of the radius its bank gives at the scan speed (a U-turn where the lines
-  are at least two radii apart, else a bulb turn, or every ``k``-th line first: :func:`line_orders`);
-- transits are Dubins paths at ``Vmax_i`` from the pose the aircraft is in to the next region's first run-in,
-  written as waypoints every :data:`ARC_STEP_DEG` degrees along their arcs;
-- a fixed wing takes off along its runway heading (NAV_TAKEOFF, its climb pitch) and lands straight in on
-  ``landing_heading`` (by default into the wind, if there is one): DO_LAND_START, a waypoint where the glide
-  starts, another ``approach_distance`` before the touch-down and NAV_LAND at the base. A VTOL takes off
-  vertically (NAV_VTOL_TAKEOFF), flies as a fixed wing and lands vertically at the base (NAV_VTOL_LAND) after a
-  straight braking leg.
-
-The camera runs on the lines only (DO_SET_CAM_TRIGG_DIST on at each line's start, 0 at its end) and the speed
-changes are airspeeds (DO_CHANGE_SPEED speed type 0). In a wind (the UAV's, :func:`wind_of`) the take-off, the
-landing and the passes are flown in it, and the lines are timed at their ground speeds (:class:`WingCoverageTime`).
+The camera runs on the lines only; speed changes are airspeeds. In a wind (:func:`wind_of`) everything is flown in
+it and the lines are timed at their ground speeds (:class:`WingCoverageTime`).
 """
 
 from __future__ import annotations
@@ -33,6 +26,7 @@ from scipy import special
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.terrain import follow_pass, lift_transits, target_height
+from mission.stages.wind_lines import wing_line_speeds
 from sim.dubins import pair_lengths, shortest_path
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
@@ -283,18 +277,22 @@ def wing_patterns(cells: Sequence[np.ndarray], radius: float, run: float) -> tup
 def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None, wind=(0.0, 0.0)
                     ) -> tuple[list[MissionItem], Pose, Pose]:
     """The items of one region's pass flying ``lines`` ``[k, 2, 2]`` (flying order), from its first run-in
-    point (the transit's end, not among the items) to its last run-out point, and the poses there; over a
-    ``terrain`` that it follows, at its altitude above the ground (:func:`mission.stages.terrain.follow_pass`, no
-    leg steeper than it climbs or sinks at the scan speed), the poses at those heights."""
+    point (the transit's end, not among the items) to its last run-out point, and the poses there; a downwind
+    line slowed where it would outrun the camera (:func:`mission.stages.wind_lines.wing_line_speeds`); over a
+    ``terrain`` it follows, at its altitude above the ground (:func:`mission.stages.terrain.follow_pass`)."""
     wing: Wing = uav.wing
     speed = float(region.scan_speed[uav.id])
     z, rid, radius = uav.altitude, region.id, wing.radius(speed)
     entry, leave = _line_poses(lines, *line_runs(wing, speed, lines, wind))
     items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
+    slowed = wing_line_speeds(uav, lines, speed, wind)
     for k, (start, end) in enumerate(lines):
         if k:
             items += dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]), Pose(*entry[k, :2], z, entry[k, 2]),
                                       radius, kind="wing_turn", region=rid)
+        line_speed = speed if slowed is None else float(slowed.speeds[k])
+        if line_speed != speed:  # from its run-in on, back to the scan speed after its run-out
+            items.append(speed_item(line_speed, entry[k, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn", region=rid))
         if uav.trigger_spacing:
             items.append(trigger_item(uav.trigger_spacing, start, z, rid))
@@ -302,6 +300,8 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None, w
         if uav.trigger_spacing:
             items.append(trigger_item(0.0, end, z, rid))
         items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=rid))
+        if line_speed != speed and k + 1 < len(lines):
+            items.append(speed_item(speed, leave[k, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
     items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
     first, last = z, z
     if terrain is not None and terrain.follow:

@@ -13,6 +13,7 @@ from mission.stages.missions import build_missions
 from mission.stages.wind_lines import camera_ground_cap, describe_lowered, line_speeds, sweep_wind
 from planner import Plan
 from sim.flight import ground_speed_cap
+from sim.items import Command
 from sim.run import simulate_missions
 
 #: east, west, east, north, south (flying order), 200 m each
@@ -129,3 +130,48 @@ def test_a_multirotor_with_a_camera_never_outruns_it_downwind():
     assert track.speed[settled].max() <= cap + 1e-6
     vx = np.gradient(track.x, track.t)
     assert np.median(np.abs(vx[settled & (vx < 0)])) < np.median(vx[settled & (vx > 0)]) - 1.0
+
+
+def test_a_wings_downwind_lines_are_slowed_where_they_would_outrun_its_camera_and_flown_so():
+    """A fixed wing with a camera that takes a photo at most every 2 s, 40 m apart (20 m/s over the ground), sweeps
+    at 18 m/s airspeed in an 8 m/s wind along its lines: its downwind lines are commanded slower (DO_CHANGE_SPEED
+    before their run-in, back after their run-out), its upwind lines are not, and the simulated ground speed along
+    every downwind line stays within the camera's 20 m/s (to 0.5 m/s of the autopilot's speed settling); plan says so
+    in one line."""
+    import dataclasses
+
+    from mission.model.camera import Camera
+    from mission.model.wind import Wind
+    from mission.pipeline import plan_mission
+
+    document = {"uavs": [{"id": "W", "airframe": "fixed_wing", "max_speed": 22, "min_speed": 11, "max_bank": 35,
+                          "altitude": 100, "scan_width": 80, "trigger_spacing": 40}],
+                "regions": [{"id": "F", "polygon": [[0, 0], [1200, 0], [1200, 400], [0, 400]], "scan_speed": {"W": 18},
+                             "sweep_angle": 0}]}
+    scenario = parse_scenario(document)
+    camera = Camera(13.2, 8.8, 8.8, 5472, 3648, 2.0, name="test-2s")
+    uav = dataclasses.replace(scenario.uavs[0], camera=camera)
+    scenario = dataclasses.replace(scenario, uavs=(uav,), wind=Wind.steady(8.0, 270.0))  # the air moves east
+    result = plan_mission(scenario)
+    items = result.missions[0].items
+    sweeps = [k for k, i in enumerate(items) if i.kind == "sweep"]
+    slowed = 0
+    for k in sweeps:
+        start = next(j for j in range(k - 1, -1, -1) if items[j].command == Command.NAV_WAYPOINT)
+        downwind = items[k].x > items[start].x
+        before = [i for i in items[:start] if i.command == Command.DO_CHANGE_SPEED][-1].params[1]
+        if downwind:
+            assert before < 18.0 - 1e-6
+            slowed += 1
+        else:
+            assert before == 18.0
+    assert slowed >= 2
+    flight = result.simulation.flights[0]
+    track = flight.track
+    on = (track.state == "scanning") & (np.gradient(track.x) > 0)
+    assert on.any() and float(np.percentile(track.speed[on], 95)) <= 20.0 + 0.5
+    from mission.cli.plan import camera_in_wind
+
+    said = camera_in_wind(result)  # what plan prints
+    assert len(said) == 1 and said[0].startswith(f"W over F: {slowed} downwind lines at ")
+    assert said[0].endswith("instead of 18.0 (the camera's 2 s interval at 40 m)")
