@@ -274,7 +274,7 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         ax.annotate("N", xy=(0.96, 0.97), xytext=(0.96, 0.87), xycoords="axes fraction", ha="center", va="top",
                     fontweight="bold", fontsize=12,
                     arrowprops={"arrowstyle": "-|>", "color": "black", "linewidth": 1.5})
-        draw_wind_arrow(ax, getattr(scenario, "wind", None), scenario.uavs)
+        draw_wind_arrow(ax, getattr(scenario, "wind", None), scenario.uavs, [r.polygon for r in scenario.regions])
         ax.set_xlabel("east (m)")
         ax.set_ylabel("north (m)")
         makespan = f"makespan {_minutes(float(plan.makespan_s))} (model)"

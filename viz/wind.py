@@ -57,9 +57,36 @@ def arrow_direction(layer: WindLayer) -> tuple[float, float]:
     return (east / speed, north / speed) if speed > 0 else (0.0, 0.0)
 
 
-def draw_wind_arrow(ax, wind: Wind | None, uavs: Sequence = ()) -> list:
-    """Draw the wind in the upper left corner of ``ax`` (a map, east right and north up): per layer the fleet
-    flies in an arrow the way the air moves and its label; returns the artists (none without a wind)."""
+#: where the wind's box may go on the map, in order of preference (the north arrow is upper right, the scale bar
+#: lower left), and the share of the map's width and height a box of one row about takes
+WIND_PLACES = {"upper left": (0.0, 1.0), "lower right": (1.0, 0.0), "upper center": (0.5, 1.0),
+               "lower center": (0.5, 0.0), "center left": (0.0, 0.5), "center right": (1.0, 0.5)}
+_BOX_W, _BOX_H, _ROW_H = 0.36, 0.06, 0.07
+
+
+def wind_place(ax, rows: int, avoid: Sequence = ()) -> str:
+    """The place of :data:`WIND_PLACES` where a wind box of ``rows`` layers covers the least of the polygons
+    ``avoid`` (local m; the fields) on ``ax``'s current limits, the first in order among equals."""
+    import shapely
+
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    w, h = _BOX_W * (x1 - x0), (_BOX_H + _ROW_H * rows) * (y1 - y0)
+    shapes = shapely.union_all(list(avoid)) if len(avoid) else None
+
+    def covered(anchor) -> float:
+        ax_, ay_ = x0 + anchor[0] * (x1 - x0), y0 + anchor[1] * (y1 - y0)
+        left, bottom = min(max(ax_ - anchor[0] * w, x0), x1 - w), min(max(ay_ - anchor[1] * h, y0), y1 - h)
+        return 0.0 if shapes is None else float(shapes.intersection(shapely.box(left, bottom, left + w,
+                                                                                 bottom + h)).area)
+
+    areas = {place: covered(anchor) for place, anchor in WIND_PLACES.items()}
+    return min(WIND_PLACES, key=lambda place: (round(areas[place], 3), list(WIND_PLACES).index(place)))
+
+
+def draw_wind_arrow(ax, wind: Wind | None, uavs: Sequence = (), avoid: Sequence = ()) -> list:
+    """Draw the wind on ``ax`` (a map, east right and north up) where it covers the least of ``avoid`` (the
+    fields' polygons; :func:`wind_place`): per layer the fleet flies in an arrow the way the air moves and its
+    label; returns the artists (none without a wind)."""
     if wind is None:
         return []
     from matplotlib.offsetbox import AnchoredOffsetbox, DrawingArea, HPacker, TextArea, VPacker
@@ -79,7 +106,8 @@ def draw_wind_arrow(ax, wind: Wind | None, uavs: Sequence = ()) -> list:
         rows.append(HPacker(children=[area, TextArea(layer_label(layer, wind), textprops={"color": WIND_COLOR,
                                                                                            "gid": "wind-label"})],
                             align="center", pad=0, sep=4))
-    box = AnchoredOffsetbox(loc="upper left", child=VPacker(children=[TextArea("wind"), *rows], align="left",
+    box = AnchoredOffsetbox(loc=wind_place(ax, len(rows), avoid), child=VPacker(children=[TextArea("wind"), *rows],
+                                                                               align="left",
                                                              pad=0, sep=2),
                             pad=0.4, borderpad=0.6, frameon=True)
     box.set_gid("wind")

@@ -126,3 +126,20 @@ def test_calm_air_given_as_a_wind_draws_no_arrow_in_the_recording(tmp_path):
     path = write_recording(tmp_path / "still.rrd", dataclasses.replace(scenario, wind=Wind.steady(0, 0)), plan,
                            missions, sim)
     assert WIND_ENTITY not in entities(path)
+
+
+def test_the_wind_box_goes_where_it_covers_no_field():
+    """On a map whose upper left holds a field, the wind's box goes to the next place in order (lower right);
+    with the lower right taken too, the first free one (center left: the centre ones clip the fields); on an empty
+    map it stays upper left."""
+    from matplotlib.figure import Figure
+    from shapely.geometry import box
+
+    from viz.wind import wind_place
+
+    ax = Figure().add_subplot()
+    ax.set_xlim(0, 1000)
+    ax.set_ylim(0, 1000)
+    assert wind_place(ax, 1) == "upper left"
+    assert wind_place(ax, 1, [box(0, 700, 400, 1000)]) == "lower right"
+    assert wind_place(ax, 2, [box(0, 700, 400, 1000), box(600, 0, 1000, 300)]) == "center left"
