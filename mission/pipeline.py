@@ -37,6 +37,8 @@ FIRST_ROUND_SHARE = 0.5
 REPLAN_SHARE = 0.1
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
+#: and at least this long, s, even when building its costs took the share
+MIN_CALM_S = 0.05
 
 
 @dataclass(frozen=True)
@@ -138,15 +140,17 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 
         model = FlightCosts(scenario, sweep_angle=sweep_angle)
         _within_reach(scenario, model.problem(objective))
-        calm = None
+        calm, started = None, time.perf_counter()
         if scenario.wind is not None and not scenario.wind.calm:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
             # plan that knows the wind never flies slower than it does in this wind
-            share = None if time_limit is None else CALM_SHARE * time_limit
             calm_model = FlightCosts(dataclasses.replace(scenario, wind=None), sweep_angle=sweep_angle)
+            share = None if time_limit is None else \
+                max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
                                                params=params, rounds=rounds)
-            time_limit = None if time_limit is None else time_limit - share
+            # the plan that knows the wind gets what is left of the limit (the calm costs' build included)
+            time_limit = None if time_limit is None else max(time_limit - (time.perf_counter() - started), 0.0)
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=time_limit,
                                                        params=params, rounds=rounds, candidate=calm)
         chosen = model.chosen_patterns(plan.routes, objective)
@@ -210,8 +214,8 @@ def check_terrain(scenario: Scenario, missions) -> list:
             continue
         for leg in lowest_legs(m.items, m.home, terrain):
             scan = leg.kind in SCAN_KINDS
-            if scan and terrain.follow:
-                least, what = m.uav.altitude - terrain.tolerance, f"its altitude {m.uav.altitude:g} m"
+            if scan and terrain.follow:  # the band is [altitude, altitude + tolerance]: half a metre for the ground
+                least, what = m.uav.altitude - 0.5, f"its altitude {m.uav.altitude:g} m"  # between two samples
             elif leg.kind == "landing":
                 least, what = LANDING_CLEARANCE_M, f"the landing approach's {LANDING_CLEARANCE_M:g} m"
             else:
@@ -316,8 +320,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         exact = float(refine(model, candidate.routes, objective, own).max())
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)
+        predicted.append(candidate.makespan)  # a round of its own in plan.json's cost_rounds (its calm prediction)
+        flown.append(exact)
         if exact < best[2] - 1e-9:
-            best = (candidate, own, exact, best[3], False)
+            best = (candidate, own, exact, len(flown) - 1, False)
     plan, own, exact, chosen, converged = best
     problem = _problem(model, objective, {**overrides, **own})
     finish = finish_times(problem, plan.routes)

@@ -31,8 +31,8 @@ _FIELD_SAMPLES = 20_000
 
 def parse_terrain(reader: Reader, value, origin: Origin | None, base: tuple[float, float],
                   regions: Sequence[Region], folder: Path, uavs: Sequence = ()) -> Terrain:
-    """The :class:`Terrain` of a ``terrain:`` value; the DEM file is read relative to ``folder``. Terrain
-    following is for multirotors: a fixed wing or VTOL in a fleet that follows the ground is refused."""
+    """The :class:`Terrain` of a ``terrain:`` value; the DEM file is read relative to ``folder``. A fixed wing or
+    VTOL that would follow the ground below the clearance (it cannot climb in place to its transits) is refused."""
     from mission.inputs.dem import DemError, read_dem
 
     item = reader.mapping(value, "terrain", TERRAIN_KEYS, required=("dem",))

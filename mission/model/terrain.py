@@ -76,6 +76,15 @@ class Grid:
 
         return bool(pyproj.CRS.from_user_input(self.crs).is_geographic)
 
+    @cached_property
+    def wgs84(self) -> bool:
+        """True when the grid's coordinates are WGS-84 lon/lat, the local frame's own: no transform needed (any
+        other CRS, a geographic one on another datum included, is transformed)."""
+        import pyproj
+
+        crs = pyproj.CRS.from_user_input(self.crs)
+        return bool(crs.is_geographic and crs.equals(pyproj.CRS.from_epsg(4326), ignore_axis_order=True))
+
     def sample(self, gx, gy) -> np.ndarray:
         """Bilinear heights m at CRS coordinates ``gx, gy`` (arrays broadcast); NaN outside the grid or where a
         void sample is one of the four around the point."""
@@ -135,13 +144,13 @@ class Terrain:
         none."""
         x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         lat, lon, _ = self.origin.to_geodetic(x, y)
-        gx, gy = (lon, lat) if self.grid.geographic else self._from_lonlat(lon, lat)
+        gx, gy = (lon, lat) if self.grid.wgs84 else self._from_lonlat(lon, lat)
         return self.grid.sample(gx, gy)
 
     def height_at(self, lat, lon) -> np.ndarray:
         """Ground heights AMSL, m, at geodetic ``lat, lon`` degrees (arrays broadcast); NaN where none."""
         lat, lon = np.broadcast_arrays(np.asarray(lat, float), np.asarray(lon, float))
-        gx, gy = (lon, lat) if self.grid.geographic else self._from_lonlat(lon, lat)
+        gx, gy = (lon, lat) if self.grid.wgs84 else self._from_lonlat(lon, lat)
         return self.grid.sample(gx, gy)
 
     def above_ground(self, x, y, z) -> np.ndarray:

@@ -33,8 +33,9 @@ class LowLeg:
 
 def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain) -> list[LowLeg]:
     """Per moving leg of ``items`` its lowest height above the ground, sampled at half the model's spacing along
-    the straight leg; take-off, landing and vertical legs (a transit's climb from a pass lower than the clearance,
-    or its descent into one) are left out: they end on the ground or at a pass by design."""
+    the straight leg; NAV_RETURN_TO_LAUNCH's flight home at the height it starts at (its descent at home left
+    out); take-off, landing and vertical legs (a transit's climb from a pass lower than the clearance, or its
+    descent into one) are left out: they end on the ground or at a pass by design."""
     out = []
     here, landing = None, False
     for k, item in enumerate(items):
@@ -45,7 +46,9 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
         if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
             here, landing = (home[0], home[1], item.z), False
             continue
-        if item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
+        if item.command == Command.NAV_RETURN_TO_LAUNCH and here is not None:  # home at the height it is at
+            item = MissionItem(Command.NAV_WAYPOINT, home[0], home[1], here[2], kind="return")
+        elif item.command in (Command.NAV_RETURN_TO_LAUNCH, Command.NAV_LAND, Command.NAV_VTOL_LAND) or here is None:
             here = None
             continue
         if math.hypot(item.x - here[0], item.y - here[1]) < 1e-6:
@@ -64,7 +67,7 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
         at = (here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1]))
         out.append(LowLeg(index=k, kind="landing" if landing else item.kind, height_m=float(agl[m]),
                           at=(float(at[0]), float(at[1]))))
-        here = (item.x, item.y, item.z)
+        here = None if items[k].command == Command.NAV_RETURN_TO_LAUNCH else (item.x, item.y, item.z)
     return out
 
 

@@ -427,3 +427,24 @@ def test_read_dem_accepts_bytes_written_in_memory_too(tmp_path):
     grid = read_dem(path)
     assert (grid.x0, grid.y0, grid.dx, grid.dy) == (600_000.0, 5_000_000.0, 10.0, -10.0)
     assert (grid.heights == 42).all() and grid.heights.shape == (2, 3)
+
+
+def test_a_geographic_dem_on_another_datum_is_transformed_to_wgs84():
+    """A DEM in NAD27 lon/lat (EPSG:4267) is not read as if it were WGS-84: the height at a local point is the
+    grid's bilinear value at that point's NAD27 coordinates (pyproj), which differ by tens of metres on the ground
+    from its WGS-84 ones, so on a sloping grid the height differs from the untransformed one."""
+    import pyproj
+
+    from mission.model.geodesy import Origin
+    from mission.model.terrain import Grid, Terrain
+
+    lon0, lat0 = -100.01, 40.01
+    step = 0.0005
+    cols, rows = np.meshgrid(np.arange(41), np.arange(41))
+    heights = 500.0 + 2.0 * cols  # 2 m per column: about 1 m per 21 m eastwards
+    grid = Grid(heights.astype(float), "EPSG:4267", lon0, lat0, step, -step)
+    terrain = Terrain(grid=grid, origin=Origin(40.0, -100.0, 500.0))
+    lon, lat = pyproj.Transformer.from_crs("EPSG:4326", "EPSG:4267", always_xy=True).transform(-100.0, 40.0)
+    assert float(terrain.height(0.0, 0.0)) == pytest.approx(float(grid.sample(lon, lat)), abs=1e-6)
+    assert abs(float(terrain.height(0.0, 0.0)) - float(grid.sample(-100.0, 40.0))) > 0.5
+    assert terrain.spacing_m == pytest.approx(step * 111_320.0 * np.cos(np.radians(40.0)), rel=1e-3)

@@ -402,3 +402,43 @@ def test_simulate_rewrites_the_heights_above_the_ground_of_its_flight(tmp_path):
     assert [{k: v for k, v in h.items() if k not in strip} for h in after["heights"]] == \
         [{k: v for k, v in h.items() if k not in strip} for h in before["heights"]]
     assert [h["flown_t_s"] for h in after["heights"]] != [h["flown_t_s"] for h in before["heights"]]
+
+
+def test_without_follow_the_flight_home_over_a_ridge_is_checked_too():
+    """Without ``follow`` a multirotor's NAV_RETURN_TO_LAUNCH flies home at the height it is at: over the ridge
+    between its field and home that leg comes 16 m above the ground, under a 30 m clearance, and is reported as the
+    return leg (so the plan is refused); the final descent at home is not a leg."""
+    import dataclasses
+
+    terrain = dataclasses.replace(ridge_terrain(), follow=False)
+    items = [MissionItem(Command.NAV_TAKEOFF, 0, 0, 100, kind="takeoff"),
+             MissionItem(Command.NAV_WAYPOINT, 1000, 100, 100, kind="transit", region="F"),
+             MissionItem(Command.NAV_WAYPOINT, 1000, 200, 100, kind="sweep", region="F"),
+             MissionItem(Command.NAV_RETURN_TO_LAUNCH, 0, 0, 0, kind="return")]
+    legs = lowest_legs(items, (0.0, 0.0), terrain)
+    assert [leg.kind for leg in legs] == ["transit", "sweep", "return"]
+    assert legs[-1].height_m < 30.0 and 500 < legs[-1].at[0] < 700
+
+
+def test_the_simulators_swath_is_the_camera_at_its_height_above_the_ground():
+    """``sim.run.swath`` scales a UAV's swath by its height above the ground over its altitude at every sample of
+    a track: 30 m over ground 30 m above home at 60 m (half its altitude above the ground) sees half its swath;
+    without a terrain it is the swath."""
+    from mission.model.scenario import UAV
+    from sim.run import swath
+
+    terrain = ridge_terrain()
+    ground = float(terrain.height(600.0, 0.0)) - terrain.base_amsl  # the ridge's top above home
+    uav = UAV(id="Q", max_speed=10.0, altitude=60.0, scan_width=40.0)
+    track = Track(t=np.array([0.0, 1.0]), x=np.array([0.0, 600.0]), y=np.zeros(2),
+                  z=np.array([60.0, ground + 30.0]), speed=np.ones(2), state=np.array(["scanning"] * 2),
+                  region=np.array(["F", "F"]))
+
+    class Scenario:  # what swath reads of a scenario
+        pass
+
+    scenario = Scenario()
+    scenario.terrain = terrain
+    assert swath(scenario, uav, track) == pytest.approx([40.0, 20.0], abs=1e-6)
+    scenario.terrain = None
+    assert swath(scenario, uav, track) == 40.0
