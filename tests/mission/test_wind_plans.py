@@ -41,3 +41,16 @@ def test_batteries_keep_their_reserve_on_the_headwind_leg_home():
     assert not knowing.simulation.below_reserve
     assert all(s.reserve_s >= u.reserve - 1e-6 for f, u in zip(knowing.simulation.flights, scenario.uavs)
                for s in f.sorties if s.reserve_s is not None)
+
+
+def test_the_chosen_round_in_the_wind_is_the_plan_kept_and_the_calm_candidate_is_a_round():
+    """In a wind, plan.json's cost_rounds holds one more round than the plan-and-correct loop ran (the calm
+    plan timed in the wind), and its chosen round's flown makespan is the plan's makespan, whichever was kept."""
+    scenario = dataclasses.replace(load("orchards.yaml"), wind=Wind.steady(8.0, 250.0))
+    rounds = plan_mission(scenario, simulate=False)
+    calm = plan_mission(dataclasses.replace(scenario, wind=None), simulate=False)
+    document = rounds.document
+    record = document["cost_rounds"]
+    assert record["rounds"] == len(record["flown_s"]) == len(record["predicted_s"])
+    assert record["predicted_s"][-1] == pytest.approx(calm.plan.makespan, abs=1e-3)
+    assert record["flown_s"][record["chosen_round"] - 1] == pytest.approx(document["makespan_s"], rel=1e-6)
