@@ -204,11 +204,10 @@ DOWNWIND_RUN = 1.75
 
 
 def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
-    """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s:
-    :meth:`sim.wing.Wing.run_in`, :meth:`~sim.wing.Wing.lead_in` for the first line, and the run-out as the run-in
-    (None). In a ``wind`` (east, north m/s) a turn drifts downwind: a line flown with a tailwind ``w_par`` gets
-    ``w_par * T * DOWNWIND_RUN`` more run-in (``T`` the time of a half circle, ``pi r / V``) and the line before it,
-    into the wind, as much more run-out (``[k]`` runs), so that the guidance has settled before the camera's part."""
+    """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s: ``Wing.run_in``,
+    ``Wing.lead_in`` for the first line, the run-out as the run-in (None). In a ``wind`` (east, north m/s) a line
+    with a tailwind ``w_par`` gets ``w_par * pi r / V * DOWNWIND_RUN`` more run-in (its turn drifts along it) and
+    the line before it as much more run-out (``[k]`` runs; not the last line: no turn follows it)."""
     run, lead = wing.run_in(speed), wing.lead_in(speed)
     if not any(wind):
         return run, lead, None
@@ -216,7 +215,8 @@ def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
     tail = (d[:, 0] * wind[0] + d[:, 1] * wind[1]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
     half = math.pi * wing.radius(speed) / wing.speed(speed) * DOWNWIND_RUN
     extra = np.maximum(tail, 0.0) * half
-    return run + extra, lead + (float(extra[0]) if len(lines) else 0.0), run + np.maximum(-tail, 0.0) * half
+    return (run + extra, lead + (float(extra[0]) if len(lines) else 0.0),
+            np.where(np.arange(len(lines)) + 1 < len(lines), run + np.maximum(-tail, 0.0) * half, run))
 
 
 def turn_length(lines: np.ndarray, radius: float, run: float) -> float:

@@ -33,8 +33,8 @@ transits at ``max_speed`` are flown at that airspeed: where the wind matters mos
 
 Measured (the copters in three runs at 100x, the wing in two at 50x): the copters 150.0-150.5 s against 145.6 s
 predicted (+3.0-3.4 %) and 102.0 s against 100.2 s (+1.8-1.9 %), 99.56-99.69 % covered; the fixed wing with the
-wind across its lines 348.8-349.1 s against 359.9 s (-3.0-3.1 %), 100 % covered; along its lines, see
-:data:`ALONG_THE_LINES`.
+wind across its lines 348.8-349.1 s against 359.9 s (-3.0-3.1 %), 100 % covered; along its lines 389.5 s against
+407.2 s (-4.3 %), 100 % covered (:data:`ALONG_THE_LINES`).
 """
 
 from __future__ import annotations
@@ -158,14 +158,16 @@ def test_copters_in_an_8_m_s_sitl_wind_finish_within_5_percent_of_the_plan_made_
     _check(plan, folder, run, wind)
 
 
-#: the fixed wing's flights: the scenario's wind across its lines, and the same wind turned to blow along them
-ALONG_THE_LINES = pytest.param(
-    90.0, id="along-its-lines", marks=pytest.mark.xfail(strict=False, reason=(
-        "measured (wind 7 m/s from 90): with the downwind lines' run-ins of 1.75 half-circle times of their tailwind "
-        "(mission.stages.wing_missions.DOWNWIND_RUN) the field is 100 % covered (95-97 % with half a half-circle "
-        "time: the SITL wing overshoots its turn onto a downwind line by about 45 m), but the SITL wing reaches its "
-        "last sweep point 6.4 % before the prediction (389 s against 416 s): its turns along the wind are shorter "
-        "than the model's")))
+#: the fixed wing's flights: the scenario's wind across its lines, and the same wind turned to blow along them.
+#: Along them (wind 7 m/s from 90) the downwind lines' run-ins of 1.75 half-circle times of their tailwind
+#: (mission.stages.wing_missions.DOWNWIND_RUN) cover the field (95-97 % with half a half-circle time: the SITL wing
+#: overshoots its turn onto a downwind line by about 45 m). Item by item the model flies SITL's legs within 0.8 s
+#: (lines, turns and run-ins, upwind and downwind alike; 3 s short from the climb to the last sweep point): the
+#: -6.3 % (389.5 s against 415.6 s) was the last line's run-out, flown into the wind with the downwind lines' extra
+#: (119 m, 8 s) though no turn followed it, which the model's finish counts and fly's does not, and the take-off
+#: (SITL climbs to 80 m in 11 s, the model in 22 s: in every wing flight, calm too). Without that extra run-out:
+#: 389.5 s against 407.2 s.
+ALONG_THE_LINES = pytest.param(90.0, id="along-its-lines")
 
 
 @pytest.mark.parametrize("source", [pytest.param(None, id="across-its-lines"), ALONG_THE_LINES])
@@ -175,8 +177,7 @@ def test_a_fixed_wing_in_a_7_m_s_sitl_wind_finishes_within_5_percent_of_the_plan
     runway into the wind (the plan's landing heading, by default into the wind), flies its lines across the wind
     crabbed into it, lands into the wind through its landing sequence and disarms; it reaches its last sweep point
     within 5 % of the predicted time and its field is >= 99 % covered by the flown tracks (exit 0). The same with
-    the wind from 90, along its lines (slow upwind, fast downwind, the turns drifting): expected to fail on the
-    coverage (see :data:`ALONG_THE_LINES`)."""
+    the wind from 90, along its lines (slow upwind, fast downwind, the turns drifting; :data:`ALONG_THE_LINES`)."""
     from mission.inputs.scenario_file import load_scenario
     from mission.stages.wing_missions import landing_heading
 
