@@ -63,7 +63,7 @@ def run_one(name: str, scenario, planner: str, time_limit: float) -> dict:
 
     started = time.perf_counter()
     knowing = plan_mission(scenario, planner=planner, time_limit=time_limit)
-    calm = plan_mission(dataclasses.replace(scenario, wind=None), planner=planner, time_limit=time_limit,
+    calm = plan_mission(scenario.in_calm_air(), planner=planner, time_limit=time_limit,
                         simulate=False)
     calm_flown = simulate_missions(scenario, calm.missions)
     landed = scenario.sorties

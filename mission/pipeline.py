@@ -144,7 +144,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         if scenario.wind is not None and not scenario.wind.calm:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
             # plan that knows the wind never flies slower than it does in this wind
-            calm_model = FlightCosts(dataclasses.replace(scenario, wind=None), sweep_angle=sweep_angle)
+            calm_model = FlightCosts(scenario.in_calm_air(), sweep_angle=sweep_angle)
             share = None if time_limit is None else \
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
@@ -176,7 +176,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.wind is not None:  # what the wind costs or saves: the same missions flown in calm air
-        calm = simulate_missions(dataclasses.replace(scenario, wind=None), missions) if simulate else None
+        calm = simulate_missions(scenario.in_calm_air(), missions) if simulate else None
         plan_file = plan_file.with_wind(scenario, simulated, calm)
     if heights is not None:
         plan_file = dataclasses.replace(plan_file, terrain=terrain_block(scenario, heights, simulated,

@@ -3,7 +3,7 @@ given, and where they came from), per UAV the wind at its altitude and, once sim
 what the wind costs (or saves) against it, typed as the rest of :class:`mission.formats.plan_file.PlanFile`.
 
 The block is present only with a wind; the calm-air flight is the same missions flown with no wind
-(``dataclasses.replace(scenario, wind=None)``), so the difference is the wind's alone."""
+(:meth:`mission.model.scenario.Scenario.in_calm_air`), so the difference is the wind's alone."""
 
 from __future__ import annotations
 

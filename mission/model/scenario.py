@@ -150,6 +150,15 @@ class Scenario:
         dem = self.terrain.source if self.terrain is not None else None
         return tuple(p for p in (self.source, self.geojson, self.kml, dem) if p is not None)
 
+    def in_calm_air(self) -> Scenario:
+        """This scenario without its wind (its UAVs' own ``sim: {wind}`` dropped too): what a plan for calm air
+        is made, or a flight is compared, in."""
+        import dataclasses
+
+        uavs = tuple(dataclasses.replace(u, sim={k: v for k, v in u.sim.items() if k != "wind"})
+                     if "wind" in (u.sim or {}) else u for u in self.uavs)
+        return dataclasses.replace(self, wind=None, uavs=uavs)
+
     @property
     def sorties(self) -> bool:
         """True when some UAV has an ``endurance`` (its routes are flown in sorties, the objective ``landed``)."""
