@@ -183,11 +183,12 @@ def check_dem(path: Path, grid, scenario, origin) -> None:
     """Write ``grid`` to ``path`` and read it back: it must give a height at every region vertex and the base."""
     import numpy as np
 
-    from mission.inputs.dem import read_dem, write_geotiff
+    from mission.formats.output import write_checked
+    from mission.inputs.dem import geotiff_bytes, read_dem
     from mission.model.geodesy import Origin
     from mission.model.terrain import Terrain
 
-    write_geotiff(path, grid)
+    write_checked(path, geotiff_bytes(grid, path))
     terrain = Terrain(read_dem(path), Origin(*origin))
     points = np.array([scenario.base] + [xy for r in scenario.regions for xy in r.polygon.exterior.coords])
     if not np.isfinite(terrain.height(points[:, 0], points[:, 1])).all():

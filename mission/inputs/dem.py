@@ -12,11 +12,8 @@ at (0, 0).
 
 from __future__ import annotations
 
-import contextlib
-import errno
 import io
 import math
-import os
 import re
 import struct
 import zipfile
@@ -25,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 
-from mission.errors import OutputError
 from mission.model.geodesy import Origin
 from mission.model.terrain import Grid
 
@@ -284,11 +280,11 @@ def _is_nodata(data: np.ndarray, nodata: float) -> np.ndarray:
         return data == np.asarray(nodata).astype(data.dtype)
 
 
-def write_geotiff(path: Path, grid: Grid) -> None:
-    """Write ``grid`` as a GeoTIFF that :func:`read_dem` reads back as the same grid: float32 heights, voids as
-    GDAL_NODATA -32768, PixelIsPoint, the CRS as an EPSG geographic or projected GeoKey. Written to a temporary
-    file beside ``path`` and renamed over it. Raises :class:`DemError` for a CRS with no EPSG code and
-    :class:`~mission.errors.OutputError` naming ``path`` when it cannot be written."""
+def geotiff_bytes(grid: Grid, path: Path | str = "grid.tif") -> bytes:
+    """``grid`` as the bytes of a GeoTIFF that :func:`read_dem` reads back as the same grid: float32 heights, voids
+    as GDAL_NODATA -32768, PixelIsPoint, the CRS as an EPSG geographic or projected GeoKey (the caller writes them:
+    :func:`mission.formats.output.write_checked`). Raises :class:`DemError` naming ``path`` for a CRS with no EPSG
+    code."""
     import pyproj
     import tifffile
 
@@ -313,33 +309,7 @@ def write_geotiff(path: Path, grid: Grid) -> None:
         (GEOKEYS, "H", len(keys), tuple(keys), True),
         (GDAL_NODATA, "s", 0, str(VOID), True),
     ])
-    _write_atomically(path, buffer.getvalue())
-
-
-def _write_atomically(path: Path, data: bytes) -> None:
-    """``data`` into a temporary file beside ``path``, synced and checked, then renamed over ``path``."""
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    try:
-        fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666)
-        try:
-            view = memoryview(data)
-            while view:
-                written = os.write(fd, view)
-                if written <= 0:
-                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-                view = view[written:]
-            os.fsync(fd)
-            size = os.fstat(fd).st_size
-        finally:
-            os.close(fd)
-        if size != len(data):
-            raise OutputError(path, f"cannot be written (the file holds {size} of its {len(data)} bytes)")
-        os.replace(temporary, path)
-    except OSError as exc:
-        raise OutputError(path, f"cannot be written ({exc.strerror or exc})") from None
-    finally:
-        with contextlib.suppress(OSError):
-            temporary.unlink()
+    return buffer.getvalue()
 
 
 def synthetic_dem(origin: Origin, bounds: tuple[float, float, float, float], *, seed: int, relief: float = 80.0,

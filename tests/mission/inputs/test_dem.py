@@ -29,9 +29,14 @@ import pytest
 import tifffile
 
 from mission.inputs import dem
-from mission.inputs.dem import DemError, read_dem, synthetic_dem, write_geotiff
+from mission.inputs.dem import DemError, geotiff_bytes, read_dem, synthetic_dem
 from mission.model.geodesy import Origin
 from mission.model.terrain import Grid, Terrain
+
+
+def write_tif(path, grid):
+    """Write ``grid`` as the GeoTIFF ``path`` (:func:`mission.inputs.dem.geotiff_bytes`)."""
+    path.write_bytes(geotiff_bytes(grid, path))
 
 UTM32 = 32632
 
@@ -50,7 +55,8 @@ def keys(*entries: tuple[int, int]) -> tuple[int, ...]:
 
 def geotiff(path, data, geokeys, *, scale=(30.0, 30.0, 0.0), tie=(0.0, 0.0, 0.0, 500_000.0, 5_200_000.0, 0.0),
             transform=None, nodata=None):
-    """A GeoTIFF written with tifffile and the tags as given (independent of :func:`write_geotiff`)."""
+    """A GeoTIFF written with tifffile and the tags as given (independent of
+    :func:`mission.inputs.dem.geotiff_bytes`)."""
     tags = []
     if transform is not None:
         tags.append((34264, "d", 16, tuple(transform), True))
@@ -193,21 +199,21 @@ def test_any_numeric_type_reads_as_float64_with_gdal_nodata_as_nan(tmp_path, dty
     assert grid.heights[1, 2] == 60.0 and grid.heights[0, 0] == 10.0
 
 
-def test_write_geotiff_round_trips_the_grid(tmp_path):
-    """``read_dem(write_geotiff(grid))`` is the grid: the same CRS, first sample and steps exactly, the heights to
+def test_geotiff_bytes_round_trips_the_grid(tmp_path):
+    """``read_dem(geotiff_bytes(grid))`` is the grid: the same CRS, first sample and steps exactly, the heights to
     float32 precision, NaN voids where they were; no temporary file is left beside it."""
     rng = np.random.default_rng(1)
     heights = 700 + rng.normal(0, 40, (30, 40))
     heights[5, 7] = heights[0, 0] = np.nan
     grid = Grid(heights=heights, crs="EPSG:4326", x0=10.123456789012, y0=47.98765432101, dx=1 / 3600, dy=-1 / 3600)
     path = tmp_path / "g.tif"
-    write_geotiff(path, grid)
+    write_tif(path, grid)
     back = read_dem(path)
     assert (back.crs, back.x0, back.y0, back.dx, back.dy) == (grid.crs, grid.x0, grid.y0, grid.dx, grid.dy)
     np.testing.assert_array_equal(np.isnan(back.heights), np.isnan(heights))
     np.testing.assert_array_equal(back.heights, heights.astype(np.float32).astype(float))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.tif"]
-    write_geotiff(path, grid)  # replaces it
+    write_tif(path, grid)  # replaces it
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.tif"]
 
 
@@ -219,7 +225,7 @@ def test_a_utm_grid_round_trips_through_terrain_height(tmp_path):
     easting, northing = e0 + 25.0 * np.arange(200), n0 - 25.0 * np.arange(200)
     plane = 500 + 0.01 * (easting[None, :] - e0) + 0.02 * (northing[:, None] - n0)
     path = tmp_path / "utm.tif"
-    write_geotiff(path, Grid(heights=plane, crs=f"EPSG:{UTM32}", x0=e0, y0=n0, dx=25.0, dy=-25.0))
+    write_tif(path, Grid(heights=plane, crs=f"EPSG:{UTM32}", x0=e0, y0=n0, dx=25.0, dy=-25.0))
     grid = read_dem(path)
     to_utm = pyproj.Transformer.from_crs("EPSG:4326", f"EPSG:{UTM32}", always_xy=True)
     olon, olat = pyproj.Transformer.from_crs(f"EPSG:{UTM32}", "EPSG:4326", always_xy=True).transform(
@@ -352,7 +358,7 @@ def test_every_broken_file_is_refused_in_one_line_naming_it(tmp_path, name):
 def test_a_truncated_geotiff_is_refused_in_one_line(tmp_path):
     """A GeoTIFF cut short (its strips missing, or its directory) is a one-line DemError naming it."""
     path = tmp_path / "whole.tif"
-    write_geotiff(path, Grid(heights=np.ones((50, 50)), crs="EPSG:4326", x0=10, y0=47, dx=1e-3, dy=-1e-3))
+    write_tif(path, Grid(heights=np.ones((50, 50)), crs="EPSG:4326", x0=10, y0=47, dx=1e-3, dy=-1e-3))
     data = path.read_bytes()
     for cut in (len(data) // 2, 200, 9):
         (tmp_path / "cut.tif").write_bytes(data[:cut])
@@ -388,13 +394,13 @@ def test_an_hgt_zip_too_large_is_refused_before_it_is_inflated(tmp_path, monkeyp
         read_dem(path)
 
 
-def test_write_geotiff_refuses_a_crs_without_an_epsg_code(tmp_path):
+def test_geotiff_bytes_refuses_a_crs_without_an_epsg_code(tmp_path):
     """A grid in a PROJ string CRS with no EPSG code cannot be written as GeoKeys: a one-line DemError naming the
     file, and nothing is written."""
     grid = Grid(heights=np.zeros((3, 3)), crs="+proj=tmerc +lat_0=12.3 +lon_0=4.56 +ellps=WGS84", x0=0, y0=0,
                 dx=1, dy=-1)
     with pytest.raises(DemError, match=r"^odd.tif: the CRS .* has no EPSG code"):
-        write_geotiff(tmp_path / "odd.tif", grid)
+        write_tif(tmp_path / "odd.tif", grid)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -403,7 +409,7 @@ def test_geotiff_written_by_the_writer_has_the_standard_tags(tmp_path):
     point at raster (0, 0) on the first sample, GDAL_NODATA -32768 where a void was, float32 samples."""
     heights = np.array([[1.0, np.nan], [3.0, 4.0]])
     path = tmp_path / "t.tif"
-    write_geotiff(path, Grid(heights=heights, crs="EPSG:4326", x0=10.0, y0=47.0, dx=0.5, dy=-0.25))
+    write_tif(path, Grid(heights=heights, crs="EPSG:4326", x0=10.0, y0=47.0, dx=0.5, dy=-0.25))
     with tifffile.TiffFile(path) as tif:
         meta = tif.geotiff_metadata
         data = tif.pages[0].asarray()

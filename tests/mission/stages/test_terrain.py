@@ -12,7 +12,7 @@ from conftest import SCENARIOS
 
 from mission.errors import MissionError, ScenarioError
 from mission.formats.wpl import read_wpl, wpl_rows
-from mission.inputs.dem import write_geotiff
+from mission.inputs.dem import geotiff_bytes
 from mission.inputs.scenario_file import load_scenario
 from mission.model.geodesy import Origin
 from mission.model.terrain import Grid, Terrain
@@ -22,6 +22,11 @@ from mission.stages.terrain import SCAN_KINDS, follow_pass, lift_transits
 from sim.coverage import coverage_of
 from sim.flight import Track
 from sim.items import Command, MissionItem
+
+
+def write_tif(path, grid):
+    """Write ``grid`` as the GeoTIFF ``path`` (:func:`mission.inputs.dem.geotiff_bytes`)."""
+    path.write_bytes(geotiff_bytes(grid, path))
 
 ORIGIN = Origin(47.0, 8.0, 500.0)
 
@@ -234,7 +239,7 @@ def test_a_field_off_the_dem_is_refused_naming_it(tmp_path):
     """A field that reaches beyond the elevation model is refused, naming the region and a point without height."""
     origin = Origin(46.9480, 7.7460, 812.0)
     small = Grid(np.full((3, 3), 812.0), "EPSG:4326", 7.7460 - 0.001, 46.9480 + 0.001, 0.001, -0.001)
-    write_geotiff(tmp_path / "small.tif", small)
+    write_tif(tmp_path / "small.tif", small)
     path = tmp_path / "s.yaml"
     path.write_text(f"""origin: {{lat: {origin.lat}, lon: {origin.lon}, alt: 812}}
 terrain: {{dem: small.tif}}
@@ -281,7 +286,7 @@ def test_a_transit_over_a_void_of_the_dem_is_refused_in_one_line(tmp_path):
     heights[:, 30:33] = np.nan  # a north-south void 150-200 m east of the base
     step = 0.0002
     grid = Grid(heights, "EPSG:4326", 7.7460 - 20 * step, 46.9480 + 20 * step, step, -step)
-    write_geotiff(tmp_path / "void.tif", grid)
+    write_tif(tmp_path / "void.tif", grid)
     path = tmp_path / "s.yaml"
     path.write_text("""origin: {lat: 46.9480, lon: 7.7460, alt: 812}
 terrain: {dem: void.tif, follow: true}
