@@ -29,6 +29,8 @@ class LowLeg:
     kind: str
     height_m: float
     at: tuple[float, float]
+    top_m: float = math.nan
+    """the highest it comes above the ground, m"""
 
 
 def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain) -> list[LowLeg]:
@@ -66,7 +68,7 @@ def lowest_legs(items: Sequence[MissionItem], home: tuple[float, float], terrain
         f = s[m] / s[-1] if s[-1] > 0 else 0.0
         at = (here[0] + f * (item.x - here[0]), here[1] + f * (item.y - here[1]))
         out.append(LowLeg(index=k, kind="landing" if landing else item.kind, height_m=float(agl[m]),
-                          at=(float(at[0]), float(at[1]))))
+                          at=(float(at[0]), float(at[1])), top_m=float(agl.max())))
         here = None if items[k].command == Command.NAV_RETURN_TO_LAUNCH else (item.x, item.y, item.z)
     return out
 
@@ -95,26 +97,9 @@ def planned_heights(uav: str, items: Sequence[MissionItem], home: tuple[float, f
     transit = [leg for leg in legs if leg.kind not in SCAN_KINDS and leg.kind != "landing"]
     low = min(transit, key=lambda leg: leg.height_m, default=None)
     return Heights(uav=uav, scan_min_m=min((leg.height_m for leg in scan), default=math.nan),
-                   scan_max_m=_highest_scan(items, home, terrain) if scan else math.nan,
+                   scan_max_m=max((leg.top_m for leg in scan), default=math.nan),
                    transit_min_m=low.height_m if low is not None else math.nan,
                    transit_at=low.at if low is not None else (math.nan, math.nan))
-
-
-def _highest_scan(items: Sequence[MissionItem], home, terrain) -> float:
-    """The highest height above the ground along the scanning legs of ``items``, m."""
-    top, here = -math.inf, None
-    for item in items:
-        if not item.is_nav:
-            continue
-        if item.command in (Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF):
-            here = (home[0], home[1], item.z)
-            continue
-        if item.kind in SCAN_KINDS and here is not None:
-            s, ground = terrain.along(here[:2], (item.x, item.y), step=terrain.spacing_m / 2)
-            z = np.interp(s, [0.0, s[-1]], [here[2], item.z]) if s[-1] > 0 else np.full(len(s), item.z)
-            top = max(top, float(np.nanmax(z + terrain.base_amsl - ground)))
-        here = (item.x, item.y, item.z) if item.command != Command.NAV_RETURN_TO_LAUNCH else None
-    return top
 
 
 def flown_lowest(heights: Heights, track, terrain) -> Heights:
