@@ -45,8 +45,8 @@ def follow_pass(items: Sequence[MissionItem], terrain, altitude: float, *, gradi
     """``items`` of one pass with every nav item of the region at ``altitude`` m above the ground and its sweep and
     turn legs split where the ground bends (``terrain.tolerance``); other items take the height of the nav item
     before them. A fixed wing's pass (``gradient``: its steepest climb and descent, rise over run) starts at
-    ``start`` (its first run-in point, x, y) and has its run-ins, run-outs and turns split too, no leg steeper
-    than the gradient: ground it cannot follow so is refused, naming ``uav``."""
+    ``start`` (its first run-in point, x, y) and is one profile from there (:func:`_follow_path`, ``uav`` named
+    in its errors): no leg steeper than the gradient, higher where the ground is steeper."""
     if gradient is not None:
         return _follow_path(items, terrain, altitude, gradient, start, uav)
     out: list[MissionItem] = []
@@ -72,17 +72,7 @@ def _follow_path(items: Sequence[MissionItem], terrain, altitude: float, gradien
     than ``gradient`` (climb, descent); the items at the profile's heights, its bends added as waypoints."""
     nav = [k for k, i in enumerate(items) if i.is_nav]
     corners = [tuple(start)] + [(items[k].x, items[k].y) for k in nav]
-    s_parts, g_parts, marks, offset = [], [], [0.0], 0.0
-    for a, b in zip(corners[:-1], corners[1:]):
-        s, g = terrain.along(a, b, step=terrain.spacing_m / 2)
-        s_parts.append((s + offset)[1:] if s_parts else s + offset)
-        g_parts.append(g[1:] if g_parts else g)
-        offset += float(s[-1])
-        marks.append(offset)
-    s, ground = np.concatenate(s_parts), np.concatenate(g_parts)
-    if not np.isfinite(ground).all():
-        x, y = _at(corners, marks, float(s[int(np.flatnonzero(~np.isfinite(ground))[0])]))
-        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f}) under {uav}'s pass")
+    s, ground, marks = _ground_along(terrain, corners, f"under {uav}'s pass")
     # the lowest profile it can fly: at least the altitude above the ground, raised ahead of rises it cannot climb
     # and behind falls it cannot sink (where the ground is steeper than the wing, it passes higher)
     low = _graded(s, ground - terrain.base_amsl + altitude, *gradient)
@@ -91,23 +81,20 @@ def _follow_path(items: Sequence[MissionItem], terrain, altitude: float, gradien
     if profile[-1, 0] < s[-1] - 1e-9:
         profile = np.vstack([profile, (s[-1], low[-1])])
     bends = profile[1:-1]
-    out, b = [], 0  # (item index, the items flown up to and at it)
+    flown: dict[int, list[MissionItem]] = {}  # per nav item: the bends on the leg to it, then the item itself
+    b = 0
     for n_leg, k in enumerate(nav):
         lo, hi = marks[n_leg], marks[n_leg + 1]
+        leg = flown[k] = []
         while b < len(bends) and bends[b, 0] < hi - 1e-6:
             if bends[b, 0] > lo + 1e-6:
                 x, y = _at(corners, marks, float(bends[b, 0]))
-                out.append((k, replace(items[k], x=x, y=y, z=float(bends[b, 1]))))
+                leg.append(replace(items[k], x=x, y=y, z=float(bends[b, 1])))
             b += 1
-        out.append((k, replace(items[k], z=float(np.interp(hi, profile[:, 0], profile[:, 1])))))
-    result, placed = [], {}
-    for k, item in out:
-        placed.setdefault(k, []).append(item)
+        leg.append(replace(items[k], z=float(np.interp(hi, profile[:, 0], profile[:, 1]))))
+    result: list[MissionItem] = []
     for k, item in enumerate(items):
-        if k in placed:
-            result += placed[k]
-        else:
-            result.append(replace(item, z=result[-1].z) if result else item)
+        result += flown.get(k) or [replace(item, z=result[-1].z) if result else item]
     return result
 
 
@@ -201,20 +188,9 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem, grad
     held = [i for i in chain if not i.is_nav]  # commands without motion go after the lifted chain
     chain = [i for i in chain if i.is_nav]
     corners = [(start[0], start[1])] + [(i.x, i.y) for i in chain] + [(end.x, end.y)]
-    s_parts, g_parts, legs = [], [], [0.0]
-    offset = 0.0
-    for a, b in zip(corners[:-1], corners[1:]):
-        s, g = terrain.along(a, b, step=terrain.spacing_m / 2)
-        s_parts.append(s + offset)
-        g_parts.append(g)
-        offset += float(s[-1])
-        legs.append(offset)
-    s = np.concatenate(s_parts)
-    floor = np.concatenate(g_parts) - terrain.base_amsl + terrain.clearance + LIFT_PAD_M
-    if not np.isfinite(floor).all():
-        k = int(np.flatnonzero(~np.isfinite(floor))[0])
-        x, y = _at(corners, legs, float(s[k]))
-        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f}) under the transit")
+    s, ground, legs = _ground_along(terrain, corners, "under the transit")
+    offset = legs[-1]
+    floor = ground - terrain.base_amsl + terrain.clearance + LIFT_PAD_M
     if gradient is not None:
         floor = _climbable(s, floor, gradient)
         for at, z, where in ((0, start[2], "from"), (-1, end.z, "to")):
@@ -242,6 +218,23 @@ def _lifted(terrain, start, chain: Sequence[MissionItem], end: MissionItem, grad
     if z1 > end.z + 1e-6:
         out.append(MissionItem(Command.NAV_WAYPOINT, end.x, end.y, float(z1), kind=kind))
     return out + held
+
+
+def _ground_along(terrain, corners, where: str) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """The ground under the polyline ``corners`` ``[(x, y), ...]``: ``(s [k] m along it, heights [k] m AMSL,
+    the cumulative length at each corner)``, sampled at half the model's spacing, each corner once. A point
+    without a height is a :class:`MissionError` naming it and ``where`` it lies."""
+    s_parts, g_parts, marks = [], [], [0.0]
+    for a, b in zip(corners[:-1], corners[1:]):
+        s, g = terrain.along(a, b, step=terrain.spacing_m / 2)
+        s_parts.append((s + marks[-1])[1:] if s_parts else s + marks[-1])
+        g_parts.append(g[1:] if g_parts else g)
+        marks.append(marks[-1] + float(s[-1]))
+    s, ground = np.concatenate(s_parts), np.concatenate(g_parts)
+    if not np.isfinite(ground).all():
+        x, y = _at(corners, marks, float(s[int(np.flatnonzero(~np.isfinite(ground))[0])]))
+        raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f}) {where}")
+    return s, ground, marks
 
 
 def _graded(s: np.ndarray, floor: np.ndarray, up: float, down: float) -> np.ndarray:
@@ -315,13 +308,13 @@ def _at(corners, legs, mark: float) -> tuple[float, float]:
 
 def _target(terrain, altitude: float, x: float, y: float) -> float:
     """The height above home, m, that is ``altitude`` above the ground at (x, y)."""
-    ground = float(terrain.height(x, y))
-    if not math.isfinite(ground):
+    z = float(target_height(terrain, altitude, x, y))
+    if not math.isfinite(z):
         raise MissionError(f"{dem_name(terrain)} has no height at ({x:.0f}, {y:.0f})")
-    return ground - terrain.base_amsl + altitude
+    return z
 
 
-def _split(terrain, altitude: float, a, b, gradient=None, uav: str = "") -> list[tuple[float, float, float]]:
+def _split(terrain, altitude: float, a, b) -> list[tuple[float, float, float]]:
     """The inner waypoints of the scanning leg ``a -> b`` (local m) so that the straight legs between them stay
     within ``[altitude, altitude + tolerance]`` above the ground (sampled at half the model's spacing): greedy,
     each leg as long as a straight line within that band reaches; both ends at ``altitude``."""
@@ -335,19 +328,7 @@ def _split(terrain, altitude: float, a, b, gradient=None, uav: str = "") -> list
     low = ground - terrain.base_amsl + altitude
     high = low + terrain.tolerance
     u = (np.asarray(b, float) - np.asarray(a, float)) / s[-1]
-    vertices = _band_vertices(s, low, high, gradient)
-    if gradient is not None:
-        points = np.array([(0.0, low[0]), *((s[j], z) for j, z in vertices), (s[-1], low[-1])])
-        slope = np.diff(points[:, 1]) / np.maximum(np.diff(points[:, 0]), 1e-9)
-        worst = int(np.argmax(np.maximum(slope / gradient[0], -slope / gradient[1])))
-        if slope[worst] > gradient[0] * 1.001 or -slope[worst] > gradient[1] * 1.001:
-            x, y = a[0] + points[worst, 0] * u[0], a[1] + points[worst, 0] * u[1]
-            steepest = gradient[0] if slope[worst] > 0 else gradient[1]
-            raise MissionError(f"{uav} cannot follow the ground at ({x:.0f}, {y:.0f}): it "
-                               f"{'rises' if slope[worst] > 0 else 'falls'} {abs(slope[worst]) * 100:.0f} % along "
-                               f"its line, it climbs or sinks at most {steepest * 100:.0f} % at its scan speed "
-                               "(give the region a sweep_angle along the slope's contours, or terrain.follow: false)")
-    return [(float(a[0] + s[j] * u[0]), float(a[1] + s[j] * u[1]), z) for j, z in vertices]
+    return [(float(a[0] + s[j] * u[0]), float(a[1] + s[j] * u[1]), z) for j, z in _band_vertices(s, low, high)]
 
 
 def _band_vertices(s: np.ndarray, low: np.ndarray, high: np.ndarray, gradient=None, *,
