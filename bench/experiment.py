@@ -23,6 +23,12 @@ class Experiment:
     run: Callable
 
 
+def markdown(head: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table of the column titles ``head`` and the cells of ``rows``."""
+    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+                      *("| " + " | ".join(r) + " |" for r in rows)])
+
+
 def require(module: str, purpose: str) -> ModuleType:
     """Import ``module`` of the ``bench`` extra, or raise a one-line :class:`MissionError` naming the extra."""
     try:

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, markdown
 from mission.errors import MissionError
 from mission.model.limits import MAX_REGIONS, MAX_UAVS, random_seed
 
@@ -178,12 +178,6 @@ def time_cost_build(seed: int) -> tuple[float, float, int, int]:
              if u.id in r.scan_speed]
     exact = sum(model.patterns[i][k].exact for i, k in pairs)
     return built - start, problem_s, exact, len(pairs)
-
-
-def markdown(head: list[str], rows: list[list[str]]) -> str:
-    """A Markdown table."""
-    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-                      *("| " + " | ".join(r) + " |" for r in rows)])
 
 
 def _pct(value) -> str:

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, markdown
 from mission.errors import MissionError, OptionError
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -220,15 +220,10 @@ def run(args) -> int:
     head = ["scenario", "UAV", "airframe", "wind", "status", "objective", "predicted s", "simulated s", "SITL s",
             "SITL vs predicted",
             "simulated landing s", "SITL landing s", "lines banked s", "coverage"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        lines.append(f"| {r['scenario']} | {r['uav']} | {r['airframe']} | {r['wind']} | {r['status']} | "
-                     f"{r['objective']} | "
-                     f"{_s(r['predicted_s'])} | "
-                     f"{_s(r['simulated_s'])} | {_s(r['flown_s'])} | "
-                     f"{_pct(r['error_pct'])} | "
-                     f"{_s(r['simulated_landed_s'])} | {_s(r['flown_landed_s'])} | {_s(r['banked_line_s'])} | "
-                     f"{'-' if r['coverage'] is None else format(r['coverage'], '.1%')} |")
+    lines = [markdown(head, [[str(r[key]) for key in ("scenario", "uav", "airframe", "wind", "status", "objective")]
+                             + [_s(r["predicted_s"]), _s(r["simulated_s"]), _s(r["flown_s"]), _pct(r["error_pct"]),
+                                _s(r["simulated_landed_s"]), _s(r["flown_landed_s"]), _s(r["banked_line_s"]),
+                                "-" if r["coverage"] is None else format(r["coverage"], ".1%")] for r in rows])]
     ok = True
     for airframe in ("multirotor", "fixed_wing", "vtol"):
         errors = [abs(r["error_pct"]) for r in rows if r["airframe"] == airframe and r["error_pct"] is not None]

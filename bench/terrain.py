@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, markdown
 from mission.model.limits import random_seed
 
 #: the origin generated scenarios are placed at (the Emmental, Switzerland), lat, lon degrees, alt m AMSL
@@ -121,15 +121,16 @@ def run(args) -> int:
         print(f"hills-{seed}: {rows[-1]['seconds']:.0f} s", file=sys.stderr)
     head = ["scenario", "fields", "UAVs", "wings", "predicted min", "simulated min", "difference", "min coverage",
             "sweeps above altitude m", "transit over clearance m", "flat min", "hills / flat"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    cells = []
     for r in rows:
-        diff = r["simulated_s"] / r["predicted_s"] - 1
-        flat = "-" if math.isnan(r["flat_s"]) else f"{r['flat_s'] / 60:.1f}"
-        ratio = "-" if math.isnan(r["flat_s"]) else f"{r['simulated_s'] / r['flat_s']:.3f}"
-        lines.append(f"| {r['scenario']} | {r['regions']} | {r['uavs']} | {r['wings']} | "
-                     f"{r['predicted_s'] / 60:.1f} | {r['simulated_s'] / 60:.1f} | {diff:+.2%} | "
-                     f"{r['coverage']:.2%} | {r['scan_low']:+.1f} .. {r['scan_high']:+.1f} | {r['transit']:+.1f} | "
-                     f"{flat} | {ratio} |")
+        flat = math.isnan(r["flat_s"])
+        cells.append([r["scenario"], str(r["regions"]), str(r["uavs"]), str(r["wings"]),
+                      f"{r['predicted_s'] / 60:.1f}", f"{r['simulated_s'] / 60:.1f}",
+                      f"{r['simulated_s'] / r['predicted_s'] - 1:+.2%}", f"{r['coverage']:.2%}",
+                      f"{r['scan_low']:+.1f} .. {r['scan_high']:+.1f}", f"{r['transit']:+.1f}",
+                      "-" if flat else f"{r['flat_s'] / 60:.1f}",
+                      "-" if flat else f"{r['simulated_s'] / r['flat_s']:.3f}"])
+    lines = [markdown(head, cells)]
     within = [abs(r["simulated_s"] / r["predicted_s"] - 1) <= 0.02 and r["coverage"] >= 0.99 for r in rows]
     if rows:
         worst = max(abs(r["simulated_s"] / r["predicted_s"] - 1) for r in rows)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, markdown
 from mission.model.limits import random_seed
 
 #: the wind drawn for a scenario without one, m/s
@@ -111,14 +111,11 @@ def run(args) -> int:
         print(f"fields-{seed}: {rows[-1]['seconds']:.0f} s", file=sys.stderr)
     head = ["scenario", "fields", "UAVs", "wings", "wind m/s from deg", "predicted min", "simulated min", "difference",
             "calm plan in the wind min", "its min coverage", "knowing / calm", "min coverage", "reserve kept"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        lines.append(f"| {r['scenario']} | {r['regions']} | {r['uavs']} | {r['wings']} | {r['wind']} | "
-                     f"{r['predicted_s'] / 60:.1f} | {r['simulated_s'] / 60:.1f} | "
-                     f"{r['simulated_s'] / r['predicted_s'] - 1:+.2%} | {r['calm_s'] / 60:.1f} | "
-                     f"{r['calm_coverage']:.2%} | "
-                     f"{r['simulated_s'] / r['calm_s']:.3f} | {r['coverage']:.2%} | "
-                     f"{'yes' if r['reserve'] else 'NO'} |")
+    lines = [markdown(head, [[r["scenario"], str(r["regions"]), str(r["uavs"]), str(r["wings"]), r["wind"],
+                              f"{r['predicted_s'] / 60:.1f}", f"{r['simulated_s'] / 60:.1f}",
+                              f"{r['simulated_s'] / r['predicted_s'] - 1:+.2%}", f"{r['calm_s'] / 60:.1f}",
+                              f"{r['calm_coverage']:.2%}", f"{r['simulated_s'] / r['calm_s']:.3f}",
+                              f"{r['coverage']:.2%}", "yes" if r["reserve"] else "NO"] for r in rows])]
     # never slower than a calm plan that covers its fields in the wind (one that does not is no alternative)
     good = [abs(r["simulated_s"] / r["predicted_s"] - 1) <= 0.02 and r["coverage"] >= 0.99 and r["reserve"]
             and (r["simulated_s"] <= r["calm_s"] * (1 + 1e-9) or r["calm_coverage"] < 0.99) for r in rows]
