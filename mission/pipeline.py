@@ -212,7 +212,8 @@ def check_terrain(scenario: Scenario, missions) -> list:
     for m in missions:
         if not m.items:
             continue
-        for leg in lowest_legs(m.items, m.home, terrain):
+        legs = lowest_legs(m.items, m.home, terrain)
+        for leg in legs:
             scan = leg.kind in SCAN_KINDS
             if scan and terrain.follow:  # the band is [altitude, altitude + tolerance]: half a metre for the ground
                 least, what = m.uav.altitude - 0.5, f"its altitude {m.uav.altitude:g} m"  # between two samples
@@ -226,7 +227,7 @@ def check_terrain(scenario: Scenario, missions) -> list:
                 raise MissionError(f"{m.uav.id}'s {name} leg to item {leg.index + 1} passes {leg.height_m:.1f} m "
                                    f"above the ground at ({leg.at[0]:.0f}, {leg.at[1]:.0f}), under {what}: raise "
                                    f"its altitude{hint}; the plan is not written")
-        heights.append(planned_heights(m.uav.id, m.items, m.home, terrain))
+        heights.append(planned_heights(m.uav.id, legs))
     return heights
 
 

@@ -26,7 +26,6 @@ FRAME_GLOBAL = 0
 FRAME_GLOBAL_RELATIVE_ALT = 3
 #: ``MAV_FRAME_GLOBAL_TERRAIN_ALT``: altitude above the ground under the waypoint (ArduPilot's terrain database)
 FRAME_GLOBAL_TERRAIN_ALT = 10
-FRAME_GLOBAL_TERRAIN_ALT = 10
 _POSITIONLESS = {Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.NAV_RETURN_TO_LAUNCH}
 HEADER = "QGC WPL 110"
 #: the 12 fields of a row, in the file's order

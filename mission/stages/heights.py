@@ -90,9 +90,8 @@ class Heights:
     flown_at: tuple[float, float] | None = None
 
 
-def planned_heights(uav: str, items: Sequence[MissionItem], home: tuple[float, float], terrain) -> Heights:
-    """The :class:`Heights` of ``items`` as planned; NaN where a UAV has no such leg."""
-    legs = lowest_legs(items, home, terrain)
+def planned_heights(uav: str, legs: Sequence[LowLeg]) -> Heights:
+    """The :class:`Heights` of a mission as planned, from its :func:`lowest_legs`; NaN where it has no such leg."""
     scan = [leg for leg in legs if leg.kind in SCAN_KINDS]
     transit = [leg for leg in legs if leg.kind not in SCAN_KINDS and leg.kind != "landing"]
     low = min(transit, key=lambda leg: leg.height_m, default=None)
