@@ -395,7 +395,7 @@ def _back(run: _Run, v: Vehicle) -> None:
 
 def _check_back(run: _Run, v: Vehicle) -> None:
     """A vehicle back: out again when its link is lost again, landed once it disarms."""
-    if not link_alive(v, run.options, run.out):
+    if not telemetry.link_alive(v, run.options.link_timeout_s, run.options.speedup, run.out):
         return
     if not v.link.armed:
         v.landed_ms = v.link.clock_ms
@@ -432,25 +432,10 @@ def _land(run: _Run, v: Vehicle, *, upload: bool = True) -> None:
     print(f"{v.id}: landed and disarmed at {v.t():.1f} s", file=run.out)
 
 
-def link_alive(v: Vehicle, options: Options, out) -> bool:
-    """Whether ``v`` was heard within the link timeout on its own clock and its connection is open
-    (:func:`mission.fly.link.silence`); marks it out otherwise, closing a connection its vehicle closed (a
-    silent one is read on: the vehicle may come back)."""
-    why = telemetry.silence(v.link, options.link_timeout_s, options.speedup)
-    if why is None:
-        return True
-    if getattr(v.link.conn, "peer_closed", False):
-        ml.lose_link(v, why, out)
-    else:  # a silent link may come back (a radio back in range): it is read on, never commanded
-        v.lose(why, out)
-        v.link.lost_wall = time.monotonic()
-    return False
-
-
 def _check(run: _Run, v: Vehicle) -> None:
     """Landed (then its battery swap, if sorties are left), lost, or off its mission."""
     link, out, last = v.link, run.out, len(v.rows) - 1
-    if not link_alive(v, run.options, out):
+    if not telemetry.link_alive(v, run.options.link_timeout_s, run.options.speedup, out):
         return
     if not link.armed and link.ever_armed:
         if _finished(v):

@@ -8,6 +8,7 @@ import math
 from collections.abc import Sequence
 
 from mission.fly import link as ml
+from mission.fly.params import read_params, set_param
 from mission.fly.vehicle import Vehicle
 
 #: the fence parameters ``fly`` sets where a plan has no-fly zones: the fence on, polygons (and circles) and the
@@ -45,9 +46,9 @@ def fence_up(run, v: Vehicle) -> bool:
         v.mark_out(f"fence upload failed: {exc}", run.out)
         return False
     wanted = {**FENCE_PARAMS, "FENCE_ALT_MAX": float(run.scenario.airspace.max_altitude)}
-    before = ml.read_params(conn, list(wanted))
+    before = read_params(conn, list(wanted))
     for name in [*sorted(set(wanted) - {"FENCE_ENABLE"}), "FENCE_ENABLE"]:  # enabled once it is set up
-        if ml.set_param(conn, name, wanted[name]) is None:
+        if set_param(conn, name, wanted[name]) is None:
             v.mark_out(f"fence not enabled: {name} could not be set to {wanted[name]:g}", run.out)
             return False
         if before.get(name) != wanted[name]:

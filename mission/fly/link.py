@@ -48,8 +48,6 @@ MISSION_ACCEPTED = 0
 MISSION_INVALID_SEQUENCE = 13
 MISSION_TYPE_MISSION = 0
 MISSION_TYPE_FENCE = 1
-#: MAV_PARAM_TYPE_REAL32: how ArduPilot takes every PARAM_SET
-PARAM_REAL32 = 9
 #: MAV_CMD numbers of the commands sent here
 CMD_COMPONENT_ARM_DISARM = 400
 CMD_MISSION_START = 300
@@ -216,13 +214,14 @@ def wait_for(conn, types: Sequence[str], timeout_s: float, accept=None):
             return msg
 
 
-def _ts(conn) -> tuple[int, int]:
+def targets(conn) -> tuple[int, int]:
+    """The vehicle's (system, component) ids, as every message to it starts."""
     return conn.target_system, conn.target_component
 
 
 def _send_item(conn, row: Row, mission_type: int = 0) -> None:
     seq, current, frame, command, params, lat, lon, alt = row
-    conn.mav.mission_item_int_send(*_ts(conn), seq, frame, command, current, 1, *params,
+    conn.mav.mission_item_int_send(*targets(conn), seq, frame, command, current, 1, *params,
                                    int(round(lat * 1e7)), int(round(lon * 1e7)), float(alt), mission_type)
 
 
@@ -231,7 +230,7 @@ def clear_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_typ
     """``MISSION_CLEAR_ALL`` (of ``mission_type``: 0 the mission, 1 the fence) until acked; raises
     :class:`UploadRejected` on a refusal, :class:`LinkError`."""
     for _ in range(retries):
-        conn.mav.mission_clear_all_send(*_ts(conn), mission_type)
+        conn.mav.mission_clear_all_send(*targets(conn), mission_type)
         ack = wait_for(conn, ["MISSION_ACK"], timeout_s, _of_type(mission_type))
         if ack is not None:
             if ack.type != MISSION_ACCEPTED:
@@ -258,7 +257,7 @@ def upload_mission(conn, rows: Sequence[Row], *, clear: bool = True, timeout_s: 
         raise ValueError("rows must be numbered 0..n-1")
     if clear:
         clear_mission(conn, timeout_s=timeout_s, retries=retries, mission_type=mission_type)
-    conn.mav.mission_count_send(*_ts(conn), len(rows), mission_type)
+    conn.mav.mission_count_send(*targets(conn), len(rows), mission_type)
     sent, misses, last, out_of_sequence = 0, 0, None, 0
     while True:
         msg = wait_for(conn, ["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout_s, ours)
@@ -267,7 +266,7 @@ def upload_mission(conn, rows: Sequence[Row], *, clear: bool = True, timeout_s: 
             if misses > retries:
                 raise LinkError(f"upload stalled after item {last}: no request or ack after {retries} re-sends")
             if last is None:
-                conn.mav.mission_count_send(*_ts(conn), len(rows), mission_type)
+                conn.mav.mission_count_send(*targets(conn), len(rows), mission_type)
             else:
                 _send_item(conn, rows[last], mission_type)
             continue
@@ -297,7 +296,7 @@ def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_
     ours = _of_type(mission_type)
     count = None
     for _ in range(retries):
-        conn.mav.mission_request_list_send(*_ts(conn), mission_type)
+        conn.mav.mission_request_list_send(*targets(conn), mission_type)
         msg = wait_for(conn, ["MISSION_COUNT"], timeout_s, ours)
         if msg is not None:
             count = msg.count
@@ -307,7 +306,7 @@ def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_
     rows = []
     for seq in range(count):
         for _ in range(retries):
-            conn.mav.mission_request_int_send(*_ts(conn), seq, mission_type)
+            conn.mav.mission_request_int_send(*targets(conn), seq, mission_type)
             msg = wait_for(conn, ["MISSION_ITEM_INT"], timeout_s, lambda m, s=seq: m.seq == s and ours(m))
             if msg is not None:
                 rows.append((msg.seq, msg.current, msg.frame, msg.command,
@@ -315,7 +314,7 @@ def download_mission(conn, *, timeout_s: float = 2.0, retries: int = 5, mission_
                 break
         else:
             raise LinkError(f"no MISSION_ITEM_INT {seq} of {count} after {retries} requests")
-    conn.mav.mission_ack_send(*_ts(conn), MISSION_ACCEPTED, mission_type)
+    conn.mav.mission_ack_send(*targets(conn), MISSION_ACCEPTED, mission_type)
     return rows
 
 
@@ -351,7 +350,7 @@ def command(conn, number: int, *params: float, timeout_s: float = 2.0, retries: 
     or -1 when none came."""
     p = list(params) + [0.0] * (7 - len(params))
     for attempt in range(retries):
-        conn.mav.command_long_send(*_ts(conn), number, attempt, *p)
+        conn.mav.command_long_send(*targets(conn), number, attempt, *p)
         ack = wait_for(conn, ["COMMAND_ACK"], timeout_s, lambda m: m.command == number)
         if ack is not None:
             return int(ack.result)
@@ -386,7 +385,7 @@ def request_streams(conn, position_hz: float = 5.0, *, attitude: bool = False, f
     ``position_hz`` of the autopilot's clock, the rest slower, after stopping the default streams (so a
     simulated vehicle at a high speed-up does not flood the link); ``attitude``: ``ATTITUDE`` at the position's
     rate too (a fixed wing's bank tells where its camera looks); ``fence``: ``FENCE_STATUS`` (its breaches)."""
-    conn.mav.request_data_stream_send(*_ts(conn), 0, 0, 0)  # MAV_DATA_STREAM_ALL off
+    conn.mav.request_data_stream_send(*targets(conn), 0, 0, 0)  # MAV_DATA_STREAM_ALL off
     for msg_id, share in [*TELEMETRY.values(), *([ATTITUDE] if attitude else []), *([FENCE_STATUS] if fence else [])]:
         interval_us = 1e6 / max(position_hz * share, 0.05)
         command(conn, CMD_SET_MESSAGE_INTERVAL, float(msg_id), float(interval_us), timeout_s=1.0, retries=2)
@@ -464,46 +463,4 @@ def upload_verified(conn, rows: Sequence[Row], *, clear: bool = True) -> None:
 @link_operation
 def set_current(conn, seq: int) -> None:
     """Make row ``seq`` the mission item the vehicle flies to (``MISSION_SET_CURRENT``)."""
-    conn.mav.mission_set_current_send(*_ts(conn), seq)
-
-
-@link_operation
-def read_params(conn, names: Sequence[str], *, timeout_s: float = 3.0) -> dict[str, float]:
-    """The values of the parameters ``names`` the vehicle has (``PARAM_REQUEST_READ`` by name, asked again each
-    second), within wall ``timeout_s``; a name the vehicle does not have is missing from the result."""
-    wanted, got = set(names), {}
-    deadline = time.monotonic() + timeout_s
-    while wanted - set(got) and time.monotonic() < deadline:
-        for name in sorted(wanted - set(got)):
-            conn.mav.param_request_read_send(*_ts(conn), name.encode(), -1)
-        until = min(deadline, time.monotonic() + 1.0)
-        while wanted - set(got) and time.monotonic() < until:
-            msg = wait_for(conn, ["PARAM_VALUE"], until - time.monotonic())
-            if msg is None:
-                break
-            name = _param_name(msg)
-            if name in wanted:
-                got[name] = float(msg.param_value)
-    return got
-
-
-def _param_name(msg) -> str:
-    """A ``PARAM_VALUE``'s parameter name (bytes or text, NUL-padded)."""
-    name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode(errors="replace")
-    return name.rstrip("\x00")
-
-
-@link_operation
-def set_param(conn, name: str, value: float, *, timeout_s: float = 2.0, retries: int = 3) -> float | None:
-    """Set parameter ``name`` (``PARAM_SET``, REAL32) until the vehicle's ``PARAM_VALUE`` says it holds
-    ``value``; the value it holds then, or None when it never said so."""
-    for _ in range(retries):
-        conn.mav.param_set_send(*_ts(conn), name.encode(), float(value), PARAM_REAL32)
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            msg = wait_for(conn, ["PARAM_VALUE"], deadline - time.monotonic())
-            if msg is None:
-                break
-            if _param_name(msg) == name and math.isclose(msg.param_value, value, rel_tol=1e-6, abs_tol=1e-6):
-                return float(msg.param_value)
-    return None
+    conn.mav.mission_set_current_send(*targets(conn), seq)

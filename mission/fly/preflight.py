@@ -10,6 +10,7 @@ import time
 
 from mission.fly import link as ml
 from mission.fly import terrain
+from mission.fly.params import read_params
 from mission.fly.vehicle import Phase, Vehicle
 from mission.model.geodesy import geodesic_distance_m
 from sim.items import Command
@@ -96,7 +97,7 @@ def plane_params(conn) -> dict[str, float]:
         asked = {names[legacy][0]: (key, names[legacy][1]) for key, names in PLANE_PARAMS.items()
                  if key not in values and len(names) > legacy}
         if asked:
-            got = ml.read_params(conn, list(asked), timeout_s=3.0 if legacy == 0 else 2.0)
+            got = read_params(conn, list(asked), timeout_s=3.0 if legacy == 0 else 2.0)
             values.update((asked[name][0], value * asked[name][1]) for name, value in got.items())
     return values
 

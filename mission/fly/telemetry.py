@@ -9,7 +9,7 @@ import math
 import time
 from collections.abc import Callable
 
-from mission.fly.link import is_armed, listen, mode_name
+from mission.fly.link import is_armed, listen, lose_link, mode_name
 from mission.fly.vehicle import LEG_STATE, LinkState, Phase, Vehicle
 
 log = logging.getLogger(__name__)
@@ -146,3 +146,18 @@ def silence(link: LinkState, timeout_s: float, speedup: float) -> str | None:
     if silent > MIN_SILENCE_WALL_S and silent * rate > timeout_s:
         return f"nothing heard for {timeout_s:g} s"
     return None
+
+
+def link_alive(v: Vehicle, timeout_s: float, speedup: float, out) -> bool:
+    """Whether ``v`` was heard within ``timeout_s`` on its own clock and its connection is open (:func:`silence`);
+    marks it out otherwise, closing a connection its vehicle closed (a silent one is read on: the vehicle may come
+    back)."""
+    why = silence(v.link, timeout_s, speedup)
+    if why is None:
+        return True
+    if getattr(v.link.conn, "peer_closed", False):
+        lose_link(v, why, out)
+    else:  # a silent link may come back (a radio back in range): it is read on, never commanded
+        v.lose(why, out)
+        v.link.lost_wall = time.monotonic()
+    return False

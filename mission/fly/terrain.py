@@ -35,6 +35,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from mission.fly import link as ml
+from mission.fly.params import read_params
 from mission.formats.wpl import FRAME_GLOBAL_TERRAIN_ALT, wpl_rows
 from sim.items import Command
 
@@ -213,7 +214,7 @@ def ready(run, v) -> bool:
                    "(terrain: dem:)", out)
         return False
     server = serve(v)
-    params = ml.read_params(conn, ["TERRAIN_ENABLE", "TERRAIN_SPACING"])
+    params = read_params(conn, ["TERRAIN_ENABLE", "TERRAIN_SPACING"])
     if params.get("TERRAIN_ENABLE", 0.0) < 1:
         said = "is 0" if "TERRAIN_ENABLE" in params else "is not a parameter it has"
         v.mark_out(f"refused before arming: its mission flies above the terrain (frame 10) but TERRAIN_ENABLE {said}: "

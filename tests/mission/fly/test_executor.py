@@ -279,7 +279,7 @@ def test_link_loss_is_counted_on_the_vehicles_measured_clock(monkeypatch, rate, 
     100x is lost after 2 s of wall silence (not after 5 s, when the other vehicles may have nothing left to take
     over), and a real vehicle after 10 s."""
     import mission.fly.executor as fly_module
-    from mission.fly.telemetry import message_hook
+    from mission.fly.telemetry import link_alive, message_hook
     from mission.fly.vehicle import LinkState, Vehicle
 
     wall = [0.0]
@@ -294,9 +294,9 @@ def test_link_loss_is_counted_on_the_vehicles_measured_clock(monkeypatch, rate, 
     assert v.link.clock_rate == pytest.approx(rate)
     options, out = Options(speedup=nominal), io.StringIO()
     wall[0] = 3.0 + alive_after
-    assert fly_module.link_alive(v, options, out) and v.status != "out"
+    assert link_alive(v, options.link_timeout_s, options.speedup, out) and v.status != "out"
     wall[0] = 3.0 + lost_after
-    assert not fly_module.link_alive(v, options, out)
+    assert not link_alive(v, options.link_timeout_s, options.speedup, out)
     assert v.status == "out" and "link lost" in v.reason
 
 
@@ -304,13 +304,14 @@ def test_a_connection_the_vehicle_closed_is_a_lost_link_at_once(monkeypatch):
     """A vehicle whose TCP connection was closed by its end is out at once (no waiting for the link timeout),
     its reason saying so, and its connection is closed."""
     import mission.fly.executor as fly_module
+    from mission.fly.telemetry import link_alive
     from mission.fly.vehicle import LinkState, Vehicle
 
     monkeypatch.setattr(fly_module.time, "monotonic", lambda: 0.0)
     closed = []
     conn = SimpleNamespace(peer_closed=True, close=lambda: closed.append(True))
     v = Vehicle(uav=SimpleNamespace(id="A"), url="tcp:x", mission=None, link=LinkState(last_wall=0.0, conn=conn))
-    assert not fly_module.link_alive(v, Options(), io.StringIO())
+    assert not link_alive(v, Options().link_timeout_s, Options().speedup, io.StringIO())
     assert v.status == "out" and v.reason == "link lost (the vehicle closed the connection)"
     assert closed and v.link.conn is None
 

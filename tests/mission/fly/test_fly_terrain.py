@@ -47,6 +47,7 @@ from mission.fly import link as ml
 from mission.fly import terrain as mt
 from mission.fly.executor import Options, fly
 from mission.fly.link import Endpoint
+from mission.fly.params import read_params
 from mission.fly.vehicle import LinkState, Vehicle
 from mission.formats.wpl import FRAME_GLOBAL_TERRAIN_ALT
 from mission.inputs.scenario_file import load_scenario
@@ -395,7 +396,7 @@ def test_a_terrain_frame_mission_flies_on_sitl_at_its_height_above_the_served_gr
                      tlog_dir=tmp_path, out=out, on_tick=rangefinder)
         conn = ml.connect(Endpoint(url=vehicle.url, device=vehicle.url))
         try:
-            params = ml.read_params(conn, [*PARAMS, "TERRAIN_ENABLE", "SIM_TERRAIN"])
+            params = read_params(conn, [*PARAMS, "TERRAIN_ENABLE", "SIM_TERRAIN"])
         finally:
             ml.close(conn)
     assert params == pytest.approx({**PARAMS, "TERRAIN_ENABLE": 1, "SIM_TERRAIN": 1}, rel=1e-6), params
