@@ -6,6 +6,7 @@ local frame (:class:`mission.model.terrain.Terrain`), the base's altitude agains
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from collections.abc import Mapping, Sequence
@@ -74,8 +75,7 @@ def parse_terrain(reader: Reader, value, origin: Origin | None, base: tuple[floa
         warnings.warn(f"{reader.path}: origin.alt: {base_alt:g} m, but {path.name} puts the ground at the base at "
                       f"{ground:.1f} m ({gap:+.1f} m); the altitudes flown are planned over the model's ground",
                       stacklevel=2)
-    terrain = Terrain(grid=grid, origin=origin, source=path, follow=follow, tolerance=tolerance, clearance=clearance,
-                      base_amsl=ground, **rates)
+    terrain = dataclasses.replace(terrain, base_amsl=ground)
     for k, region in enumerate(regions):
         hole = _void_in(terrain, region)
         if hole is not None:
