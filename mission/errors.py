@@ -22,6 +22,9 @@ class ScenarioError(MissionError):
         self.path, self.field, self.message = path, field, message
         super().__init__(f"{path}: {field}: {message}" if field else f"{path}: {message}")
 
+    def __reduce__(self):  # pickled as built (raised in a worker process, re-raised in the planning one)
+        return self.__class__, (self.path, self.field, self.message)
+
 
 class PlanFileError(ScenarioError):
     """A saved ``plan.json`` that cannot be read or does not fit its scenario; ``"file: field: message"``."""
@@ -33,6 +36,9 @@ class OptionError(MissionError):
     def __init__(self, option: str, message: str):
         self.option, self.message = option, message
         super().__init__(f"{option}: {message}")
+
+    def __reduce__(self):
+        return self.__class__, (self.option, self.message)
 
 
 class PlannerLimitError(ScenarioError):

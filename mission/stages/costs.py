@@ -26,7 +26,7 @@ so re-planning on the corrected problem converges on a plan whose predicted time
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +34,7 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.patterns import Patterns, Rectangles
+from mission.stages.workers import parallel_map
 from planner import Problem
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
@@ -71,24 +72,37 @@ class FlightCosts:
         self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._changed: dict[int, set[int]] = {}  # per UAV, regions made exact since its matrix was built
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
         self._base = scenario.problem()  # its positions, areas and speeds; the times are replaced
         pairs = np.argwhere(self.scan_speed > 0)
         if len(pairs) <= exact_pairs:
-            for i, k in pairs:
-                self.make_exact(int(i), int(k))
+            self.make_exact_all((int(i), int(k)) for i, k in pairs)
 
     # -- exact patterns ---------------------------------------------------------------------------------
     def make_exact(self, uav: int, region: int) -> Patterns:
         """The exact patterns of ``region`` for ``uav`` (computed once: the sweep direction search is slow)."""
-        current = self.patterns[uav][region]
-        if not current.exact:
-            r, vehicle = self.scenario.regions[region], self.vehicles[uav]
-            angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
-            current = self.models[uav].exact_patterns(r, vehicle, angle)
-            self.patterns[uav][region] = current
-            self._matrices.pop(uav, None)
-        return current
+        if not self.patterns[uav][region].exact:
+            self._store(uav, region, self._exact((uav, region)))
+        return self.patterns[uav][region]
+
+    def make_exact_all(self, pairs: Iterable[tuple[int, int]]) -> None:
+        """The exact patterns of every ``(uav, region)`` pair not yet exact, computed over this machine's cores
+        when there are many (:func:`mission.stages.workers.parallel_map`; the same patterns as one by one)."""
+        todo = [pair for pair in dict.fromkeys(pairs) if not self.patterns[pair[0]][pair[1]].exact]
+        for (uav, region), patterns in zip(todo, parallel_map(self._exact, todo)):
+            self._store(uav, region, patterns)
+
+    def _exact(self, pair: tuple[int, int]) -> Patterns:
+        uav, region = pair
+        r = self.scenario.regions[region]
+        angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
+        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle)
+
+    def _store(self, uav: int, region: int, patterns: Patterns) -> None:
+        self.patterns[uav][region] = patterns
+        if uav in self._matrices:
+            self._changed.setdefault(uav, set()).add(region)
 
     def from_point(self, uav: int, region: int, point) -> float:
         """The time, s, ``uav`` takes from ``point`` (local m, already at its altitude) to the end of ``region``'s
@@ -118,9 +132,11 @@ class FlightCosts:
     def _matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
         """``([m + 1, m + 1] arc costs with the pattern of the target included, [m] fastest pattern)`` of one UAV
         over the nearest pattern ends (an optimistic estimate where two arcs would need different patterns)."""
-        if uav not in self._matrices:
+        changed = self._changed.pop(uav, None)
+        if uav not in self._matrices or changed:  # a change recomputes only its regions' rows and columns
+            before = self._matrices[uav][0] if changed else None
             self._matrices[uav] = self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav],
-                                                              self.scan_speed[uav])
+                                                              self.scan_speed[uav], arcs=before, changed=changed)
         return self._matrices[uav]
 
     # -- exact routes -----------------------------------------------------------------------------------
@@ -180,6 +196,7 @@ def refine(costs: FlightCosts, routes: Sequence[Sequence[int]], objective: str,
     """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes``; records in ``overrides`` the
     exact cost of every arc they use (returns included)."""
     finish = np.zeros(costs.n)
+    costs.make_exact_all((i, k) for i, route in enumerate(routes) for k in route)
     for i, route in enumerate(routes):
         timing = costs.route(i, route, objective)
         finish[i] = timing.landed if objective == "landed" else timing.scanned

@@ -115,9 +115,12 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
             for k in range(len(scenario.regions))]
 
 
-def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
+def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,
+               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None):
     """One UAV's ``[m + 1, m + 1]`` costs (node 0 the base; column 0 the return) over the nearest pattern
-    ends, and its ``[m]`` fastest pattern times."""
+    ends, and its ``[m]`` fastest pattern times. With ``arcs`` (the matrix before) and ``changed`` (the regions
+    whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``: the values a full
+    build gives."""
     m = len(patterns)
     size = max(len(p.time) for p in patterns)
     approach = np.full((m, size, 2), np.nan)
@@ -131,35 +134,43 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
                                                                                  p.first, p.last)
     fastest = np.min(time, axis=1)
     cb = vehicle.airframe.corner_blend
-    arcs = np.zeros((m + 1, m + 1))
+    every = np.arange(m)
+    ks = every if changed is None else np.unique(np.fromiter(changed, int))
+    arcs = np.zeros((m + 1, m + 1)) if arcs is None or changed is None else arcs
     # from the base: the nearest pattern start of each region
-    gap = np.linalg.norm(approach - vehicle.home, axis=2)
-    gap = np.where(np.isfinite(gap), gap, np.inf)
-    w = gap.argmin(axis=1)
-    rows = np.arange(m)
-    d, lost = _legs(vehicle, np.broadcast_to(vehicle.home, (m, 2)), approach[rows, w], vehicle.uav.max_speed, math.nan)
-    arcs[0, 1:] = vehicle.takeoff + d - junction_blend(cb, d, lost, first[rows, w, 0], first[rows, w, 1]) \
-        + time[rows, w]
+    gap = np.linalg.norm(approach[ks] - vehicle.home, axis=2)
+    w = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
+    d, lost = _legs(vehicle, np.broadcast_to(vehicle.home, (len(ks), 2)), approach[ks, w], vehicle.uav.max_speed,
+                    math.nan)
+    arcs[0, ks + 1] = vehicle.takeoff + d - junction_blend(cb, d, lost, first[ks, w, 0], first[ks, w, 1]) \
+        + time[ks, w]
     # returns: from the nearest pattern end
-    gap = np.linalg.norm(leave - vehicle.home, axis=2)
+    gap = np.linalg.norm(leave[ks] - vehicle.home, axis=2)
     v = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
-    arcs[1:, 0] = _return_times(vehicle, leave[rows, v])
-    # between regions, block by block: the closest (end of j, start of k) pair
-    for lo in range(0, m, _BLOCK):
-        hi = min(lo + _BLOCK, m)
-        gap = np.hypot(leave[lo:hi, :, None, None, 0] - approach[None, None, :, :, 0],
-                       leave[lo:hi, :, None, None, 1] - approach[None, None, :, :, 1])            # [b, P, m, P]
-        gap = np.where(np.isfinite(gap), gap, np.inf).transpose(0, 2, 1, 3).reshape(hi - lo, m, size * size)
-        pick = gap.argmin(axis=2)
-        pv, pw = np.divmod(pick, size)
-        j = np.arange(lo, hi)[:, None]
-        k = np.arange(m)[None, :]
+    arcs[ks + 1, 0] = _return_times(vehicle, leave[ks, v])
+
+    def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """``[J, K]`` costs from regions ``js`` to ``targets``: the closest (end of j, start of k) pair."""
+        ends, starts = leave[js][:, :, None, None], approach[targets][None, None]
+        gap = np.hypot(ends[..., 0] - starts[..., 0], ends[..., 1] - starts[..., 1])               # [J, P, K, P]
+        gap = np.where(np.isfinite(gap), gap, np.inf).transpose(0, 2, 1, 3).reshape(len(js), len(targets), -1)
+        pv, pw = np.divmod(gap.argmin(axis=2), size)
+        j, k = js[:, None], targets[None, :]
         start, end = leave[j, pv], approach[k, pw]
-        speed_j = np.where(scan_speed[lo:hi] > 0, scan_speed[lo:hi], np.nan)[:, None]
+        speed_j = np.where(scan_speed[js] > 0, scan_speed[js], np.nan)[:, None]
         d, lost = _legs(vehicle, start, end, vehicle.uav.max_speed, np.broadcast_to(speed_j, start.shape[:2]))
-        cost = (d - junction_blend(cb, last[j, pv, 0], last[j, pv, 1], d, lost)
+        return (d - junction_blend(cb, last[j, pv, 0], last[j, pv, 1], d, lost)
                 - junction_blend(cb, d, lost, first[k, pw, 0], first[k, pw, 1]) + time[k, pw])
-        arcs[lo + 1:hi + 1, 1:] = cost
+
+    # between regions, block by block: the rows of ks, then (after a change) the columns of ks
+    for lo in range(0, len(ks), _BLOCK):
+        js = ks[lo:lo + _BLOCK]
+        arcs[js + 1, 1:] = between(js, every)
+    if changed is not None:
+        block = max(_BLOCK, _BLOCK * m // max(len(ks), 1))
+        for lo in range(0, m, block):
+            js = every[lo:lo + block]
+            arcs[js[:, None] + 1, ks[None, :] + 1] = between(js, ks)
     return arcs, fastest
 
 

@@ -180,10 +180,12 @@ def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence
     return steps, returns(uav, ends, exits, speeds[-1], wind)
 
 
-def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray):
+def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,
+               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None):
     """A fixed wing's or VTOL's ``[m + 1, m + 1]`` arc costs (node 0 the base, column 0 the return; the pattern
     of the target included), each the fastest over every pair of patterns (Dubins transits between their
-    poses), and its ``[m]`` fastest pattern times."""
+    poses), and its ``[m]`` fastest pattern times. With ``arcs`` (the matrix before) and ``changed`` (the regions
+    whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``."""
     m, uav, ends, wind = len(patterns), vehicle.uav, vehicle.ends, _wind(vehicle)
     size = max(len(p.time) for p in patterns)
     entry = np.full((m, size, 3), np.nan)
@@ -194,21 +196,33 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
         entry[k, :c], exit_[k, :c] = p.poses()
         time[k, :c] = p.time
     fastest = time.min(axis=1)
-    arcs = np.zeros((m + 1, m + 1))
+    every = np.arange(m)
+    ks = every if changed is None else np.unique(np.fromiter(changed, int))
+    arcs = np.zeros((m + 1, m + 1)) if arcs is None or changed is None else arcs
     valid = np.isfinite(entry[..., 0])
     safe_entry = np.where(valid[..., None], entry, 0.0)
-    takeoff = from_base(uav, ends, safe_entry.reshape(-1, 3), wind).reshape(m, size)
-    arcs[0, 1:] = np.where(valid, takeoff + time, np.inf).min(axis=1)
+    takeoff = from_base(uav, ends, safe_entry[ks].reshape(-1, 3), wind).reshape(len(ks), size)
+    arcs[0, ks + 1] = np.where(valid[ks], takeoff + time[ks], np.inf).min(axis=1)
     speed = np.where(scan_speed > 0, scan_speed, uav.wing.min_speed)
     flat_exit = np.where(valid[..., None], exit_, 0.0)
-    back = returns(uav, ends, flat_exit.reshape(-1, 3), np.repeat(speed, size), wind).reshape(m, size)
-    arcs[1:, 0] = np.where(valid, back, np.inf).min(axis=1)
+    back = returns(uav, ends, flat_exit[ks].reshape(-1, 3), np.repeat(speed[ks], size), wind).reshape(len(ks), size)
+    arcs[ks + 1, 0] = np.where(valid[ks], back, np.inf).min(axis=1)
+
+    def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """``[J, K]`` fastest transit plus pattern from regions ``js`` to ``targets``."""
+        transit = transit_times(uav, flat_exit[js, :, None, None, :], safe_entry[None, None, targets, :, :],
+                                speed[js, None, None, None], wind)           # [J, P, K, P]
+        total = transit + time[None, None, targets, :]
+        total = np.where(valid[js, :, None, None] & valid[None, None, targets], total, np.inf)
+        return total.min(axis=(1, 3))
+
     block = max(1, _PAIRS // max(1, m * size * size))
-    for lo in range(0, m, block):
-        hi = min(lo + block, m)
-        transit = transit_times(uav, flat_exit[lo:hi, :, None, None, :], safe_entry[None, None, :, :, :],
-                                speed[lo:hi, None, None, None], wind)           # [b, P, m, P]
-        total = transit + time[None, None, :, :]
-        total = np.where(valid[lo:hi, :, None, None] & valid[None, None], total, np.inf)
-        arcs[lo + 1:hi + 1, 1:] = total.min(axis=(1, 3))
+    for lo in range(0, len(ks), block):
+        js = ks[lo:lo + block]
+        arcs[js + 1, 1:] = between(js, every)
+    if changed is not None:
+        rows = max(1, _PAIRS // max(1, len(ks) * size * size))
+        for lo in range(0, m, rows):
+            js = every[lo:lo + rows]
+            arcs[js[:, None] + 1, ks[None, :] + 1] = between(js, ks)
     return arcs, fastest

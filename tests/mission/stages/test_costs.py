@@ -125,3 +125,33 @@ def test_estimate_is_near_the_exact_time_on_rectangles():
         estimate = float(costs.patterns[uav][1].time.min())
         exact = float(costs.make_exact(uav, 1).time.min())
         assert estimate == pytest.approx(exact, rel=0.05)
+
+
+@pytest.mark.parametrize("name", ["mixed-fleet.yaml", "airspace.yaml", "hills.yaml"])
+def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, monkeypatch):
+    """After some (UAV, region) pairs are made exact, each UAV's arc matrix recomputes only those regions' rows
+    and columns (multirotors and fixed wings, round zones, over terrain): the problem is exactly the one a full
+    build on the same patterns gives; and the exact patterns computed over the worker pool are the ones computed
+    one by one."""
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import workers
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / name)
+    pairs = lambda costs: [(i, k) for i in range(costs.n) for k in range(costs.m)  # noqa: E731
+                           if costs.scan_speed[i, k] > 0][::2]
+    updated = FlightCosts(scenario, exact_pairs=0)
+    updated.problem()  # every matrix built on the estimates
+    monkeypatch.setattr(workers, "MIN_ITEMS", 1)
+    updated.make_exact_all(pairs(updated))
+    fresh = FlightCosts(scenario, exact_pairs=0)
+    monkeypatch.setattr(workers, "MIN_ITEMS", 10 ** 9)  # one by one, in this process
+    for i, k in pairs(fresh):
+        fresh.make_exact(i, k)
+    for i, k in pairs(fresh):
+        assert np.array_equal(updated.patterns[i][k].time, fresh.patterns[i][k].time)
+        assert np.array_equal(updated.patterns[i][k].approach, fresh.patterns[i][k].approach, equal_nan=True)
+    a, b = updated.problem(), fresh.problem()
+    assert np.array_equal(a.flight_time, b.flight_time) and np.array_equal(a.scan_time, b.scan_time)
+    assert len(updated._changed) == 0  # the changes were applied, not left pending

@@ -1,0 +1,60 @@
+"""Work split over this machine's cores: ``[function(x) for x in items]`` in a pool of forked processes.
+
+The stages' heavy, independent work (the exact sweep patterns of a thousand (UAV, region) pairs, about 0.1 s
+each) is pure: the same inputs give the same outputs in any process, so the pool changes how long it takes and
+nothing else. The pool forks the planning process (its cost tables are shared, not copied or pickled), which is
+safe only while it runs one thread: with more (``fly``'s links, a viewer), or on a platform without ``fork``, or
+for a few items, the work runs here, in order.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import threading
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+#: fewer items than this run here: a pool's start (tens of ms) would cost more than it saves
+MIN_ITEMS = 16
+#: items per task handed to a worker at once, at most (small: an interrupt waits for at most one task)
+MAX_CHUNK = 8
+
+_function: Callable[[Any], Any] | None = None
+
+
+def cores() -> int:
+    """The CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int = MIN_ITEMS) -> list:
+    """``[function(x) for x in items]``, in order; over a pool of forked workers (one per core) when there are
+    at least ``min_items`` items, more than one core, ``fork`` and a single running thread. An exception in
+    ``function`` is raised here, as it would be in the loop."""
+    items = list(items)
+    workers = min(cores(), len(items))
+    if (len(items) < min_items or workers < 2 or threading.active_count() > 1
+            or "fork" not in multiprocessing.get_all_start_methods()):
+        return [function(x) for x in items]
+    chunk = max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"), initializer=_start,
+                             initargs=(function,)) as pool:
+        return list(pool.map(_call, items, chunksize=chunk))
+
+
+def _start(function: Callable[[Any], Any]) -> None:
+    """A worker's start: the function to call (inherited through the fork, never pickled); an interrupt is the
+    parent's to handle (it stops handing out work, and a worker ends its task)."""
+    global _function
+    _function = function
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _call(item):
+    return _function(item)
