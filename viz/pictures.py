@@ -28,7 +28,7 @@ from mission.formats.plan_file import PlanFile, UAVPlan, as_plan_file
 from mission.model.scenario import Scenario
 from viz.scene import planned_legs, uav_colors
 from viz.terrain import straight_runs
-from viz.wind import draw_wind_arrow
+from viz.wind import draw_wind_arrow, flown_layers, layer_label
 
 OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG = "overview.png", "overview.svg", "timeline.png"
 PICTURE_NAMES = (OVERVIEW_PNG, OVERVIEW_SVG, TIMELINE_PNG)
@@ -311,8 +311,8 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
                     predicted: Mapping[str, Sequence[Phase]] | None = None) -> Figure:
     """A Gantt chart, two rows per UAV: the planner's model (``predicted``, hatched; without it only the model
     finish is marked) and the simulated flight (solid): take-off, transits, each field's scan (labelled) and
-    the return; the model and simulated makespans as vertical lines. Minutes on the x axis. ``plan`` is a
-    :class:`PlanFile` or its ``plan.json`` document."""
+    the return; the model and simulated makespans as vertical lines; in a wind, the title names the layers the
+    fleet flies in. Minutes on the x axis. ``plan`` is a :class:`PlanFile` or its ``plan.json`` document."""
     plan = as_plan_file(plan)
     colors = picture_colors(scenario)
     flights = {f.uav: f for f in sim_result.flights} if sim_result is not None else {}
@@ -376,8 +376,11 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
         ax.set_xlabel("time since the take-off command (min)")
         ax.grid(axis="x", color="#E0E0E0", linewidth=0.8)
         ax.set_axisbelow(True)
+        wind = getattr(scenario, "wind", None)
+        air = "" if wind is None or wind.calm else \
+            "; wind " + ", ".join(layer_label(layer, wind) for layer, _ in flown_layers(wind, scenario.uavs))
         fig.suptitle(f"{scenario.name}: when each UAV flies what ({plan.planner}, "
-                     f"{plan.costs or 'paper'} costs, objective {objective})")
+                     f"{plan.costs or 'paper'} costs, objective {objective}{air})")
         fig.legend(handles=handles, loc="outside lower center", ncol=5, frameon=False)
     return fig
 

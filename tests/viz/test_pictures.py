@@ -231,3 +231,18 @@ def test_a_modelled_sortie_is_not_painted_as_a_scan():
     assert sortie[:3] == scan[:3] == flown[:3]
     assert sortie[3] < 0.5 * scan[3] and scan[3] < flown[3] == 1.0
     assert "take-off to landing" in PHASE_NAMES["sortie"]
+
+
+def test_the_timeline_of_a_plan_in_a_wind_names_the_wind_and_calm_air_names_none(orchards):
+    """In a wind the timeline's title says the wind the fleet flies in (speed and where it blows from, as the
+    overview's arrow does); a plan for calm air says nothing of wind."""
+    import dataclasses
+
+    from mission.model.wind import Wind
+
+    scenario, result = orchards
+    calm = timeline_figure(scenario, result.document, result.simulation)
+    assert "wind" not in calm._suptitle.get_text()
+    windy = dataclasses.replace(scenario, wind=Wind.steady(8.0, 250.0))
+    title = timeline_figure(windy, result.document, result.simulation)._suptitle.get_text()
+    assert title.endswith("; wind 8 m/s from 250°)")
