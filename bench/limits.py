@@ -4,6 +4,12 @@ Each planner runs on generated instances (``--sizes``, drawn as in ``peers``) un
 ``--time-limits``; the table gives per planner, size and limit the mean and largest wall time of
 :func:`planner.solve` and whether the largest stays within ``1.05 limit + 0.5`` s. ``exact`` runs only where it
 accepts the size. Wall times include whatever else runs on the machine.
+
+With ``--plan``, the same for the whole of ``plan`` (:func:`mission.pipeline.plan_mission`, flight-time costs, on
+field scenarios as ``generate --shapes`` draws them, ``--planners`` default ``best``): the planning time (the costs'
+build, the searches and the exact timing of their plans, which the limit covers) against the limit, where it went,
+and the whole run with the missions built and simulated. Where the costs and the exact timing alone take longer than
+the limit (a thousand fields on two cores), the limit cannot be kept: the search still gets a fifth of it.
 """
 
 from __future__ import annotations
@@ -24,6 +30,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--planners", default="", help="comma-separated planners (default: all registered)")
     parser.add_argument("--instances", type=int, default=1, help="instances per size (default 1)")
     parser.add_argument("--seed", type=random_seed, default=0, help="grid seed (default 0)")
+    parser.add_argument("--plan", action="store_true",
+                        help="time the whole plan (flight-time costs, field scenarios, missions and simulation), "
+                             "not planner.solve alone")
 
 
 def run(args) -> int:
@@ -39,10 +48,12 @@ def run(args) -> int:
         raise OptionError("--time-limits", f"expected comma-separated seconds, got {args.time_limits!r}") from None
     if not limits or min(limits) <= 0:
         raise OptionError("--time-limits", "expected positive seconds, e.g. 0.5,2")
-    names = [p.strip() for p in args.planners.split(",") if p.strip()] or sorted(PLANNERS)
+    names = [p.strip() for p in args.planners.split(",") if p.strip()] or (["best"] if args.plan else sorted(PLANNERS))
     unknown = [p for p in names if p not in PLANNERS]
     if unknown:
         raise OptionError("--planners", f"unknown planner {unknown[0]!r}; choose from {', '.join(sorted(PLANNERS))}")
+    if args.plan:
+        return _plan_limits(sizes, limits, names, args)
     scale, extra = TOLERANCE
     print(f"limits: wall time of planner.solve against --time-limit (kept when <= {scale:g} x limit + {extra:g} s), "
           f"{args.instances} instance(s) per size")
@@ -63,6 +74,39 @@ def run(args) -> int:
                 print(f"{name:>8} {f'{m}x{n}':>8} {limit:>6g} {np.mean(times):>7.2f} {max(times):>7.2f} "
                       f"{'yes' if kept else 'NO':>5}", flush=True)
     print(f"largest overrun {worst:.2f} s")
+    return 0
+
+
+def _plan_limits(sizes, limits, names, args) -> int:
+    """The ``--plan`` table: per planner, size and limit, the planning time against the limit and its parts."""
+    import time
+
+    from bench.experiment import markdown
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.pipeline import plan_mission
+    from planner.instances import InstanceSpec
+
+    scale, extra = TOLERANCE
+    rows, worst = [], 0.0
+    for m, n in sizes:
+        for k in range(args.instances):
+            scenario = field_scenario(InstanceSpec(regions=m, uavs=n), FieldSpec(), args.seed + k)
+            for name in names:
+                for limit in limits:
+                    started = time.perf_counter()
+                    result = plan_mission(scenario, planner=name, time_limit=limit)
+                    whole = time.perf_counter() - started
+                    r, planning = result.rounds, result.plan.runtime
+                    worst = max(worst, planning - limit)
+                    rows.append([name, f"{m}x{n}", f"{limit:g}", f"{planning:.1f}", f"{r.costs_s:.1f}",
+                                 f"{r.search_s:.1f}", f"{r.timing_s:.1f}", f"{whole:.1f}",
+                                 f"{result.plan.makespan / 60:.1f}",
+                                 "yes" if planning <= scale * limit + extra else "NO"])
+                    print(" ".join(rows[-1]), flush=True)
+    print(markdown(["planner", "size", "limit s", "planning s", "costs s", "search s", "exact timing s",
+                    "plan with missions and simulation s", "makespan min", "kept"], rows))
+    print(f"planning kept when <= {scale:g} x limit + {extra:g} s; largest overrun {worst:.1f} s")
     return 0
 
 

@@ -24,6 +24,7 @@ from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.missions import UAVMission, build_missions
+from mission.stages.workers import parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions
 
@@ -35,6 +36,9 @@ DEFAULT_ROUNDS = 4
 FIRST_ROUND_SHARE = 0.5
 #: with a time limit, rounds that end early leave the rest to one more plan if it is at least this share
 REPLAN_SHARE = 0.1
+#: with a time limit, the first search's share of it at least (building the costs and timing the plan exactly can
+#: take longer than the limit at a thousand fields; a search of no time would give the first construction)
+MIN_SEARCH_SHARE = 0.2
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
 #: and at least this long, s, even when building its costs took the share
@@ -49,6 +53,11 @@ class CostRounds:
     predicted: tuple[float, ...]
     flown: tuple[float, ...]
     chosen: int
+    #: wall seconds (not in plan.json: they vary from run to run): building the costs (in a wind, with the plan
+    #: for calm air), the planner's searches, and the exact timing of their plans (their fields' exact sweeps)
+    costs_s: float = 0.0
+    search_s: float = 0.0
+    timing_s: float = 0.0
 
     def document(self) -> dict:
         return {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
@@ -138,9 +147,10 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     else:
         from mission.stages.costs import FlightCosts
 
+        started = time.perf_counter()  # the time limit covers the costs' build too
         model = FlightCosts(scenario, sweep_angle=sweep_angle)
         _within_reach(scenario, model.problem(objective))
-        calm, started = None, time.perf_counter()
+        calm = None
         if scenario.wind is not None and not scenario.wind.calm:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
             # plan that knows the wind never flies slower than it does in this wind
@@ -149,10 +159,13 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
                                                params=params, rounds=rounds)
-            # the plan that knows the wind gets what is left of the limit (the calm costs' build included)
-            time_limit = None if time_limit is None else max(time_limit - (time.perf_counter() - started), 0.0)
-        problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=time_limit,
+        # what is left of the limit (the costs' build, and in a wind the calm plan, included)
+        built = time.perf_counter() - started
+        left = None if time_limit is None else max(time_limit - built, 0.0)
+        problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=left,
                                                        params=params, rounds=rounds, candidate=calm)
+        plan = dataclasses.replace(plan, runtime=time.perf_counter() - started)
+        history = dataclasses.replace(history, costs_s=built)
         chosen = model.chosen_patterns(plan.routes, objective)
         lines_for = {rid: (angle, lines) for rid, (angle, lines, _) in chosen.items()}
         patterns = {rid: index for rid, (_, _, index) in chosen.items()}
@@ -169,14 +182,14 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     simulated = None
     approach = None
     if simulate:
-        simulated = simulate_missions(scenario, missions)
+        simulated = simulate_missions(scenario, missions, mapper=parallel_map)
         _check_zones(scenario, simulated)
         if scenario.airspace is not None:
             approach, delays = _check_separation(scenario, simulated)
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.wind is not None:  # what the wind costs or saves: the same missions flown in calm air
-        calm = simulate_missions(scenario.in_calm_air(), missions) if simulate else None
+        calm = simulate_missions(scenario.in_calm_air(), missions, mapper=parallel_map) if simulate else None
         plan_file = plan_file.with_wind(scenario, simulated, calm)
     if heights is not None:
         plan_file = dataclasses.replace(plan_file, terrain=terrain_block(scenario, heights, simulated,
@@ -280,21 +293,37 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     started = time.perf_counter()
     overrides: dict[tuple[int, int, int], float] = {}
     problem = _problem(model, objective)
+    # the exact timing of a round's plan (its fields' exact sweeps: most of a round at a thousand fields) is
+    # kept out of the search's share: estimated before the first round, then the last round's
+    probed = time.perf_counter()
+    timing = model.exact_reserve() if time_limit is not None else 0.0
+    searched, timed_total = 0.0, time.perf_counter() - probed
     best = None
     predicted, flown, seen = [], [], set()
     r, last = 0, False
     while True:
         limit = None
         if time_limit is not None:
-            left = max(time_limit - (time.perf_counter() - started), 0.0)
-            limit = left if last else left * FIRST_ROUND_SHARE if r == 0 and rounds > 1 else left / (rounds - r)
+            left = max(time_limit - (time.perf_counter() - started) - timing, 0.0)
+            if r and left <= 0:  # a plan found in no time would only cost its own exact timing
+                break
+            if r == 0:  # the first search has a share even when what no search skips takes the whole limit
+                left = max(left, MIN_SEARCH_SHARE * time_limit)
+            # the first round's share, unless a second round and its exact timing would not fit after it
+            first = FIRST_ROUND_SHARE if rounds > 1 and left * (1 - FIRST_ROUND_SHARE) > timing else 1.0
+            limit = left if last else left * first if r == 0 else left / (rounds - r)
+        searching = time.perf_counter()
         plan = solve(problem, planner, seed=seed, time_limit=limit, params=params)
+        searched += time.perf_counter() - searching
         if not plan.success:
             if best is None:
-                return problem, plan, CostRounds((), (), 0)
+                return problem, plan, CostRounds((), (), 0, search_s=searched, timing_s=timed_total)
             break
         own: dict[tuple[int, int, int], float] = {}
+        timed = time.perf_counter()
         exact = float(refine(model, plan.routes, objective, own).max())
+        timing = time.perf_counter() - timed
+        timed_total += timing
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), plan.routes)
         predicted.append(plan.makespan)
@@ -311,7 +340,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         if done:
             # with a time limit, what is left of it goes to one more plan on the corrected costs
-            left = time_limit - (time.perf_counter() - started) if time_limit is not None else 0.0
+            left = time_limit - (time.perf_counter() - started) - timing if time_limit is not None else 0.0
             if left <= REPLAN_SHARE * (time_limit or 0.0):
                 break
             last = True
@@ -331,7 +360,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     status = "feasible" if plan.status == "optimal" and not converged else plan.status
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
-    return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen)
+    return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, search_s=searched, timing_s=timed_total)
 
 
 def _scannable(problem: Problem, routes) -> bool:

@@ -8,7 +8,7 @@ polygon, gives the fraction of the region actually seen (shapely, local metres).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 import shapely
@@ -98,29 +98,32 @@ def _bends(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return bends
 
 
-def region_coverage(swaths: Sequence, regions: Mapping[str, Polygon]) -> dict[str, float]:
-    """Fraction of each region's area inside the union of ``swaths``, per region id (0..1)."""
+def region_coverage(swaths: Sequence, regions: Mapping[str, Polygon], *,
+                    mapper: Callable[[Callable, Sequence], list] | None = None) -> dict[str, float]:
+    """Fraction of each region's area inside the union of ``swaths``, per region id (0..1); ``mapper(function,
+    items)`` (default: a loop) gives ``[function(x) for x in items]``, e.g. over processes."""
     swaths = np.asarray([s for s in swaths if not s.is_empty], dtype=object)
     tree = shapely.STRtree(swaths) if len(swaths) else None
-    result = {}
-    for rid, polygon in regions.items():
+
+    def seen(polygon: Polygon) -> float:
         if tree is None or polygon.area <= 0:
-            result[rid] = 0.0
-            continue
+            return 0.0
         hits = tree.query(polygon, predicate="intersects")
         if len(hits) == 0:
-            result[rid] = 0.0
-            continue
-        seen = shapely.intersection(shapely.union_all(swaths[hits]), polygon)
-        result[rid] = min(1.0, float(seen.area / polygon.area))
-    return result
+            return 0.0
+        return min(1.0, float(shapely.intersection(shapely.union_all(swaths[hits]), polygon).area / polygon.area))
+
+    polygons = list(regions.values())
+    values = mapper(seen, polygons) if mapper is not None else [seen(p) for p in polygons]
+    return dict(zip(regions, values))
 
 
-def coverage_of(tracks: Iterable[tuple[Track, float]], regions: Mapping[str, Polygon]) -> dict[str, float]:
+def coverage_of(tracks: Iterable[tuple[Track, float]], regions: Mapping[str, Polygon], *,
+                mapper: Callable[[Callable, Sequence], list] | None = None) -> dict[str, float]:
     """Coverage of ``regions`` by ``(track, swath width m)`` pairs (a width per sample, ``[k]``, as
-    :func:`footprints` takes it)."""
+    :func:`footprints` takes it); ``mapper`` as for :func:`region_coverage`."""
     swaths = [s for track, width in tracks for s in footprints(track, width)]
-    return region_coverage(swaths, regions)
+    return region_coverage(swaths, regions, mapper=mapper)
 
 
 def unseen_parts(polygon: Polygon, swaths: Sequence, width: float) -> list[Polygon]:

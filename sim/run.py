@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,19 +97,22 @@ def airframe_for(scenario, uav) -> Airframe:
     return airframe
 
 
-def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE_DT) -> SimResult:
-    """Fly every :class:`mission.stages.missions.UAVMission` of ``scenario`` and check the regions' coverage."""
-    flights, airframes = [], {}
-    for mission in missions:
-        airframe = airframe_for(scenario, mission.uav)
-        airframes[mission.uav.id] = airframe
+def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE_DT,
+                      mapper: Callable[[Callable, Sequence], list] | None = None) -> SimResult:
+    """Fly every :class:`mission.stages.missions.UAVMission` of ``scenario`` and check the regions' coverage;
+    ``mapper(function, items)`` (default: a loop) gives ``[function(x) for x in items]``, e.g. over processes."""
+    airframes = {m.uav.id: airframe_for(scenario, m.uav) for m in missions}
+
+    def one(mission) -> Flight:
+        airframe = airframes[mission.uav.id]
         if getattr(mission, "sorties", ()):
-            flights.append(fly_sorties(mission, airframe, sample_dt=sample_dt))
-            continue
-        flights.append(fly_mission(mission.items, mission, airframe, sample_dt=sample_dt))
+            return fly_sorties(mission, airframe, sample_dt=sample_dt)
+        return fly_mission(mission.items, mission, airframe, sample_dt=sample_dt)
+
+    flights = list(mapper(one, missions)) if mapper is not None else [one(m) for m in missions]
     uavs = {m.uav.id: m.uav for m in missions}
     coverage = coverage_of(((f.track, swath(scenario, uavs[f.uav], f.track)) for f in flights),
-                           {r.id: r.polygon for r in scenario.regions})
+                           {r.id: r.polygon for r in scenario.regions}, mapper=mapper)
     makespan = max((f.finish_s for f in flights), default=0.0)
     return SimResult(flights=tuple(flights), coverage=coverage, makespan_s=float(makespan), airframes=airframes)
 

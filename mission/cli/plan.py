@@ -123,6 +123,9 @@ def run_plan(args) -> int:
                               pictures=args.pictures)
     written, pictures = files.mission_files, files.pictures
     print(plan_table(result.plan_file))
+    over = time_limit_note(result, args.time_limit)
+    if over:
+        print(over)
     print()
     print(sim_table(result.plan_file))
     if result.plan_file.airspace is not None:
@@ -175,3 +178,15 @@ def camera_in_wind(result) -> list[str]:
             if line:
                 out.append(line)
     return out
+
+
+def time_limit_note(result, limit: float | None) -> str | None:
+    """A note when planning took longer than ``--time-limit`` (beyond 5 % and half a second): where the time went,
+    the parts no search can skip first."""
+    rounds = result.rounds
+    if limit is None or rounds is None or result.plan.runtime <= 1.05 * limit + 0.5:
+        return None
+    return (f"note: --time-limit {limit:g} s: planning took {result.plan.runtime:.1f} s: building the flight-time "
+            f"costs of {len(result.scenario.regions)} fields for {len(result.scenario.uavs)} UAVs took "
+            f"{rounds.costs_s:.1f} s and timing the plans' sweeps exactly {rounds.timing_s:.1f} s (no search skips "
+            f"them), the search {rounds.search_s:.1f} s")

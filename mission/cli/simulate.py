@@ -89,6 +89,7 @@ def run_simulate(args) -> int:
         from mission.export import check_mission_files, replay_plan
         from mission.formats.output import no_file, staged_directory
         from mission.formats.plan_wind import wind_words
+        from mission.stages.workers import parallel_map
         from sim.run import simulate_missions
         from viz.recording import write_recording
         from viz.viewer import RECORDING_NAME
@@ -97,10 +98,10 @@ def run_simulate(args) -> int:
     missions = replay_plan(plan, scenario, source=path)
     check_mission_files(args.directory, scenario, missions)  # the .waypoints in DIR are what it flies
     flown = _in_wind(scenario, wind)  # the scenario in the wind it is flown in: --wind, or its own
-    simulated = simulate_missions(flown, missions)
+    simulated = simulate_missions(flown, missions, mapper=parallel_map)
     plan = plan.with_sim(simulated, objective=plan.objective or "scanned")
     if flown.wind is not None:  # the same missions in calm air: what the wind costs or saves
-        calm = simulated if flown.wind.calm else simulate_missions(flown.in_calm_air(), missions)
+        calm = simulated if flown.wind.calm else simulate_missions(flown.in_calm_air(), missions, mapper=parallel_map)
         plan = plan.with_wind(flown, simulated, calm, source="--wind" if wind is not None else None)
     else:
         plan = dataclasses.replace(plan, wind=None)

@@ -26,6 +26,7 @@ so re-planning on the corrected problem converges on a plan whose predicted time
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -34,12 +35,16 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.patterns import Patterns, Rectangles
-from mission.stages.workers import parallel_map
+from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
 #: direction search takes a fraction of a second per pair); beyond, pairs are estimated until a plan uses them
 EXACT_PAIRS = 40
+#: from this many regions on, the UAVs' matrices are built over the cores (fewer build faster than a pool starts)
+POOL_REGIONS = 100
+#: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
+POOL_EFFICIENCY = 0.75
 
 
 @dataclass
@@ -93,6 +98,28 @@ class FlightCosts:
         for (uav, region), patterns in zip(todo, parallel_map(self._exact, todo)):
             self._store(uav, region, patterns)
 
+    def exact_reserve(self) -> float:
+        """Wall seconds a first plan's exact timing is expected to take: the exact patterns of every region that
+        has none yet, for one UAV each, spread over the cores. Timed on a few of them, made exact now (each for
+        the UAV that scans it fastest on the estimates: likely the one a plan gives it), and scaled by the
+        regions' holes (a hole about doubles a region's direction search: the decomposition's cells)."""
+        todo = [k for k in range(self.m) if not any(self.patterns[i][k].exact for i in range(self.n))]
+        if not todo:
+            return 0.0
+        share = cores()
+        count = min(len(todo), max(share, min(4 * share, len(todo) // 40)))
+        sample = todo[::max(1, len(todo) // count)][:count]
+        weight = {k: 1.0 + len(self.scenario.regions[k].polygon.interiors) for k in todo}
+        estimate = np.array([[p.time.min() for p in row] for row in self.patterns])
+        started = time.perf_counter()
+        for k in sample:  # here, in turn: the time of one pattern
+            can = np.flatnonzero(self.scan_speed[:, k] > 0)
+            self.make_exact(int(can[np.argmin(estimate[can, k])]), k)
+        each = (time.perf_counter() - started) / sum(weight[k] for k in sample)
+        rest = len(todo) - len(sample)
+        speedup = max(1.0, POOL_EFFICIENCY * share) if rest >= MIN_ITEMS else 1.0
+        return each * (sum(weight.values()) - sum(weight[k] for k in sample)) / speedup
+
     def _exact(self, pair: tuple[int, int]) -> Patterns:
         uav, region = pair
         r = self.scenario.regions[region]
@@ -116,6 +143,7 @@ class FlightCosts:
         (pattern of ``k`` included) that replace the estimates."""
         scan = np.full((self.n, self.m), np.inf)
         flight = np.zeros((self.n, self.m + 1, self.m + 1))
+        self._build_matrices()
         for i in range(self.n):
             arcs, fastest = self._matrix(i)
             can = self.scan_speed[i] > 0
@@ -132,12 +160,26 @@ class FlightCosts:
     def _matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
         """``([m + 1, m + 1] arc costs with the pattern of the target included, [m] fastest pattern)`` of one UAV
         over the nearest pattern ends (an optimistic estimate where two arcs would need different patterns)."""
-        changed = self._changed.pop(uav, None)
-        if uav not in self._matrices or changed:  # a change recomputes only its regions' rows and columns
-            before = self._matrices[uav][0] if changed else None
-            self._matrices[uav] = self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav],
-                                                              self.scan_speed[uav], arcs=before, changed=changed)
+        if uav not in self._matrices or self._changed.get(uav):
+            self._build_matrices([uav])
         return self._matrices[uav]
+
+    def _build_matrices(self, uavs: Iterable[int] | None = None) -> None:
+        """Build the matrices of ``uavs`` (default all) that are missing, and update those whose regions changed
+        (only their rows and columns), over the cores."""
+        todo = []
+        for i in range(self.n) if uavs is None else uavs:
+            if i not in self._matrices or self._changed.get(i):
+                todo.append((i, tuple(sorted(self._changed.pop(i, ())))))
+        pool = 2 if self.m >= POOL_REGIONS else len(todo) + 1
+        for (i, _), matrix in zip(todo, parallel_map(self._arc_matrix, todo, min_items=pool)):
+            self._matrices[i] = matrix
+
+    def _arc_matrix(self, task: tuple[int, tuple[int, ...]]) -> tuple[np.ndarray, np.ndarray]:
+        uav, changed = task
+        before = self._matrices[uav][0] if changed else None
+        return self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav],
+                                           arcs=before, changed=changed or None)
 
     # -- exact routes -----------------------------------------------------------------------------------
     def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:

@@ -100,3 +100,65 @@ def test_the_result_holds_the_typed_plan_file_and_its_document():
     assert [u.order for u in plan.uavs] == [tuple(u["order"]) for u in result.document["uavs"]]
     result.document["uavs"].clear()
     assert len(result.document["uavs"]) == len(plan.uavs) == 2
+
+
+def test_the_simulation_over_worker_processes_is_the_one_flown_here(monkeypatch):
+    """``simulate_missions`` with the process pool as its mapper (what ``plan`` and ``simulate`` use) flies every
+    mission to the same tracks and times, and finds the same coverage, as the loop in this process; multirotors,
+    fixed wings and VTOLs alike."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import workers
+    from sim.run import simulate_missions
+
+    scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "mixed-fleet.yaml")
+    result = plan_mission(scenario, simulate=False)
+    monkeypatch.setattr(workers, "MIN_ITEMS", 1)
+    pooled = simulate_missions(scenario, result.missions, mapper=workers.parallel_map)
+    here = simulate_missions(scenario, result.missions)
+    assert pooled.coverage == here.coverage and pooled.makespan_s == here.makespan_s
+    for a, b in zip(pooled.flights, here.flights, strict=True):
+        assert a.uav == b.uav and a.finish_s == b.finish_s and np.array_equal(a.item_times, b.item_times)
+        assert np.array_equal(a.track.x, b.track.x) and np.array_equal(a.track.state, b.track.state)
+
+
+def test_a_time_limited_plan_accounts_for_its_costs_search_and_exact_timing():
+    """With a time limit, the plan's rounds say where its planning time went: building the costs, the searches
+    and the exact timing of their plans, each non-negative, the search given some of the limit, and together no
+    more than the planning time reported (``runtime``, which counts from the costs' build)."""
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "mixed-fleet.yaml")
+    result = plan_mission(scenario, time_limit=2.0, simulate=False)
+    rounds = result.rounds
+    assert rounds.costs_s > 0 and rounds.search_s > 0 and rounds.timing_s >= 0
+    assert rounds.costs_s + rounds.search_s + rounds.timing_s <= result.plan.runtime + 1e-6
+
+
+def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_exact_patterns():
+    """Before a time-limited first round, ``exact_reserve`` makes a few regions exact (each for the UAV that
+    scans it fastest on the estimates) and estimates the rest from them; with every region exact it is 0."""
+    import numpy as np
+
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import FlightCosts
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=3), FieldSpec(), 5)
+    costs = FlightCosts(scenario)  # 90 pairs: estimates
+    estimate = np.array([[p.time.min() for p in row] for row in costs.patterns])
+    assert not any(p.exact for row in costs.patterns for p in row)
+    reserve = costs.exact_reserve()
+    exact = [(i, k) for i in range(costs.n) for k in range(costs.m) if costs.patterns[i][k].exact]
+    assert reserve > 0 and 2 <= len(exact) < costs.m
+    for i, k in exact:
+        can = np.flatnonzero(costs.scan_speed[:, k] > 0)
+        assert i == can[np.argmin(estimate[can, k])]
+    costs.make_exact_all((0, k) for k in range(costs.m))
+    assert costs.exact_reserve() == 0.0

@@ -62,3 +62,24 @@ def test_an_under_covered_region_is_named():
     """A region below the threshold is named with its coverage, from the typed plan."""
     document = _simulated(coverage={"F": 0.912}, under_covered=["F"])
     assert "coverage FAILED: F 91.2% (below 98%)" in sim_table(PlanFile.from_document(document))
+
+
+def test_a_plan_over_its_time_limit_says_where_the_time_went():
+    """``plan`` prints a note when planning took longer than ``--time-limit`` allows (5 % + 0.5 s), naming the
+    costs' build, the exact timing and the search with their seconds; within the tolerance, or without a limit,
+    nothing."""
+    from types import SimpleNamespace
+
+    from mission.cli.plan import time_limit_note
+    from mission.pipeline import CostRounds
+
+    def result(runtime):
+        return SimpleNamespace(plan=SimpleNamespace(runtime=runtime),
+                               scenario=SimpleNamespace(regions=[0] * 300, uavs=[0] * 20),
+                               rounds=CostRounds((1.0,), (1.0,), 0, costs_s=1.2, search_s=2.0, timing_s=14.8))
+
+    assert time_limit_note(result(10.9), 10.0) is None  # within 1.05 x 10 + 0.5
+    assert time_limit_note(result(18.0), None) is None
+    note = time_limit_note(result(18.0), 10.0)
+    assert note.startswith("note: --time-limit 10 s: planning took 18.0 s")
+    assert "300 fields for 20 UAVs took 1.2 s" in note and "exactly 14.8 s" in note and "search 2.0 s" in note
