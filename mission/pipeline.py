@@ -344,6 +344,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             if left <= REPLAN_SHARE * (time_limit or 0.0):
                 break
             last = True
+        model.calibrate()  # the next round's estimates scaled by how far this round's exact timing found them
         problem = _problem(model, objective, overrides)
     if candidate is not None and candidate.success and _scannable(_problem(model, objective), candidate.routes):
         own = {}

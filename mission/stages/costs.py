@@ -26,6 +26,7 @@ so re-planning on the corrected problem converges on a plan whose predicted time
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -76,6 +77,7 @@ class FlightCosts:
         rect = Rectangles.of(scenario)
         self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
+        self._estimated = [list(row) for row in self.patterns]  # the estimates, kept to calibrate the others
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._changed: dict[int, set[int]] = {}  # per UAV, regions made exact since its matrix was built
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
@@ -97,6 +99,30 @@ class FlightCosts:
         todo = [pair for pair in dict.fromkeys(pairs) if not self.patterns[pair[0]][pair[1]].exact]
         for (uav, region), patterns in zip(todo, parallel_map(self._exact, todo)):
             self._store(uav, region, patterns)
+
+    def calibrate(self) -> int:
+        """Scale each estimated pattern time by how far the estimates of its region were off where it is exact:
+        per region, the mean ratio of exact to estimated fastest pattern over the UAVs of the same cost model
+        (multirotor, fixed wing) that have it exact (a field's cells, holes and extra turns cost every UAV alike).
+        Returns how many estimates changed."""
+        changed = 0
+        for k in range(self.m):
+            for model in set(self.models):
+                same = [i for i in range(self.n) if self.models[i] is model]
+                ratios = [self.patterns[i][k].time.min() / self._estimated[i][k].time.min() for i in same
+                          if self.patterns[i][k].exact and self._estimated[i][k].time.min() > 0]
+                if not ratios:
+                    continue
+                ratio = float(np.mean(ratios))
+                for i in same:
+                    current, estimate = self.patterns[i][k], self._estimated[i][k]
+                    if current.exact or self.scan_speed[i, k] <= 0:
+                        continue
+                    scaled = estimate.time * ratio
+                    if not np.array_equal(scaled, current.time):
+                        self._store(i, k, dataclasses.replace(estimate, time=scaled))
+                        changed += 1
+        return changed
 
     def exact_reserve(self) -> float:
         """Wall seconds a first plan's exact timing is expected to take: the exact patterns of every region that

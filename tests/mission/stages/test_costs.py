@@ -155,3 +155,26 @@ def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, monkeypatc
     a, b = updated.problem(), fresh.problem()
     assert np.array_equal(a.flight_time, b.flight_time) and np.array_equal(a.scan_time, b.scan_time)
     assert len(updated._changed) == 0  # the changes were applied, not left pending
+
+
+def test_calibrate_scales_a_regions_estimates_by_how_far_its_exact_pattern_found_them():
+    """Once one UAV's pattern of a region is exact, ``calibrate`` scales the other UAVs' estimated times of that
+    region by the ratio of its exact fastest pattern to its estimate (the other UAVs' problem costs follow);
+    regions with no exact pattern keep their estimates, and a second call changes nothing."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=3), FieldSpec(), 7)
+    costs = FlightCosts(scenario)  # 90 pairs: all estimated
+    before = [[p.time.copy() for p in row] for row in costs.patterns]
+    costs.problem()
+    exact = costs.make_exact(0, 4)
+    ratio = exact.time.min() / before[0][4].min()
+    assert ratio != pytest.approx(1.0, abs=1e-3)  # the estimate was off: the case calibrate is for
+    assert costs.calibrate() == 2
+    for i in (1, 2):
+        assert np.allclose(costs.patterns[i][4].time, before[i][4] * ratio) and not costs.patterns[i][4].exact
+        assert costs.problem().scan_time[i, 4] == pytest.approx(before[i][4].min() * ratio)
+    assert all(np.array_equal(costs.patterns[i][k].time, before[i][k]) for i in range(3) for k in range(30) if k != 4)
+    assert costs.calibrate() == 0
