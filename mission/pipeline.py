@@ -149,7 +149,8 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 
         started = time.perf_counter()  # the time limit covers the costs' build too
         model = FlightCosts(scenario, sweep_angle=sweep_angle)
-        _within_reach(scenario, model.problem(objective))
+        if scenario.sorties:  # fields beyond every sortie's reach are refused before any planning
+            _within_reach(scenario, model.problem(objective))
         calm = None
         if scenario.wind is not None and not scenario.wind.calm:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
@@ -165,7 +166,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=left,
                                                        params=params, rounds=rounds, candidate=calm)
         plan = dataclasses.replace(plan, runtime=time.perf_counter() - started)
-        history = dataclasses.replace(history, costs_s=built)
+        history = dataclasses.replace(history, costs_s=built + history.costs_s)
         chosen = model.chosen_patterns(plan.routes, objective)
         lines_for = {rid: (angle, lines) for rid, (angle, lines, _) in chosen.items()}
         patterns = {rid: index for rid, (_, _, index) in chosen.items()}
@@ -296,6 +297,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     # the exact timing of a round's plan (its fields' exact sweeps: most of a round at a thousand fields) is
     # kept out of the search's share: estimated before the first round, then the last round's
     probed = time.perf_counter()
+    built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     timing = model.exact_reserve() if time_limit is not None else 0.0
     searched, timed_total = 0.0, time.perf_counter() - probed
     best = None
@@ -317,7 +319,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         searched += time.perf_counter() - searching
         if not plan.success:
             if best is None:
-                return problem, plan, CostRounds((), (), 0, search_s=searched, timing_s=timed_total)
+                return problem, plan, CostRounds((), (), 0, costs_s=built, search_s=searched,
+                                                 timing_s=timed_total)
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
@@ -361,7 +364,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     status = "feasible" if plan.status == "optimal" and not converged else plan.status
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
-    return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, search_s=searched, timing_s=timed_total)
+    return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, costs_s=built, search_s=searched,
+                                     timing_s=timed_total)
 
 
 def _scannable(problem: Problem, routes) -> bool:
