@@ -83,6 +83,44 @@ def test_ctrl_c_while_planning_ends_in_one_line(long_scenario, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
+def _children(pid: int) -> list[int]:
+    """The child processes of ``pid`` (Linux)."""
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(c) for c in path.read_text().split()] if path.exists() else []
+
+
+@pytest.mark.skipif(not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").exists(),
+                    reason="needs Linux /proc to see the worker processes")
+def test_ctrl_c_while_the_worker_pool_times_the_plan_ends_in_one_line_and_no_worker_is_left(tmp_path):
+    """SIGINT while the forked workers compute the exact patterns of a 60-field plan: exit 130 soon after, the one
+    line 'interrupted', no traceback, nothing written, and every worker gone (they ignore the interrupt and end
+    with the pool)."""
+    scenario = tmp_path / "fields.yaml"
+    assert main(["generate", "--regions", "60", "--uavs", "3", "--shapes", "--seed", "5", "--out",
+                 str(scenario)]) == 0
+    out = tmp_path / "o"
+    process = subprocess.Popen([sys.executable, "-m", "mission", "plan", str(scenario), "--time-limit", "6",
+                                "--out", str(out), "--no-recording", "--no-pictures"], cwd=tmp_path,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env={**os.environ, "PYTHONPATH": str(ROOT)})
+    try:
+        deadline = time.monotonic() + 90
+        while not (workers := _children(process.pid)):
+            assert process.poll() is None and time.monotonic() < deadline, "no worker pool ever started"
+            time.sleep(0.02)
+        process.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        stdout, stderr = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 130, stderr
+    assert time.monotonic() - sent < 10
+    assert stderr == "interrupted\n"
+    assert not out.exists()
+    time.sleep(0.5)
+    assert not [w for w in workers if Path(f"/proc/{w}").exists()]
+
+
 SHIPPED = sorted(SCENARIOS.glob("*.yaml"))
 
 
