@@ -19,9 +19,8 @@ import numpy as np
 from bench.experiment import Experiment
 from mission.errors import OptionError
 from mission.model.limits import random_seed
-
-TOLERANCE = (1.05, 0.5)
-"""A wall time ``t`` keeps a limit ``T`` when ``t <= 1.05 T + 0.5``."""
+from planner.registry import TIME_LIMIT_TOLERANCE as TOLERANCE
+from planner.registry import kept_limit
 
 
 def add_arguments(parser) -> None:
@@ -69,7 +68,7 @@ def run(args) -> int:
                 continue
             for limit in limits:
                 times = [solve(p, name, seed=k, time_limit=limit).runtime for k, p in enumerate(problems)]
-                kept = max(times) <= scale * limit + extra
+                kept = kept_limit(max(times), limit)
                 worst = max(worst, max(times) - limit)
                 print(f"{name:>8} {f'{m}x{n}':>8} {limit:>6g} {np.mean(times):>7.2f} {max(times):>7.2f} "
                       f"{'yes' if kept else 'NO':>5}", flush=True)
@@ -86,6 +85,7 @@ def _plan_limits(sizes, limits, names, args) -> int:
     from mission.inputs.generate import FieldSpec
     from mission.pipeline import plan_mission
     from planner.instances import InstanceSpec
+    from planner.registry import PLANNER_INFO
 
     scale, extra = TOLERANCE
     rows, worst = [], 0.0
@@ -93,6 +93,9 @@ def _plan_limits(sizes, limits, names, args) -> int:
         for k in range(args.instances):
             scenario = field_scenario(InstanceSpec(regions=m, uavs=n), FieldSpec(), args.seed + k)
             for name in names:
+                most = PLANNER_INFO[name].max_regions if name in PLANNER_INFO else None
+                if most is not None and m > most:
+                    continue
                 for limit in limits:
                     started = time.perf_counter()
                     result = plan_mission(scenario, planner=name, time_limit=limit)
@@ -102,7 +105,7 @@ def _plan_limits(sizes, limits, names, args) -> int:
                     rows.append([name, f"{m}x{n}", f"{limit:g}", f"{planning:.1f}", f"{r.costs_s:.1f}",
                                  f"{r.search_s:.1f}", f"{r.timing_s:.1f}", f"{whole:.1f}",
                                  f"{result.plan.makespan / 60:.1f}",
-                                 "yes" if planning <= scale * limit + extra else "NO"])
+                                 "yes" if kept_limit(planning, limit) else "NO"])
                     print(" ".join(rows[-1]), flush=True)
     print(markdown(["planner", "size", "limit s", "planning s", "costs s", "search s", "exact timing s",
                     "plan with missions and simulation s", "makespan min", "kept"], rows))

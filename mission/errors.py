@@ -14,6 +14,17 @@ from pathlib import Path
 class MissionError(Exception):
     """A user-facing error: printed as one line, exit status 2, nothing written."""
 
+    def __reduce__(self):  # pickled as it is, whatever a subclass's constructor takes (raised in a worker process)
+        return _rebuilt, (type(self), self.args, self.__dict__)
+
+
+def _rebuilt(cls: type, args: tuple, state: dict) -> MissionError:
+    """A :class:`MissionError` (any subclass) from its ``args`` and attributes, without its constructor."""
+    error = Exception.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
 
 class ScenarioError(MissionError):
     """Bad input in a scenario (or other input) file; ``str()`` is ``"file: field: message"``."""
@@ -21,9 +32,6 @@ class ScenarioError(MissionError):
     def __init__(self, path: str, field: str, message: str):
         self.path, self.field, self.message = path, field, message
         super().__init__(f"{path}: {field}: {message}" if field else f"{path}: {message}")
-
-    def __reduce__(self):  # pickled as built (raised in a worker process, re-raised in the planning one)
-        return self.__class__, (self.path, self.field, self.message)
 
 
 class PlanFileError(ScenarioError):
@@ -36,9 +44,6 @@ class OptionError(MissionError):
     def __init__(self, option: str, message: str):
         self.option, self.message = option, message
         super().__init__(f"{option}: {message}")
-
-    def __reduce__(self):
-        return self.__class__, (self.option, self.message)
 
 
 class PlannerLimitError(ScenarioError):

@@ -36,8 +36,8 @@ DEFAULT_ROUNDS = 4
 FIRST_ROUND_SHARE = 0.5
 #: with a time limit, rounds that end early leave the rest to one more plan if it is at least this share
 REPLAN_SHARE = 0.1
-#: with a time limit, the first search's share of it at least (building the costs and timing the plan exactly can
-#: take longer than the limit at a thousand fields; a search of no time would give the first construction)
+#: with a time limit, the first search's share of it at least, whatever came before (building the costs and timing
+#: the plan exactly can take longer than the limit at a thousand fields; a search of no time gives a construction)
 MIN_SEARCH_SHARE = 0.2
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
@@ -159,12 +159,14 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             share = None if time_limit is None else \
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
-                                               params=params, rounds=rounds)
+                                               params=params, rounds=rounds,
+                                               min_search=MIN_SEARCH_SHARE * (share or 0.0))
         # what is left of the limit (the costs' build, and in a wind the calm plan, included)
         built = time.perf_counter() - started
         left = None if time_limit is None else max(time_limit - built, 0.0)
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=left,
-                                                       params=params, rounds=rounds, candidate=calm)
+                                                       params=params, rounds=rounds, candidate=calm,
+                                                       min_search=MIN_SEARCH_SHARE * (time_limit or 0.0))
         plan = dataclasses.replace(plan, runtime=time.perf_counter() - started)
         history = dataclasses.replace(history, costs_s=built + history.costs_s)
         chosen = model.chosen_patterns(plan.routes, objective)
@@ -283,7 +285,8 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
-                          rounds: int, candidate: Plan | None = None) -> tuple[Problem, Plan, CostRounds]:
+                          rounds: int, candidate: Plan | None = None,
+                          min_search: float = 0.0) -> tuple[Problem, Plan, CostRounds]:
     """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
     fastest (``candidate``'s routes, timed the same way, are kept if they fly faster still: the plan made for calm
     air, in a wind). Stops when a plan's predicted makespan is its flown one, a plan comes back, a re-plan predicts
@@ -310,7 +313,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             if r and left <= 0:  # a plan found in no time would only cost its own exact timing
                 break
             if r == 0:  # the first search has a share even when what no search skips takes the whole limit
-                left = max(left, MIN_SEARCH_SHARE * time_limit)
+                left = max(left, min_search)
             # the first round's share, unless a second round and its exact timing would not fit after it
             first = FIRST_ROUND_SHARE if rounds > 1 and left * (1 - FIRST_ROUND_SHARE) > timing else 1.0
             limit = left if last else left * first if r == 0 else left / (rounds - r)
@@ -347,11 +350,15 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             if left <= REPLAN_SHARE * (time_limit or 0.0):
                 break
             last = True
+        rebuilding = time.perf_counter()
         model.calibrate()  # the next round's estimates scaled by how far this round's exact timing found them
         problem = _problem(model, objective, overrides)
+        built += time.perf_counter() - rebuilding
     if candidate is not None and candidate.success and _scannable(_problem(model, objective), candidate.routes):
         own = {}
+        timed = time.perf_counter()
         exact = float(refine(model, candidate.routes, objective, own).max())
+        timed_total += time.perf_counter() - timed
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)
         predicted.append(candidate.makespan)  # a round of its own in plan.json's cost_rounds (its calm prediction)

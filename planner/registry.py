@@ -51,6 +51,16 @@ class PlannerInfo:
         return param_names(self.params)
 
 
+#: a wall time ``t`` keeps a time limit ``T`` when ``t <= 1.05 T + 0.5`` s (every planner's promise)
+TIME_LIMIT_TOLERANCE = (1.05, 0.5)
+
+
+def kept_limit(seconds: float, limit: float) -> bool:
+    """Whether ``seconds`` of wall time keep the time limit ``limit`` s (:data:`TIME_LIMIT_TOLERANCE`)."""
+    scale, extra = TIME_LIMIT_TOLERANCE
+    return seconds <= scale * limit + extra
+
+
 #: per planner name, what it takes (filled by :func:`register`)
 PLANNER_INFO: dict[str, PlannerInfo] = {}
 

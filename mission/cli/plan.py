@@ -183,10 +183,14 @@ def camera_in_wind(result) -> list[str]:
 def time_limit_note(result, limit: float | None) -> str | None:
     """A note when planning took longer than ``--time-limit`` (beyond 5 % and half a second): where the time went,
     the parts no search can skip first."""
+    from planner.registry import kept_limit
+
     rounds = result.rounds
-    if limit is None or rounds is None or result.plan.runtime <= 1.05 * limit + 0.5:
+    if limit is None or rounds is None or kept_limit(result.plan.runtime, limit):
         return None
+    calm = " (with the plan for calm air)" if getattr(result.scenario, "wind", None) is not None and \
+        not result.scenario.wind.calm else ""
     return (f"note: --time-limit {limit:g} s: planning took {result.plan.runtime:.1f} s: building the flight-time "
-            f"costs of {len(result.scenario.regions)} fields for {len(result.scenario.uavs)} UAVs took "
+            f"costs of {len(result.scenario.regions)} fields for {len(result.scenario.uavs)} UAVs{calm} took "
             f"{rounds.costs_s:.1f} s and timing the plans' sweeps exactly {rounds.timing_s:.1f} s (no search skips "
             f"them), the search {rounds.search_s:.1f} s")

@@ -44,6 +44,8 @@ from planner import Problem
 EXACT_PAIRS = 40
 #: from this many regions on, the UAVs' matrices are built over the cores (fewer build faster than a pool starts)
 POOL_REGIONS = 100
+#: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`)
+RESERVE_SAMPLE = 8
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 
@@ -128,14 +130,15 @@ class FlightCosts:
         """Wall seconds a first plan's exact timing is expected to take: the exact patterns of every region that
         has none yet, for one UAV each, spread over the cores. Timed on a few of them, made exact now (each for
         the UAV that scans it fastest on the estimates: likely the one a plan gives it), and scaled by the
-        regions' holes (a hole about doubles a region's direction search: the decomposition's cells)."""
+        regions' holes (a hole about doubles a region's direction search: the decomposition's cells) and passes."""
         todo = [k for k in range(self.m) if not any(self.patterns[i][k].exact for i in range(self.n))]
         if not todo:
             return 0.0
         share = cores()
-        count = min(len(todo), max(share, min(4 * share, len(todo) // 40)))
+        count = min(len(todo), RESERVE_SAMPLE, max(share, len(todo) // 40))
         sample = todo[::max(1, len(todo) // count)][:count]
-        weight = {k: 1.0 + len(self.scenario.regions[k].polygon.interiors) for k in todo}
+        weight = {k: (1.0 + len(r.polygon.interiors)) * (2.0 if getattr(r, "crosshatch", False) else 1.0)
+                  for k, r in ((k, self.scenario.regions[k]) for k in todo)}
         estimate = np.array([[p.time.min() for p in row] for row in self.patterns])
         started = time.perf_counter()
         for k in sample:  # here, in turn: the time of one pattern
@@ -147,12 +150,14 @@ class FlightCosts:
         return each * (sum(weight.values()) - sum(weight[k] for k in sample)) / speedup
 
     def _exact(self, pair: tuple[int, int]) -> Patterns:
+        """The exact patterns of one ``(uav, region)`` pair (a worker's task)."""
         uav, region = pair
         r = self.scenario.regions[region]
         angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
         return self.models[uav].exact_patterns(r, self.vehicles[uav], angle)
 
     def _store(self, uav: int, region: int, patterns: Patterns) -> None:
+        """Keep ``patterns`` as ``uav``'s of ``region``; its matrix, if built, is to be updated there."""
         self.patterns[uav][region] = patterns
         if uav in self._matrices:
             self._changed.setdefault(uav, set()).add(region)
@@ -191,21 +196,28 @@ class FlightCosts:
         return self._matrices[uav]
 
     def _build_matrices(self, uavs: Iterable[int] | None = None) -> None:
-        """Build the matrices of ``uavs`` (default all) that are missing, and update those whose regions changed
-        (only their rows and columns), over the cores."""
-        todo = []
+        """Bring the matrices of ``uavs`` (default all) up to date: a few changed regions update their rows and
+        columns here (on a copy, kept once done); a missing matrix, or one with a third of its regions changed or
+        more, is built whole, over the cores from :data:`POOL_REGIONS` regions on (the old one dropped first)."""
+        whole = []
         for i in range(self.n) if uavs is None else uavs:
-            if i not in self._matrices or self._changed.get(i):
-                todo.append((i, tuple(sorted(self._changed.pop(i, ())))))
-        pool = 2 if self.m >= POOL_REGIONS else len(todo) + 1
-        for (i, _), matrix in zip(todo, parallel_map(self._arc_matrix, todo, min_items=pool)):
+            changed = self._changed.get(i)
+            if i in self._matrices and changed and len(changed) * 3 < self.m:
+                arcs, _ = self._matrices[i]
+                self._matrices[i] = self.models[i].arc_matrix(self.vehicles[i], self.patterns[i],
+                                                              self.scan_speed[i], arcs=arcs.copy(), changed=changed)
+                del self._changed[i]
+            elif i not in self._matrices or changed:
+                self._matrices.pop(i, None)
+                whole.append(i)
+        pooled = self.m >= POOL_REGIONS
+        for i, matrix in zip(whole, parallel_map(self._arc_matrix, whole, min_items=2 if pooled else len(whole) + 1)):
             self._matrices[i] = matrix
+            self._changed.pop(i, None)
 
-    def _arc_matrix(self, task: tuple[int, tuple[int, ...]]) -> tuple[np.ndarray, np.ndarray]:
-        uav, changed = task
-        before = self._matrices[uav][0] if changed else None
-        return self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav],
-                                           arcs=before, changed=changed or None)
+    def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
+        """One UAV's whole matrix (a worker's task)."""
+        return self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav])
 
     # -- exact routes -----------------------------------------------------------------------------------
     def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:

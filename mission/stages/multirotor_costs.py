@@ -136,7 +136,9 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     cb = vehicle.airframe.corner_blend
     every = np.arange(m)
     ks = every if changed is None else np.unique(np.fromiter(changed, int))
-    arcs = np.zeros((m + 1, m + 1)) if arcs is None or changed is None else arcs
+    if (arcs is None) != (changed is None):
+        raise ValueError("arc_matrix: an update needs both the matrix before (arcs) and the changed regions")
+    arcs = np.zeros((m + 1, m + 1)) if arcs is None else arcs
     # from the base: the nearest pattern start of each region
     gap = np.linalg.norm(approach[ks] - vehicle.home, axis=2)
     w = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)

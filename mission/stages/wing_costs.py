@@ -198,7 +198,9 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     fastest = time.min(axis=1)
     every = np.arange(m)
     ks = every if changed is None else np.unique(np.fromiter(changed, int))
-    arcs = np.zeros((m + 1, m + 1)) if arcs is None or changed is None else arcs
+    if (arcs is None) != (changed is None):
+        raise ValueError("arc_matrix: an update needs both the matrix before (arcs) and the changed regions")
+    arcs = np.zeros((m + 1, m + 1)) if arcs is None else arcs
     valid = np.isfinite(entry[..., 0])
     safe_entry = np.where(valid[..., None], entry, 0.0)
     takeoff = from_base(uav, ends, safe_entry[ks].reshape(-1, 3), wind).reshape(len(ks), size)

@@ -4,7 +4,8 @@ The stages' heavy, independent work (the exact sweep patterns of a thousand (UAV
 each) is pure: the same inputs give the same outputs in any process, so the pool changes how long it takes and
 nothing else. The pool forks the planning process (its cost tables are shared, not copied or pickled), which is
 safe only while it runs one thread: with more (``fly``'s links, a viewer), or on a platform without ``fork``, or
-for a few items, the work runs here, in order.
+for a few items, the work runs here, in order. Only Python's threads are seen: a native library's own (BLAS, a
+MILP solver) are not, which is safe as long as the work forked runs numpy, scipy and shapely only.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import signal
 import threading
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any
 
 #: fewer items than this run here: a pool's start (tens of ms) would cost more than it saves
@@ -26,18 +28,27 @@ _function: Callable[[Any], Any] | None = None
 
 
 def cores() -> int:
-    """The CPU cores this process may run on."""
+    """The CPU cores this process may run on: those it is pinned to, at most its cgroup's CPU quota (a container's
+    ``--cpus``, cgroup v2 ``cpu.max``)."""
     try:
-        return len(os.sched_getaffinity(0))
+        count = len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
-        return os.cpu_count() or 1
+        count = os.cpu_count() or 1
+    try:
+        quota, period = Path("/sys/fs/cgroup/cpu.max").read_text().split()[:2]
+        if quota != "max":
+            count = min(count, max(1, int(float(quota) / float(period))))
+    except (OSError, ValueError):  # no cgroup v2 quota to read: the pinned cores
+        pass
+    return count
 
 
-def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int = MIN_ITEMS) -> list:
+def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int | None = None) -> list:
     """``[function(x) for x in items]``, in order; over a pool of forked workers (one per core) when there are
-    at least ``min_items`` items, more than one core, ``fork`` and a single running thread. An exception in
-    ``function`` is raised here, as it would be in the loop."""
+    at least ``min_items`` items (default :data:`MIN_ITEMS`), more than one core, ``fork`` and a single running
+    Python thread. An exception in ``function`` is raised here, as it would be in the loop."""
     items = list(items)
+    min_items = MIN_ITEMS if min_items is None else min_items
     workers = min(cores(), len(items))
     if (len(items) < min_items or workers < 2 or threading.active_count() > 1
             or "fork" not in multiprocessing.get_all_start_methods()):
@@ -57,4 +68,5 @@ def _start(function: Callable[[Any], Any]) -> None:
 
 
 def _call(item):
+    """A worker's task: the inherited function on one item."""
     return _function(item)

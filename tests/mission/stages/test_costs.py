@@ -178,3 +178,27 @@ def test_calibrate_scales_a_regions_estimates_by_how_far_its_exact_pattern_found
         assert costs.problem().scan_time[i, 4] == pytest.approx(before[i][4].min() * ratio)
     assert all(np.array_equal(costs.patterns[i][k].time, before[i][k]) for i in range(3) for k in range(30) if k != 4)
     assert costs.calibrate() == 0
+
+
+def test_the_matrices_built_over_the_cores_are_the_ones_built_here(monkeypatch):
+    """From ``POOL_REGIONS`` regions on the UAVs' matrices are built in the worker pool: the problem is exactly the
+    one built in this process, and after a calibration (every region of the other UAVs changed: rebuilt whole, not
+    updated) the matrices are again the ones a fresh build on the same patterns gives."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages import costs as costs_module
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=costs_module.POOL_REGIONS, uavs=2), FieldSpec(), 3)
+    pooled = FlightCosts(scenario).problem()
+    monkeypatch.setattr(costs_module, "POOL_REGIONS", 10 ** 9)
+    here = FlightCosts(scenario)
+    assert np.array_equal(pooled.flight_time, here.problem().flight_time)
+    monkeypatch.setattr(costs_module, "POOL_REGIONS", 1)
+    here.make_exact_all((0, k) for k in range(0, here.m, 2))
+    here.calibrate()
+    assert len(here._changed[1]) * 3 >= here.m  # enough changed for a whole rebuild
+    updated = here.problem()
+    fresh = FlightCosts(scenario)
+    fresh.patterns = [list(row) for row in here.patterns]
+    assert np.array_equal(updated.flight_time, fresh.problem().flight_time)
