@@ -56,7 +56,18 @@ def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: 
     chunk = max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"), initializer=_start,
                              initargs=(function,)) as pool:
-        return list(pool.map(_call, items, chunksize=chunk))
+        # the workers are forked as the first task goes out: a Ctrl-C then would land in the fork's own handlers,
+        # which print it and go on; held back, it is raised right after
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            results = pool.map(_call, items, chunksize=chunk)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        try:
+            return list(results)
+        except BaseException:  # an interrupt, a task's error: the queued tasks are dropped, the running ones end
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
 
 
 def _start(function: Callable[[Any], Any]) -> None:
@@ -65,6 +76,7 @@ def _start(function: Callable[[Any], Any]) -> None:
     global _function
     _function = function
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # ignored now, no longer held back
 
 
 def _call(item):

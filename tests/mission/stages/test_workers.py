@@ -1,12 +1,16 @@
 """The pool that splits the stages' work over the cores (mission.stages.workers): the results of the loop, in
 order, computed in other processes, and the loop's errors."""
 
+import json
 import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
 
-import pytest
+from mission.stages.workers import parallel_map
 
-from mission.errors import ScenarioError
-from mission.stages.workers import cores, parallel_map
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _square_and_pid(x):
@@ -14,15 +18,35 @@ def _square_and_pid(x):
 
 
 def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
-    """60 items give the loop's results in the loop's order; with two cores or more they were computed in
-    forked workers, not in this process (on one core, here)."""
-    out = parallel_map(_square_and_pid, range(60), min_items=1)
+    """In a fresh process (one thread, as ``plan`` runs), 60 items give the loop's results in the loop's order;
+    with two cores or more they were computed in forked workers, not in that process (on one core, there)."""
+    script = ("import os, json\n"
+              "from mission.stages.workers import cores, parallel_map\n"
+              "def f(x):\n    return x * x, os.getpid()\n"
+              "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(60), min_items=1)]))\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 0, run.stderr
+    parent, count, out = json.loads(run.stdout)
     assert [value for value, _ in out] == [x * x for x in range(60)]
     pids = {pid for _, pid in out}
-    if cores() >= 2:
-        assert os.getpid() not in pids
+    if count >= 2:
+        assert parent not in pids
     else:
-        assert pids == {os.getpid()}
+        assert pids == {parent}
+
+
+def test_with_another_thread_running_the_work_stays_in_this_process():
+    """While another Python thread runs (as in ``fly``), forking would be unsafe: every item is computed here."""
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait)
+    thread.start()
+    try:
+        out = parallel_map(_square_and_pid, range(40), min_items=1)
+    finally:
+        stop.set()
+        thread.join()
+    assert out == [(x * x, os.getpid()) for x in range(40)]
 
 
 def test_few_items_run_in_this_process():
@@ -31,16 +55,20 @@ def test_few_items_run_in_this_process():
     assert out == [(x * x, os.getpid()) for x in range(5)]
 
 
-def _refuse_seven(x):
-    if x == 7:
-        raise ScenarioError("farm.yaml", "regions[7]", "no sweep line fits")
-    return x
-
-
 def test_an_error_in_a_worker_is_raised_as_the_loop_would_raise_it():
-    """A user-facing error raised in a worker reaches the caller with its type, file, field and message (the
-    command line's one line and exit 2), not as a pool failure."""
-    with pytest.raises(ScenarioError) as caught:
-        parallel_map(_refuse_seven, range(40), min_items=1)
-    assert (caught.value.path, caught.value.field, str(caught.value)) == \
-        ("farm.yaml", "regions[7]", "farm.yaml: regions[7]: no sweep line fits")
+    """In a fresh process (so the pool runs), a user-facing error raised in a worker reaches the caller with its
+    type, file, field and message (the command line's one line and exit 2), not as a pool failure."""
+    script = ("import json\n"
+              "from mission.errors import ScenarioError\n"
+              "from mission.stages.workers import parallel_map\n"
+              "def f(x):\n"
+              "    if x == 7:\n"
+              "        raise ScenarioError('farm.yaml', 'regions[7]', 'no sweep line fits')\n"
+              "    return x\n"
+              "try:\n    parallel_map(f, range(40), min_items=1)\n"
+              "except ScenarioError as e:\n    print(json.dumps([type(e).__name__, e.path, e.field, str(e)]))\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout) == ["ScenarioError", "farm.yaml", "regions[7]",
+                                      "farm.yaml: regions[7]: no sweep line fits"]
