@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,10 @@ import pytest
 import planner.stop
 from planner import Problem
 from planner.instances import InstanceSpec, random_instance
+
+# the work stays in each test's process (two xdist workers already fill the cores, and the SITL flights need
+# their share); the tests of the worker pool ask for it (MISSION_WORKERS=2)
+os.environ.setdefault("MISSION_WORKERS", "1")
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"

@@ -19,8 +19,12 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from mission.errors import MissionError
+
 #: fewer items than this run here: a pool's start (tens of ms) would cost more than it saves
 MIN_ITEMS = 16
+#: the environment variable that caps the worker processes (``1``: the work stays in the planning process)
+WORKERS_ENV = "MISSION_WORKERS"
 #: items per task handed to a worker at once, at most (small: an interrupt waits for at most one task)
 MAX_CHUNK = 8
 
@@ -28,8 +32,24 @@ _function: Callable[[Any], Any] | None = None
 
 
 def cores() -> int:
-    """The CPU cores this process may run on: those it is pinned to, at most its cgroup's CPU quota (a container's
-    ``--cpus``, cgroup v2 ``cpu.max``)."""
+    """The worker processes to use: the CPU cores this process may run on (those it is pinned to, at most its
+    cgroup's CPU quota: a container's ``--cpus``, cgroup v2 ``cpu.max``), at most :data:`WORKERS_ENV` when set."""
+    count = _cpus()
+    value = os.environ.get(WORKERS_ENV)
+    if value is None:
+        return count
+    try:
+        asked = int(value)
+    except ValueError:
+        asked = 0
+    if asked < 1:
+        raise MissionError(f"{WORKERS_ENV}={value!r}: expected a whole number of worker processes, at least 1 "
+                           "(1: none, all work in this process)")
+    return min(count, asked)
+
+
+def _cpus() -> int:
+    """The CPU cores this process may run on."""
     try:
         count = len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux

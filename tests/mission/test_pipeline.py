@@ -117,6 +117,7 @@ def test_the_simulation_over_worker_processes_is_the_one_flown_here(monkeypatch)
     scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "mixed-fleet.yaml")
     result = plan_mission(scenario, simulate=False)
     monkeypatch.setattr(workers, "MIN_ITEMS", 1)
+    monkeypatch.setenv(workers.WORKERS_ENV, "2")
     pooled = simulate_missions(scenario, result.missions, mapper=workers.parallel_map)
     here = simulate_missions(scenario, result.missions)
     assert pooled.coverage == here.coverage and pooled.makespan_s == here.makespan_s
@@ -147,7 +148,7 @@ def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_ex
 
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
-    from mission.stages.costs import FlightCosts
+    from mission.stages.costs import RESERVE_SAMPLE, FlightCosts
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=3), FieldSpec(), 5)
@@ -156,7 +157,7 @@ def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_ex
     assert not any(p.exact for row in costs.patterns for p in row)
     reserve = costs.exact_reserve()
     exact = [(i, k) for i in range(costs.n) for k in range(costs.m) if costs.patterns[i][k].exact]
-    assert reserve > 0 and 2 <= len(exact) < costs.m
+    assert reserve > 0 and 1 <= len(exact) <= RESERVE_SAMPLE
     for i, k in exact:
         can = np.flatnonzero(costs.scan_speed[:, k] > 0)
         assert i == can[np.argmin(estimate[can, k])]

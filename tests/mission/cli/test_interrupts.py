@@ -102,7 +102,7 @@ def test_ctrl_c_while_the_worker_pool_times_the_plan_ends_in_one_line_and_no_wor
     process = subprocess.Popen([sys.executable, "-m", "mission", "plan", str(scenario), "--time-limit", "6",
                                 "--out", str(out), "--no-recording", "--no-pictures"], cwd=tmp_path,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env={**os.environ, "PYTHONPATH": str(ROOT)})
+                               env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
     try:
         deadline = time.monotonic() + 90
         while not (workers := _children(process.pid)):

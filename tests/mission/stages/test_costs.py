@@ -144,6 +144,7 @@ def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, monkeypatc
     updated = FlightCosts(scenario, exact_pairs=0)
     updated.problem()  # every matrix built on the estimates
     monkeypatch.setattr(workers, "MIN_ITEMS", 1)
+    monkeypatch.setenv(workers.WORKERS_ENV, "2")
     updated.make_exact_all(pairs(updated))
     fresh = FlightCosts(scenario, exact_pairs=0)
     monkeypatch.setattr(workers, "MIN_ITEMS", 10 ** 9)  # one by one, in this process
@@ -190,6 +191,7 @@ def test_the_matrices_built_over_the_cores_are_the_ones_built_here(monkeypatch):
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=costs_module.POOL_REGIONS, uavs=2), FieldSpec(), 3)
+    monkeypatch.setenv("MISSION_WORKERS", "2")
     pooled = FlightCosts(scenario).problem()
     monkeypatch.setattr(costs_module, "POOL_REGIONS", 10 ** 9)
     here = FlightCosts(scenario)

@@ -25,7 +25,7 @@ def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
               "def f(x):\n    return x * x, os.getpid()\n"
               "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(60), min_items=1)]))\n")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+                         env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
     assert run.returncode == 0, run.stderr
     parent, count, out = json.loads(run.stdout)
     assert [value for value, _ in out] == [x * x for x in range(60)]
@@ -36,8 +36,10 @@ def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
         assert pids == {parent}
 
 
-def test_with_another_thread_running_the_work_stays_in_this_process():
-    """While another Python thread runs (as in ``fly``), forking would be unsafe: every item is computed here."""
+def test_with_another_thread_running_the_work_stays_in_this_process(monkeypatch):
+    """While another Python thread runs (as in ``fly``), forking would be unsafe: every item is computed here,
+    with workers allowed."""
+    monkeypatch.setenv("MISSION_WORKERS", "2")
     stop = threading.Event()
     thread = threading.Thread(target=stop.wait)
     thread.start()
@@ -49,8 +51,9 @@ def test_with_another_thread_running_the_work_stays_in_this_process():
     assert out == [(x * x, os.getpid()) for x in range(40)]
 
 
-def test_few_items_run_in_this_process():
-    """Below ``min_items`` no pool is started: every item is computed here."""
+def test_few_items_run_in_this_process(monkeypatch):
+    """Below ``min_items`` no pool is started, workers or not: every item is computed here."""
+    monkeypatch.setenv("MISSION_WORKERS", "2")
     out = parallel_map(_square_and_pid, range(5), min_items=6)
     assert out == [(x * x, os.getpid()) for x in range(5)]
 
@@ -68,7 +71,28 @@ def test_an_error_in_a_worker_is_raised_as_the_loop_would_raise_it():
               "try:\n    parallel_map(f, range(40), min_items=1)\n"
               "except ScenarioError as e:\n    print(json.dumps([type(e).__name__, e.path, e.field, str(e)]))\n")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+                         env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
     assert run.returncode == 0, run.stderr
     assert json.loads(run.stdout) == ["ScenarioError", "farm.yaml", "regions[7]",
                                       "farm.yaml: regions[7]: no sweep line fits"]
+
+
+def test_mission_workers_caps_the_pool_and_a_bad_value_is_one_line(monkeypatch):
+    """``MISSION_WORKERS`` caps the worker processes (1: the work stays in this process); a value that is not a
+    whole number of at least 1 is a user error naming the variable."""
+    from mission.errors import MissionError
+    from mission.stages.workers import _cpus, cores
+
+    monkeypatch.setenv("MISSION_WORKERS", "1")
+    assert cores() == 1
+    assert parallel_map(_square_and_pid, range(40), min_items=1) == [(x * x, os.getpid()) for x in range(40)]
+    monkeypatch.setenv("MISSION_WORKERS", "64")
+    assert cores() == _cpus()
+    for bad in ("0", "two", ""):
+        monkeypatch.setenv("MISSION_WORKERS", bad)
+        try:
+            cores()
+        except MissionError as error:
+            assert str(error).startswith(f"MISSION_WORKERS={bad!r}: expected a whole number")
+        else:
+            raise AssertionError(f"MISSION_WORKERS={bad!r} accepted")
