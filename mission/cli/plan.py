@@ -109,12 +109,14 @@ def run_plan(args) -> int:
         from mission.inputs.wind import deprecation_note
         from mission.pipeline import plan_mission
         from mission.plan_folder import check_plan_folder, write_plan_folder
+        from mission.stages.workers import cores
         if args.recording:
             import viz.recording  # noqa: F401  (imported here, where Ctrl-C waits)
         if args.pictures:
             import viz.pictures  # noqa: F401
 
     check_plan_folder(out, scenario)
+    cores()  # a bad MISSION_WORKERS is refused before any work
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
                           seed=args.seed, time_limit=args.time_limit, params=params or None,
                           sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)

@@ -89,11 +89,12 @@ def run_simulate(args) -> int:
         from mission.export import check_mission_files, replay_plan
         from mission.formats.output import no_file, staged_directory
         from mission.formats.plan_wind import wind_words
-        from mission.stages.workers import parallel_map
+        from mission.stages.workers import cores, parallel_map
         from sim.run import simulate_missions
         from viz.recording import write_recording
         from viz.viewer import RECORDING_NAME
 
+    cores()  # a bad MISSION_WORKERS is refused before any work
     path, plan, scenario = saved_plan(args)
     missions = replay_plan(plan, scenario, source=path)
     check_mission_files(args.directory, scenario, missions)  # the .waypoints in DIR are what it flies

@@ -369,3 +369,13 @@ def test_help_imports_no_heavy_library():
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert "usage: python -m mission" in done.stdout
     assert done.stderr.strip() == "loaded:"
+
+
+def test_a_bad_mission_workers_is_refused_before_any_work(tmp_path, monkeypatch, capsys):
+    """``MISSION_WORKERS`` that is not a whole number of at least 1: ``plan`` exits 2 with one line naming it,
+    before planning, and writes nothing."""
+    monkeypatch.setenv("MISSION_WORKERS", "lots")
+    assert main(["plan", str(FARM), "--out", str(tmp_path / "o"), "--no-recording", "--no-pictures"]) == 2
+    assert capsys.readouterr().err.strip() == ("error: MISSION_WORKERS='lots': expected a whole number of worker "
+                                               "processes, at least 1 (1: none, all work in this process)")
+    assert not (tmp_path / "o").exists()
