@@ -38,7 +38,6 @@ def run(args) -> int:
     from bench.peers import parse_sizes
     from planner import PLANNERS, solve
     from planner.instances import InstanceSpec, random_instance
-    from planner.registry import PLANNER_INFO
 
     sizes = parse_sizes(args.sizes)
     try:
@@ -63,8 +62,7 @@ def run(args) -> int:
         problems = [random_instance(spec, np.random.default_rng([args.seed, m, n, k])).problem()
                     for k in range(args.instances)]
         for name in names:
-            most = PLANNER_INFO[name].max_regions if name in PLANNER_INFO else None
-            if most is not None and m > most:
+            if not _accepts(name, m):
                 continue
             for limit in limits:
                 times = [solve(p, name, seed=k, time_limit=limit).runtime for k, p in enumerate(problems)]
@@ -76,6 +74,14 @@ def run(args) -> int:
     return 0
 
 
+def _accepts(name: str, regions: int) -> bool:
+    """Whether the planner ``name`` takes ``regions`` regions (``exact`` has a limit)."""
+    from planner.registry import PLANNER_INFO
+
+    most = PLANNER_INFO[name].max_regions if name in PLANNER_INFO else None
+    return most is None or regions <= most
+
+
 def _plan_limits(sizes, limits, names, args) -> int:
     """The ``--plan`` table: per planner, size and limit, the planning time against the limit and its parts."""
     import time
@@ -85,7 +91,6 @@ def _plan_limits(sizes, limits, names, args) -> int:
     from mission.inputs.generate import FieldSpec
     from mission.pipeline import plan_mission
     from planner.instances import InstanceSpec
-    from planner.registry import PLANNER_INFO
 
     scale, extra = TOLERANCE
     rows, worst = [], 0.0
@@ -93,8 +98,7 @@ def _plan_limits(sizes, limits, names, args) -> int:
         for k in range(args.instances):
             scenario = field_scenario(InstanceSpec(regions=m, uavs=n), FieldSpec(), args.seed + k)
             for name in names:
-                most = PLANNER_INFO[name].max_regions if name in PLANNER_INFO else None
-                if most is not None and m > most:
+                if not _accepts(name, m):
                     continue
                 for limit in limits:
                     started = time.perf_counter()

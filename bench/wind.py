@@ -50,7 +50,7 @@ def windy(scenario, rng: np.random.Generator, speed: float | None):
     """``scenario`` in a steady wind (its own if it has one), the speed ``speed`` or drawn, the direction drawn."""
     from mission.model.wind import Wind
 
-    if scenario.wind is not None and not scenario.wind.calm:
+    if scenario.windy:
         return scenario
     speed = float(np.round(rng.uniform(*SPEED_RANGE), 1)) if speed is None else float(speed)
     return dataclasses.replace(scenario, wind=Wind.steady(speed, float(np.round(rng.uniform(0.0, 360.0)))))

@@ -152,7 +152,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         if scenario.sorties:  # fields beyond every sortie's reach are refused before any planning
             _within_reach(scenario, model.problem(objective))
         calm = None
-        if scenario.wind is not None and not scenario.wind.calm:
+        if scenario.windy:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
             # plan that knows the wind never flies slower than it does in this wind
             calm_model = FlightCosts(scenario.in_calm_air(), sweep_angle=sweep_angle)

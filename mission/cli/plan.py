@@ -190,8 +190,7 @@ def time_limit_note(result, limit: float | None) -> str | None:
     rounds = result.rounds
     if limit is None or rounds is None or kept_limit(result.plan.runtime, limit):
         return None
-    calm = " (with the plan for calm air)" if getattr(result.scenario, "wind", None) is not None and \
-        not result.scenario.wind.calm else ""
+    calm = " (with the plan for calm air)" if result.scenario.windy else ""
     return (f"note: --time-limit {limit:g} s: planning took {result.plan.runtime:.1f} s: building the flight-time "
             f"costs of {len(result.scenario.regions)} fields for {len(result.scenario.uavs)} UAVs{calm} took "
             f"{rounds.costs_s:.1f} s and timing the plans' sweeps exactly {rounds.timing_s:.1f} s (no search skips "

@@ -150,6 +150,11 @@ class Scenario:
         dem = self.terrain.source if self.terrain is not None else None
         return tuple(p for p in (self.source, self.geojson, self.kml, dem) if p is not None)
 
+    @property
+    def windy(self) -> bool:
+        """True when the scenario has a wind that is not calm."""
+        return self.wind is not None and not self.wind.calm
+
     def in_calm_air(self) -> Scenario:
         """This scenario without its wind (its UAVs' own ``sim: {wind}`` dropped too): what a plan for calm air
         is made, or a flight is compared, in."""

@@ -108,9 +108,9 @@ class FlightCosts:
         (multirotor, fixed wing) that have it exact (a field's cells, holes and extra turns cost every UAV alike).
         Returns how many estimates changed."""
         changed = 0
+        groups = [[i for i in range(self.n) if self.models[i] is model] for model in set(self.models)]
         for k in range(self.m):
-            for model in set(self.models):
-                same = [i for i in range(self.n) if self.models[i] is model]
+            for same in groups:
                 ratios = [self.patterns[i][k].time.min() / self._estimated[i][k].time.min() for i in same
                           if self.patterns[i][k].exact and self._estimated[i][k].time.min() > 0]
                 if not ratios:

@@ -17,7 +17,7 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
-from mission.stages.patterns import Patterns, Rectangles, Vehicle
+from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
 from mission.stages.sweeps import Sweeps, flying_order, serpentine
 from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
@@ -134,11 +134,7 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
                                                                                  p.first, p.last)
     fastest = np.min(time, axis=1)
     cb = vehicle.airframe.corner_blend
-    every = np.arange(m)
-    ks = every if changed is None else np.unique(np.fromiter(changed, int))
-    if (arcs is None) != (changed is None):
-        raise ValueError("arc_matrix: an update needs both the matrix before (arcs) and the changed regions")
-    arcs = np.zeros((m + 1, m + 1)) if arcs is None else arcs
+    every, ks, arcs = matrix_rows(m, arcs, changed)
     # from the base: the nearest pattern start of each region
     gap = np.linalg.norm(approach[ks] - vehicle.home, axis=2)
     w = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)

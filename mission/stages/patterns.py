@@ -6,6 +6,7 @@ shared by the multirotor's timing (:mod:`mission.stages.multirotor_costs`) and t
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,19 @@ class Patterns:
         """``[P, 3]`` entry and exit Dubins poses ``(x, y, heading)`` of a fixed wing's patterns."""
         return (np.column_stack([self.approach, self.entry_heading]),
                 np.column_stack([self.leave, self.exit_heading]))
+
+
+def matrix_rows(m: int, arcs: np.ndarray | None,
+                changed: Iterable[int] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What an ``arc_matrix`` of ``m`` regions computes: ``(every region, the regions whose rows and columns are
+    computed, the [m + 1, m + 1] matrix they go in)``: all of them in a new matrix, or, with the matrix before
+    (``arcs``) and the regions ``changed`` since, those in it (ValueError with one of the two alone)."""
+    if (arcs is None) != (changed is None):
+        raise ValueError("arc_matrix: an update needs both the matrix before (arcs) and the changed regions")
+    every = np.arange(m)
+    if arcs is None:
+        return every, every, np.zeros((m + 1, m + 1))
+    return every, np.unique(np.fromiter(changed, int)), arcs
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
-from mission.stages.patterns import Patterns, Rectangles, Vehicle
+from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
 from mission.stages.wing_missions import (
     Ends,
     WingCoverageTime,
@@ -196,11 +196,7 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
         entry[k, :c], exit_[k, :c] = p.poses()
         time[k, :c] = p.time
     fastest = time.min(axis=1)
-    every = np.arange(m)
-    ks = every if changed is None else np.unique(np.fromiter(changed, int))
-    if (arcs is None) != (changed is None):
-        raise ValueError("arc_matrix: an update needs both the matrix before (arcs) and the changed regions")
-    arcs = np.zeros((m + 1, m + 1)) if arcs is None else arcs
+    every, ks, arcs = matrix_rows(m, arcs, changed)
     valid = np.isfinite(entry[..., 0])
     safe_entry = np.where(valid[..., None], entry, 0.0)
     takeoff = from_base(uav, ends, safe_entry[ks].reshape(-1, 3), wind).reshape(len(ks), size)

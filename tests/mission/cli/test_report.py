@@ -75,7 +75,7 @@ def test_a_plan_over_its_time_limit_says_where_the_time_went():
 
     def result(runtime):
         return SimpleNamespace(plan=SimpleNamespace(runtime=runtime),
-                               scenario=SimpleNamespace(regions=[0] * 300, uavs=[0] * 20),
+                               scenario=SimpleNamespace(regions=[0] * 300, uavs=[0] * 20, windy=False),
                                rounds=CostRounds((1.0,), (1.0,), 0, costs_s=1.2, search_s=2.0, timing_s=14.8))
 
     assert time_limit_note(result(10.9), 10.0) is None  # within 1.05 x 10 + 0.5

@@ -13,6 +13,15 @@ from mission.stages.workers import parallel_map
 ROOT = Path(__file__).resolve().parents[3]
 
 
+def _in_a_fresh_process(script: str):
+    """What ``script`` prints (JSON), run by a new interpreter with two workers allowed: one thread, as ``plan``
+    runs (a test suite's worker may have others, which keep the work in its process)."""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
+
+
 def _square_and_pid(x):
     return x * x, os.getpid()
 
@@ -24,10 +33,7 @@ def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
               "from mission.stages.workers import cores, parallel_map\n"
               "def f(x):\n    return x * x, os.getpid()\n"
               "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(60), min_items=1)]))\n")
-    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
-    assert run.returncode == 0, run.stderr
-    parent, count, out = json.loads(run.stdout)
+    parent, count, out = _in_a_fresh_process(script)
     assert [value for value, _ in out] == [x * x for x in range(60)]
     pids = {pid for _, pid in out}
     if count >= 2:
@@ -70,10 +76,7 @@ def test_an_error_in_a_worker_is_raised_as_the_loop_would_raise_it():
               "    return x\n"
               "try:\n    parallel_map(f, range(40), min_items=1)\n"
               "except ScenarioError as e:\n    print(json.dumps([type(e).__name__, e.path, e.field, str(e)]))\n")
-    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "PYTHONPATH": str(ROOT), "MISSION_WORKERS": "2"})
-    assert run.returncode == 0, run.stderr
-    assert json.loads(run.stdout) == ["ScenarioError", "farm.yaml", "regions[7]",
+    assert _in_a_fresh_process(script) == ["ScenarioError", "farm.yaml", "regions[7]",
                                       "farm.yaml: regions[7]: no sweep line fits"]
 
 
