@@ -65,7 +65,7 @@ def decompose(polygon: Polygon, angle_deg: float) -> Cells:
     for lo, hi, piece in zip(heights[:-1], heights[1:], pieces):
         traps = [p for p in _polygons(piece) if p.area > tol * scale]
         traps.sort(key=lambda p: p.bounds[0])
-        slabs.append([(p, _interval_at(p, lo, tol), _interval_at(p, hi, tol)) for p in traps])
+        slabs.append([(p, *_intervals_at(p, (lo, hi), tol)) for p in traps])
     # cell id per piece, merging one-to-one neighbours across slab boundaries
     cell_of: list[list[int]] = []
     members: list[list[Polygon]] = []
@@ -110,7 +110,7 @@ def _critical_heights(polygon: Polygon, tol: float) -> np.ndarray:
     heights = []
     for ring in _rings(polygon):
         y = shapely.get_coordinates(ring)[:-1, 1]
-        before, after = np.roll(y, 1) - y, np.roll(y, -1) - y
+        before, after = np.concatenate((y[-1:], y[:-1])) - y, np.concatenate((y[1:], y[:1])) - y
         regular = ((before < -tol) & (after > tol)) | ((before > tol) & (after < -tol))
         heights.append(y[~regular])
     ys = np.sort(np.concatenate(heights))
@@ -118,13 +118,15 @@ def _critical_heights(polygon: Polygon, tol: float) -> np.ndarray:
     return ys[keep]
 
 
-def _interval_at(trap: Polygon, y: float, tol: float) -> tuple[float, float] | None:
-    """x-range of the piece's vertices lying on the horizontal line ``y`` (None if none does)."""
+def _intervals_at(trap: Polygon, heights, tol: float) -> list[tuple[float, float] | None]:
+    """Per height ``y``, the x-range of the piece's vertices lying on the horizontal line ``y`` (None if none
+    does)."""
     xy = shapely.get_coordinates(trap.exterior)
-    on = np.abs(xy[:, 1] - y) <= 1e3 * tol
-    if not on.any():
-        return None
-    return float(xy[on, 0].min()), float(xy[on, 0].max())
+    intervals = []
+    for y in heights:
+        on = np.abs(xy[:, 1] - y) <= 1e3 * tol
+        intervals.append((float(xy[on, 0].min()), float(xy[on, 0].max())) if on.any() else None)
+    return intervals
 
 
 def _overlap(a, b, tol: float) -> bool:

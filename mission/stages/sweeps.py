@@ -136,10 +136,10 @@ def _strip_extents(polygon: Polygon, bottom: np.ndarray, top: np.ndarray) -> tup
     The extremes of a polygon's part in a strip lie at its vertices inside the strip or where its edges
     cross the strip's two sides, so they are found from the edges alone (vectorised over edges and strips).
     """
-    rings = [polygon.exterior, *polygon.interiors]
-    xy = np.concatenate([shapely.get_coordinates(r) for r in rings])
-    a = np.concatenate([shapely.get_coordinates(r)[:-1] for r in rings])
-    b = np.concatenate([shapely.get_coordinates(r)[1:] for r in rings])
+    rings = [shapely.get_coordinates(r) for r in (polygon.exterior, *polygon.interiors)]
+    xy = np.concatenate(rings)
+    a = np.concatenate([r[:-1] for r in rings])
+    b = np.concatenate([r[1:] for r in rings])
     candidates, inside = [xy[:, 0][None, :].repeat(len(bottom), 0)], [
         (xy[:, 1][None, :] >= bottom[:, None]) & (xy[:, 1][None, :] <= top[:, None])]
     dy = b[:, 1] - a[:, 1]
@@ -315,8 +315,7 @@ def chain_cells(sweeps: Sweeps, start, end, exact_cells: int = EXACT_CELLS) -> t
         return [], 0.0
     entries = np.array([[o[0, 0] for o in opts] for opts in options])      # [k, 4, 2]
     exits = np.array([[o[-1, 1] for o in opts] for opts in options])       # [k, 4, 2]
-    inner = np.array([[float(np.linalg.norm(o[1:, 0] - o[:-1, 1], axis=1).sum()) for o in opts]
-                      for opts in options])                                 # [k, 4] cross-legs
+    inner = np.array([_cross_legs(np.stack(opts)) for opts in options])   # [k, 4] cross-legs
     first = (np.linalg.norm(entries - np.asarray(start, float), axis=2) if start is not None
              else np.zeros((k, 4))) + inner
     last = np.linalg.norm(exits - np.asarray(end, float), axis=2) if end is not None else np.zeros((k, 4))
@@ -327,9 +326,17 @@ def chain_cells(sweeps: Sweeps, start, end, exact_cells: int = EXACT_CELLS) -> t
     return [options[c][o] for c, o in picks], float(cost)
 
 
+def _cross_legs(orders: np.ndarray) -> np.ndarray:
+    """The length of the moves between consecutive lines of each of ``orders`` ``[o, k, 2, 2]``, m ``[o]``."""
+    gaps = orders[:, 1:, 0] - orders[:, :-1, 1]
+    return np.array([float(np.linalg.norm(g, axis=1).sum()) for g in gaps])
+
+
 def _exact_order(first: np.ndarray, last: np.ndarray, move: np.ndarray) -> list[tuple[int, int]]:
     """Held-Karp over cells with four corner options each; ties go to the lower cell and option."""
     k = first.shape[0]
+    if k == 1:  # what the programme below finds for one cell
+        return [(0, int(np.argmin(first[0] + last[0])))]
     flat = move.reshape(4 * k, k, 4)
     cells = np.arange(k)
     best = np.full((1 << k, k, 4), np.inf)
