@@ -76,6 +76,8 @@ class FakeCopter(MissionServer):
         self.velocity = (0.0, 0.0, 0.0)
         self.mode, self.armed, self.ever_armed = "STABILIZE", False, False
         self.stored, self.pending, self.expect, self.uploads = [], [], 0, []
+        # (its clock s, the item asked for, the item it flew to then, whether that item's row was replaced since)
+        self.set_currents, self.loaded = [], None
         self.fence, self.params = [], {"FENCE_ENABLE": 0.0, "FENCE_TYPE": 7.0, "FENCE_ALT_MAX": 100.0,
                                        "FENCE_ACTION": 1.0}  # ArduCopter's defaults
         self.current, self.running, self.target, self.landing, self.speed = 0, False, None, False, 5.0
@@ -178,6 +180,7 @@ class FakeCopter(MissionServer):
             self.running = False
             return
         self.current, row, self.landing = seq, self.stored[seq], False
+        self.loaded = row  # what it flies until restarted, whatever a new upload puts at its index
         if row[3] == 22:
             self.target = (self.lat, self.lon, row[7])
         elif row[3] == 16:
@@ -237,6 +240,9 @@ class FakeCopter(MissionServer):
         self.uploads.append(SimpleNamespace(rows=self.stored, t=self.t, flying=self.running))
 
     def mission_set_current_send(self, ts, tc, seq):
+        replaced = self.loaded is not None and (self.current >= len(self.stored)
+                                                or self.stored[self.current] != self.loaded)
+        self.set_currents.append((self.t, seq, self.current, replaced))
         if self.running and self.mode == "AUTO":
             self._begin(seq)
 

@@ -43,6 +43,8 @@ REST_MIN_SHARE = 0.003
 RETURN_CRUISE_SHARE = 0.8
 #: how many times one vehicle's work is planned, when takers fly on past the items they keep meanwhile
 ATTEMPTS = 3
+#: wall seconds an amendment waits, once uploaded, for the vehicle to say which item it flies
+CURRENT_WAIT_S = 1.0
 #: the items whose position is a point of the path flown (a course runs between two of them)
 _POSITIONED_NAV = frozenset({Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.NAV_VTOL_TAKEOFF})
 
@@ -420,11 +422,12 @@ def _upload_amendment(v: Vehicle, items: Sequence[MissionItem], kept: int, origi
     v.set_items(items, origin)
     try:
         ml.upload_verified(v.link.conn, v.rows, clear=False)
+        ml.wait_for(v.link.conn, ["MISSION_CURRENT"], CURRENT_WAIT_S)  # the item it flies now (a slow link)
         seq = max(seq, v.link.seq)  # it may have reached an item during the upload: never send it back
         # unless it flew on past the items it keeps (a slow link): its index then counts the old mission's
         # rows, and the autopilot would skip that many of the new ones; the new work starts after the kept
         seq = min(seq, kept + 1)
-        ml.set_current(v.link.conn, seq)
+        _continue_at(v, seq, kept)
     except ml.LinkLost as exc:
         # which mission it flies is unknown; the amended one holds all its work (its own and what it was given)
         ml.lose_link(v, exc, out)
@@ -434,10 +437,21 @@ def _upload_amendment(v: Vehicle, items: Sequence[MissionItem], kept: int, origi
         v.set_items(previous, origin)
         try:
             ml.upload_verified(v.link.conn, v.rows, clear=False)
-            ml.set_current(v.link.conn, seq)
+            _continue_at(v, seq, kept)
         except ml.LinkLost as again:
             ml.lose_link(v, again, out)
         except ml.LinkError as again:
             v.mark_out(f"mission unknown after a failed amendment: {again}", out)
         return None
     return seq
+
+
+def _continue_at(v: Vehicle, seq: int, kept: int) -> None:
+    """Make ``v`` fly to item ``seq`` of its amended mission, whose first ``kept`` items are those it flew before.
+    ArduPilot flies a replaced current item as it was loaded until it is restarted, and restarts it on every
+    ``MISSION_SET_CURRENT`` (``AP_Mission::replace_cmd``, ``set_current_cmd``), tracking a restarted waypoint from
+    where the aircraft is, not along the leg it was on (a fixed wing still turning onto a sweep line would fly a
+    diagonal: its field ended 97.8-98.3 % covered in SITL). So a vehicle on a kept item is left alone, and one on
+    a replaced item is sent to ``seq``."""
+    if v.link.seq > kept or v.link.seq != seq:
+        ml.set_current(v.link.conn, seq)
