@@ -345,6 +345,44 @@ def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(p
     assert all(out[uav]["status"] == "landed" for uav in "BC"), said
 
 
+def test_a_vehicle_power_cycled_in_its_swap_is_reconnected_and_flies_its_next_sortie(planned_in_sorties, tmp_path,
+                                                                                      fleet):
+    """A's SITL is killed as it lands from its first sortie (the battery out: the airframe off) and started again
+    at the base on the same port with the same system id (the new battery in), its clock from zero: ``fly`` takes
+    the lost link for the swap's power-off, reconnects to the same endpoint, checks A again, uploads its second
+    sortie and flies it after the swap. Exit 0, A landed with both sorties flown, every region >= 99 % covered.
+    (Issue 31: the power cycle was flown only by in-memory vehicles.)"""
+    binary, pool = fleet
+    vehicles = _take(fleet, RECOVERY_SPEEDUP)
+    folder = _fresh(planned_in_sorties, tmp_path)
+    instances = dict(zip("ABC", vehicles))
+    cycled = []
+
+    def power_cycle_when_it_lands(line):
+        if not cycled and line.startswith("A: sortie 1 of 2 landed"):
+            off = instances["A"]
+            sitl.remove(off)
+            on = sitl.start(binary, off.number, BASE, speedup=RECOVERY_SPEEDUP)
+            on.flown = True
+            pool[pool.index(off)] = instances["A"] = on  # the fleet stops it after the module
+            cycled.append(line)
+
+    args = [a for uav, v in instances.items() for a in ("--vehicle", f"{uav}={v.url}")]
+    run = _fly(folder, [*args, "--swap-margin", "120"], instances, speedup=RECOVERY_SPEEDUP,
+               on_line=power_cycle_when_it_lands)
+    said = run.stdout[-4000:] + run.stderr[-3000:]
+    assert cycled, said
+    assert run.returncode == 0 and "Traceback" not in run.stderr, said
+    assert "A: link lost in its battery swap" in run.stdout, said
+    assert "A: reconnected after its link was lost in its battery swap" in run.stdout, said
+    document = json.loads((folder / "flight.json").read_text())
+    out = {u["id"]: u for u in document["uavs"]}
+    assert all(u["status"] == "landed" for u in out.values()), said
+    assert len(out["A"]["sorties"]) == 2 and all(s["landed_s"] is not None for s in out["A"]["sorties"]), out["A"]
+    assert not document["recovered"], document["recovered"]
+    assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
+
+
 def test_rejected_upload_is_reported_with_its_ack_code(fleet):
     """A mission the autopilot refuses (a latitude of 95 degrees) ends the upload with the autopilot's
     MAV_MISSION_RESULT code and name."""
