@@ -105,6 +105,22 @@ class CoverageTime:
             seconds = np.where(moving, length / ground, 0.0)
         return float(seconds.sum() + (ground[moving] / self.accel).sum())
 
+    def lower_bound(self, polygon: Polygon, width: float, angles: np.ndarray) -> np.ndarray:
+        """Seconds ``[a]`` that the sweeps of ``polygon`` (swath ``width``) at each of ``angles`` (degrees) take
+        at least, from its area and its height ``H`` across each direction alone: the lines are at least ``A / W``
+        long (each spans its cell's part of its own ``W``-wide strip, and the strips cover the cell), the legs
+        between them climb at least from the lowest line to the highest, ``H - W``, and there are at least
+        ``H / W`` lines. In a wind only the length counts (a leg's stop-and-go is at its ground speed)."""
+        xy = shapely.get_coordinates(polygon.exterior)
+        theta = np.radians(np.asarray(angles, float))
+        across = xy @ np.stack([-np.sin(theta), np.cos(theta)])              # [points, angles]
+        height = across.max(axis=0) - across.min(axis=0)
+        seconds = (polygon.area / width + np.maximum(height - width, 0.0)) / self.speed
+        if self.windy:
+            return seconds
+        lines = np.maximum(1.0, np.ceil(height / width - 1e-6))
+        return seconds + np.maximum(2 * lines - 1, 0) * self.speed / self.accel
+
 
 def sweep_lines(cell: Polygon, width: float) -> np.ndarray:
     """Sweep lines ``[k, 2, 2]`` of one cell given in the rotated frame (lines along +x), bottom to top.
@@ -257,23 +273,43 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
     bounded scalar search (:func:`scipy.optimize.minimize_scalar`) within half a grid step either side,
     since with turns counted the best direction need not be an edge's. Directions are rounded to 0.001
     degrees (:func:`sweep_direction`). Ties go to the first candidate.
+
+    An objective with a ``lower_bound(polygon, width, angles)`` (:meth:`CoverageTime.lower_bound`) has its
+    candidates tried in the order of their bounds, and one whose bound exceeds the ``refine``-th best time
+    found is not laid out: it could not be among the best, so the result is the same.
     """
     angles = candidate_angles(polygon) if angles is None else angles
     tried: dict[float, tuple[float, Sweeps]] = {}
+    rank: dict[float, int] = {}  # ties: the candidates in their order, then the refinement's directions in turn
+    for k, a in enumerate(angles):
+        rank.setdefault(sweep_direction(a), k)
 
     def cost(angle: float) -> float:
         angle = sweep_direction(angle)
         if angle not in tried:
             sweeps = region_sweeps(polygon, width, angle)
             tried[angle] = (objective(sweeps), sweeps)
+            rank.setdefault(angle, len(angles) + len(tried))
         return tried[angle][0]
 
-    ranked = sorted(angles, key=lambda a: cost(a))
-    for angle in ranked[:refine]:
+    bound = getattr(objective, "lower_bound", None)
+    if bound is None or len(angles) <= max(refine, 1):
+        candidates = range(len(angles))
+    else:
+        lows = bound(polygon, width, np.array([sweep_direction(a) for a in angles]))
+        candidates, kept = [], []
+        for k in np.argsort(lows, kind="stable"):
+            if len(kept) >= max(refine, 1) and lows[k] > kept[max(refine, 1) - 1]:
+                continue
+            candidates.append(int(k))
+            kept = sorted([*kept, cost(angles[k])])
+    ranked = sorted(candidates, key=lambda k: (cost(angles[k]), k))
+    for k in ranked[:refine]:
+        angle = angles[k]
         minimize_scalar(cost, bounds=(angle - ANGLE_GRID_DEG / 2, angle + ANGLE_GRID_DEG / 2), method="bounded",
                         options={"xatol": 0.2})
-    best = min(tried.values(), key=lambda t: t[0])
-    return best[1]
+    best = min(tried, key=lambda a: (tried[a][0], rank[a]))
+    return tried[best][1]
 
 
 def serpentine(lines: np.ndarray, *, reverse: bool, flip: bool) -> np.ndarray:

@@ -223,3 +223,64 @@ def test_objective_refuses_a_wind_the_uav_cannot_fly_against():
     """A wind as strong as max_speed would give no way upwind: refused where the objective is made."""
     with pytest.raises(ValueError, match="max_speed"):
         CoverageTime(8.0, wind=(0.0, 10.0), max_speed=10.0)
+
+
+def _fields_for_bounds():
+    """The named shapes at both widths and 40 random fields with their own widths."""
+    return [(SHAPES[name], width) for name in sorted(SHAPES) for width in WIDTHS] + \
+        [(polygon, width) for polygon, width, _ in random_fields(40, seed=11)]
+
+
+@pytest.mark.parametrize("objective", [CoverageTime(6.0), CoverageTime(11.0, wind=(6.0, -3.0), max_speed=12.0)],
+                         ids=["calm", "windy"])
+def test_the_objective_s_lower_bound_never_exceeds_the_time_it_bounds(objective):
+    """:meth:`CoverageTime.lower_bound`, from a polygon's area and height alone, is at most the objective of the
+    sweeps actually laid at every candidate direction of every shape and random field, calm and windy: the
+    direction search may skip a direction by it without missing the best."""
+    for polygon, width in _fields_for_bounds():
+        angles = candidate_angles(polygon)
+        lows = objective.lower_bound(polygon, width, angles)
+        times = np.array([objective(region_sweeps(polygon, width, a)) for a in angles])
+        assert np.all(lows <= times * (1 + 1e-12)), (polygon.wkt[:60], width, (lows - times).max())
+        assert np.all(lows > 0)
+
+
+class _Unbounded:
+    """The same objective without its lower bound: the search lays out every candidate direction."""
+
+    def __init__(self, objective):
+        self.objective = objective
+
+    def __call__(self, sweeps):
+        return self.objective(sweeps)
+
+
+def test_the_direction_search_with_the_bound_finds_what_trying_every_direction_finds():
+    """Skipping the directions the bound rules out gives the very sweeps (direction and lines) the search over
+    every candidate gives, on every shape and random field, calm and windy, with and without refinement; and it
+    lays out fewer directions in all."""
+    laid = {"bounded": 0, "every": 0}
+    for objective in (CoverageTime(6.0), CoverageTime(11.0, wind=(6.0, -3.0), max_speed=12.0)):
+        for polygon, width in _fields_for_bounds():
+            for refine in (0, 2):
+                found = {}
+                for name, used in (("bounded", objective), ("every", _Unbounded(objective))):
+                    counted = _Counting(used)
+                    found[name] = best_sweeps(polygon, width, counted, refine=refine)
+                    laid[name] += counted.calls
+                assert found["bounded"].angle_deg == found["every"].angle_deg
+                assert np.array_equal(found["bounded"].lines, found["every"].lines)
+    assert laid["bounded"] < laid["every"], laid
+
+
+class _Counting:
+    """``objective`` counting its calls (one per direction laid out); its lower bound passed on if it has one."""
+
+    def __init__(self, objective):
+        self.objective, self.calls = objective, 0
+        if hasattr(objective, "lower_bound"):
+            self.lower_bound = objective.lower_bound
+
+    def __call__(self, sweeps):
+        self.calls += 1
+        return self.objective(sweeps)
