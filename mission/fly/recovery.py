@@ -422,12 +422,14 @@ def _upload_amendment(v: Vehicle, items: Sequence[MissionItem], kept: int, origi
     v.set_items(items, origin)
     try:
         ml.upload_verified(v.link.conn, v.rows, clear=False)
-        ml.wait_for(v.link.conn, ["MISSION_CURRENT"], CURRENT_WAIT_S)  # the item it flies now (a slow link)
+        # the item it flies now: a MISSION_CURRENT after the upload, and whatever else came in since
+        heard = ml.wait_for(v.link.conn, ["MISSION_CURRENT"], CURRENT_WAIT_S) is not None
+        ml.drain(v.link.conn)
         seq = max(seq, v.link.seq)  # it may have reached an item during the upload: never send it back
         # unless it flew on past the items it keeps (a slow link): its index then counts the old mission's
         # rows, and the autopilot would skip that many of the new ones; the new work starts after the kept
         seq = min(seq, kept + 1)
-        _continue_at(v, seq, kept)
+        _continue_at(v, seq, kept, known=heard)
     except ml.LinkLost as exc:
         # which mission it flies is unknown; the amended one holds all its work (its own and what it was given)
         ml.lose_link(v, exc, out)
@@ -446,12 +448,11 @@ def _upload_amendment(v: Vehicle, items: Sequence[MissionItem], kept: int, origi
     return seq
 
 
-def _continue_at(v: Vehicle, seq: int, kept: int) -> None:
-    """Make ``v`` fly to item ``seq`` of its amended mission, whose first ``kept`` items are those it flew before.
-    ArduPilot flies a replaced current item as it was loaded until it is restarted, and restarts it on every
-    ``MISSION_SET_CURRENT`` (``AP_Mission::replace_cmd``, ``set_current_cmd``), tracking a restarted waypoint from
-    where the aircraft is, not along the leg it was on (a fixed wing still turning onto a sweep line would fly a
-    diagonal: its field ended 97.8-98.3 % covered in SITL). So a vehicle on a kept item is left alone, and one on
-    a replaced item is sent to ``seq``."""
-    if v.link.seq > kept or v.link.seq != seq:
+def _continue_at(v: Vehicle, seq: int, kept: int, known: bool = True) -> None:
+    """Send ``v`` to item ``seq`` unless it flies it already and it is one of the first ``kept`` items, those its
+    new mission holds unchanged (``known``: its current item was heard after the upload; unknown, it is sent).
+    ArduPilot flies a replaced current item as loaded until restarted, and restarts it on every
+    ``MISSION_SET_CURRENT``, tracking it from where the aircraft is (``AP_Mission::replace_cmd``,
+    ``set_current_cmd``): a fixed wing turning onto a sweep line would leave the line."""
+    if not known or v.link.seq > kept or v.link.seq != seq:
         ml.set_current(v.link.conn, seq)

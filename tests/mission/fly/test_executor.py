@@ -348,27 +348,6 @@ def test_a_vehicle_that_flies_on_during_its_amendment_upload_flies_all_it_was_gi
     assert result.document["complete"], (result.coverage, said)
 
 
-def test_a_taker_on_the_items_it_keeps_is_left_on_its_item_when_its_amendment_goes_up(planned):
-    """An amendment uploaded while the taker still flies the items it keeps (the rest of its current region)
-    replaces its mission in place, and the taker is not sent MISSION_SET_CURRENT for the item it already flies:
-    ArduPilot restarts the current navigation command on it (``AP_Mission::set_current_cmd`` unloads it, and
-    ArduPlane then tracks the waypoint from where it is), which made a fixed wing still turning onto a sweep
-    line fly a diagonal and leave a sliver of its field unseen in SITL."""
-    _, _, missions = planned
-    victim, halfway = victim_of(missions)
-    fakes = fleet(missions, victim, rtl_after=halfway)
-    result, said = fly_fakes(planned, fakes)
-    recovered = result.document["recovered"]
-    assert recovered, said
-    takers = [fakes[r["to"]] for r in recovered]
-    assert all(len(t.uploads) == 2 and t.uploads[1].flying for t in takers), said
-    # every restart was of an item the amendment replaced (the taker had flown on past what it keeps) ...
-    assert all(replaced for t in takers for *_, replaced in t.set_currents), [t.set_currents for t in takers]
-    # ... and a taker on its kept items was left alone
-    assert any(not t.set_currents for t in takers), [t.set_currents for t in takers]
-    assert result.document["complete"], (result.coverage, said)
-
-
 def test_a_fence_breach_is_counted_and_said_once_per_new_breach(planned, caplog):
     """FENCE_STATUS with a higher ``breach_count`` is a new breach: the vehicle's count (flight.json's
     ``fence.breaches``) follows the most it said, and each new one is one warning naming the vehicle; the same

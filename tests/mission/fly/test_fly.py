@@ -347,18 +347,16 @@ def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(p
 
 def test_a_vehicle_power_cycled_in_its_swap_is_reconnected_and_flies_its_next_sortie(planned_in_sorties, tmp_path,
                                                                                       fleet):
-    """A's SITL is killed as it lands from its first sortie (the battery out: the airframe off) and started again
-    at the base on the same port with the same system id (the new battery in), its clock from zero: ``fly`` takes
-    the lost link for the swap's power-off, reconnects to the same endpoint, checks A again, uploads its second
-    sortie and flies it after the swap. Exit 0, A landed with both sorties flown, every region >= 99 % covered.
-    (Issue 31: the power cycle was flown only by in-memory vehicles.)"""
+    """A's SITL is killed as it lands from its first sortie (the airframe off) and started again on the same port
+    and system id, its clock from zero: ``fly`` takes the lost link for the swap's power-off, reconnects, checks A
+    again, uploads its second sortie and flies it. Exit 0, all landed, every region >= 99 % covered."""
     binary, pool = fleet
     vehicles = _take(fleet, RECOVERY_SPEEDUP)
     folder = _fresh(planned_in_sorties, tmp_path)
     instances = dict(zip("ABC", vehicles))
     cycled = []
 
-    def power_cycle_when_it_lands(line):
+    def power_cycle_when_it_lands(line):  # fly's output waits meanwhile: a few lines at most
         if not cycled and line.startswith("A: sortie 1 of 2 landed"):
             off = instances["A"]
             sitl.remove(off)
@@ -373,13 +371,11 @@ def test_a_vehicle_power_cycled_in_its_swap_is_reconnected_and_flies_its_next_so
     said = run.stdout[-4000:] + run.stderr[-3000:]
     assert cycled, said
     assert run.returncode == 0 and "Traceback" not in run.stderr, said
-    assert "A: link lost in its battery swap" in run.stdout, said
-    assert "A: reconnected after its link was lost in its battery swap" in run.stdout, said
+    assert "A: link lost in its battery swap" in run.stdout and "A: reconnected after its link" in run.stdout, said
     document = json.loads((folder / "flight.json").read_text())
     out = {u["id"]: u for u in document["uavs"]}
-    assert all(u["status"] == "landed" for u in out.values()), said
+    assert all(u["status"] == "landed" for u in out.values()) and not document["recovered"], said
     assert len(out["A"]["sorties"]) == 2 and all(s["landed_s"] is not None for s in out["A"]["sorties"]), out["A"]
-    assert not document["recovered"], document["recovered"]
     assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
 
 
