@@ -11,6 +11,7 @@ exactly one below. Cells therefore only end at the critical vertices where a sli
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -118,7 +119,7 @@ def _critical_heights(polygon: Polygon, tol: float) -> np.ndarray:
     return ys[keep]
 
 
-def _intervals_at(trap: Polygon, heights, tol: float) -> list[tuple[float, float] | None]:
+def _intervals_at(trap: Polygon, heights: Sequence[float], tol: float) -> list[tuple[float, float] | None]:
     """Per height ``y``, the x-range of the piece's vertices lying on the horizontal line ``y`` (None if none
     does)."""
     xy = shapely.get_coordinates(trap.exterior)

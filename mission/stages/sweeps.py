@@ -26,6 +26,8 @@ from sim.flight import ground_speed_cap
 DEFAULT_ACCEL = 2.5
 #: candidate sweep directions besides the polygon's own edge directions, degrees
 ANGLE_GRID_DEG = 10.0
+#: relative margin taken off :meth:`CoverageTime.lower_bound`
+BOUND_MARGIN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -110,16 +112,18 @@ class CoverageTime:
         at least, from its area and its height ``H`` across each direction alone: the lines are at least ``A / W``
         long (each spans its cell's part of its own ``W``-wide strip, and the strips cover the cell), the legs
         between them climb at least from the lowest line to the highest, ``H - W``, and there are at least
-        ``H / W`` lines. In a wind only the length counts (a leg's stop-and-go is at its ground speed)."""
+        ``H / W`` lines. In a wind only the length counts (a leg's stop-and-go is at its ground speed). Less
+        :data:`BOUND_MARGIN`, so that rounding (the exact bound of a field a whole number of swaths high, the line
+        count's own tolerance) never puts it above the time."""
         xy = shapely.get_coordinates(polygon.exterior)
         theta = np.radians(np.asarray(angles, float))
         across = xy @ np.stack([-np.sin(theta), np.cos(theta)])              # [points, angles]
         height = across.max(axis=0) - across.min(axis=0)
         seconds = (polygon.area / width + np.maximum(height - width, 0.0)) / self.speed
-        if self.windy:
-            return seconds
-        lines = np.maximum(1.0, np.ceil(height / width - 1e-6))
-        return seconds + np.maximum(2 * lines - 1, 0) * self.speed / self.accel
+        if not self.windy:
+            lines = np.maximum(1.0, np.ceil(height / width - 1e-6))
+            seconds = seconds + np.maximum(2 * lines - 1, 0) * self.speed / self.accel
+        return seconds * (1.0 - BOUND_MARGIN)
 
 
 def sweep_lines(cell: Polygon, width: float) -> np.ndarray:
@@ -275,8 +279,8 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
     degrees (:func:`sweep_direction`). Ties go to the first candidate.
 
     An objective with a ``lower_bound(polygon, width, angles)`` (:meth:`CoverageTime.lower_bound`) has its
-    candidates tried in the order of their bounds, and one whose bound exceeds the ``refine``-th best time
-    found is not laid out: it could not be among the best, so the result is the same.
+    candidates tried in the order of their bounds, and one whose bound exceeds the ``max(refine, 1)``-th best
+    time found is not laid out: it could not be among the best, so the result is the same.
     """
     angles = candidate_angles(polygon) if angles is None else angles
     tried: dict[float, tuple[float, Sweeps]] = {}

@@ -226,9 +226,11 @@ def test_objective_refuses_a_wind_the_uav_cannot_fly_against():
 
 
 def _fields_for_bounds():
-    """The named shapes at both widths and 40 random fields with their own widths."""
+    """The named shapes at both widths, 40 random fields with their own widths, and fields a whole number of
+    swaths high along a candidate direction (where the bound is the time itself, up to rounding)."""
+    exact = [(box(0, 0, 7.3, 7.3), 7.3), (box(0, 0, 1000, 10 * (3 + 9e-10)), 10.0), (box(0, 0, 130, 60), 20.0)]
     return [(SHAPES[name], width) for name in sorted(SHAPES) for width in WIDTHS] + \
-        [(polygon, width) for polygon, width, _ in random_fields(40, seed=11)]
+        [(polygon, width) for polygon, width, _ in random_fields(40, seed=11)] + exact
 
 
 @pytest.mark.parametrize("objective", [CoverageTime(6.0), CoverageTime(11.0, wind=(6.0, -3.0), max_speed=12.0)],
@@ -241,7 +243,7 @@ def test_the_objective_s_lower_bound_never_exceeds_the_time_it_bounds(objective)
         angles = candidate_angles(polygon)
         lows = objective.lower_bound(polygon, width, angles)
         times = np.array([objective(region_sweeps(polygon, width, a)) for a in angles])
-        assert np.all(lows <= times * (1 + 1e-12)), (polygon.wkt[:60], width, (lows - times).max())
+        assert np.all(lows <= times), (polygon.wkt[:60], width, (lows - times).max())
         assert np.all(lows > 0)
 
 
