@@ -65,3 +65,13 @@ def test_a_vehicle_past_the_items_it_keeps_is_sent_to_the_first_new_one(planned,
     assert _upload_amendment(vehicle, _amended(vehicle, 6), 6, origin, io.StringIO()) == 7
     assert [(asked, flying, replaced) for _, asked, flying, replaced in fake.set_currents] == [(7, at, True)]
     assert fake.current == 7 and fake.loaded == fake.stored[7]
+
+
+def test_a_vehicle_whose_current_item_is_not_heard_after_the_upload_is_sent_to_it(planned):
+    """When no MISSION_CURRENT comes after the upload (a slow or lossy link), where the vehicle is counts as
+    unknown: it may have flown on to a replaced item, whose old position it would fly before skipping to the next
+    new one. It is sent to the item last known (a restart at worst, never a skipped item)."""
+    vehicle, fake, origin = _flying(planned, 3)
+    fake.intervals.pop(42)  # it stops saying which item it flies
+    assert _upload_amendment(vehicle, _amended(vehicle, 6), 6, origin, io.StringIO()) == 3
+    assert [(asked, flying) for _, asked, flying, _ in fake.set_currents] == [(3, 3)]
