@@ -32,6 +32,12 @@ local search:
   set covering over the routes of every local optimum seen (:mod:`planner.search.route_pool`) may join routes of
   different local optima into a shorter plan, from which the search continues.
 
+- **Population** (``population=K``; time limit, :data:`POPULATION_FROM` regions or more, no sorties): instead
+  of one trajectory, a hybrid genetic search (:mod:`planner.search.population`) of ``K`` local optima, bred by
+  order crossover and Split and educated by the descent (and ``polish`` perturbations). In paired runs it came
+  far closer to mTSPLib's best-knowns than the iterated local search, and level with it or slightly behind on
+  the paper's model: by default it runs only on instances with nothing to scan (:data:`ROUTING_POPULATION`).
+
 Scan times are infinite where ``V_ij = 0``, so no move ever gives a region to a UAV that cannot scan it.
 
 Every time is read from the problem's ``flight_time`` and ``scan_time`` (per UAV, neither symmetric nor
@@ -78,6 +84,7 @@ import numpy as np
 
 from planner.appa import appa
 from planner.bounds import reach_lower_bound
+from planner.errors import ParamError
 from planner.evaluate import finish_times
 from planner.exact import MAX_REGIONS, flyable_sets, optimal_plan
 from planner.params import build_params, check_range
@@ -87,6 +94,7 @@ from planner.registry import register
 from planner.sdf import short_distance_first
 from planner.search.inter_route import InterRouteMoves
 from planner.search.intra_route import IntraRouteMoves
+from planner.search.population import CROSSOVERS, Population, capture
 from planner.search.route_pool import RoutePool, recombine
 from planner.search.route_state import TOL, RouteState, choose
 from planner.search.ruin_recreate import ruin_recreate
@@ -103,6 +111,12 @@ EXACT_MAX = MAX_REGIONS
 #: up to this many regions ``best`` computes :func:`planner.bounds.reach_lower_bound` and stops when a plan
 #: meets it
 BOUND_UP_TO = 300
+#: fewest regions for which ``LocalSearchParams.population`` applies (below, the iterated local search runs)
+POPULATION_FROM = 20
+#: ``population`` and ``polish`` by default on an instance with nothing to scan (every finite scan time 0: pure
+#: routing, as mTSPLib), where paired runs put the population far ahead (mTSPLib's mean gap to the best-knowns at
+#: 60 s: -0.04 % against +0.27 %; at 20 s 0.08 % against 0.54 %); elsewhere both default to off
+ROUTING_POPULATION, ROUTING_POLISH = 8, 10
 
 
 @dataclass(frozen=True)
@@ -129,7 +143,8 @@ class LocalSearchParams:
     """Initial relative acceptance threshold of a worse local optimum; falls linearly to 0."""
     diversify: int = 0
     """With a time limit: perturbations without a new best after which the search diversifies instead of
-    stopping (0: the ``patience`` default)."""
+    stopping (0: the ``patience`` default); with ``population``, generations without a new best after which the
+    population restarts (0: ``max(50, 10 population)``)."""
     restart_share: float = 0.3
     """Share of the regions a diversification removes from the best plan and reinserts."""
     exact_max: int = EXACT_MAX
@@ -145,6 +160,17 @@ class LocalSearchParams:
     best plan they make up (min-max set partitioning, :mod:`planner.search.route_pool`; 0: never)."""
     recombine_share: float = 0.05
     """Most of the time left one recombination may take (and at most 2 s)."""
+    population: int = -1
+    """With a time limit, from :data:`POPULATION_FROM` regions on and without sorties: run the hybrid genetic
+    search of :mod:`planner.search.population` with this many individuals instead of the iterated local search
+    (0: never; -1: :data:`ROUTING_POPULATION` on an instance with nothing to scan, else never);
+    ``extras["best"]["iterations"]`` then counts its generations."""
+    crossover: str = "ox"
+    """The population's crossover: ``ox`` (order crossover and Split), ``lox`` (linear order crossover and Split),
+    ``routes`` (keep routes, reinsert) or ``mixed`` (``lox`` or ``routes`` at random)."""
+    polish: int = -1
+    """The population polishes each child after its descent by perturbations until this many in a row fail to
+    improve it (0: none; -1: :data:`ROUTING_POLISH` on an instance with nothing to scan, else none)."""
 
     def __post_init__(self):
         check_range("iterations", self.iterations, 0, MAX_ITERATIONS)
@@ -162,6 +188,10 @@ class LocalSearchParams:
         check_range("pair_max", self.pair_max, 0, MAX_REGIONS)
         check_range("recombine", self.recombine, 0, MAX_ITERATIONS)
         check_range("recombine_share", self.recombine_share, 0, 1, low_open=True)
+        check_range("population", self.population, -1, 1000)
+        check_range("polish", self.polish, -1, MAX_ITERATIONS)
+        if self.crossover not in CROSSOVERS:
+            raise ParamError("crossover", f"must be one of {', '.join(CROSSOVERS)}, got {self.crossover!r}")
 
 
 class Search:
@@ -289,7 +319,21 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
     def at_bound() -> bool:
         return bool(best_finish.max() <= bound * (1 + TOL))
 
-    while not at_bound() and not deadline() and (cap == 0 or iteration < cap):
+    evolved = None
+    routing = not np.any(problem.scan_time[np.isfinite(problem.scan_time)])  # nothing to scan
+    size = params.population if params.population >= 0 else (ROUTING_POPULATION if routing else 0)
+    polish = params.polish if params.polish >= 0 else (ROUTING_POLISH if routing else 0)
+    if budget is not None and size and m >= POPULATION_FROM and not problem.sorties:
+        def on_best(person):  # the anytime curve, and the bound test reads best_finish
+            nonlocal best_finish
+            best_finish = person.finish
+            curve.append((deadline.elapsed(), float(best_finish.max())))
+
+        population = Population(search, rng, size, params.crossover, polish, params.ruin_max, params.diversify)
+        evolved = population.run(capture(state), lambda: at_bound() or deadline(), on_best)
+        best_routes, best_finish, moves = evolved.routes, evolved.finish, moves + evolved.moves
+        iteration, restarts = evolved.generations, evolved.restarts
+    while evolved is None and not at_bound() and not deadline() and (cap == 0 or iteration < cap):
         if stale >= patience:
             if budget is None:
                 break
@@ -347,7 +391,8 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
              moves, restarts, makespan, start_makespan, bound)
     return Solution(routes=tuple(tuple(int(k) for k in r) for r in best_routes), objective=makespan,
                     status="optimal" if at_bound() else "feasible",
-                    extras={"best": {"method": "local search", "iterations": iteration, "moves": moves,
+                    extras={"best": {"method": "population" if evolved else "local search",
+                                     "iterations": iteration, "moves": moves,
                                      "restarts": restarts, "recombinations": recombinations,
                                      "recombined": recombined,
                                      "start_makespan_s": round(start_makespan, 3),
