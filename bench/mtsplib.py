@@ -8,7 +8,9 @@ return leg counted: closed tours), so a makespan in s is a tour length in the fi
 
 Per instance and m the table gives the planner's value, the best-known value of ``DIR/best_known.csv`` (with its
 status: see ``bench/data/mtsplib/README.md``), the gap in % and the lower bound twice the distance to the
-farthest city, which every plan must reach (checked: a value below it is a bug).
+farthest city, which every plan must reach (checked: a value below it is a bug). ``--tours FILE.json`` writes
+every row's tours (TSPLIB node numbers, each from node 1 back to it) with its value, so that a value below a
+best-known can be checked by anyone.
 """
 
 from __future__ import annotations
@@ -68,6 +70,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--instances", default="", help="comma-separated instance names (default: all in DIR)")
     parser.add_argument("--planner", default="best", help="planner (default best)")
     parser.add_argument("--seed", type=random_seed, default=0, help="planner seed (default 0)")
+    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                        help="planner parameter, repeatable, as plan --param (e.g. --param population=0)")
+    parser.add_argument("--tours", metavar="FILE.json", help="also write every row's tours and value there")
 
 
 def run(args) -> int:
@@ -91,15 +96,21 @@ def run(args) -> int:
         raise MissionError(f"{folder}: no .tsp files" + (f" named {', '.join(sorted(wanted))}" if wanted else ""))
     instances = [read_tsplib(p) for p in files]  # every file read (and refused) before any planning
     known = read_best_known(folder / "best_known.csv")
+    params = planner_params(args.planner, args.param)
+    if args.tours:
+        from mission.formats.output import refuse_foreign
+
+        refuse_foreign(Path(args.tours).parent, [Path(args.tours).name])
     print(f"mtsplib: planner {args.planner}, {args.time_limit:g} s per instance and m, seed {args.seed}; "
           f"closed tours from node 1, Euclidean distances not rounded")
     print(f"{'instance':>10} {'m':>2} {'value':>10} {'best known':>10} {'status':>11} {'gap %':>7} "
           f"{'bound':>9} {'s':>6}")
-    gaps = []
+    gaps, tours = [], []
     for name, coords in instances:
         bound = lower_bound(coords)
         for m in salesmen:
-            plan = solve(mtsp_problem(coords, m), args.planner, seed=args.seed, time_limit=args.time_limit)
+            plan = solve(mtsp_problem(coords, m), args.planner, seed=args.seed, time_limit=args.time_limit,
+                         params=params or None)
             if plan.makespan < bound * (1 - 1e-9):
                 raise RuntimeError(f"{name} m={m}: value {plan.makespan} below the lower bound {bound}")
             value, status = known.get((name, m), (None, "missing"))
@@ -108,9 +119,46 @@ def run(args) -> int:
                 gaps.append(gap)
             print(f"{name:>10} {m:>2} {plan.makespan:>10.2f} {value if value else '-':>10} {status:>11} "
                   f"{'-' if gap is None else f'{gap:.2f}':>7} {bound:>9.2f} {plan.runtime:>6.1f}", flush=True)
+            tours.append({"instance": name, "salesmen": m, "value": plan.makespan, "best_known": value,
+                          "status": status, "below_best_known": bool(value and plan.makespan < value - 1e-9),
+                          "tours": [[1, *(k + 2 for k in route), 1] for route in plan.routes]})
     if gaps:
         print(f"mean gap {np.mean(gaps):.2f} % over {len(gaps)} instances with a best-known value")
+    if args.tours:
+        write_tours(Path(args.tours), tours)
+        below = sum(t["below_best_known"] for t in tours)
+        print(f"wrote {args.tours}: the tours of {len(tours)} rows ({below} below their best-known value)")
     return 0
+
+
+def planner_params(planner: str, items) -> dict[str, str]:
+    """``--param`` items (``KEY=VALUE`` texts) for ``planner``, checked before any work as ``plan --param``'s are."""
+    from planner.errors import ParamError
+    from planner.registry import check_input
+
+    params = {}
+    for item in items:
+        key, equals, value = item.partition("=")
+        if not equals or not key.strip():
+            raise OptionError("--param", f"expected KEY=VALUE, got {item!r}")
+        params[key.strip()] = value.strip()
+    try:
+        check_input(planner, params=params)
+    except ParamError as exc:
+        raise OptionError(f"--param {exc.name}", exc.message) from None
+    return params
+
+
+def write_tours(path: Path, rows: list[dict]) -> None:
+    """``rows`` (instance, salesmen, value, best-known, tours of TSPLIB node numbers) as JSON at ``path``, staged
+    and renamed into place (recorded in its folder's manifest)."""
+    import json
+
+    from mission.formats.output import no_file, staged_directory, write_checked
+
+    document = {"distances": "Euclidean, not rounded", "rows": rows}
+    with staged_directory(path.parent, replaces=no_file) as staging:
+        write_checked(staging / path.name, (json.dumps(document, indent=1) + "\n").encode("utf-8"))
 
 
 EXPERIMENT = Experiment(summary="min-max mTSP on mTSPLib (TSPLIB files, closed tours): value, best known, gap",

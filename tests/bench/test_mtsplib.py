@@ -83,3 +83,37 @@ def test_bad_tsplib_files_are_refused_naming_the_field(tmp_path, text, field, ca
     assert main(["bench", "mtsplib", str(tmp_path), "--time-limit", "0.1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {path}: {field}:")
+
+
+def test_bench_mtsplib_writes_tours_anyone_can_check_against_the_value(tmp_path, capsys, fake_clock):
+    """``--tours FILE.json`` holds every row's tours as TSPLIB node numbers, each from node 1 back to it, every
+    other node once; the longest one's length recomputed from the file's coordinates is the row's value, and a
+    value under its best-known is flagged."""
+    import json
+
+    (tmp_path / "tiny.tsp").write_text(TINY)
+    (tmp_path / "best_known.csv").write_text("instance,salesmen,best_known,source,status\ntiny,2,61.0,test,test\n")
+    out = tmp_path / "tours.json"
+    assert main(["bench", "mtsplib", str(tmp_path), "--time-limit", "0.2", "--salesmen", "2,3", "--tours",
+                 str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    _, coords = read_tsplib(tmp_path / "tiny.tsp")
+    rows = json.loads(out.read_text())["rows"]
+    assert [(r["instance"], r["salesmen"]) for r in rows] == [("tiny", 2), ("tiny", 3)]
+    for row in rows:
+        assert len(row["tours"]) == row["salesmen"]
+        assert all(t[0] == 1 and t[-1] == 1 for t in row["tours"])
+        assert sorted(n for t in row["tours"] for n in t[1:-1]) == list(range(2, 8))
+        lengths = [sum(float(np.linalg.norm(coords[b - 1] - coords[a - 1])) for a, b in zip(t, t[1:]))
+                   for t in row["tours"]]
+        assert max(lengths) == pytest.approx(row["value"], rel=1e-9)
+    assert rows[0]["below_best_known"] == (rows[0]["value"] < 61.0)  # 60 is optimal: 2 x the farthest city
+    assert rows[1]["best_known"] is None and not rows[1]["below_best_known"]
+
+
+def test_bench_mtsplib_refuses_a_bad_planner_parameter_before_any_work(tmp_path, capsys):
+    """``--param population=-5`` (below -1) is one line naming the parameter, exit 2, and no table."""
+    (tmp_path / "tiny.tsp").write_text(TINY)
+    assert main(["bench", "mtsplib", str(tmp_path), "--param", "population=-5"]) == 2
+    captured = capsys.readouterr()
+    assert "--param population" in captured.err and "tiny" not in captured.out
