@@ -312,6 +312,16 @@ def test_a_taker_whose_link_is_reset_during_its_amendment_is_lost_and_its_work_h
         assert all(out[uav]["status"] in ("landed", "out") for uav in others), said
 
 
+def _swap_flight(folder: Path, instances: dict, margin: float, on_line):
+    """Fly ``folder`` on ``instances`` with ``--swap-margin margin``, ``on_line`` seeing every line: (the run, the
+    end of what it said, flight.json or {} without one, its UAVs by id)."""
+    args = [a for uav, v in instances.items() for a in ("--vehicle", f"{uav}={v.url}")]
+    run = _fly(folder, [*args, "--swap-margin", f"{margin:g}"], instances, speedup=RECOVERY_SPEEDUP, on_line=on_line)
+    flight = folder / "flight.json"
+    document = json.loads(flight.read_text()) if flight.exists() else {}
+    return run, run.stdout[-4000:] + run.stderr[-3000:], document, {u["id"]: u for u in document.get("uavs", [])}
+
+
 def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(planned_in_sorties, tmp_path, fleet):
     """A (two sorties) has its SITL killed as it lands from its first sortie, in its battery swap: its link is
     taken for the swap's power-off, it does not answer again within the swap margin (``--swap-margin 5``), and it
@@ -329,14 +339,10 @@ def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(p
             instances["A"].stop()
             killed.append(line)
 
-    args = [a for uav, v in instances.items() for a in ("--vehicle", f"{uav}={v.url}")]
-    run = _fly(folder, [*args, "--swap-margin", "5"], instances, speedup=RECOVERY_SPEEDUP, on_line=kill_when_it_lands)
-    said = run.stdout[-4000:] + run.stderr[-3000:]
+    run, said, document, out = _swap_flight(folder, instances, 5, kill_when_it_lands)
     assert killed, said
     assert run.returncode == 3 and "Traceback" not in run.stderr, said
     assert "A: link lost in its battery swap" in run.stdout and "A: OUT: not back within" in run.stdout, said
-    document = json.loads((folder / "flight.json").read_text())
-    out = {u["id"]: u for u in document["uavs"]}
     assert out["A"]["status"] == "out" and out["A"]["sorties"][0]["landed_s"] is not None, said
     second = json.loads((folder / "plan.json").read_text())["uavs"][0]["sorties"][1]["regions"]
     left = [r for r in second if r not in {x for rec in document["recovered"] for x in rec["regions"]}]
@@ -365,15 +371,10 @@ def test_a_vehicle_power_cycled_in_its_swap_is_reconnected_and_flies_its_next_so
             pool[pool.index(off)] = instances["A"] = on  # the fleet stops it after the module
             cycled.append(line)
 
-    args = [a for uav, v in instances.items() for a in ("--vehicle", f"{uav}={v.url}")]
-    run = _fly(folder, [*args, "--swap-margin", "120"], instances, speedup=RECOVERY_SPEEDUP,
-               on_line=power_cycle_when_it_lands)
-    said = run.stdout[-4000:] + run.stderr[-3000:]
+    run, said, document, out = _swap_flight(folder, instances, 120, power_cycle_when_it_lands)
     assert cycled, said
     assert run.returncode == 0 and "Traceback" not in run.stderr, said
     assert "A: link lost in its battery swap" in run.stdout and "A: reconnected after its link" in run.stdout, said
-    document = json.loads((folder / "flight.json").read_text())
-    out = {u["id"]: u for u in document["uavs"]}
     assert all(u["status"] == "landed" for u in out.values()) and not document["recovered"], said
     assert len(out["A"]["sorties"]) == 2 and all(s["landed_s"] is not None for s in out["A"]["sorties"]), out["A"]
     assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
