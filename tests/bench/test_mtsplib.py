@@ -117,3 +117,24 @@ def test_bench_mtsplib_refuses_a_bad_planner_parameter_before_any_work(tmp_path,
     assert main(["bench", "mtsplib", str(tmp_path), "--param", "population=-5"]) == 2
     captured = capsys.readouterr()
     assert "--param population" in captured.err and "tiny" not in captured.out
+
+
+def test_the_shipped_tours_below_best_known_values_are_what_they_claim():
+    """``bench/data/mtsplib/below_best_known.json`` (written by ``bench mtsplib --tours``, the rows whose value came out
+    under its best-known): every row's tours are closed tours from node 1 visiting every other city of its
+    instance once, the longest one's length from the TSPLIB coordinates is the row's value, and that value is under
+    the row's best-known value in ``best_known.csv`` and not under the lower bound."""
+    import json
+
+    known = read_best_known(DATA / "best_known.csv")
+    rows = json.loads((DATA / "below_best_known.json").read_text())["rows"]
+    assert rows
+    for row in rows:
+        _, coords = read_tsplib(DATA / f"{row['instance']}.tsp")
+        tours = row["tours"]
+        assert len(tours) == row["salesmen"] and all(t[0] == 1 and t[-1] == 1 for t in tours)
+        assert sorted(n for t in tours for n in t[1:-1]) == list(range(2, len(coords) + 1))
+        longest = max(sum(float(np.linalg.norm(coords[b - 1] - coords[a - 1])) for a, b in zip(t, t[1:]))
+                      for t in tours)
+        assert longest == pytest.approx(row["value"], rel=1e-12)
+        assert lower_bound(coords) <= longest < known[(row["instance"], row["salesmen"])][0]
