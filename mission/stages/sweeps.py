@@ -296,17 +296,17 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
             rank.setdefault(angle, len(angles) + len(tried))
         return tried[angle][0]
 
-    bound = getattr(objective, "lower_bound", None)
-    if bound is None or len(angles) <= max(refine, 1):
+    bound, best_of = getattr(objective, "lower_bound", None), max(refine, 1)
+    if bound is None or len(angles) <= best_of:
         candidates = range(len(angles))
     else:
         lows = bound(polygon, width, np.array([sweep_direction(a) for a in angles]))
-        candidates, kept = [], []
+        candidates, kept = [], []  # kept: the best_of lowest times so far
         for k in np.argsort(lows, kind="stable"):
-            if len(kept) >= max(refine, 1) and lows[k] > kept[max(refine, 1) - 1]:
+            if len(kept) == best_of and lows[k] > kept[-1]:
                 continue
             candidates.append(int(k))
-            kept = sorted([*kept, cost(angles[k])])
+            kept = sorted([*kept, cost(angles[k])])[:best_of]
     ranked = sorted(candidates, key=lambda k: (cost(angles[k]), k))
     for k in ranked[:refine]:
         angle = angles[k]
@@ -369,7 +369,7 @@ def chain_cells(sweeps: Sweeps, start, end, exact_cells: int = EXACT_CELLS) -> t
 def _cross_legs(orders: np.ndarray) -> np.ndarray:
     """The length of the moves between consecutive lines of each of ``orders`` ``[o, k, 2, 2]``, m ``[o]``."""
     gaps = orders[:, 1:, 0] - orders[:, :-1, 1]
-    return np.array([float(np.linalg.norm(g, axis=1).sum()) for g in gaps])
+    return np.array([float(np.linalg.norm(g, axis=1).sum()) for g in gaps])  # summed per order: the same floats
 
 
 def _exact_order(first: np.ndarray, last: np.ndarray, move: np.ndarray) -> list[tuple[int, int]]:

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.search.route_state import TOL, RouteState, choose
-from planner.search.ruin_recreate import ruin_recreate
+from planner.search.route_state import RouteState, choose
+from planner.search.ruin_recreate import insert_cheapest, ruin_recreate
 from planner.search.split import split_with_leftovers
 
 #: individuals whose diversity contribution is averaged (HGS's ``nClose``)
@@ -72,17 +72,6 @@ def load(state: RouteState, routes) -> None:
     """Put ``routes`` into ``state`` (finish times recomputed)."""
     for i, route in enumerate(routes):
         state.set_route(i, route)
-    state.refresh()
-
-
-def insert_cheapest(state: RouteState, regions, rng: np.random.Generator) -> None:
-    """Insert ``regions`` (absent from ``state``) one by one in random order where the makespan grows least,
-    cheapest among ties (as :func:`~planner.search.ruin_recreate.ruin_recreate` does)."""
-    for region in rng.permutation(np.asarray(regions, dtype=np.intp)):
-        insert = state.insertion_cost(np.array([region]))[0]
-        grown = np.maximum(state.finish[state.slot_uav] + insert, state.finish.max())
-        ties = np.flatnonzero(grown <= grown.min() * (1 + TOL) + TOL)
-        state.insert(int(region), int(ties[np.argmin(insert[ties])]), refresh=False)
     state.refresh()
 
 

@@ -33,12 +33,16 @@ def ruin_recreate(state: RouteState, rng: np.random.Generator, ruin_max: int, co
         if any(k in removed_set for k in route):
             state.set_route(i, [k for k in route if k not in removed_set])
     state.refresh()
-    for region in rng.permutation(removed):
+    insert_cheapest(state, removed, rng)
+
+
+def insert_cheapest(state: RouteState, regions, rng: np.random.Generator) -> None:
+    """Insert ``regions`` (absent from ``state``) one by one in random order where the makespan grows least,
+    cheapest among ties."""
+    for region in rng.permutation(np.asarray(regions, dtype=np.intp)):
         insert = state.insertion_cost(np.array([region]))[0]
-        target = state.finish[state.slot_uav] + insert
-        grown = np.maximum(target, state.finish.max())
+        grown = np.maximum(state.finish[state.slot_uav] + insert, state.finish.max())
         ties = np.flatnonzero(grown <= grown.min() * (1 + TOL) + TOL)
-        slot = int(ties[np.argmin(insert[ties])])
-        state.insert(int(region), slot, refresh=False)
+        state.insert(int(region), int(ties[np.argmin(insert[ties])]), refresh=False)
     state.refresh()
 
