@@ -149,6 +149,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--milp-factor", type=float, default=30.0,
                         help="MILP time limit = largest budget x this (default 30)")
     parser.add_argument("--seed", type=random_seed, default=0, help="grid seed (default 0)")
+    parser.add_argument("--ortools-limit", type=float, default=0.0,
+                        help="give OR-Tools this many s at every budget instead of the budget itself (default 0: the "
+                             "budget), e.g. best at 2 s against OR-Tools at 120 s")
     parser.add_argument("--reference-limit", type=float, default=0.0,
                         help="per instance, also run best (each of --reference-seeds) and OR-Tools this many s "
                              "for the best-known reference (default 0: none)")
@@ -264,8 +267,8 @@ def run(args) -> int:
     budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
     if not budgets or min(budgets) <= 0:
         raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")
-    if args.reference_limit < 0 or args.reference_seeds < 0:
-        raise MissionError("--reference-limit, --reference-seeds: expected non-negative numbers")
+    if args.reference_limit < 0 or args.reference_seeds < 0 or not args.ortools_limit >= 0:
+        raise MissionError("--reference-limit, --reference-seeds, --ortools-limit: expected non-negative numbers")
     has_ortools = ortools_available()
     has_milp = "milp" in PLANNERS and args.milp_max > 0
     idle = {}
@@ -286,7 +289,7 @@ def run(args) -> int:
         print("MILP not run (planner 'milp' not registered or --milp-max 0)")
     print("opt: instances with a proved optimum, hit: of those, where best found it; "
           "dev %: mean deviation from the proved optimum (exact, or MILP at optimal status); "
-          "ratio: mean makespan / OR-Tools' at the same budget; W/T/L: best vs OR-Tools; ref: best-known "
+          f"ratio: mean makespan / OR-Tools' at {f'{args.ortools_limit:g} s' if args.ortools_limit else 'the same budget'}; W/T/L: best vs OR-Tools; ref: best-known "
           "makespan, lb: lower bound (the optimum lies in [lb, ref])")
     header = (f"{'size':>6} {'budget':>6} {'opt':>4} {'hit':>4} {'dev appa':>8} {'dev best':>8} {'dev ort':>8} "
               f"{'best/ort':>8} {'appa/ort':>8} {'W/T/L':>7} {'s best':>6} {'s ort':>6} {'s exact':>7} {'s milp':>6}"
@@ -340,10 +343,11 @@ def run(args) -> int:
                 keep(plan.routes, f"best {budget:g} s seed {k}{params.label('best')}")
                 ort_span, ort_s = None, None
                 if has_ortools:
+                    ort_budget = args.ortools_limit or budget
                     started = time.perf_counter()
-                    routes = ortools_routes(problem, budget, params.ortools)
+                    routes = ortools_routes(problem, ort_budget, params.ortools)
                     ort_s = time.perf_counter() - started
-                    ort_span = (keep(routes, f"ortools {budget:g} s{params.label('ortools')}")
+                    ort_span = (keep(routes, f"ortools {ort_budget:g} s{params.label('ortools')}")
                                 if routes is not None else None)
                 rows[budget].append({"optimum": optimum, "appa": appa_span, "best": plan.makespan,
                                      "ortools": ort_span, "s_best": plan.runtime, "s_ort": ort_s,

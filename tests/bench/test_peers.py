@@ -181,3 +181,19 @@ def test_ortools_options_reach_the_routing_parameters(capsys, monkeypatch, fake_
     assert seen == [(first.PATH_CHEAPEST_ARC, meta.GUIDED_LOCAL_SEARCH, 100)]
     assert capsys.readouterr().out.splitlines()[0] == (
         "peers: 1 instances per size, u=0.02, d=0.9, unscannable=0.0, grid seed 0")
+
+
+def test_ortools_limit_gives_ortools_its_own_budget(capsys, monkeypatch, fake_clock):
+    """``--ortools-limit`` runs OR-Tools at that budget whatever best's (best at 2 s against OR-Tools at 120 s),
+    and the table says which budget its ratios are against."""
+    seen = []
+    real = peers.ortools_routes
+
+    def spy(problem, seconds, options=None):
+        seen.append(seconds)
+        return real(problem, 0.2, options)
+
+    monkeypatch.setattr(peers, "ortools_routes", spy)
+    assert peers.run(peers_args(sizes="5x2", instances=1, time_limits="0.1,0.2", milp_max=0, ortools_limit=7.0)) == 0
+    assert seen == [7.0, 7.0]
+    assert "OR-Tools' at 7 s" in capsys.readouterr().out
