@@ -287,9 +287,10 @@ def run(args) -> int:
         print(f"OR-Tools is NOT installed ({BENCH_EXTRA}): its columns are left out")
     if not has_milp:
         print("MILP not run (planner 'milp' not registered or --milp-max 0)")
+    against = f"{args.ortools_limit:g} s" if args.ortools_limit else "the same budget"
     print("opt: instances with a proved optimum, hit: of those, where best found it; "
           "dev %: mean deviation from the proved optimum (exact, or MILP at optimal status); "
-          f"ratio: mean makespan / OR-Tools' at {f'{args.ortools_limit:g} s' if args.ortools_limit else 'the same budget'}; W/T/L: best vs OR-Tools; ref: best-known "
+          f"ratio: mean makespan / OR-Tools' at {against}; W/T/L: best vs OR-Tools; ref: best-known "
           "makespan, lb: lower bound (the optimum lies in [lb, ref])")
     header = (f"{'size':>6} {'budget':>6} {'opt':>4} {'hit':>4} {'dev appa':>8} {'dev best':>8} {'dev ort':>8} "
               f"{'best/ort':>8} {'appa/ort':>8} {'W/T/L':>7} {'s best':>6} {'s ort':>6} {'s exact':>7} {'s milp':>6}"

@@ -5,6 +5,7 @@ Imports nothing heavy at load time, like the other verbs, so ``--help`` stays fa
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from mission.cli.options import positive, saved_plan, uninterrupted
@@ -40,6 +41,9 @@ def add_fly_parser(verbs) -> None:
                    help="simulated vehicles run K times faster than the wall clock (scales the waits; times are "
                         "always the autopilots' own)")
     p.add_argument("--no-recover", action="store_true", help="only report a vehicle that drops out")
+    p.add_argument("--no-relaunch", action="store_true",
+                   help="keep landed vehicles on the ground: work a vehicle out left to nobody in the air stays "
+                        "unflown (by default a vehicle landed from its mission is re-launched for it)")
     p.add_argument("--swap-margin", type=positive, default=None, metavar="S",
                    help="how long past its swap_time a vehicle that powered off for its battery swap may take to "
                         "answer again on its link, autopilot seconds (default 300)")
@@ -107,6 +111,8 @@ def _vehicles_file(path: Path) -> list:
 def run_fly(args) -> int:
     if not args.pictures and not args.refly:
         raise OptionError("--no-pictures", "only with --refly (fly draws no pictures of its own)")
+    if args.no_relaunch and args.no_recover:
+        raise OptionError("--no-relaunch", "does nothing with --no-recover (nothing is re-launched without recovery)")
     with uninterrupted():
         from mission.export import check_mission_files, file_stem, replay_plan
         from mission.fly.executor import Options, fly
@@ -130,14 +136,19 @@ def run_fly(args) -> int:
     if not values:
         raise OptionError("--vehicle", "give at least one UAV=URL (or --vehicles FILE)")
     endpoints = parse_vehicles(values, uav_ids, source)
+    for u in scenario.uavs:
+        if u.id in endpoints and u.format == "dji":
+            print(f"note: {u.id} is a DJI drone (format: dji), which does not speak MAVLink: DJI Pilot 2 flies its "
+                  f".kmz; fly flies the MAVLink autopilot at {endpoints[u.id].url} as {u.id}", file=sys.stderr)
     from mission.model.scenario import require_origin
 
     require_origin(scenario)
     missions = replay_plan(plan, scenario, source=path)
     check_mission_files(args.directory, scenario, missions)  # what it uploads is what DIR holds
     options = Options(home_radius_m=args.home_radius, link_timeout_s=args.link_timeout, speedup=args.speedup,
-                      recover=not args.no_recover, yes=args.yes, planner=plan.planner or DEFAULT_PLANNER,
-                      seed=int(plan.seed or 0), objective=plan.objective or "scanned",
+                      recover=not args.no_recover, relaunch=not args.no_relaunch, yes=args.yes,
+                      planner=plan.planner or DEFAULT_PLANNER, seed=int(plan.seed or 0),
+                      objective=plan.objective or "scanned",
                       leave_airborne=args.leave_airborne,
                       **({"swap_margin_s": args.swap_margin} if args.swap_margin is not None else {}))
     # the recording and the telemetry logs are written as they come, into DIR itself: never over a user's file,

@@ -21,6 +21,7 @@ from mission.fly import swap, telemetry, terrain
 from mission.fly.geofence import fence_up
 from mission.fly.preflight import VehicleClock, last_text, preflight
 from mission.fly.recovery import Takeovers, hand_out_before_takeoff, recover
+from mission.fly.relaunch import relaunch
 from mission.fly.report import briefing, flight_entry, print_table
 from mission.fly.vehicle import Phase, Vehicle, simulated_end
 from mission.formats.fence import fence_rows, fence_shapes
@@ -50,7 +51,8 @@ ARMING_MODE = {"multirotor": "GUIDED", "fixed_wing": "FBWA", "vtol": "QHOVER"}
 @dataclass
 class Options:
     """How to fly: the safety limits (autopilot seconds and metres), the simulated clock's ``speedup``,
-    ``recover``, ``yes`` (no confirmation), the planner the re-plans use, ``leave_airborne``: end once no
+    ``recover``, ``relaunch`` (work left to nobody in the air flown by vehicles landed, :mod:`mission.fly.relaunch`),
+    ``yes`` (no confirmation), the planner the re-plans use, ``leave_airborne``: end once no
     vehicle flies its mission, not waiting for those out or back still in the air to land, and
     ``swap_margin_s``: how long past its ``swap_time`` a vehicle whose link was lost in its battery swap (powered
     off) may take to answer again before it is out (autopilot s, as wall time scaled by ``speedup``)."""
@@ -60,6 +62,7 @@ class Options:
     preflight_timeout_s: float = PREFLIGHT_TIMEOUT_S
     speedup: float = 1.0
     recover: bool = True
+    relaunch: bool = True
     yes: bool = False
     planner: str = "best"
     seed: int = 0
@@ -317,6 +320,8 @@ def _monitor(run: _Run, vehicles: Sequence[Vehicle], handled: set[str], on_tick:
             handled.update(v.id for v in newly_out)
             if options.recover:
                 recover(run.scenario, newly_out, vehicles, options, run.origin, run.takeovers, out)
+        if run.takeovers.waiting and options.recover and options.relaunch:
+            relaunch(run, vehicles)
         if on_tick is not None:
             on_tick(vehicles)
         now = time.monotonic()
@@ -458,8 +463,10 @@ def _swapping(run: _Run, v: Vehicle) -> None:
 
 
 def _next_sortie(run: _Run, v: Vehicle) -> None:
-    """After the swap (confirmed by the operator unless ``options.yes``): arm ``v`` and start its next sortie."""
-    if not run.options.yes and not _yes(
+    """After the swap (confirmed by the operator unless ``options.yes``, or the re-launch of a vehicle without a
+    battery to swap, confirmed already): arm ``v`` and start its next sortie."""
+    asked = v.sortie == v.relaunch_sortie and v.uav.endurance is None
+    if not run.options.yes and not asked and not _yes(
             run.ask(f"{v.id}: battery swapped? arm and fly sortie {v.sortie} of {v.sorties} [y/N] ")):
         v.mark_out(f"sortie {v.sortie} of {v.sorties} not confirmed by the operator", run.out)
         return

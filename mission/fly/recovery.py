@@ -52,10 +52,23 @@ _POSITIONED_NAV = frozenset({Command.NAV_WAYPOINT, Command.NAV_TAKEOFF, Command.
 @dataclass
 class Takeovers:
     """What recovery did in a flight: ``recovered`` (flight.json's entries ``{"from", "to", "regions",
-    "at_s"}``) and ``pieces``, the rest regions it made (``F1~1``, ...) by id."""
+    "at_s"}``), ``pieces``, the rest regions it made (``F1~1``, ...) by id, and ``waiting``, the work left to
+    nobody in the air (:class:`Left`), for a vehicle landed to be re-launched with (:mod:`mission.fly.relaunch`),
+    and the ids of the vehicles the operator declined to re-launch."""
 
     recovered: list = field(default_factory=list)
     pieces: dict = field(default_factory=dict)
+    waiting: list = field(default_factory=list)
+    declined: set = field(default_factory=set)
+
+
+@dataclass(frozen=True)
+class Left:
+    """A region (or a piece of one) that vehicle ``from_id``, out at ``at_s`` s of its clock, left to nobody."""
+
+    from_id: str
+    at_s: float | None
+    region: Region
 
 
 @dataclass(frozen=True)
@@ -142,7 +155,8 @@ def recover(scenario: Scenario, gone: Sequence[Vehicle], vehicles: Sequence[Vehi
         if not todo:
             continue
         if not takers:
-            _nobody_left(lost, todo, vehicles, out)
+            _nobody_left(lost, todo, vehicles, out, later=options.relaunch)
+            _wait(takeovers, lost, todo, known)
             continue
         handovers = {v.id: _handover(v) for v in takers}
         sub, routes, dropped = _plan_takeover(scenario, takers, todo, handovers, known, options)
@@ -164,6 +178,7 @@ def recover(scenario: Scenario, gone: Sequence[Vehicle], vehicles: Sequence[Vehi
             _amend(taker, lost, u, route, sub, handovers[taker.id], todo, known, options, origin, takeovers, out)
         if dropped:
             print(f"RECOVERY: nobody left can scan {', '.join(dropped)}", file=out)
+            _wait(takeovers, lost, [r for r in todo if r.id in dropped], known)
 
 
 def can_take_more(v: Vehicle) -> bool:
@@ -278,9 +293,16 @@ def _part(track: Track, keep: np.ndarray) -> Track:
     return dataclasses.replace(track, state=np.where(keep, track.state, "transit"))
 
 
-def _nobody_left(lost: Vehicle, todo: Sequence[Region], vehicles: Sequence[Vehicle], out) -> None:
+def _wait(takeovers: Takeovers, lost: Vehicle, todo: Sequence[Region], known: Mapping[str, Region]) -> None:
+    """Keep ``todo``, which ``lost`` left to nobody in the air, for a re-launch."""
+    takeovers.pieces.update((r.id, r) for r in todo if r.id not in known)
+    takeovers.waiting += [Left(lost.id, lost.t(lost.state.at_ms), r) for r in todo]
+
+
+def _nobody_left(lost: Vehicle, todo: Sequence[Region], vehicles: Sequence[Vehicle], out, later: bool) -> None:
     why = " (vehicles on batteries keep their planned sorties)" if any(can_take_more(v) for v in vehicles) else ""
-    print(f"{lost.id}: nobody left to take {', '.join(r.id for r in todo)}{why}", file=out)
+    then = "; kept for a vehicle landed to be re-launched with" if later else ""
+    print(f"{lost.id}: nobody left to take {', '.join(r.id for r in todo)}{why}{then}", file=out)
 
 
 def _handover(v: Vehicle) -> Handover:

@@ -76,6 +76,10 @@ def flight_entry(v: Vehicle) -> dict:
         flown = [(f.takeoff_ms, f.landed_ms) for f in v.flown]
         if v.takeoff_ms is not None:
             flown.append((v.takeoff_ms, v.landed_ms if v.status is Phase.LANDED else None))
-        entry["sorties"] = [{"takeoff_s": v.t(up), "landed_s": v.t(down),
-                             "flight_s": None if down is None else (down - up) / 1000.0} for up, down in flown]
+        def at(ms):  # v.t(None) would be now
+            return None if ms is None else v.t(ms)
+
+        entry["sorties"] = [{"takeoff_s": at(up), "landed_s": at(down),
+                             "flight_s": None if down is None or up is None else (down - up) / 1000.0}
+                            for up, down in flown]
     return entry

@@ -3,14 +3,15 @@
 A vehicle's life, one :class:`Phase` at a time (README, "Flying real vehicles")::
 
     waiting -> connected -> checked -> uploaded -> armed -> flying sortie k -> landed
-                               |                      ^            |
-                               v                      |            v
-                             landed                   +-------- swapping (the battery swap, then sortie k+1)
-                        (nothing to fly)                                  |   ^
-                                                                          +---+ its link lost in the swap (powered
-                                                                                off), and back on a new connection
+                               |                      ^            |             |
+                               v                      |            v             v
+                             landed                   +-------- swapping (the battery swap, then sortie k+1;
+                        (nothing to fly)                          |   ^  from landed: re-launched for work
+                                                                  |   |  left to nobody)
+                                                                  +---+ its link lost in the swap (powered
+                                                                        off), and back on a new connection
     every phase but landed -> out (with its reason) -> back (its lost link heard again) -> landed, or out again
-    landed is final; out and back are never commanded again
+    landed is final but for a re-launch; out and back are never commanded again
 
 :data:`TRANSITIONS` is that diagram and :func:`transition` the one place a phase changes: a step not in it
 raises :class:`IllegalTransition`. A :class:`Vehicle` holds its :class:`State` and what the executor decided
@@ -52,7 +53,7 @@ class Phase(enum.StrEnum):
     FLYING = "flying"  # flying sortie k (0: a plan without sorties) in AUTO
     SWAPPING = "swapping"  # landed from sortie k-1, its sortie k uploaded, the battery swap under way (its link
     # may be down meanwhile: powered off while the battery is out, reconnected, checked and given sortie k again)
-    LANDED = "landed"  # landed and disarmed for good (or had nothing to fly)
+    LANDED = "landed"  # landed and disarmed (or had nothing to fly): for good, unless re-launched
     OUT = "out"  # dropped out: never commanded again
     BACK = "back"  # out with a lost link, heard again: flies on by itself, never commanded, its work not re-given
 
@@ -66,7 +67,7 @@ TRANSITIONS: dict[Phase, frozenset[Phase]] = {
     Phase.ARMED: frozenset({Phase.FLYING, Phase.OUT}),
     Phase.FLYING: frozenset({Phase.SWAPPING, Phase.LANDED, Phase.OUT}),
     Phase.SWAPPING: frozenset({Phase.ARMED, Phase.SWAPPING, Phase.OUT}),
-    Phase.LANDED: frozenset(),
+    Phase.LANDED: frozenset({Phase.SWAPPING}),  # re-launched (mission.fly.recovery: work left to nobody)
     Phase.OUT: frozenset({Phase.BACK}),
     Phase.BACK: frozenset({Phase.LANDED, Phase.OUT}),
 }
@@ -213,6 +214,9 @@ class Vehicle:
     simulated_s: float | None = None
     terrain: object = None  # the scenario's Terrain (mission.model.terrain), or None: its rows' altitudes over it
     terrain_frame: bool = False  # its rows above the ground (frame 10, served terrain), not AMSL (plan.json)
+    added_sorties: int = 0  # sorties its re-launches added to its plan's
+    relaunch_sortie: int | None = None  # the sortie its last re-launch began with
+    relaunched_for: tuple[str, ...] = ()  # the regions of its last re-launch
 
     @property
     def id(self) -> str:
@@ -285,8 +289,25 @@ class Vehicle:
 
     @property
     def sorties(self) -> int:
-        """How many sorties its plan has (0: one flight, no sorties)."""
-        return len(self.mission.sorties) if self.sortie else 0
+        """How many sorties its plan and its re-launches have (0: one flight, no sorties)."""
+        return max(len(self.mission.sorties), 1) + self.added_sorties if self.sortie else 0
+
+    def relaunch(self, missions: Sequence[UAVMission], origin, regions: Sequence[str]) -> None:
+        """Load ``missions`` (the sorties of a re-launch for ``regions``, flown from its base) after the flight
+        it landed from, which is kept as a sortie flown (a plan without sorties: its one flight is sortie 1);
+        never flown (it had nothing to fly), the first of them is its first sortie."""
+        first = not self.flown and self.takeoff_ms is None and not self.link.samples
+        self.sortie = self.sortie or (0 if first else 1)
+        self.added_sorties += len(missions) - (1 if first else 0)
+        self.relaunched_for = tuple(regions)
+        if first:
+            self.set_items(missions[0].items, origin)
+            self.sortie, self.queue = 1, list(missions[1:])
+            self.link.new_sortie()
+        else:
+            self.queue = list(missions)
+            self.end_sortie(origin)
+        self.relaunch_sortie = self.sortie
 
     def last_scan_seq(self) -> int | None:
         """The row of the last sweep or turn waypoint (its reaching is the UAV's finish), or None."""

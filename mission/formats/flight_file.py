@@ -3,14 +3,14 @@
 Contract (README, "Flying real vehicles"): ``{"uavs": [{"id", "status": "landed" | "out", "finish_s",
 "landed_s", "regions_done": [...]}], "coverage": {"R1": 0.998, ...}, "recovered": [{"from", "to", "regions",
 "at_s"}]}``, times in s from the first take-off command on the vehicles' own clocks (null where it did not
-happen). Additive fields: per UAV ``reason`` (why it is out), ``predicted_s`` and ``simulated_s`` (the plan's
-finish times by its ``objective``, also given: the last sweep point for ``scanned``, the landing for
-``landed``), ``tlog``, ``sorties`` (for a plan in sorties, each flown one's ``takeoff_s``, ``landed_s`` and
-``flight_s``, the landing null where it did not land), ``banked_line_s`` (a fixed wing or VTOL: the seconds
-it flew its sweep lines banked, its camera off the strip), ``fence`` (with no-fly zones: its geofence's
-``items``, the fence ``params`` fly changed, ``{name: [before, after]}``, and the ``breaches`` it reported);
-``under_covered``, ``coverage_min``, ``complete``,
-``scenario``.
+happen). Additive fields: per UAV ``reason`` (why it is out), ``predicted_s`` and ``simulated_s`` (the plan's finish
+times by its ``objective``, also given: the last sweep point for ``scanned``, the landing for ``landed``), ``tlog``,
+``sorties`` (for a plan in sorties or a vehicle re-launched, each flown one's ``takeoff_s``, ``landed_s`` and
+``flight_s``, the landing null where it did not land), ``banked_line_s`` (a fixed wing or VTOL: the seconds it flew
+its sweep lines banked, its camera off the strip), ``fence`` (with no-fly zones: its geofence's ``items``, the fence
+``params`` fly changed, ``{name: [before, after]}``, and the ``breaches`` it reported); ``under_covered``,
+``coverage_min``, ``complete``,
+``scenario``; per entry of ``recovered`` ``relaunched`` (true: its ``to`` had landed and was re-launched for it).
 
 :class:`FlightFile` is the document typed (:class:`FlightUAV`, :class:`FlightSortie`, :class:`Recovery`), with
 :meth:`FlightFile.read`, :meth:`FlightFile.write` and :meth:`FlightFile.document` (the same JSON, field for field
@@ -60,7 +60,8 @@ SCHEMA = {
         "recovered": {"type": "array", "items": {
             "type": "object", "required": ["from", "to", "regions", "at_s"],
             "properties": {"from": {"type": "string"}, "to": {"type": "string"},
-                           "regions": {"type": "array", "items": {"type": "string"}}, "at_s": _TIME}}},
+                           "regions": {"type": "array", "items": {"type": "string"}}, "at_s": _TIME,
+                           "relaunched": {"type": "boolean"}}}},
         "under_covered": {"type": "array", "items": {"type": "string"}},
         "complete": {"type": "boolean"},
         "objective": {"enum": ["scanned", "landed"]},
@@ -143,12 +144,13 @@ class FlightUAV(_FlightPart):
 @dataclass(frozen=True, kw_only=True)
 class Recovery(_FlightPart):
     """One entry of ``recovered``: the regions UAV ``from_uav`` (JSON ``from``) left that ``to`` took over, at
-    ``at_s`` s."""
+    ``at_s`` s; ``relaunched`` when ``to`` had landed and was re-launched for them."""
 
     from_uav: str = required_field(key="from")
     to: str = required_field()
     regions: tuple[str, ...] = required_field(items_of())
     at_s: float | None = required_field()
+    relaunched: bool | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -68,6 +68,14 @@ def test_fly_refuses_no_pictures_without_refly(planned_example1, capsys):
     assert "--no-pictures" in line and "--refly" in line
 
 
+def test_fly_refuses_no_relaunch_without_recovery(planned_example1, capsys):
+    """``fly --no-relaunch`` keeps landed vehicles from flying work left to nobody, which ``--no-recover`` never
+    hands out: together the first would do nothing."""
+    line = _refused(capsys, ["fly", str(planned_example1), "--vehicle", "U1=tcp:127.0.0.1:1", "--no-recover",
+                             "--no-relaunch"])
+    assert "--no-relaunch" in line and "--no-recover" in line
+
+
 @pytest.mark.parametrize("option", [["--port", "9000"], ["--grpc-port", "9001"], ["--bind", "0.0.0.0"]])
 def test_view_refuses_web_options_without_web(planned_example1, capsys, option):
     """The ports and the address are the web viewer's; the desktop viewer has none."""

@@ -119,7 +119,8 @@ def test_vehicle_with_failing_prearm_checks_is_refused_quoting_its_message(plann
 def test_a_vehicle_that_lands_while_the_recovery_is_planned_is_not_amended(planned, monkeypatch):
     """The vehicles fly on while a recovery is planned: one that finishes its mission and lands meanwhile (here
     the planner takes 200 s of the vehicles' clocks) does not get an amended mission it could not fly, is
-    reported landed (not out), and the re-plan is made again on the vehicles still flying."""
+    reported landed (not out), and the re-plan is made again on the vehicles still flying (or, nobody left to
+    take it in the air, on a vehicle landed, re-launched: its missions go up on the ground)."""
     import planner
 
     _, _, missions = planned
@@ -139,11 +140,12 @@ def test_a_vehicle_that_lands_while_the_recovery_is_planned_is_not_amended(plann
     assert slow, said
     out = {u["id"]: u for u in result.document["uavs"]}
     assert [uid for uid, u in out.items() if u["status"] == "out"] == [victim.uav.id], said
+    relaunched = {r["to"] for r in result.document["recovered"] if r.get("relaunched")}
     for uid, fake in fakes.items():
         if uid != victim.uav.id and not any(r["to"] == uid for r in result.document["recovered"]):
             assert len(fake.uploads) == 1, said
         for upload in fake.uploads[1:]:
-            assert upload.flying, said  # never a mission for a vehicle already on the ground
+            assert upload.flying or uid in relaunched, said  # never an amendment for a vehicle on the ground
 
 
 def test_a_vehicle_leaving_while_it_flies_a_recovered_piece_is_recovered_in_turn(planned):

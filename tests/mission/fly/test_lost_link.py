@@ -99,7 +99,8 @@ def test_a_link_failing_during_the_battery_swap_for_good_is_out_as_not_back_and_
     """A vehicle between two sorties (landed, its next sortie's mission uploaded, its battery being swapped) whose
     serial link is pulled out and never answers again (a power-off is expected, so its endpoint is tried again
     until the swap timeout) is out as not back, naming the failure, never armed again; the others land and
-    ``fly`` returns its flight.json (nobody takes the work: the others keep their planned sorties)."""
+    ``fly`` returns its flight.json (nobody takes the work in the air, where the others keep their planned
+    sorties: a vehicle landed from its last sortie is re-launched for it)."""
     _, _, missions = planned_in_sorties
     victim = next(m for m in missions if len(m.sorties) > 1)
     fakes = fleet(missions, victim, DyingLinkCopter, error=UNPLUGGED,
@@ -112,4 +113,4 @@ def test_a_link_failing_during_the_battery_swap_for_good_is_out_as_not_back_and_
                            "error)"), said
     assert gone.state.at_ms is not None and len(gone.flown) == 1  # out between its sorties, after the first
     assert all(u["status"] == "landed" for u in result.document["uavs"] if u["id"] != victim.uav.id), said
-    assert not result.document["complete"]
+    assert any(r["from"] == victim.uav.id and r.get("relaunched") for r in result.document["recovered"]), said

@@ -80,7 +80,8 @@ def test_after_a_power_cycle_the_operator_is_asked_as_after_a_powered_swap(plann
 def test_a_vehicle_that_does_not_come_back_from_its_swap_is_out_with_that_reason(planned_in_sorties):
     """A vehicle whose link falls silent in its battery swap and never answers again is tried again until the
     swap timeout (its 30 s swap and 300 s margin, scaled by the speed-up, at least 5 s of wall time), then out
-    as not back, after its first sortie; the others land and ``fly`` returns its flight.json."""
+    as not back, after its first sortie; the others land and ``fly`` returns its flight.json (its unflown
+    sortie's work flown by a vehicle landed, re-launched)."""
     _, _, missions = planned_in_sorties
     victim, fakes = _fleet(missions, back_after_s=None, off="silent",
                            powers_off=lambda c: c.landed_t is not None and c.t - c.landed_t >= 20.0)
@@ -91,7 +92,7 @@ def test_a_vehicle_that_does_not_come_back_from_its_swap_is_out_with_that_reason
                            "10 s)"), said
     assert len(gone.flown) == 1 and gone.link.conn is None and fakes[victim.uav.id].connects > 2
     assert all(u["status"] == "landed" for u in result.document["uavs"] if u["id"] != victim.uav.id), said
-    assert not result.document["complete"]
+    assert any(r["from"] == victim.uav.id and r.get("relaunched") for r in result.document["recovered"]), said
 
 
 class _Impostor(PowerCycledCopter):

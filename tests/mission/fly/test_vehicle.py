@@ -14,7 +14,7 @@ LIFE = {"waiting": {"connected", "out"}, "connected": {"checked", "out"},
         "checked": {"uploaded", "landed", "out"},  # landed: nothing to fly
         "uploaded": {"armed", "out"}, "armed": {"flying", "out"}, "flying": {"swapping", "landed", "out"},
         "swapping": {"armed", "swapping", "out"},  # swapping: its link lost in the swap (powered off), back
-        "landed": set(),
+        "landed": {"swapping"},  # re-launched for work left to nobody
         "out": {"back"}, "back": {"landed", "out"}}  # back: its lost link heard again
 #: the data a step to these phases must carry; the others need none
 NEEDED = {Phase.SWAPPING: {"sortie": 2, "until_ms": 90_000}, Phase.OUT: {"reason": "link lost"},
@@ -48,10 +48,11 @@ def test_every_step_outside_the_life_is_refused_and_the_table_is_that_life():
     assert len(ILLEGAL) == 100 - len(LEGAL) and wrong == []
 
 
-def test_a_landed_vehicle_is_final_and_an_out_one_only_comes_back():
-    """Landed leads nowhere (landed -> uploaded is refused, the message says it is final); out leads only back
-    (its lost link heard again), and back to landed or out again: neither is ever armed or given a mission."""
-    with pytest.raises(IllegalTransition, match="landed -> uploaded .* none, it is final"):
+def test_a_landed_vehicle_only_swaps_for_a_re_launch_and_an_out_one_only_comes_back():
+    """Landed leads only to a battery swap, that of a re-launch (landed -> uploaded is refused, the message names
+    the one way on); out leads only back (its lost link heard again), and back to landed or out again: neither
+    is ever armed or given a mission."""
+    with pytest.raises(IllegalTransition, match=r"landed -> uploaded .*\(from landed: swapping\)"):
         transition(State(Phase.LANDED), Phase.UPLOADED)
     with pytest.raises(IllegalTransition, match=r"out -> armed .*\(from out: back\)"):
         transition(State(Phase.OUT), Phase.ARMED)
