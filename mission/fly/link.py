@@ -461,6 +461,12 @@ def upload_verified(conn, rows: Sequence[Row], *, clear: bool = True) -> None:
 
 
 @link_operation
+def terrain_check(conn, lat: int, lon: int) -> None:
+    """Ask whether the vehicle holds terrain at ``lat``, ``lon`` (degrees x 1e7; ``TERRAIN_CHECK``)."""
+    conn.mav.terrain_check_send(lat, lon)
+
+
+@link_operation
 def set_current(conn, seq: int) -> None:
     """Make row ``seq`` the mission item the vehicle flies to (``MISSION_SET_CURRENT``)."""
     conn.mav.mission_set_current_send(*targets(conn), seq)

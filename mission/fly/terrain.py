@@ -242,7 +242,7 @@ def ready(run, v) -> bool:
         if asked is None or now - asked >= CHECK_EVERY_S:
             blocks = list(dict.fromkeys(block_of(*p, spacing) for p in todo))[:CHECK_BLOCKS]
             for lat, lon in (p for p in todo if block_of(*p, spacing) in blocks):
-                conn.mav.terrain_check_send(lat, lon)
+                ml.terrain_check(conn, lat, lon)
             asked = now
         state = (report.pending, report.loaded, len(covered)) if report is not None else None
         if state != last and time.monotonic() - said >= PROGRESS_EVERY_S:

@@ -186,6 +186,10 @@ class FailingAutopilot(FakeAutopilot):
             raise self.error
         super().mission_count_send(*args)
 
+    def terrain_check_send(self, *args):
+        if self.on == "send":
+            raise self.error
+
     def recv_match(self, type=None, blocking=False, timeout=None):
         if self.on == "receive":
             raise self.error
@@ -198,13 +202,15 @@ class FailingAutopilot(FakeAutopilot):
 def test_a_failing_transport_is_a_lost_link_never_an_os_error(error, on):
     """Every link operation turns the transport's ``OSError`` (a reset or closed TCP connection, a broken pipe, an
     unplugged serial device), on a send or a receive, into :class:`LinkLost` (a ``LinkError``) saying what the
-    system said: an upload, a read of what arrived, a wait for a message."""
+    system said: an upload, a read of what arrived, a wait for a message, the terrain check fly sends while it
+    serves terrain (before it was guarded, an unplugged serial device there ended ``fly`` as a bug)."""
     rows = [(0, 0, 0, 16, (0, 0, 0, 0), 46.0, 6.0, 0.0), (1, 0, 3, 16, (0, 0, 0, 0), 46.001, 6.001, 30.0)]
-    operations = [(lambda c: ml.upload_mission(c, rows, clear=False, timeout_s=0.01), True),
-                  (lambda c: ml.upload_verified(c, rows, clear=False), True),
-                  (lambda c: ml.drain(c), False), (lambda c: ml.wait_for(c, ["HEARTBEAT"], 0.01), False)]
-    for operation, sends in operations:
-        if on == "send" and not sends:
+    operations = [(lambda c: ml.upload_mission(c, rows, clear=False, timeout_s=0.01), "send receive"),
+                  (lambda c: ml.upload_verified(c, rows, clear=False), "send receive"),
+                  (lambda c: ml.drain(c), "receive"), (lambda c: ml.wait_for(c, ["HEARTBEAT"], 0.01), "receive"),
+                  (lambda c: ml.terrain_check(c, 468120000, 69430000), "send")]
+    for operation, does in operations:
+        if on not in does.split():
             continue
         with pytest.raises(ml.LinkLost) as lost:
             operation(FailingAutopilot(error, on))
