@@ -20,6 +20,7 @@ fails: a TCP connection reset or closed by the vehicle, a serial device unplugge
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import re
@@ -403,14 +404,45 @@ def is_armed(heartbeat) -> bool:
 # -- one vehicle's link: listening and its mission -------------------------------------------------------------
 
 
+class TelemetryLog:
+    """A vehicle's ``.tlog`` as pymavlink writes it (``conn.logfile``): a write that fails (a full disk, a file-size
+    limit) stops the log and calls ``on_failure(path, why)`` once; it never fails the link whose messages it logs
+    (pymavlink writes inside its receive, where an ``OSError`` would be taken for the link's)."""
+
+    def __init__(self, path: str, mode: str, on_failure: Callable | None = None):
+        self.path, self.on_failure, self.failed = path, on_failure, None
+        self.file = open(path, mode)
+
+    def _guard(self, operation: Callable, *args) -> None:
+        if self.failed is not None:
+            return
+        try:
+            operation(*args)
+        except OSError as exc:
+            self.failed = exc.strerror or str(exc)
+            with contextlib.suppress(OSError):
+                self.file.close()
+            if self.on_failure is not None:
+                self.on_failure(self.path, self.failed)
+
+    def write(self, data: bytes) -> None:
+        self._guard(self.file.write, data)
+
+    def flush(self) -> None:
+        self._guard(self.file.flush)
+
+    def close(self) -> None:
+        self._guard(self.file.close)
+
+
 @link_operation
 def listen(conn, hook: Callable, *, tlog: str | None = None, append: bool = False, position_hz: float = 5.0,
-           attitude: bool = False, fence: bool = False) -> None:
+           attitude: bool = False, fence: bool = False, on_tlog_failure: Callable | None = None) -> None:
     """Save every message of ``conn`` to the file ``tlog`` (if given; ``append``: after what it holds, as for a
-    vehicle's new connection), pass each to ``hook(conn, msg)``, and ask for the telemetry the monitor reads
-    (:func:`request_streams`)."""
+    vehicle's new connection; a failed write stops it, :class:`TelemetryLog`), pass each to ``hook(conn, msg)``,
+    and ask for the telemetry the monitor reads (:func:`request_streams`)."""
     if tlog is not None:
-        conn.setup_logfile(tlog, mode="ab" if append else "wb")
+        conn.logfile = TelemetryLog(tlog, "ab" if append else "wb", on_tlog_failure)
     conn.message_hooks.append(hook)
     request_streams(conn, position_hz=position_hz, attitude=attitude, fence=fence)
 

@@ -116,14 +116,18 @@ def _leg_boundary(v: Vehicle) -> None:
 
 def attach(run, v: Vehicle, conn, *, append: bool = False) -> None:
     """Make ``conn`` ``v``'s link: its telemetry into ``v.link`` (and ``run.recorder``), its messages into
-    ``run.tlog_dir/<uav>.tlog`` (``append``: after those of its earlier connections), its streams asked for."""
+    ``run.tlog_dir/<uav>.tlog`` (``append``: after those of its earlier connections; a failed write stops the
+    log, said on ``run.out``, and never loses the link), its streams asked for."""
     from mission.export import file_stem
 
     v.link.conn, v.link.last_wall = conn, time.monotonic()
     tlog = None if run.tlog_dir is None else str(run.tlog_dir / f"{file_stem(v.id)}.tlog")
+    def stopped(path: str, why: str) -> None:
+        print(f"{v.id}: its telemetry log {path} stopped: {why} (the flight goes on; the log ends here)", file=run.out)
+
     listen(conn, message_hook(v, run.origin, run.recorder), tlog=tlog, append=append,
               position_hz=float(min(max(200.0 / run.options.speedup, 2.0), 10.0)), attitude=v.uav.fixed_wing,
-              fence=bool(v.fence))
+              fence=bool(v.fence), on_tlog_failure=stopped)
 
 
 def measure_rate(link: LinkState) -> None:

@@ -253,3 +253,40 @@ def test_a_tcp_vehicle_that_resets_before_its_heartbeat_is_a_link_error():
     finally:
         thread.join()
         server.close()
+
+
+class LoggingAutopilot(FakeAutopilot):
+    """A FakeAutopilot that, as pymavlink does inside its receive, writes every message it hands out to its
+    ``logfile`` (70 kB each: past any write buffer at once)."""
+
+    message_hooks: list = []
+
+    def request_data_stream_send(self, *args):
+        pass
+
+    def message_interval_send(self, *args):
+        pass
+
+    def command_long_send(self, ts, tc, command, *args):
+        self._say("COMMAND_ACK", command=command, result=0)
+
+    def recv_match(self, type=None, blocking=False, timeout=None):
+        msg = super().recv_match(type, blocking, timeout)
+        if msg is not None and getattr(self, "logfile", None):
+            self.logfile.write(b"\0" * 70_000)
+        return msg
+
+
+def test_a_telemetry_log_that_cannot_be_written_stops_and_never_loses_the_link():
+    """The ``.tlog`` on a full disk (``/dev/full``: every write fails with ENOSPC): reading the vehicle goes on
+    (no :class:`LinkLost`, before: the write's OSError inside pymavlink's receive was taken for the link's and a
+    healthy vehicle was marked out), the log stops, and the failure is reported once, naming the file and the
+    cause."""
+    conn, failures = LoggingAutopilot(), []
+    ml.listen(conn, lambda c, m: None, tlog="/dev/full", on_tlog_failure=lambda path, why: failures.append((path, why)))
+    for _ in range(3):
+        conn._say("HEARTBEAT")
+    ml.drain(conn)
+    assert failures == [("/dev/full", "No space left on device")]
+    assert conn.queue == deque()  # every message was read
+    conn.logfile.close()  # closing a stopped log raises nothing either
