@@ -12,7 +12,7 @@ from mission.formats.output import write_checked
 from mission.formats.plan_file import PlanFile, as_plan_file
 from mission.model.scenario import Scenario
 from viz.blueprint import default_blueprint
-from viz.scene import log_scene
+from viz.scene import log_scene, objective_of
 from viz.timeline import DEFAULT_RATE_HZ, log_timeline
 from viz.viewer import RECORDING_NAME, open_viewer, recording_path
 
@@ -60,7 +60,7 @@ def write_recording(path: str | Path, scenario: Scenario, plan: PlanFile | Mappi
     rec.send_recording_name(f"{scenario.name} ({plan.planner})")
     colors = log_scene(rec, scenario, plan, missions, sim_result)
     if sim_result is not None:
-        log_timeline(rec, scenario, sim_result, colors, rate_hz)
+        log_timeline(rec, scenario, sim_result, colors, rate_hz, objective_of(plan))
     data = stream.read(flush=True, flush_timeout_sec=ENCODE_TIMEOUT_S) or b""
     rec.disconnect()
     data += stream.read(flush=False) or b""

@@ -211,26 +211,47 @@ def log_planned_paths(rec: rr.RecordingStream, missions: Sequence, colors: Mappi
                                                       radii=rr.Radius.ui_points(1.25)), static=True)
 
 
+#: where each objective's makespan ends, as the summary and the events log label it
+MAKESPAN_ENDS = {"scanned": "the end of the last sweep", "landed": "the last landing"}
+#: each objective's per-UAV finish, as the summary's table heads it
+FINISH_WORDS = {"scanned": "last sweep", "landed": "landing"}
+COST_WORDS = {"paper": "the paper's corrected Eq. 7 (straight legs at constant speed)",
+              "flight": "the flight-time costs (the mission items timed as they are flown)"}
+
+
+def objective_of(plan: PlanFile) -> str:
+    """The plan's objective, ``scanned`` for a plan written before it had one."""
+    return plan.objective or "scanned"
+
+
+def simulated_makespan(plan: PlanFile, sim_result) -> float | None:
+    """The simulated makespan as ``plan.json``'s ``sim.makespan_s`` counts it (:meth:`PlanFile.with_sim`): to the
+    last sweep, or with ``landed`` to the last landing, on the fleet's clock, s; None if it never ends."""
+    return plan.with_sim(sim_result).sim.makespan_s
+
+
 def summary_markdown(scenario: Scenario, plan: PlanFile | Mapping, sim_result=None) -> str:
-    """The plan summary as markdown: planner, makespans (model and simulated) and per-UAV orders."""
+    """The plan summary as markdown: planner, makespans (model and simulated, labelled with where the plan's
+    objective ends them: the last sweep or the last landing, the figures of ``plan.json``) and per-UAV orders."""
     plan = as_plan_file(plan)
+    objective = objective_of(plan)
     sim_flights = {f.uav: f for f in sim_result.flights} if sim_result is not None else {}
     model = float(plan.makespan_s)
     lines = [f"# {scenario.name}", "",
              f"**planner** `{plan.planner}` (seed {plan.seed}, status {plan.status}, "
              f"{plan.runtime_s if plan.runtime_s is not None else 0:.2f} s)", "",
-             f"**makespan** model {model:.1f} s ({model / 60:.1f} min)"]
-    if sim_result is not None:
-        sim = float(sim_result.makespan_s)
+             f"**makespan** to {MAKESPAN_ENDS[objective]}: model {model:.1f} s ({model / 60:.1f} min)"]
+    sim = simulated_makespan(plan, sim_result) if sim_result is not None else None
+    if sim is not None:
         ratio = f", {sim / model:.3f} x model" if model > 0 else ""
         lines[-1] += f", simulated {sim:.1f} s ({sim / 60:.1f} min{ratio})"
     total_area = sum(r.area for r in scenario.regions)
     lines += ["", f"{len(scenario.regions)} regions, {total_area / 1e4:.1f} ha; {len(scenario.uavs)} UAVs", ""]
     planned = all(entry.flight_distance_m is not None for entry in plan.uavs)
-    header = "| UAV | order | model finish s |" + (" planned km |" if planned else "")
+    header = f"| UAV | order | model {FINISH_WORDS[objective]} s |" + (" planned km |" if planned else "")
     rule = "|---|---|---:|" + ("---:|" if planned else "")
     if sim_result is not None:
-        header += " sim finish s | landed s | flown km |"
+        header += " sim last sweep s | sim landed s | flown km |"
         rule += "---:|---:|---:|"
     lines += [header, rule]
     for entry in plan.uavs:
@@ -249,9 +270,10 @@ def summary_markdown(scenario: Scenario, plan: PlanFile | Mapping, sim_result=No
         worst = min(sim_result.coverage, key=sim_result.coverage.get)
         lines += ["", f"**coverage** (simulated camera footprint / region area): mean {cover.mean():.1%}, "
                       f"lowest {cover.min():.1%} ({worst})"]
-    lines += ["", "Model times: the paper's corrected Eq. 7 (straight legs at constant speed from take-off to the "
-                  "end of the last scan, no return). Simulated times: the mission items flown with acceleration, "
-                  "corner blending, climb, return to launch and landing."]
+    costs = COST_WORDS.get(plan.costs or "paper", f"the {plan.costs} costs")
+    lines += ["", f"Model times: {costs}, from take-off to {MAKESPAN_ENDS[objective]}"
+                  f"{' (no return)' if objective == 'scanned' else ''}. Simulated times: the mission items flown "
+                  "with acceleration, corner blending, climb, return to launch and landing."]
     return "\n".join(lines)
 
 

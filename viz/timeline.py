@@ -216,11 +216,17 @@ def flight_events(flight) -> list[tuple[float, str, str]]:
     return [e for e in events if np.isfinite(e[0])]
 
 
-def log_events(rec: rr.RecordingStream, sim_result) -> None:
-    """Every flight's milestones, and the simulated makespan, as one text log on ``sim_time``."""
+#: the events log's makespan line, by the plan's objective
+MAKESPAN_EVENTS = {"scanned": "makespan: the last region is scanned", "landed": "makespan: the last UAV has landed"}
+
+
+def log_events(rec: rr.RecordingStream, sim_result, objective: str = "scanned") -> None:
+    """Every flight's milestones, and the simulated makespan as the plan's ``objective`` counts it (the last
+    sweep, or with ``landed`` the last landing), as one text log on ``sim_time``."""
     events = [e for flight in sim_result.flights for e in flight_events(flight)]
-    if np.isfinite(sim_result.makespan_s) and sim_result.flights:
-        events.append((float(sim_result.makespan_s), "INFO", "makespan: the last region is scanned"))
+    makespan = float(sim_result.makespan_for(objective))
+    if np.isfinite(makespan) and sim_result.flights:
+        events.append((makespan, "INFO", MAKESPAN_EVENTS[objective]))
     under = [f"{rid} {value:.1%}" for rid, value in sim_result.coverage.items() if value < COVERAGE_MIN]
     if under:
         events.append((0.0, "WARN", "under-covered in simulation: " + ", ".join(under)))
@@ -259,8 +265,9 @@ def log_ground_labels(rec: rr.RecordingStream, flights) -> None:
 
 
 def log_timeline(rec: rr.RecordingStream, scenario: Scenario, sim_result, colors: Mapping[str, np.ndarray],
-                 rate_hz: float = DEFAULT_RATE_HZ) -> None:
-    """Log every simulated flight, then the speed and covered-area plots of the whole fleet, on ``sim_time``.
+                 rate_hz: float = DEFAULT_RATE_HZ, objective: str = "scanned") -> None:
+    """Log every simulated flight, then the speed and covered-area plots of the whole fleet, on ``sim_time``
+    (the events' makespan in the sense of the plan's ``objective``).
 
     The plots share one regular grid over the whole mission at half the track rate (a plot spans the whole
     mission, so a sample a second is plenty), one series per UAV in a single entity
@@ -271,7 +278,7 @@ def log_timeline(rec: rr.RecordingStream, scenario: Scenario, sim_result, colors
     region_area = {r.id: r.area for r in scenario.regions}
     total_area = sum(region_area.values())
     coverage = dict(sim_result.coverage)
-    log_events(rec, sim_result)
+    log_events(rec, sim_result, objective)
     flights = [f for f in sim_result.flights if len(f.track.t)]
     uavs = {u.id: u for u in scenario.uavs}
     terrain = getattr(scenario, "terrain", None)

@@ -348,7 +348,7 @@ def test_without_a_simulation_the_static_scene_is_still_recorded(tmp_path):
 def test_simulate_rewrites_the_recording_with_the_new_flight(tmp_path):
     """`simulate DIR` after changing the scenario's sim parameters (and `export DIR`, which rewrites the mission
     files they change) rewrites recording.rrd, so the summary shows the new simulated makespan, the same one
-    plan.json now holds."""
+    plan.json now holds; ``rerun rrd verify`` accepts the rewritten recording."""
     scenario = tmp_path / "small-farm.yaml"
     scenario.write_text(FARM.read_text())
     out = tmp_path / "out"
@@ -361,6 +361,7 @@ def test_simulate_rewrites_the_recording_with_the_new_flight(tmp_path):
     assert after > before
     (text,), = Recording(out / "recording.rrd").column("summary", "TextDocument:text")
     assert f"simulated {after:.1f} s" in text and f"simulated {before:.1f} s" not in text
+    assert_verifies(out / "recording.rrd")
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [".uav-mission-manifest.json"]
 
 

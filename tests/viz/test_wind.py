@@ -9,9 +9,12 @@ from collections import defaultdict
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 from matplotlib.path import Path as MplPath
 from rerun.chunk import RrdReader
+from rrd import assert_verifies
 
+from mission.cli.main import main
 from mission.formats.plan_file import PlanFile
 from mission.inputs.scenario_file import load_scenario
 from mission.model.wind import Wind
@@ -126,6 +129,20 @@ def test_calm_air_given_as_a_wind_draws_no_arrow_in_the_recording(tmp_path):
     path = write_recording(tmp_path / "still.rrd", dataclasses.replace(scenario, wind=Wind.steady(0, 0)), plan,
                            missions, sim)
     assert WIND_ENTITY not in entities(path)
+
+
+def test_a_windy_fleets_recordings_verify_as_planned_and_as_simulate_rewrites_them(tmp_path):
+    """``rerun rrd verify`` accepts the recording of ``scenarios/windy-fleet.yaml`` (a fixed wing, a VTOL and two
+    quadcopters in a layered wind: its arrows at the base) as ``plan`` writes it, and as ``simulate DIR --wind 0,0``
+    rewrites it in calm air (no arrow)."""
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIOS / "windy-fleet.yaml"), "--planner", "appa", "--no-pictures",
+                 "--out", str(out)]) == 0
+    assert_verifies(out / "recording.rrd")
+    assert WIND_ENTITY in entities(out / "recording.rrd")
+    assert main(["simulate", str(out), "--no-pictures", "--wind", "0,0"]) == 0
+    assert_verifies(out / "recording.rrd")
+    assert WIND_ENTITY not in entities(out / "recording.rrd")
 
 
 def test_the_wind_box_goes_where_it_covers_no_field():
