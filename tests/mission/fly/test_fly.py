@@ -1,5 +1,5 @@
-"""``python -m mission fly``: flights on ArduCopter SITL (through ``MISSION_SITL`` only) and the refusals that
-need no vehicle."""
+"""``python -m mission fly``: flights on ArduCopter SITL (through ``MISSION_SITL`` only); the refusals that need no
+vehicle are in test_fly_refusals.py."""
 
 from __future__ import annotations
 
@@ -38,8 +38,6 @@ def planned(tmp_path_factory) -> Path:
 def planned_in_sorties(tmp_path_factory) -> Path:
     """The tiny scenario with A on a 120 s battery (10 s reserve, 20 s swap), planned once by APPA (and the
     documented splitting pass): A flies two sorties, B and C one flight each."""
-    import yaml
-
     folder = tmp_path_factory.mktemp("fly-sorties")
     document = yaml.safe_load(SCENARIO.read_text())
     document["uavs"][0].update(endurance=120.0, reserve=10.0, swap_time=20.0)
@@ -97,21 +95,26 @@ def _fly(folder: Path, args: list[str], vehicles: dict[str, sitl.Instance], *, s
     """``python -m mission fly FOLDER --yes --speedup SPEEDUP ARGS``; each vehicle's simulator in ``vehicles``
     (UAV id -> instance) is paused once the command says that vehicle is done (landed for good, or refused
     before arming), so that the vehicles still flying get the machine's cores (a SITL costs as much CPU standing
-    as flying); a paused one stays paused until the next flight takes it. ``on_line(line)`` sees every line."""
+    as flying); a paused one stays paused until the next flight takes it, unless work waits for a re-launch (then
+    every one is resumed and none paused: a landed one may fly again). ``on_line(line)`` sees every line."""
     done = re.compile(r"^(\w+): (landed and disarmed|OUT: refused before arming)")
     command = [sys.executable, "-m", "mission", "fly", str(folder), "--yes", "--speedup", str(speedup), *args]
     with tempfile.TemporaryFile("w+") as err, subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=err, text=True, cwd=ROOT,
             env={**os.environ, "PYTHONPATH": str(ROOT)}) as process:
-        lines, watchdog = [], threading.Timer(420, process.kill)  # a flight that hangs fails, never blocks
+        lines, watchdog, waits = [], threading.Timer(420, process.kill), False  # a hung flight fails, never blocks
         watchdog.start()
         try:
             for line in process.stdout:
                 lines.append(line)
                 if on_line is not None:
                     on_line(line)
+                if "to be re-launched with" in line and not waits:
+                    waits = True
+                    for v in vehicles.values():
+                        v.resume()
                 match = done.match(line)
-                if match and match.group(1) in vehicles:
+                if match and match.group(1) in vehicles and not waits:
                     vehicles[match.group(1)].pause()
             process.wait(timeout=60)
         finally:
@@ -322,13 +325,14 @@ def _swap_flight(folder: Path, instances: dict, margin: float, on_line):
     return run, run.stdout[-4000:] + run.stderr[-3000:], document, {u["id"]: u for u in document.get("uavs", [])}
 
 
-def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(planned_in_sorties, tmp_path, fleet):
+def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_flown_by_a_re_launch(planned_in_sorties,
+                                                                                                 tmp_path, fleet):
     """A (two sorties) has its SITL killed as it lands from its first sortie, in its battery swap: its link is
     taken for the swap's power-off, it does not answer again within the swap margin (``--swap-margin 5``), and it
-    is out. Its second sortie's field goes to whoever can still take it; here B and C are already on their way
-    home, so it is said to be left to nobody, ends under-covered, and ``fly`` ends normally: exit 3, flight.json
-    with A's flown first sortie, B and C landed, no traceback. (Issue 31: a vehicle lost in its swap was never
-    flown against an autopilot.)"""
+    is out. Its second sortie's field goes to whoever can still take it; B and C, on their way home, cannot, so
+    the first of them to land is re-launched for it, flies it and lands: exit 0, every region >= 99 % covered,
+    flight.json with A's flown first sortie, B and C landed, no traceback. (Issue 31: a vehicle lost in its swap was
+    never flown against an autopilot; without re-launches its field ended under-covered, exit 3.)"""
     vehicles = _take(fleet, RECOVERY_SPEEDUP)
     folder = _fresh(planned_in_sorties, tmp_path)
     instances = dict(zip("ABC", vehicles))
@@ -341,14 +345,14 @@ def test_a_vehicle_killed_in_its_battery_swap_is_out_and_its_unflown_work_said(p
 
     run, said, document, out = _swap_flight(folder, instances, 5, kill_when_it_lands)
     assert killed, said
-    assert run.returncode == 3 and "Traceback" not in run.stderr, said
+    assert run.returncode == 0 and "Traceback" not in run.stderr, said
     assert "A: link lost in its battery swap" in run.stdout and "A: OUT: not back within" in run.stdout, said
     assert out["A"]["status"] == "out" and out["A"]["sorties"][0]["landed_s"] is not None, said
-    second = json.loads((folder / "plan.json").read_text())["uavs"][0]["sorties"][1]["regions"]
-    left = [r for r in second if r not in {x for rec in document["recovered"] for x in rec["regions"]}]
-    for region in left:
-        assert "nobody left to take" in run.stdout and region in document["under_covered"], said
+    assert any(r["from"] == "A" for r in document["recovered"]), said
+    if "nobody left to take" in run.stdout:
+        assert any(r.get("relaunched") for r in document["recovered"]) and "re-launched for" in run.stdout, said
     assert all(out[uav]["status"] == "landed" for uav in "BC"), said
+    assert all(value >= 0.99 for value in document["coverage"].values()), (document["coverage"], said)
 
 
 def test_a_vehicle_power_cycled_in_its_swap_is_reconnected_and_flies_its_next_sortie(planned_in_sorties, tmp_path,
@@ -395,26 +399,6 @@ def test_rejected_upload_is_reported_with_its_ack_code(fleet):
         ml.upload_mission(conn, rows)
     conn.close()
     assert info.value.code == 10 and "MAV_MISSION_INVALID_PARAM5_X" in str(info.value)
-
-
-@pytest.mark.parametrize("value, message", [
-    ("A", "expected UAV=URL"), ("Z=tcp:127.0.0.1:5760", "'Z' is not a UAV of the plan"),
-    ("A=tcp:127.0.0.1:70000", "port 70000 out of range"), ("A=http://vehicle", "expected tcp:HOST:PORT")])
-def test_bad_vehicle_values_are_refused(planned, tmp_path, capsys, value, message):
-    """A bad --vehicle value gets one error line naming the option, exit 2, and nothing is flown or written."""
-    folder = _fresh(planned, tmp_path)
-    before = sorted(p.name for p in folder.iterdir())
-    assert main(["fly", str(folder), "--vehicle", value, "--yes"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: --vehicle: ") and message in err[0]
-    assert sorted(p.name for p in folder.iterdir()) == before
-
-
-def test_same_uav_twice_is_refused(planned, tmp_path, capsys):
-    """Two links for one UAV are refused before anything connects."""
-    folder = _fresh(planned, tmp_path)
-    assert main(["fly", str(folder), "--vehicle", "A=tcp:127.0.0.1:5760", "--vehicle", "A=tcp:127.0.0.1:5770"]) == 2
-    assert "A given twice" in capsys.readouterr().err
 
 
 @pytest.fixture(scope="module")
@@ -486,15 +470,3 @@ def test_an_interrupted_flight_keeps_its_telemetry_in_the_recording(planned, tmp
              for t in batch.column("flight_time").cast("int64").to_numpy() / 1e9]
     assert sorted(times) == [0.0, 1.0, 2.0]
     assert not (folder / "flight.json").exists()
-
-
-def test_vehicles_file_must_map_uavs_to_urls(planned, tmp_path, capsys):
-    """A --vehicles file that is not a 'vehicles:' mapping is refused in one line naming the file, exit 2."""
-    folder = _fresh(planned, tmp_path)
-    bad = tmp_path / "fleet.yaml"
-    bad.write_text("vehicles: [A, B]\n")
-    assert main(["fly", str(folder), "--vehicles", str(bad)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith(f"error: {bad}: vehicles: expected a mapping")
-    bad.write_text("vehicles: {A: 'tcp:127.0.0.1:1'}\nextra: 1\n")
-    assert main(["fly", str(folder), "--vehicles", str(bad)]) == 2
