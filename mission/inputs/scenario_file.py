@@ -64,10 +64,12 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
         survey = parse_survey(reader, doc["survey"], "survey")
     uavs = parse_uavs(reader, doc["uavs"], survey)
     by_id = {u.id: u for u in uavs}
-    default_speeds = None
+    default_speeds, camera_driven = None, False
     if "defaults" in doc:
         defaults = reader.mapping(doc["defaults"], "defaults", DEFAULTS_KEYS)
         default_speeds = parse_speeds(reader, defaults, "defaults", by_id)
+    elif camera := camera_speeds(uavs):
+        default_speeds, camera_driven = camera, True
     regions = _parse_regions(reader, doc["regions"], by_id, default_speeds) if "regions" in doc else ()
     files = {}  # key -> the field file read
     file_zones: tuple = ()  # the no-fly zones the field files hold
@@ -96,6 +98,8 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     wind = parse_wind(reader, doc, sim)  # takes sim.wind out of sim
     if wind is not None:
         check_wind(reader, wind, uavs)
+    if camera_driven:
+        _say_camera_speeds(reader, regions, default_speeds)
     regions = _cap_scan_speeds(reader, regions, uavs)
     airspace = parse_airspace(reader, doc, file_zones)
     if airspace is not None:
@@ -189,6 +193,26 @@ def _read_field_file(key: str, path: Path, origin: Origin, uavs: Mapping[str, UA
     from mission.inputs.geojson import read_fields
 
     return read_fields(path, origin, uavs, default_speeds)
+
+
+def camera_speeds(uavs: tuple[UAV, ...]) -> dict[str, float]:
+    """The speed, m/s, at which each UAV whose camera has a trigger interval takes every photo of its survey
+    (``min(max_speed, trigger distance / interval)``): a field that gives no speed of its own (a plain KML from
+    Google Earth) is scanned by these UAVs at these speeds when the scenario has no ``defaults:``."""
+    return {u.id: min(u.max_speed, u.survey.speed_cap_ms) for u in uavs
+            if u.survey is not None and u.survey.speed_cap_ms is not None}
+
+
+def _say_camera_speeds(reader: Reader, regions, speeds: Mapping[str, float]) -> None:
+    """One warning line when some fields took the camera-driven speeds (:func:`camera_speeds`)."""
+    import warnings
+
+    took = [r.id for r in regions if r.scan_speed == speeds]
+    if took:
+        names = ", ".join(took[:5]) + (f" and {len(took) - 5} more" if len(took) > 5 else "")
+        fleet = ", ".join(f"{uid} {v:.2f} m/s" for uid, v in speeds.items())
+        warnings.warn(f"{reader.path}: {names}: no scan_speed or drag (and no defaults:): scanned at the speed each "
+                      f"camera takes every photo at ({fleet}); the other UAVs cannot scan them", stacklevel=3)
 
 
 def _cap_scan_speeds(reader: Reader, regions, uavs: tuple[UAV, ...]):

@@ -65,3 +65,21 @@ def test_bad_defaults_are_refused_naming_the_field(tmp_path, defaults, field):
     """Defaults are checked as a region's speeds are, and named ``defaults.KEY``."""
     with pytest.raises(ScenarioError, match=field):
         load_scenario(_scenario(tmp_path, defaults=defaults))
+
+
+def test_a_plain_kml_is_scanned_by_each_camera_uav_at_the_speed_its_camera_keeps_up_with(tmp_path):
+    """No per-Placemark speeds and no defaults, but a UAV with a camera that has a trigger interval and a survey
+    (a DJI Mavic 3 Enterprise at 2 cm/px): every field is scanned by it at the speed its camera takes every photo
+    at, ``min(max_speed, trigger distance / trigger interval)`` (issue 31: a plain KML was refused although the
+    camera gives the speed), the UAVs without one cannot scan them, and one warning line says so."""
+    m3e = {"id": "M3E", "max_speed": 15.0, "camera": "mavic3e", "survey": {"gsd": 2.0, "front_overlap": 0.9}}
+    document = yaml.safe_load(_scenario(tmp_path).read_text())
+    document["uavs"] = [*FLEET, m3e]
+    path = tmp_path / "camera.yaml"
+    path.write_text(yaml.safe_dump(document), encoding="utf-8")
+    with pytest.warns(UserWarning, match=r"north field, south field: no scan_speed or drag .*M3E \d+\.\d\d m/s"):
+        scenario = load_scenario(path)
+    survey = next(u for u in scenario.uavs if u.id == "M3E").survey
+    expected = survey.trigger_distance_m / 0.7  # the mavic3e preset's interval, s
+    assert survey.speed_cap_ms == pytest.approx(expected) and expected < 15.0  # the camera, not the airframe
+    assert all(dict(r.scan_speed) == {"M3E": pytest.approx(expected)} for r in scenario.regions)
