@@ -176,8 +176,9 @@ RECOVERY_SPEEDUP = 10
 def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, fleet):
     """One vehicle is killed 6 m before the end of the first sweep line of its first region: it is marked out
     (link lost), the others take over the rest of that region (that line's last metres too) and its other region
-    in flight, and every region still ends >= 99 % covered. (Recovery once dropped the unflown end of a line as
-    a strip too thin to fly: this region then ended 96.8-97.4 % covered.)"""
+    in flight, and every region still ends >= 99 % covered, each taker's flown finish within 10 % of its amended
+    mission's simulated one. (Recovery once dropped the unflown end of a line as a strip too thin to fly: this
+    region then ended 96.8-97.4 % covered.)"""
     from mission.export import replay_plan
     from mission.fly.executor import Options, fly
     from mission.fly.link import parse_endpoint
@@ -228,6 +229,8 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, fleet):
             {uid: max(np.diff(track.t), default=0.0) for uid, track in result.tracks.items()})  # telemetry gaps, s
     assert all(value >= 0.99 for value in result.coverage.values()), said
     assert all(u["status"] == "landed" for uid, u in out.items() if uid != victim.uav.id), said
+    for uid, u in out.items():  # the takers' flown finish against the simulator's flight of their amended mission
+        assert uid == victim.uav.id or u["finish_s"] == pytest.approx(u["simulated_s"], rel=0.10), said
 
 
 @pytest.mark.parametrize("moment", ["upload", "flight"])

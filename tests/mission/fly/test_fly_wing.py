@@ -138,7 +138,8 @@ def test_a_fixed_wing_takes_over_a_lost_vtol_s_field_with_a_mission_amended_in_f
     """The QuadPlane's SITL is killed while it surveys its field: it is marked out as a lost link, and the
     fixed wing, flying on (it cannot stop), is given the rest of that field in a mission amended and uploaded in
     flight; it flies its own field, then the rest of the other from where its own ends, lands through its
-    planned landing sequence, and both fields end >= 99 % covered by the flown tracks (exit 0)."""
+    planned landing sequence, and both fields end >= 99 % covered by the flown tracks (exit 0), its flown finish
+    within 10 % of the simulator's flight of its amended mission."""
     import threading
 
     binary = sitl.sitl_binary(sitl.ENV_PLANE)
@@ -175,4 +176,5 @@ def test_a_fixed_wing_takes_over_a_lost_vtol_s_field_with_a_mission_amended_in_f
     assert all(value >= 0.99 for value in document["coverage"].values()), document["coverage"]
     wing = next(u for u in document["uavs"] if u["id"] == "Wing")
     assert wing["status"] == "landed" and "east" in wing["regions_done"], wing
+    assert wing["finish_s"] == pytest.approx(wing["simulated_s"], rel=0.10), wing  # its amended mission's
     assert document["recovered"] and document["recovered"][0]["to"] == "Wing"
