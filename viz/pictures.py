@@ -26,7 +26,7 @@ from matplotlib.patheffects import withStroke
 from mission.formats.output import write_checked
 from mission.formats.plan_file import PlanFile, UAVPlan, as_plan_file
 from mission.model.scenario import Scenario
-from viz.scene import planned_legs, uav_colors
+from viz.scene import planned_legs, simulated_makespan, uav_colors
 from viz.terrain import straight_runs
 from viz.wind import draw_wind_arrow, flown_layers, layer_label
 
@@ -278,8 +278,9 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         ax.set_xlabel("east (m)")
         ax.set_ylabel("north (m)")
         makespan = f"makespan {_minutes(float(plan.makespan_s))} (model)"
-        if sim_result is not None:
-            makespan += f", {_minutes(sim_result.makespan_for(objective))} (simulated)"
+        simulated = simulated_makespan(plan, sim_result) if sim_result is not None else None
+        if simulated is not None:
+            makespan += f", {_minutes(simulated)} (simulated)"
         fig.suptitle(f"{scenario.name}: {len(scenario.regions)} fields, {len(scenario.uavs)} UAVs, planner "
                      f"{plan.planner}, {makespan}")
         handles = [Patch(facecolor=colors[entry.id], edgecolor=colors[entry.id], alpha=0.6,
@@ -362,8 +363,8 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
                    for kind, name in PHASE_NAMES.items() if kind not in ("swap", "sortie") or sorties]
         handles += [Patch(facecolor="white", edgecolor="black", hatch="///", label="model (planner)"),
                     Line2D([], [], color="black", linestyle="--", label="makespan, model")]
-        if sim_result is not None:
-            sim = sim_result.makespan_for(objective)
+        sim = simulated_makespan(plan, sim_result) if sim_result is not None else None  # plan.json's: the delays in
+        if sim is not None:
             ax.axvline(sim / 60, color="#C62828", linewidth=1.6)
             ax.annotate(f"makespan (simulated) {_minutes(sim)}", (sim / 60, 0.0), xycoords=("data", "axes fraction"),
                         xytext=(3, 3), textcoords="offset points", va="bottom", fontsize=9, color="#C62828")

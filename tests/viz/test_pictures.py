@@ -246,3 +246,23 @@ def test_the_timeline_of_a_plan_in_a_wind_names_the_wind_and_calm_air_names_none
     windy = dataclasses.replace(scenario, wind=Wind.steady(8.0, 250.0))
     title = timeline_figure(windy, result.document, result.simulation)._suptitle.get_text()
     assert title.endswith("; wind 8 m/s from 250°)")
+
+
+def test_the_pictures_simulated_makespan_counts_a_uav_held_back_for_separation(orchards):
+    """The UAV that finishes last held back 60 s for separation (``start_delay_s`` in plan.json): the overview's
+    title and the timeline's simulated makespan give plan.json's ``sim.makespan_s``, which counts the delay on the
+    fleet's clock (they gave the undelayed flights' makespan)."""
+    import copy
+
+    from mission.formats.plan_file import as_plan_file
+
+    scenario, result = orchards
+    last = max(result.simulation.flights, key=lambda f: f.finish_s).uav
+    document = copy.deepcopy(result.document)
+    next(u for u in document["uavs"] if u["id"] == last)["start_delay_s"] = 60.0
+    delayed = as_plan_file(document).with_sim(result.simulation).sim.makespan_s
+    assert delayed == pytest.approx(result.simulation.makespan_s + 60.0, abs=0.01)
+    title = overview_figure(scenario, document, result.missions, result.simulation)._suptitle.get_text()
+    assert f"{delayed / 60:.1f} min (simulated)" in title, title
+    (ax,) = timeline_figure(scenario, document, result.simulation).axes
+    assert f"makespan (simulated) {delayed / 60:.1f} min" in [t.get_text() for t in ax.texts]
