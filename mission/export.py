@@ -80,8 +80,8 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
                   dji: bool = False, terrain_frame: bool = False) -> dict[str, str | bytes]:
     """File name -> text of every mission file (``.waypoints`` and ``.plan`` per flying UAV, ``mission.geojson``),
     and the bytes of ``<uav>.kmz`` (DJI WPML, :mod:`mission.formats.wpml`) for every flying UAV marked ``format: dji``
-    (every multirotor with ``dji``; each needs a DJI camera, :func:`dji_refusal`). DJI waylines fly multirotors
-    only: a fixed wing or VTOL never gets one.
+    and, with ``dji``, every other one that can fly a DJI wayline (:func:`dji_reason`: a multirotor with a DJI
+    camera preset, within DJI's speeds).
 
     A UAV with an ``endurance`` gets one pair per sortie, ``<uav>-<k>.waypoints`` / ``.plan`` (k = 1, 2, ...).
     With no-fly zones or a fence, every flying UAV also gets ``<uav>.fence.waypoints`` (its geofence,
@@ -118,7 +118,7 @@ def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmwar
             files[f"{name}.plan"] = json.dumps(qgc_plan(origin, flight, firmware=firmware, airspace=scenario.airspace,
                                                         terrain=terrain, terrain_frame=terrain_frame),
                                                indent=4, allow_nan=False) + "\n"
-            if (dji or getattr(m.uav, "format", None) == "dji") and not m.uav.fixed_wing:
+            if getattr(m.uav, "format", None) == "dji" or (dji and dji_reason(m.uav) is None):
                 from mission.formats.wpml import kmz_bytes
 
                 files[f"{name}.kmz"] = kmz_bytes(origin, flight, terrain=terrain)
@@ -300,21 +300,23 @@ def write_files(directory: Path, files: dict[str, str | bytes]) -> list[Path]:
     return paths
 
 
-def dji_refusal(scenario: Scenario) -> str | None:
-    """Why ``--dji`` cannot write every multirotor's KMZ (a multirotor without a DJI camera of
-    :data:`mission.model.camera.CAMERAS`
-    or faster than DJI's wayline speeds), or None."""
-    from mission.model.camera import CAMERAS, MAX_WAYLINE_SPEED
+def dji_reason(uav) -> str | None:
+    """Why ``uav`` cannot fly a DJI wayline (not a multirotor, no DJI camera preset of
+    :data:`mission.model.camera.CAMERAS`, faster than DJI's wayline speeds), or None."""
+    from mission.model.camera import MAX_WAYLINE_SPEED
 
-    djis = ", ".join(name for name, camera in CAMERAS.items() if camera.dji is not None)
-    for uav in scenario.uavs:
-        if uav.fixed_wing:
-            continue
-        if uav.camera is None or getattr(uav.camera, "dji", None) is None:
-            return f"{uav.id} has no DJI camera ({djis}): mark the DJI UAVs with format: dji instead"
-        if uav.max_speed > MAX_WAYLINE_SPEED:
-            return f"{uav.id}'s max_speed {uav.max_speed:g} m/s is above DJI's {MAX_WAYLINE_SPEED:g} m/s wayline limit"
+    if uav.fixed_wing:
+        return ("a VTOL" if uav.airframe == "vtol" else "a fixed wing") + ", not a multirotor"
+    if uav.camera is None or getattr(uav.camera, "dji", None) is None:
+        return "no DJI camera preset"
+    if uav.max_speed > MAX_WAYLINE_SPEED:
+        return f"max_speed {uav.max_speed:g} m/s, above DJI's {MAX_WAYLINE_SPEED:g} m/s wayline limit"
     return None
+
+
+def dji_skipped(scenario: Scenario) -> dict[str, str]:
+    """UAV id -> why (:func:`dji_reason`) of every UAV that ``dji`` (``--dji``) writes no ``.kmz`` for."""
+    return {uav.id: why for uav in scenario.uavs if (why := dji_reason(uav)) is not None}
 
 
 def replay_plan(plan: PlanFile | Mapping, scenario: Scenario, *,

@@ -37,6 +37,10 @@ DEFAULT_PLANNER = "best"
 #: planners that optimise the sorties of battery-limited UAVs (assignment, order and cut points); the others
 #: plan one flight per UAV, which :func:`solve` then splits into sorties (:mod:`planner.sorties`)
 SORTIE_PLANNERS = frozenset({"best", "exact"})
+#: planners that draw no random number, so a seed changes nothing (``exact`` falls back on ``sdf``'s plan)
+SEEDLESS_PLANNERS = frozenset({"exact", "sdf", "stca-na", "stca-ne"})
+#: planners that keep no clock, so a time limit changes nothing they do (they take milliseconds)
+UNTIMED_PLANNERS = frozenset({"sdf", "stca-na", "stca-ne"})
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,19 @@ def check_input(method: str, *, num_regions: int | None = None, params: Mapping 
             raise ParamError(unknown[0], f"planner {method!r} has no parameter {unknown[0]!r}; {have}")
         if info.params is not None:
             build_params(info.params, params)
+
+
+def unused_inputs(method: str, params: Mapping | Any | None = None) -> frozenset[str]:
+    """Which of ``seed`` and ``time_limit`` the planner ``method`` ignores with ``params``: those of
+    :data:`SEEDLESS_PLANNERS` and :data:`UNTIMED_PLANNERS`, and the seed of ``milp`` without a warm start (its
+    only random draws)."""
+    warm = params.get("warm_start") if isinstance(params, Mapping) else getattr(params, "warm_start", None)
+    unused = set()
+    if method in SEEDLESS_PLANNERS or (method == "milp" and warm == "none"):
+        unused.add("seed")
+    if method in UNTIMED_PLANNERS:
+        unused.add("time_limit")
+    return frozenset(unused)
 
 
 def solve(problem: Problem, method: str = DEFAULT_PLANNER, *, seed: int = 0, time_limit: float | None = None,

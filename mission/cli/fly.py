@@ -124,6 +124,8 @@ def run_fly(args) -> int:
 
         require_display("--spawn", "fly without it and watch with `python -m mission view DIR/flight.rrd --web`")
     path, plan, scenario = saved_plan(args)
+    if args.swap_margin is not None and not scenario.sorties:
+        raise OptionError("--swap-margin", "no UAV of the scenario has an endurance, so no vehicle swaps its battery")
     document = plan.document()  # the executor reads the plan as its document
     uav_ids = [u.id for u in scenario.uavs]
     values = list(args.vehicle)

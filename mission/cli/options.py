@@ -151,16 +151,27 @@ def uninterrupted():
         raise Terminated
 
 
-def check_planner(name: str, params: dict, scenario: Scenario | None = None) -> None:
-    """Refuse, before any work, a ``--param`` the planner ``name`` does not take or out of its range
-    (:class:`OptionError`) and a scenario larger than it solves (:class:`PlannerLimitError`)."""
+def check_planner(name: str, params: dict, scenario: Scenario | None = None, *, seed: int | None = None,
+                  time_limit: float | None = None, costs: str | None = None) -> None:
+    """Refuse, before any work, a ``--param`` the planner ``name`` does not take or out of its range, and a
+    ``--seed`` or ``--time-limit`` (``seed``, ``time_limit``: None when not given) that would change nothing
+    (:func:`planner.registry.unused_inputs`) (:class:`OptionError`); a scenario larger than it solves
+    (:class:`PlannerLimitError`)."""
     from planner.errors import ParamError, PlannerLimit
-    from planner.registry import check_input
+    from planner.registry import check_input, unused_inputs
 
     try:
         check_input(name, params=params)
     except ParamError as exc:
         raise OptionError(f"--param {exc.name}", exc.message) from None
+    unused = unused_inputs(name, params)
+    if seed is not None and "seed" in unused:
+        which = f"--planner {name}" + (" with warm_start=none" if name == "milp" else "")
+        raise OptionError("--seed", f"{which} draws no random number: every seed gives the same plan")
+    # flight-time costs time their plan-and-correct rounds against the limit, whatever the planner
+    if time_limit is not None and "time_limit" in unused and costs == "paper":
+        raise OptionError("--time-limit", f"--planner {name} keeps no clock (it plans in milliseconds), and with "
+                                          "--costs paper nothing else is timed")
     if scenario is not None:
         try:
             check_input(name, num_regions=len(scenario.regions))
@@ -184,14 +195,21 @@ def check_terrain_frame(args, scenario) -> None:
                                              "(frame 3): give it terrain: {dem: FILE}")
 
 
-def check_dji(args, scenario) -> None:
-    """Refuse ``--dji`` for a scenario with a UAV that cannot fly a DJI wayline."""
-    if getattr(args, "dji", False):
-        from mission.export import dji_refusal
+def check_dji(dji: bool, scenario) -> str | None:
+    """With ``dji`` (``--dji``, or what plan.json records), a ``note:`` naming the UAVs that get no ``.kmz``
+    and why (None when every UAV gets one); an :class:`OptionError` of ``--dji`` when none can get one."""
+    if not dji:
+        return None
+    from mission.export import dji_skipped
 
-        reason = dji_refusal(scenario)
-        if reason is not None:
-            raise OptionError("--dji", reason)
+    skipped = dji_skipped(scenario)
+    if not skipped:
+        return None
+    names = [f"{uav} ({why})" for uav, why in skipped.items()]
+    listed = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+    if len(skipped) == len(scenario.uavs):
+        raise OptionError("--dji", f"no UAV can fly a DJI wayline: {listed}")
+    return f"note: --dji: no DJI Pilot 2 mission (.kmz) for {listed}"
 
 
 def saved_plan(args) -> tuple[Path, PlanFile, Scenario]:

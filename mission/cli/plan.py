@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import sys
 from pathlib import Path
 
 from mission.cli.options import (
@@ -34,11 +36,12 @@ def add_plan_parser(verbs) -> None:
     p.add_argument("--planner", default=DEFAULT_PLANNER, choices=sorted(PLANNERS),
                    help=f"planning algorithm (default: {DEFAULT_PLANNER}, APPA improved by local search; appa: the "
                         "paper's ant colony system; exact: proved optimum up to 14 regions)")
-    p.add_argument("--seed", type=seed, default=0,
-                   help="random seed; the same seed gives the same plan (default 0)")
+    p.add_argument("--seed", type=seed, default=None,
+                   help="random seed of the planners that draw random numbers (appa, ga, best, milp's warm start); "
+                        "the same seed gives the same plan (default 0)")
     p.add_argument("--time-limit", type=non_negative, default=None, metavar="S",
-                   help="wall-clock limit for the planner, seconds (default: none; best then runs a fixed number "
-                        "of perturbations, so a seed reproduces its plan)")
+                   help="wall-clock limit for planning, seconds, flight-time costs included (default: none; best "
+                        "then runs a fixed number of perturbations, so a seed reproduces its plan)")
     p.add_argument("--param", type=key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="planner parameter, repeatable, e.g. --param ants=20 --param generations=500")
     p.add_argument("--costs", choices=COST_MODELS, default="flight",
@@ -56,10 +59,12 @@ def add_plan_parser(verbs) -> None:
                    help="fix every region's sweep direction, degrees counter-clockwise from east "
                         "(default: per region and UAV, the direction that covers it fastest)")
     p.add_argument("--firmware", choices=sorted(FIRMWARE), default=None,
-                   help="autopilot the QGroundControl .plan files are marked for (default px4)")
+                   help="autopilot the QGroundControl .plan files are marked for (default px4; plan.json records "
+                        "it, and export DIR writes the same)")
     p.add_argument("--dji", action="store_true",
-                   help="also write every UAV's DJI Pilot 2 mission, <uav>.kmz (WPML; default: only for UAVs "
-                        "marked format: dji)")
+                   help="also write the DJI Pilot 2 mission, <uav>.kmz (WPML), of every multirotor with a DJI camera "
+                        "preset, and say which UAVs get none and why (default: only for UAVs marked format: dji; "
+                        "plan.json records it)")
     add_terrain_frame_option(p)
     p.add_argument("--strict", action="store_true",
                    help=f"exit with status {EXIT_UNDER_COVERED} (after writing everything) when the simulated "
@@ -86,7 +91,7 @@ def run_plan(args) -> int:
         if args.planner != "milp":
             raise OptionError("--solver", f"only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
-    check_planner(args.planner, params)
+    check_planner(args.planner, params, seed=args.seed, time_limit=args.time_limit, costs=args.costs)
     scenario = load_scenario(args.scenario)
     check_planner(args.planner, params, scenario)
     if scenario.sorties and args.objective not in (None, "landed"):
@@ -98,7 +103,7 @@ def run_plan(args) -> int:
             if given:
                 raise OptionError(option, "the scenario has no origin, so no autopilot files are written (give it "
                                           "origin: {lat, lon, alt})")
-    check_dji(args, scenario)
+    dji_note = check_dji(args.dji, scenario)
     check_terrain_frame(args, scenario)
     out = args.out if args.out is not None else Path("out") / safe_component(scenario.name)
     if out.exists() and not out.is_dir():
@@ -106,6 +111,7 @@ def run_plan(args) -> int:
     # the input is good: now the heavy modules (sweeps, costs, solvers, the recording)
     with uninterrupted():
         from mission.cli.report import airspace_table, plan_table, sim_table, terrain_table, wind_table
+        from mission.formats.plan_file import DEFAULT_MISSION_FILES, MissionFilesRecord
         from mission.inputs.wind import deprecation_note
         from mission.pipeline import plan_mission
         from mission.plan_folder import check_plan_folder, write_plan_folder
@@ -118,10 +124,14 @@ def run_plan(args) -> int:
     check_plan_folder(out, scenario)
     cores()  # a bad MISSION_WORKERS is refused before any work
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
-                          seed=args.seed, time_limit=args.time_limit, params=params or None,
-                          sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
+                          seed=args.seed if args.seed is not None else 0, time_limit=args.time_limit,
+                          params=params or None, sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
     simulated = result.simulation
-    files = write_plan_folder(out, result, firmware=args.firmware or "px4", dji=args.dji, recording=args.recording,
+    firmware = args.firmware or DEFAULT_MISSION_FILES.firmware
+    if scenario.origin is not None:  # recorded, so that export DIR writes the same files again
+        record = MissionFilesRecord(firmware=firmware, dji=args.dji)
+        result = dataclasses.replace(result, plan_file=dataclasses.replace(result.plan_file, mission_files=record))
+    files = write_plan_folder(out, result, firmware=firmware, dji=args.dji, recording=args.recording,
                               pictures=args.pictures)
     written, pictures = files.mission_files, files.pictures
     print(plan_table(result.plan_file))
@@ -152,6 +162,8 @@ def run_plan(args) -> int:
             print("note: DJI WPML (.kmz) has no geofences: load the zones into DJI Pilot 2 as custom no-fly areas "
                   "(mission.geojson holds them)")
         print(f"wrote {len(written)} mission files to {out}/ ({kinds}, mission.geojson)")
+        if dji_note:
+            print(dji_note, file=sys.stderr)
     else:
         print("no autopilot files: the scenario needs an origin: {lat, lon, alt} to write them")
     print(f"wrote {out / 'plan.json'}")

@@ -42,7 +42,7 @@ def add_simulate_parser(verbs) -> None:
     p.add_argument("--sim", type=key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="with --waypoints: airframe parameter, repeatable, e.g. --sim accel=2 --sim corner_blend=0 "
                         "(a fixed wing's: --sim min_speed=12 --sim l1_period=15 ...)")
-    p.add_argument("--airframe", choices=("multirotor", "fixed_wing", "vtol"), default="multirotor",
+    p.add_argument("--airframe", choices=("multirotor", "fixed_wing", "vtol"), default=None,
                    help="with --waypoints: fly the file as this airframe (default multirotor; fixed_wing and vtol: "
                         "the fixed-wing model, ArduPlane-like)")
     p.add_argument("--heading", type=finite, default=None, metavar="DEG",
@@ -65,6 +65,7 @@ def run_simulate(args) -> int:
     if args.waypoints is not None:
         if args.directory is not None:
             raise OptionError("simulate", "give DIR or --waypoints FILE, not both")
+        args.airframe = args.airframe or "multirotor"
         for option, given, why in (("--no-pictures", not args.pictures, "--waypoints draws no pictures"),
                                    ("--scenario", args.scenario is not None, "--waypoints flies the file alone"),
                                    ("--strict", args.strict, "--waypoints measures no coverage"),
@@ -80,7 +81,8 @@ def run_simulate(args) -> int:
         return _simulate_waypoints(args, wind)
     if args.directory is None:
         raise OptionError("simulate", "give DIR (a plan folder) or --waypoints FILE")
-    for option, given in (("--speed", args.speed is not None), ("--sim", bool(args.sim))):
+    for option, given in (("--speed", args.speed is not None), ("--sim", bool(args.sim)),
+                          ("--airframe", args.airframe is not None), ("--heading", args.heading is not None)):
         if given:
             raise OptionError(option, "only with --waypoints FILE (a saved plan flies with its scenario's UAVs "
                                       "and sim: values)")

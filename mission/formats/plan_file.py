@@ -1,7 +1,7 @@
 """``plan.json``, written and read here, and nowhere else: :class:`PlanFile`, the typed document (one frozen
 dataclass per part: :class:`UAVPlan`, :class:`SortiePlan`, :class:`Survey`, :class:`RegionPlan`,
-:class:`RoundsRecord`, and the simulation :class:`PlanSim` with :class:`SimUAV`, :class:`SimVisit`,
-:class:`SimSortie`), built by the pipeline (:meth:`PlanFile.of_plan`, :meth:`PlanFile.with_missions`,
+:class:`RoundsRecord`, :class:`MissionFilesRecord`, and the simulation :class:`PlanSim` with :class:`SimUAV`,
+:class:`SimVisit`, :class:`SimSortie`), built by the pipeline (:meth:`PlanFile.of_plan`, :meth:`PlanFile.with_missions`,
 :meth:`PlanFile.with_sim`) and read back by :meth:`PlanFile.read` (a bounded regular file, JSON without a
 non-finite number, every field the tool writes checked against :data:`PLAN_SCHEMA`: types, ranges, no negative
 time; then typed) and checked against its scenario by :meth:`PlanFile.check_scenario` (ids, every region in
@@ -118,6 +118,20 @@ class RoundsRecord(DocumentPart):
     flown_s: tuple[float, ...] = required_field(items_of())
 
 
+@dataclass(frozen=True, kw_only=True)
+class MissionFilesRecord(DocumentPart):
+    """``mission_files``: how ``plan`` wrote the mission files, which ``export DIR`` writes again by default: the
+    ``firmware`` the ``.plan`` files are marked for and whether ``dji`` (``--dji``) wrote every DJI UAV's ``.kmz``.
+    A plan.json without it was written as ``px4`` without ``dji`` (:data:`DEFAULT_MISSION_FILES`)."""
+
+    firmware: str = required_field()
+    dji: bool = required_field()
+
+
+#: what a plan.json without ``mission_files`` was written with
+DEFAULT_MISSION_FILES = MissionFilesRecord(firmware="px4", dji=False)
+
+
 def _seconds(value: float) -> float | None:
     return round(float(value), 3) if math.isfinite(value) else None
 
@@ -224,6 +238,9 @@ class PlanFile(DocumentPart):
     wind
         the wind the simulation was flown in, per UAV the wind at its altitude and what it costs against calm air
         (:class:`PlanWind`), with a wind only.
+    mission_files
+        the firmware and ``--dji`` the mission files were written with (:class:`MissionFilesRecord`), with an
+        origin only.
 
     Every field but ``uavs`` is None when the file lacks it (and left out of :meth:`document` then).
     """
@@ -245,6 +262,7 @@ class PlanFile(DocumentPart):
     airspace: PlanAirspace | None = optional_field(part_of(PlanAirspace))
     terrain: PlanTerrain | None = optional_field(part_of(PlanTerrain))
     wind: PlanWind | None = optional_field(part_of(PlanWind))
+    mission_files: MissionFilesRecord | None = optional_field(part_of(MissionFilesRecord))
 
     @classmethod
     def read(cls, path: Path) -> PlanFile:

@@ -12,7 +12,7 @@ import jsonschema
 from mission.errors import PlanFileError
 from mission.formats.plan_wind import SOURCES as WIND_SOURCES
 from mission.inputs.files import read_text
-from mission.model.choices import COST_MODELS, OBJECTIVES
+from mission.model.choices import COST_MODELS, FIRMWARE, OBJECTIVES
 from mission.model.limits import MAX_COORDINATE, MAX_ID_LENGTH, MAX_SWEEP_ANGLE, short
 from sim.wing import AIRFRAMES
 
@@ -140,6 +140,8 @@ PLAN_SCHEMA = {
                                  "properties": {"uavs": {"type": "array", "items": _ID, "minItems": 2,
                                                          "maxItems": 2},
                                                 "t_s": _TIME, "horizontal_m": _LENGTH, "vertical_m": _LENGTH}}}},
+        "mission_files": {"type": "object", "required": ["firmware", "dji"],
+                          "properties": {"firmware": {"enum": sorted(FIRMWARE)}, "dji": {"type": "boolean"}}},
     },
 }
 _VALIDATOR = jsonschema.Draft202012Validator(PLAN_SCHEMA)

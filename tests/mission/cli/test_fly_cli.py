@@ -1,6 +1,7 @@
 """``fly DIR`` uploads what the folder's mission files hold: a hand-edited ``.waypoints`` that the plan no longer
 gives is refused before any vehicle is contacted."""
 
+import yaml
 from conftest import ROOT
 
 from mission.cli.main import main
@@ -62,8 +63,12 @@ def test_swap_margin_reaches_the_executor(tmp_path, capsys, monkeypatch):
         raise SystemExit(0)
 
     monkeypatch.setattr(executor, "fly", fake_fly)
+    document = yaml.safe_load(SCENARIO.read_text())
+    document["uavs"][0]["endurance"] = 300.0  # A flies sorties: --swap-margin times its battery swaps
+    path = tmp_path / "sorties.yaml"
+    path.write_text(yaml.safe_dump(document))
     out = tmp_path / "out"
-    assert main(["plan", str(SCENARIO), "--out", str(out), "--no-pictures", "--no-recording"]) == 0
+    assert main(["plan", str(path), "--out", str(out), "--no-pictures", "--no-recording"]) == 0
     for extra in ([], ["--swap-margin", "45"]):
         try:
             main(["fly", str(out), "--vehicle", "A=tcp:127.0.0.1:9", "--yes", *extra])

@@ -43,10 +43,12 @@ def test_plan_refuses_values_no_plan_can_use(tmp_path, capsys, monkeypatch, argv
 
 
 @pytest.mark.parametrize("argv, option", [
-    (["--speed", "5"], "--speed"), (["--sim", "accel=2"], "--sim"),
+    (["--speed", "5"], "--speed"), (["--sim", "accel=2"], "--sim"), (["--airframe", "fixed_wing"], "--airframe"),
+    (["--airframe", "multirotor"], "--airframe"), (["--heading", "90"], "--heading"),
 ])
 def test_simulate_refuses_waypoint_options_for_a_saved_plan(planned_example1, capsys, argv, option):
-    """``--speed`` and ``--sim`` shape the flight of one ``--waypoints`` file; a saved plan flies its scenario's."""
+    """``--speed``, ``--sim``, ``--airframe`` and ``--heading`` shape the flight of one ``--waypoints`` file; a
+    saved plan flies its scenario's UAVs (``--airframe`` and ``--heading`` were silently ignored)."""
     line = _refused(capsys, ["simulate", str(planned_example1), *argv])
     assert option in line and "--waypoints" in line
 
@@ -74,6 +76,59 @@ def test_fly_refuses_no_relaunch_without_recovery(planned_example1, capsys):
     line = _refused(capsys, ["fly", str(planned_example1), "--vehicle", "U1=tcp:127.0.0.1:1", "--no-recover",
                              "--no-relaunch"])
     assert "--no-relaunch" in line and "--no-recover" in line
+
+
+def test_fly_refuses_a_swap_margin_without_sorties(planned_example1, capsys):
+    """``fly --swap-margin`` times a battery swap: on a plan whose UAVs have no endurance it would do nothing,
+    and it is refused before any link is opened (the vehicle's URL is never tried)."""
+    line = _refused(capsys, ["fly", str(planned_example1), "--vehicle", "U1=tcp:127.0.0.1:1", "--swap-margin", "60"])
+    assert line.startswith("error: --swap-margin:") and "endurance" in line
+
+
+@pytest.mark.parametrize("argv, option, planner", [
+    (["--planner", "sdf", "--seed", "3"], "--seed", "sdf"),
+    (["--planner", "stca-na", "--seed", "0"], "--seed", "stca-na"),
+    (["--planner", "exact", "--seed", "1"], "--seed", "exact"),
+    (["--planner", "milp", "--param", "warm_start=none", "--seed", "1"], "--seed", "milp"),
+    (["--planner", "sdf", "--costs", "paper", "--time-limit", "5"], "--time-limit", "sdf"),
+    (["--planner", "stca-ne", "--costs", "paper", "--time-limit", "0"], "--time-limit", "stca-ne"),
+])
+def test_plan_refuses_a_seed_or_time_limit_the_planner_ignores(tmp_path, capsys, argv, option, planner):
+    """A ``--seed`` given to a planner that draws no random number, and a ``--time-limit`` given to one that keeps
+    no clock when nothing else is timed (paper costs), are refused naming the option and the planner."""
+    line = _refused(capsys, ["plan", EXAMPLE, "--out", str(tmp_path / "out"), *argv])
+    assert line.startswith(f"error: {option}:") and f"--planner {planner}" in line
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["--planner", "sdf"], ["--planner", "exact", "--time-limit", "30"], ["--planner", "sdf", "--time-limit", "30"],
+    ["--planner", "appa", "--seed", "2", "--time-limit", "30"],
+])
+def test_plan_takes_the_seed_and_time_limit_a_plan_uses(tmp_path, argv):
+    """The default seed never counts as given; exact keeps a time limit, appa both; and with flight-time costs a
+    time limit bounds the plan-and-correct rounds whatever the planner."""
+    assert main(["plan", EXAMPLE, "--out", str(tmp_path / "out"), "--no-recording", "--no-pictures", *argv]) == 0
+
+
+def test_the_planners_refused_a_seed_or_time_limit_really_ignore_it():
+    """Every planner :func:`planner.registry.unused_inputs` says ignores the seed gives the same routes for
+    every seed, and every one it says ignores the time limit the same routes with a limit of 0 s: the refusals
+    never turn away an option that would change the plan."""
+    from conftest import small_problem
+
+    from planner import PLANNERS, solve
+    from planner.registry import unused_inputs
+
+    problem = small_problem(4, regions=7, uavs=2)
+    for name in PLANNERS:
+        params = {"warm_start": "none"} if name == "milp" else None
+        unused = unused_inputs(name, params)
+        if "seed" in unused:
+            assert len({solve(problem, name, seed=s, params=params).routes for s in range(4)}) == 1, name
+        if "time_limit" in unused:
+            assert solve(problem, name, time_limit=0.0).routes == solve(problem, name).routes, name
+    assert unused_inputs("best") == unused_inputs("appa") == unused_inputs("ga") == unused_inputs("milp") == set()
 
 
 @pytest.mark.parametrize("option", [["--port", "9000"], ["--grpc-port", "9001"], ["--bind", "0.0.0.0"]])

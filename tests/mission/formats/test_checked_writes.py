@@ -99,7 +99,7 @@ def test_a_full_disk_is_one_line_naming_the_file(name, code, tmp_path, monkeypat
     before = snapshot(out)
     capsys.readouterr()
     _failing_writes(monkeypatch, name, code)
-    assert main(["plan", str(FARM), "--planner", "sdf", "--seed", "1", "--out", str(out)]) == 2
+    assert main(["plan", str(FARM), "--planner", "sdf", "--costs", "paper", "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.splitlines() == [f"error: {out / name}: cannot be written ({os.strerror(code)})"]
     assert snapshot(out) == before
@@ -252,7 +252,7 @@ def test_a_full_tmpfs_is_one_line_and_keeps_the_previous_output(free_kib, small_
     assert filler > 0
     (small_disk / "filler").write_bytes(b"\x00" * filler)
     capsys.readouterr()
-    assert main(["plan", str(FARM), "--planner", "sdf", "--seed", "1", "--out", str(out)]) == 2
+    assert main(["plan", str(FARM), "--planner", "sdf", "--costs", "paper", "--out", str(out)]) == 2
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith(f"error: {out}/") and line.endswith(": cannot be written (No space left on device)")
     assert ".partial" not in line

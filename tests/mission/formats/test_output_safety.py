@@ -48,7 +48,7 @@ def test_user_files_survive_plan_export_and_simulate(tmp_path):
     out = tmp_path / "out"
     mine = user_files(out)
     assert plan(out) == 0
-    assert plan(out, FARM, "--seed", "1") == 0
+    assert plan(out, FARM, "--costs", "paper") == 0
     assert main(["export", str(out), "--firmware", "ardupilot"]) == 0
     assert main(["simulate", str(out)]) == 0
     after = snapshot(out)
@@ -356,7 +356,7 @@ def test_a_copied_output_folder_is_still_the_tools(tmp_path):
     out = tmp_path / "out"
     assert plan(out) == 0
     shutil.copytree(out, tmp_path / "copy")
-    assert plan(tmp_path / "copy", FARM, "--seed", "1") == 0
+    assert plan(tmp_path / "copy", FARM, "--costs", "paper") == 0
     assert main(["simulate", str(tmp_path / "copy")]) == 0
 
 
@@ -370,6 +370,6 @@ def test_a_manifest_of_an_earlier_version_replaces_but_never_removes(tmp_path):
     (out / MANIFEST_NAME).write_text(json.dumps({"tool": "uav-survey", "files": names}))
     with warnings.catch_warnings():
         warnings.simplefilter("always")
-        assert plan(out, FARM, "--seed", "1") == 0
+        assert plan(out, FARM, "--costs", "paper") == 0
     assert (out / "Old.waypoints").exists()
     assert "plan.json" in read_manifest(out)

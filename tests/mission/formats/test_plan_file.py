@@ -159,3 +159,17 @@ def test_a_plan_is_checked_against_its_scenario_naming_the_field(farm_plan):
     west = everything.index("west")
     with pytest.raises(PlanFileError, match=rf"uavs\[{wing}\]\.order\[{west}\]: Wing cannot scan west"):
         greedy.check_scenario(result.scenario, source=path)
+
+
+def test_the_mission_files_record_is_typed_optional_and_written_last():
+    """``mission_files`` (the firmware and --dji of the mission files) reads as a MissionFilesRecord and is
+    written back where it was, after every older field; a plan.json without it reads as before (None)."""
+    from mission.formats.plan_file import MissionFilesRecord
+
+    document = {"scenario": "s", "uavs": [{"id": "A", "order": ["R"]}],
+                "mission_files": {"firmware": "ardupilot", "dji": True}}
+    plan = PlanFile.from_document(document)
+    assert plan.mission_files == MissionFilesRecord(firmware="ardupilot", dji=True) and plan.extras == {}
+    assert json.dumps(plan.document()) == json.dumps(document)
+    del document["mission_files"]
+    assert PlanFile.from_document(document).mission_files is None

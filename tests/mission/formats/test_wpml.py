@@ -152,15 +152,63 @@ def test_export_rewrites_the_same_kmz_bytes(planned):
     assert (planned / "M300.kmz").read_bytes() == before
 
 
-def test_dji_option_refuses_a_uav_without_a_dji_camera(planned, capsys):
-    """``export --dji`` with a UAV that has no DJI camera: one line naming --dji and the UAV, exit 2, and the
-    folder's files are unchanged."""
-    before = {p.name: p.read_bytes() for p in planned.iterdir() if p.is_file()}
+def test_dji_option_skips_a_uav_without_a_dji_camera_and_says_so(planned, capsys):
+    """``export --dji`` with a UAV that has no DJI camera (Hand): the DJI UAVs' KMZ is written as before, Hand
+    gets none, and one stderr line names --dji, Hand and why; exit 0."""
+    before = (planned / "M300.kmz").read_bytes()
     capsys.readouterr()
-    assert main(["export", str(planned), "--dji"]) == 2
+    assert main(["export", str(planned), "--dji"]) == 0
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--dji" in err and "Hand" in err
-    assert {p.name: p.read_bytes() for p in planned.iterdir() if p.is_file()} == before
+    assert err.count("\n") == 1 and "--dji" in err and "Hand (no DJI camera preset)" in err
+    assert (planned / "M300.kmz").read_bytes() == before and not (planned / "Hand.kmz").exists()
+
+
+def test_dji_option_on_orchards_writes_both_dji_kmz_and_names_the_vtol(tmp_path, capsys):
+    """The README's scenario with ``plan --dji`` (it refused the run: "VTOL has no DJI camera"): M300.kmz and
+    Mavic3M.kmz are written, and one stderr line says the VTOL (a multirotor with a Sony camera) was skipped."""
+    from conftest import SCENARIOS
+
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIOS / "orchards.yaml"), "--planner", "sdf", "--dji", "--no-recording",
+                 "--no-pictures", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.glob("*.kmz")) == ["M300.kmz", "Mavic3M.kmz"]
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("note: --dji:") and "VTOL (no DJI camera preset)" in line
+    assert "M300" not in line and "Mavic3M" not in line
+
+
+def test_dji_option_skips_a_uav_faster_than_dji_waylines(tmp_path, capsys):
+    """``plan --dji``: a Mavic 3M unmarked gets its KMZ; one with a max_speed above DJI's 15 m/s and one without a
+    camera get none, both named, with why, in the one stderr line."""
+    document = {"name": "fast", "origin": SCENARIO["origin"], "survey": SCENARIO["survey"],
+                "uavs": [{"id": "M3M", "max_speed": 12.0, "camera": "mavic3m-rgb"},
+                         {"id": "Fast", "max_speed": 18.0, "camera": "mavic3m-rgb"},
+                         {"id": "Hand", "max_speed": 12.0, "altitude": 60.0, "scan_width": 30.0}],
+                "regions": [{**r, "scan_speed": {"M3M": 8.0, "Fast": 8.0, "Hand": 8.0}} for r in SCENARIO["regions"]]}
+    path = tmp_path / "fast.yaml"
+    path.write_text(yaml.safe_dump(document))
+    out = tmp_path / "out"
+    assert main(["plan", "--no-pictures", str(path), "--planner", "sdf", "--no-recording", "--out", str(out),
+                 "--dji"]) == 0
+    flying = {u["id"] for u in json.loads((out / "plan.json").read_text())["uavs"] if u["order"]}
+    assert {p.stem for p in out.glob("*.kmz")} == {"M3M"} & flying
+    (line,) = capsys.readouterr().err.splitlines()
+    assert "Fast (max_speed 18 m/s, above DJI's 15 m/s wayline limit)" in line
+    assert "Hand (no DJI camera preset)" in line and "M3M" not in line
+
+
+def test_dji_option_refuses_a_fleet_without_a_dji_uav(tmp_path, capsys):
+    """``plan --dji`` on the mixed fleet (a fixed wing, a VTOL, two quadcopters without a camera): no UAV can
+    have a KMZ, so one line naming --dji and every UAV with why, exit 2, nothing written."""
+    from conftest import SCENARIOS
+
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIOS / "mixed-fleet.yaml"), "--dji", "--out", str(out)]) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("error: --dji: no UAV can fly a DJI wayline")
+    assert "Wing (a fixed wing, not a multirotor)" in line and "VTOL (a VTOL, not a multirotor)" in line
+    assert "Quad-A (no DJI camera preset)" in line and "Quad-B (no DJI camera preset)" in line
+    assert not out.exists()
 
 
 def test_dji_option_writes_a_kmz_for_every_uav(tmp_path):
