@@ -94,6 +94,8 @@ if TYPE_CHECKING:  # PuLP (and HiGHS) are imported only when a model is built, s
 log = logging.getLogger(__name__)
 
 WARM_STARTS = ("best", "appa", "none")
+#: the rounds of local search of the default warm start
+WARM_ITERATIONS = 1000
 
 
 @dataclass(frozen=True)
@@ -120,7 +122,7 @@ class MILPParams:
     solver: str = "cbc"
     gap: float = 1e-6
     warm_start: str = "best"
-    warm_iterations: int = 1000
+    warm_iterations: int = WARM_ITERATIONS
     symmetry: bool = True
     threads: int = 1
 
@@ -130,6 +132,9 @@ class MILPParams:
         if self.warm_start not in WARM_STARTS:
             raise ParamError("warm_start", f"must be one of {', '.join(WARM_STARTS)}, got {self.warm_start!r}")
         check_range("warm_iterations", self.warm_iterations, 1, MAX_ITERATIONS)
+        if self.warm_start != "best" and self.warm_iterations != WARM_ITERATIONS:
+            raise ParamError("warm_iterations", f"only warm_start=best runs the local search it counts (got "
+                                                f"warm_start={self.warm_start})")
         check_range("gap", self.gap, 0, 1, high_open=True)
         check_range("threads", self.threads, 1, 1024)
 

@@ -25,3 +25,15 @@ def test_an_instance_passes_through_and_none_gives_defaults():
     given = ACSParams(ants=3)
     assert build_params(ACSParams, given) is given
     assert build_params(ACSParams, None) == ACSParams()
+
+
+def test_a_milp_warm_start_iteration_count_without_its_local_search_is_refused():
+    """``warm_iterations`` counts the rounds of the ``best`` warm start: with ``warm_start=appa`` or ``none`` it
+    would do nothing, and is refused naming it (the default count is accepted with any warm start)."""
+    from planner.errors import ParamError
+    from planner.milp import MILPParams
+
+    with pytest.raises(ParamError, match="warm_iterations"):
+        build_params(MILPParams, {"warm_start": "appa", "warm_iterations": "50"})
+    assert build_params(MILPParams, {"warm_start": "none"}).warm_iterations == MILPParams().warm_iterations
+    assert build_params(MILPParams, {"warm_iterations": "50"}).warm_iterations == 50
