@@ -22,20 +22,24 @@ ROOT = Path(__file__).resolve().parents[3]
 SCENARIO = ROOT / "tests" / "data" / "fly_airspace.yaml"
 BASE = (46.4925, 6.7340, 520.0)
 #: slow enough that arming one vehicle after another takes few of their seconds (their take-offs are apart by the
-#: plan's delay plus that)
-SPEEDUP = 20
+#: plan's delay plus that), and that two SITLs keep it on a loaded machine: at 20x, beside the other tests, they
+#: ran at 12.2x and 13.0x, their worlds no longer on one clock (the held-back copter 80 of its seconds behind the
+#: other after 100 s of wall time), and came 9 m close
+SPEEDUP = 5
+#: how far below SPEEDUP each SITL's clock may have run over the flight, as a share
+RATE_TOLERANCE = 0.2
 
 
 def _positions(tlog: Path, origin) -> np.ndarray:
-    """``[k, 4]`` the airborne positions (above 1 m) of the flight in ``tlog``: wall time it was received (s),
-    local x, y, height (m)."""
+    """``[k, 5]`` the airborne positions (above 1 m) of the flight in ``tlog``: wall time it was received (s),
+    local x, y, height (m), the vehicle's clock (s)."""
     log = mavutil.mavlink_connection(str(tlog))
     try:
         out = []
         while (msg := log.recv_match(type="GLOBAL_POSITION_INT")) is not None:
             if msg.relative_alt > 1000:
                 x, y, _ = origin.to_local(msg.lat / 1e7, msg.lon / 1e7)
-                out.append((msg._timestamp, float(x), float(y), msg.relative_alt / 1000))
+                out.append((msg._timestamp, float(x), float(y), msg.relative_alt / 1000, msg.time_boot_ms / 1000))
         return np.array(out)
     finally:
         log.close()
@@ -75,6 +79,8 @@ def test_copters_fly_round_the_zones_with_their_geofences_enabled_and_keep_apart
         assert len(points) > 100
         assert not any(shapely.contains(zone, points).any() for zone in zones), uav["id"]
     a, b = (_positions(out / f"{uav}.tlog", scenario.origin) for uav in "AB")
+    rates = [(t[-1, 4] - t[0, 4]) / (t[-1, 0] - t[0, 0]) for t in (a, b)]  # their clocks' s per wall s
+    assert min(rates) >= (1 - RATE_TOLERANCE) * SPEEDUP, f"the SITLs ran at {rates}, not {SPEEDUP}x: not one clock"
     assert a[0, 0] > b[0, 0]  # A, held back, leaves the ground after B
     clock = np.arange(max(a[0, 0], b[0, 0]), min(a[-1, 0], b[-1, 0]), 0.01)
     pa, pb = (np.column_stack([np.interp(clock, t[:, 0], t[:, k]) for k in (1, 2)]) for t in (a, b))
