@@ -77,11 +77,12 @@ class ResettingProxy:
     ``url`` is what ``fly`` connects to; one connection at a time. With ``reset_on`` (a MAVLink message id) it
     resets instead of passing on the ``nth`` (default the first) MAVLink 2 message of that id ``fly`` sends (44:
     ``MISSION_COUNT``, the start of an upload; the second is an amendment's in flight); ``fired`` says whether it
-    did."""
+    did, and ``on_fire()`` is called as it does (the vehicle's SITL killed with it)."""
 
-    def __init__(self, target: str, reset_on: int | None = None, nth: int = 1):
+    def __init__(self, target: str, reset_on: int | None = None, nth: int = 1, on_fire=None):
         _, host, port = target.split(":")
         self.target, self.reset_on, self.nth, self.seen, self.fired = (host, int(port)), reset_on, nth, 0, False
+        self.on_fire = on_fire
         self.server = socket.create_server(("127.0.0.1", 0))
         self.url = f"tcp:127.0.0.1:{self.server.getsockname()[1]}"
         self.client = None
@@ -109,6 +110,8 @@ class ResettingProxy:
                     if self.seen >= self.nth:
                         self.fired = True
                         self.reset()
+                        if self.on_fire is not None:
+                            self.on_fire()
                         break
                 b.sendall(data)
         except (OSError, AttributeError):

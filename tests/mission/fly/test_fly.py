@@ -236,8 +236,8 @@ def test_vehicle_stopped_mid_survey_is_recovered(planned, tmp_path, fleet):
 @pytest.mark.parametrize("moment", ["upload", "flight"])
 def test_a_vehicle_whose_link_is_reset_is_lost_and_fly_ends_normally(planned, tmp_path, fleet, moment):
     """The command line flies the plan, one vehicle through a TCP relay that resets ``fly``'s connection
-    (``Connection reset by peer``): as its mission upload begins (its SITL left standing), or a few seconds into
-    its mission (its SITL process killed too). ``fly`` marks it out as a lost link, the others fly its work, and
+    (``Connection reset by peer``) and kills its SITL process: as its mission upload begins, or a few seconds into
+    its mission. ``fly`` marks it out as a lost link, the others fly its work, and
     it ends with flight.json written and exit 0 or 3 (issue 31: the reset during the upload escaped, and ``fly``
     ended with exit 2 as if its input were bad; in flight it was taken for a silent link)."""
     vehicles = _take(fleet, RECOVERY_SPEEDUP)
@@ -245,7 +245,8 @@ def test_a_vehicle_whose_link_is_reset_is_lost_and_fly_ends_normally(planned, tm
     plan = json.loads((folder / "plan.json").read_text())
     victim = next(u["id"] for u in plan["uavs"] if len(u["order"]) == 2)
     instances = dict(zip("ABC", vehicles))
-    relay = sitl.ResettingProxy(instances[victim].url, reset_on=44 if moment == "upload" else None)
+    relay = sitl.ResettingProxy(instances[victim].url, reset_on=44 if moment == "upload" else None,
+                                on_fire=instances[victim].stop)
 
     def reset_and_kill():
         relay.reset()
@@ -278,7 +279,8 @@ def test_a_vehicle_whose_link_is_reset_is_lost_and_fly_ends_normally(planned, tm
 
 def test_a_taker_whose_link_is_reset_during_its_amendment_is_lost_and_its_work_handed_on(planned, tmp_path, fleet):
     """One vehicle is killed a few seconds into its mission; the others reach ``fly`` through relays that reset
-    the link at the start of their second upload (the amendment in flight, ``MISSION_COUNT``). A taker lost while
+    the link at the start of their second upload (the amendment in flight, ``MISSION_COUNT``) and kill that
+    taker's SITL process. A taker lost while
     its amendment goes up is out as a lost link, what it was given goes on to whoever is left (or is said to be
     left to nobody), and ``fly`` ends normally: exit 0 or 3, flight.json naming every vehicle, no traceback
     (issue 31: a reset during an amendment was never flown)."""
@@ -287,7 +289,8 @@ def test_a_taker_whose_link_is_reset_during_its_amendment_is_lost_and_its_work_h
     plan = json.loads((folder / "plan.json").read_text())
     victim = next(u["id"] for u in plan["uavs"] if len(u["order"]) == 2)
     instances = dict(zip("ABC", vehicles))
-    relays = {uav: sitl.ResettingProxy(v.url, reset_on=44, nth=2) for uav, v in instances.items() if uav != victim}
+    relays = {uav: sitl.ResettingProxy(v.url, reset_on=44, nth=2, on_fire=v.stop) for uav, v in instances.items()
+              if uav != victim}
     killer = threading.Timer(3.0, instances[victim].stop)  # 30 s of its clock at 10x: in its first region
 
     def kill_once_it_flies(line):
