@@ -26,7 +26,7 @@ from matplotlib.patheffects import withStroke
 from mission.formats.output import write_checked
 from mission.formats.plan_file import PlanFile, UAVPlan, as_plan_file
 from mission.model.scenario import Scenario
-from viz.scene import planned_legs, simulated_makespan, uav_colors
+from viz.scene import MAKESPAN_ENDS, planned_legs, simulated_makespan, uav_colors
 from viz.terrain import straight_runs
 from viz.wind import draw_wind_arrow, flown_layers, layer_label
 
@@ -277,7 +277,7 @@ def overview_figure(scenario: Scenario, plan: PlanFile | Mapping, missions: Sequ
         draw_wind_arrow(ax, getattr(scenario, "wind", None), scenario.uavs, [r.polygon for r in scenario.regions])
         ax.set_xlabel("east (m)")
         ax.set_ylabel("north (m)")
-        makespan = f"makespan {_minutes(float(plan.makespan_s))} (model)"
+        makespan = f"makespan to {MAKESPAN_ENDS[objective]} {_minutes(float(plan.makespan_s))} (model)"
         simulated = simulated_makespan(plan, sim_result) if sim_result is not None else None
         if simulated is not None:
             makespan += f", {_minutes(simulated)} (simulated)"
@@ -355,19 +355,28 @@ def timeline_figure(scenario: Scenario, plan: PlanFile | Mapping, sim_result=Non
             end = max(end, delay + float(entry.finish_s))
         model = float(plan.makespan_s)
         ax.axvline(model / 60, color="black", linestyle="--", linewidth=1.4)
-        ax.annotate(f"makespan (model) {_minutes(model)}", (model / 60, 1.0), xycoords=("data", "axes fraction"),
-                    xytext=(3, -3), textcoords="offset points", va="top", fontsize=9)
+        ends = "last landing" if objective == "landed" else "last sweep"
+        sim = simulated_makespan(plan, sim_result) if sim_result is not None else None  # plan.json's, delays in
+        span = max(end, model, sim or 0.0)
+
+        def side(t: float, dy: float) -> dict:  # the label inside the axes: left of a line in the right half
+            right = t > 0.5 * span
+            return {"xytext": (-3 if right else 3, dy), "ha": "right" if right else "left"}
+
+        ax.annotate(f"makespan (model, {ends}) {_minutes(model)}", (model / 60, 1.0),
+                    xycoords=("data", "axes fraction"), textcoords="offset points", va="top", fontsize=9,
+                    **side(model, -3))
         sorties = any(len(e.sorties or ()) > 1 for e in entries)
         handles = [Patch(facecolor=PHASE_COLORS.get(kind, "white" if kind == "scan" else (0.5, 0.5, 0.5, 0.3)),
                          edgecolor="black", label=name)
                    for kind, name in PHASE_NAMES.items() if kind not in ("swap", "sortie") or sorties]
         handles += [Patch(facecolor="white", edgecolor="black", hatch="///", label="model (planner)"),
                     Line2D([], [], color="black", linestyle="--", label="makespan, model")]
-        sim = simulated_makespan(plan, sim_result) if sim_result is not None else None  # plan.json's: the delays in
         if sim is not None:
             ax.axvline(sim / 60, color="#C62828", linewidth=1.6)
-            ax.annotate(f"makespan (simulated) {_minutes(sim)}", (sim / 60, 0.0), xycoords=("data", "axes fraction"),
-                        xytext=(3, 3), textcoords="offset points", va="bottom", fontsize=9, color="#C62828")
+            ax.annotate(f"makespan (simulated, {ends}) {_minutes(sim)}", (sim / 60, 0.0),
+                        xycoords=("data", "axes fraction"), textcoords="offset points", va="bottom", fontsize=9,
+                        color="#C62828", **side(sim, 3))
             handles.append(Line2D([], [], color="#C62828", label="makespan, simulated"))
         handles.append(Line2D([], [], color="black", marker="|", linestyle="none", markersize=12,
                               markeredgewidth=2, label="model finish"))

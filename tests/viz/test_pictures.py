@@ -92,8 +92,8 @@ def test_timeline_has_a_model_and_a_simulated_row_per_uav_and_both_makespans(orc
     labels = [t.get_text() for t in ax.get_yticklabels()]
     assert labels == [f"{u.id} {row}" for u in scenario.uavs for row in ("model", "simulated")]
     texts = [t.get_text() for t in ax.texts]
-    assert f"makespan (model) {result.document['makespan_s'] / 60:.1f} min" in texts
-    assert f"makespan (simulated) {result.simulation.makespan_s / 60:.1f} min" in texts
+    assert f"makespan (model, last sweep) {result.document['makespan_s'] / 60:.1f} min" in texts
+    assert f"makespan (simulated, last sweep) {result.simulation.makespan_s / 60:.1f} min" in texts
     for region in scenario.regions:
         assert texts.count(region.id) == 2
     for flight in result.simulation.flights:
@@ -265,4 +265,28 @@ def test_the_pictures_simulated_makespan_counts_a_uav_held_back_for_separation(o
     title = overview_figure(scenario, document, result.missions, result.simulation)._suptitle.get_text()
     assert f"{delayed / 60:.1f} min (simulated)" in title, title
     (ax,) = timeline_figure(scenario, document, result.simulation).axes
-    assert f"makespan (simulated) {delayed / 60:.1f} min" in [t.get_text() for t in ax.texts]
+    assert f"makespan (simulated, last sweep) {delayed / 60:.1f} min" in [t.get_text() for t in ax.texts]
+
+
+def test_a_sorties_plans_pictures_say_their_makespan_runs_to_the_last_landing(tmp_path):
+    """A plan in sorties (objective ``landed``): the overview's title says its makespan runs to the last landing
+    and gives plan.json's model and simulated figures; the timeline labels both makespans ``last landing``."""
+    import yaml
+    from conftest import ROOT
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.pipeline import plan_mission
+
+    document = yaml.safe_load((ROOT / "tests" / "data" / "sorties" / "two-uavs.yaml").read_text())
+    document["uavs"][0].update(endurance=700, reserve=100, swap_time=60)
+    path = tmp_path / "two-uavs.yaml"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    scenario = load_scenario(path)
+    result = plan_mission(scenario, planner="appa")
+    model, simulated = result.document["makespan_s"], result.document["sim"]["makespan_s"]
+    title = overview_figure(scenario, result.document, result.missions, result.simulation)._suptitle.get_text()
+    assert f"makespan to the last landing {model / 60:.1f} min (model), {simulated / 60:.1f} min (simulated)" in title
+    (ax,) = timeline_figure(scenario, result.document, result.simulation).axes
+    texts = [t.get_text() for t in ax.texts]
+    assert f"makespan (model, last landing) {model / 60:.1f} min" in texts
+    assert f"makespan (simulated, last landing) {simulated / 60:.1f} min" in texts, texts
