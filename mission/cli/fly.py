@@ -124,8 +124,6 @@ def run_fly(args) -> int:
 
         require_display("--spawn", "fly without it and watch with `python -m mission view DIR/flight.rrd --web`")
     path, plan, scenario = saved_plan(args)
-    if args.swap_margin is not None and not scenario.sorties:
-        raise OptionError("--swap-margin", "no UAV of the scenario has an endurance, so no vehicle swaps its battery")
     document = plan.document()  # the executor reads the plan as its document
     uav_ids = [u.id for u in scenario.uavs]
     values = list(args.vehicle)
@@ -138,6 +136,8 @@ def run_fly(args) -> int:
     if not values:
         raise OptionError("--vehicle", "give at least one UAV=URL (or --vehicles FILE)")
     endpoints = parse_vehicles(values, uav_ids, source)
+    if args.swap_margin is not None and not any(u.endurance is not None for u in scenario.uavs if u.id in endpoints):
+        raise OptionError("--swap-margin", "no UAV flown here has an endurance, so no vehicle swaps its battery")
     for u in scenario.uavs:
         if u.id in endpoints and u.format == "dji":
             print(f"note: {u.id} is a DJI drone (format: dji), which does not speak MAVLink: DJI Pilot 2 flies its "

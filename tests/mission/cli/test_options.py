@@ -79,7 +79,7 @@ def test_fly_refuses_no_relaunch_without_recovery(planned_example1, capsys):
 
 
 def test_fly_refuses_a_swap_margin_without_sorties(planned_example1, capsys):
-    """``fly --swap-margin`` times a battery swap: on a plan whose UAVs have no endurance it would do nothing,
+    """``fly --swap-margin`` times a battery swap: for vehicles whose UAVs have no endurance it would do nothing,
     and it is refused before any link is opened (the vehicle's URL is never tried)."""
     line = _refused(capsys, ["fly", str(planned_example1), "--vehicle", "U1=tcp:127.0.0.1:1", "--swap-margin", "60"])
     assert line.startswith("error: --swap-margin:") and "endurance" in line
