@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.experiment import Experiment
-from mission.errors import MissionError, OptionError, ScenarioError
+from mission.errors import MissionError, OptionError, ScenarioError, param_option
 from mission.model.limits import random_seed
 
 DATA = Path(__file__).parent / "data" / "mtsplib"
@@ -145,7 +145,7 @@ def planner_params(planner: str, items) -> dict[str, str]:
     try:
         check_input(planner, params=params)
     except ParamError as exc:
-        raise OptionError(f"--param {exc.name}", exc.message) from None
+        raise param_option(exc) from None
     return params
 
 

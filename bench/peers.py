@@ -48,7 +48,7 @@ import numpy as np
 
 from bench.experiment import BENCH_EXTRA, Experiment
 from bench.ortools_peer import OrtoolsParams, ortools_available, ortools_routes
-from mission.errors import MissionError, OptionError
+from mission.errors import MissionError, OptionError, param_option
 from mission.model.limits import random_seed
 from planner.errors import ParamError
 from planner.params import build_params
@@ -121,7 +121,7 @@ def parse_peer_params(items, *, idle: dict[str, str] | None = None) -> PeerParam
         try:
             check_input(peer, params=params)
         except ParamError as exc:
-            raise OptionError(f"--param {peer}.{exc.name}", exc.message) from None
+            raise param_option(exc, f"--param {peer}.") from None
         except ValueError as exc:  # a planner that is not registered here (milp without its solver)
             raise OptionError(f"--param {peer}.{next(iter(params))}", str(exc)) from None
     if ortools and not ortools_available():
@@ -129,7 +129,7 @@ def parse_peer_params(items, *, idle: dict[str, str] | None = None) -> PeerParam
     try:
         options = build_params(OrtoolsParams, ortools)
     except ParamError as exc:
-        raise OptionError(f"--param ortools.{exc.name}", exc.message) from None
+        raise param_option(exc, "--param ortools.") from None
     given = tuple(f"{peer}.{name}={value}" for peer, params in planners.items() for name, value in params.items())
     given += tuple(f"ortools.{name}={value}" for name, value in ortools.items())
     return PeerParams(planners, options, given)

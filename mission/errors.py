@@ -46,6 +46,12 @@ class OptionError(MissionError):
         super().__init__(f"{option}: {message}")
 
 
+def param_option(exc, prefix: str = "--param ") -> OptionError:
+    """A planner's :class:`planner.errors.ParamError` ``exc`` as the option error naming its parameter after
+    ``prefix`` (``--param patience: ...``, ``--param best.patience: ...``)."""
+    return OptionError(f"{prefix}{exc.name}", exc.message)
+
+
 class PlannerLimitError(ScenarioError):
     """A scenario beyond what the chosen planner solves (``exact``'s region limit), naming the file."""
 

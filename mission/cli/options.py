@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from mission.errors import OptionError, PlanFileError, PlannerLimitError
+from mission.errors import OptionError, PlanFileError, PlannerLimitError, param_option
 
 if TYPE_CHECKING:
     from mission.formats.plan_file import PlanFile
@@ -163,7 +163,7 @@ def check_planner(name: str, params: dict, scenario: Scenario | None = None, *, 
     try:
         check_input(name, params=params)
     except ParamError as exc:
-        raise OptionError(f"--param {exc.name}", exc.message) from None
+        raise param_option(exc) from None
     unused = unused_inputs(name, params)
     if seed is not None and "seed" in unused:
         which = f"--planner {name}" + (" with warm_start=none" if name == "milp" else "")
