@@ -21,8 +21,8 @@ from mission.fly import swap, telemetry, terrain
 from mission.fly.geofence import fence_up
 from mission.fly.preflight import VehicleClock, last_text, preflight
 from mission.fly.recovery import Takeovers, hand_out_before_takeoff, recover
-from mission.fly.relaunch import relaunch
-from mission.fly.report import briefing, flight_entry, print_table
+from mission.fly.relaunch import relaunch, say_unflown
+from mission.fly.report import briefing, flight_entry, operator_yes, print_table
 from mission.fly.vehicle import Phase, Vehicle, simulated_end
 from mission.formats.fence import fence_rows, fence_shapes
 from mission.model.geodesy import Origin
@@ -168,10 +168,6 @@ def _guarded(run: _Run, v: Vehicle, step: Callable, *args) -> None:
             ml.lose_link(v, exc, run.out)
 
 
-def _yes(answer: str) -> bool:
-    return answer.strip().lower() in ("y", "yes")
-
-
 # -- before take-off ------------------------------------------------------------------------------------------
 
 def _vehicles(run: _Run, missions: Sequence[UAVMission]) -> list[Vehicle]:
@@ -241,7 +237,7 @@ def _confirmed(run: _Run, uploaded: list[Vehicle]) -> list[Vehicle]:
     if not uploaded or run.options.yes:
         return uploaded
     print(briefing(uploaded, run.document), file=run.out)
-    if _yes(run.ask(f"arm and fly {len(uploaded)} vehicle(s)? [y/N] ")):
+    if operator_yes(run, f"arm and fly {len(uploaded)} vehicle(s)? [y/N] "):
         return uploaded
     for v in uploaded:
         v.move(Phase.OUT, reason="not confirmed by the operator")
@@ -334,6 +330,7 @@ def _monitor(run: _Run, vehicles: Sequence[Vehicle], handled: set[str], on_tick:
                     v.mark_out(f"still {v.status} after {options.max_wall_s:g} s wall (monitor stopped)", out)
             break
         time.sleep(0.02)
+    say_unflown(run)
     for v in vehicles:
         if v.status in (Phase.OUT, Phase.BACK) and v.airborne:
             how = ("its link closed: it cannot be watched" if v.link.conn is None
@@ -364,7 +361,7 @@ def _may_fly_on(v: Vehicle, options: Options) -> bool:
     passed the simulated landing of its mission, plus the link timeout, since it was last heard."""
     link = v.link
     silent_s = (time.monotonic() - link.lost_wall) * (link.clock_rate or options.speedup)
-    landing = simulated_end(v.sim_flight, "landed") if v.sim_flight is not None else 0.0
+    landing = v.sim_start_s + simulated_end(v.sim_flight, "landed") if v.sim_flight is not None else 0.0
     lost_at = v.t(v.state.at_ms if v.state.at_ms is not None else -1) or 0.0
     return silent_s <= max(landing - lost_at, 0.0) + options.link_timeout_s
 
@@ -466,8 +463,8 @@ def _next_sortie(run: _Run, v: Vehicle) -> None:
     """After the swap (confirmed by the operator unless ``options.yes``, or the re-launch of a vehicle without a
     battery to swap, confirmed already): arm ``v`` and start its next sortie."""
     asked = v.sortie == v.relaunch_sortie and v.uav.endurance is None
-    if not run.options.yes and not asked and not _yes(
-            run.ask(f"{v.id}: battery swapped? arm and fly sortie {v.sortie} of {v.sorties} [y/N] ")):
+    if not run.options.yes and not asked and not operator_yes(
+            run, f"{v.id}: battery swapped? arm and fly sortie {v.sortie} of {v.sorties} [y/N] "):
         v.mark_out(f"sortie {v.sortie} of {v.sorties} not confirmed by the operator", run.out)
         return
     _arm_and_start(run, v)

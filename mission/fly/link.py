@@ -410,29 +410,29 @@ class TelemetryLog:
     (pymavlink writes inside its receive, where an ``OSError`` would be taken for the link's)."""
 
     def __init__(self, path: str, mode: str, on_failure: Callable | None = None):
-        self.path, self.on_failure, self.failed = path, on_failure, None
-        self.file = open(path, mode)
+        self.path, self.on_failure, self.failed, self.file = path, on_failure, None, None
+        self._guard(lambda: setattr(self, "file", open(path, mode)))  # one not even opened stops at once
 
-    def _guard(self, operation: Callable, *args) -> None:
+    def _guard(self, operation: Callable) -> None:
         if self.failed is not None:
             return
         try:
-            operation(*args)
+            operation()
         except OSError as exc:
             self.failed = exc.strerror or str(exc)
-            with contextlib.suppress(OSError):
+            with contextlib.suppress(OSError, AttributeError):
                 self.file.close()
             if self.on_failure is not None:
                 self.on_failure(self.path, self.failed)
 
     def write(self, data: bytes) -> None:
-        self._guard(self.file.write, data)
+        self._guard(lambda: self.file.write(data))
 
     def flush(self) -> None:
-        self._guard(self.file.flush)
+        self._guard(lambda: self.file.flush())
 
     def close(self) -> None:
-        self._guard(self.file.close)
+        self._guard(lambda: self.file.close())
 
 
 @link_operation

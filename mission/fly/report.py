@@ -1,5 +1,5 @@
-"""What a flight tells: the monitor's table, the briefing before arming, and each vehicle's ``flight.json`` entry
-(times in s on the vehicle's clock from its first take-off command)."""
+"""What a flight tells: the monitor's table, the briefing before arming, the operator's answers, and each vehicle's
+``flight.json`` entry (times in s on the vehicle's clock from its first take-off command)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,15 @@ import math
 from collections.abc import Mapping, Sequence
 
 from mission.fly.vehicle import Phase, Vehicle, item_regions
+
+
+def operator_yes(run, question: str) -> bool:
+    """The operator's answer to ``question`` on ``run.ask``: yes for ``y`` or ``yes``; a closed input is a no."""
+    try:
+        answer = run.ask(question)
+    except EOFError:
+        return False
+    return answer.strip().lower() in ("y", "yes")
 
 
 def print_table(vehicles: Sequence[Vehicle], out) -> None:
@@ -24,7 +33,7 @@ def print_table(vehicles: Sequence[Vehicle], out) -> None:
         if flight is not None and link.reached_ms and len(flight.item_times) == len(v.items):
             seq = max(link.reached_ms)
             if seq - 1 < len(flight.item_times) and math.isfinite(flight.item_times[seq - 1]):
-                ahead = f"{v.t(link.reached_ms[seq]) - flight.item_times[seq - 1]:+.0f}"
+                ahead = f"{v.t(link.reached_ms[seq]) - v.sim_start_s - flight.item_times[seq - 1]:+.0f}"
         rows.append(f"{v.id:<8} {v.status:<8} {link.mode:<8} {'yes' if link.armed else 'no':<4} "
                     f"{f'{link.seq}/{max(len(v.rows) - 1, 0)}':>9} {region:<10} "
                     f"{f'{done}/{len(item_regions(v.items))}':>5} {'' if t is None else f'{t:.0f}':>7} {ahead:>7} "

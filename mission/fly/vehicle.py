@@ -214,6 +214,7 @@ class Vehicle:
     simulated_s: float | None = None
     terrain: object = None  # the scenario's Terrain (mission.model.terrain), or None: its rows' altitudes over it
     terrain_frame: bool = False  # its rows above the ground (frame 10, served terrain), not AMSL (plan.json)
+    sim_start_s: float = 0.0  # when its sim_flight starts on its clock, s (a re-launch's: after its first flights)
     added_sorties: int = 0  # sorties its re-launches added to its plan's
     relaunch_sortie: int | None = None  # the sortie its last re-launch began with
     relaunched_for: tuple[str, ...] = ()  # the regions of its last re-launch
@@ -294,19 +295,12 @@ class Vehicle:
 
     def relaunch(self, missions: Sequence[UAVMission], origin, regions: Sequence[str]) -> None:
         """Load ``missions`` (the sorties of a re-launch for ``regions``, flown from its base) after the flight
-        it landed from, which is kept as a sortie flown (a plan without sorties: its one flight is sortie 1);
-        never flown (it had nothing to fly), the first of them is its first sortie."""
-        first = not self.flown and self.takeoff_ms is None and not self.link.samples
-        self.sortie = self.sortie or (0 if first else 1)
-        self.added_sorties += len(missions) - (1 if first else 0)
+        it landed from, which is kept as a sortie flown (a plan without sorties: its one flight is sortie 1)."""
+        self.sortie = self.sortie or 1
+        self.added_sorties += len(missions)
         self.relaunched_for = tuple(regions)
-        if first:
-            self.set_items(missions[0].items, origin)
-            self.sortie, self.queue = 1, list(missions[1:])
-            self.link.new_sortie()
-        else:
-            self.queue = list(missions)
-            self.end_sortie(origin)
+        self.queue = list(missions)
+        self.end_sortie(origin)
         self.relaunch_sortie = self.sortie
 
     def last_scan_seq(self) -> int | None:

@@ -29,6 +29,7 @@ from mission.model.limits import (
     MAX_REGIONS,
     MAX_SWEEP_ANGLE,
     MAX_SWEEP_LINES,
+    MIN_SPEED,
     short,
 )
 from mission.model.scenario import UAV, Region, Scenario
@@ -198,9 +199,12 @@ def _read_field_file(key: str, path: Path, origin: Origin, uavs: Mapping[str, UA
 def camera_speeds(uavs: tuple[UAV, ...]) -> dict[str, float]:
     """The speed, m/s, at which each UAV whose camera has a trigger interval takes every photo of its survey
     (``min(max_speed, trigger distance / interval)``): a field that gives no speed of its own (a plain KML from
-    Google Earth) is scanned by these UAVs at these speeds when the scenario has no ``defaults:``."""
-    return {u.id: min(u.max_speed, u.survey.speed_cap_ms) for u in uavs
-            if u.survey is not None and u.survey.speed_cap_ms is not None}
+    Google Earth) is scanned by these UAVs at these speeds when the scenario has no ``defaults:``. A UAV whose camera
+    speed is below the least it may scan at (a fixed wing's ``min_speed``) has none."""
+    speeds = {u.id: min(u.max_speed, u.survey.speed_cap_ms) for u in uavs
+              if u.survey is not None and u.survey.speed_cap_ms is not None}
+    slowest = {u.id: max(MIN_SPEED, u.wing.min_speed if u.fixed_wing else 0.0) for u in uavs}
+    return {uid: v for uid, v in speeds.items() if v >= slowest[uid] - 1e-9}  # a camera too slow for its airframe
 
 
 def _say_camera_speeds(reader: Reader, regions, speeds: Mapping[str, float]) -> None:

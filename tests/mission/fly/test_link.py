@@ -290,3 +290,15 @@ def test_a_telemetry_log_that_cannot_be_written_stops_and_never_loses_the_link()
     assert failures == [("/dev/full", "No space left on device")]
     assert conn.queue == deque()  # every message was read
     conn.logfile.close()  # closing a stopped log raises nothing either
+
+
+def test_a_telemetry_log_that_cannot_be_opened_is_said_and_the_link_kept(tmp_path):
+    """A ``.tlog`` in a folder the tool cannot write (here: a path under a file) fails to open: that is reported
+    once, naming the file, and listening goes on (before, the OSError of the open was taken for the link's)."""
+    conn, failures = LoggingAutopilot(), []
+    (tmp_path / "file").write_text("")
+    path = str(tmp_path / "file" / "A.tlog")
+    ml.listen(conn, lambda c, m: None, tlog=path, on_tlog_failure=lambda p, why: failures.append((p, why)))
+    conn._say("HEARTBEAT")
+    ml.drain(conn)
+    assert failures == [(path, "Not a directory")] and conn.queue == deque()

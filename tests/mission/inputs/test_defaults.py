@@ -83,3 +83,20 @@ def test_a_plain_kml_is_scanned_by_each_camera_uav_at_the_speed_its_camera_keeps
     expected = survey.trigger_distance_m / 0.7  # the mavic3e preset's interval, s
     assert survey.speed_cap_ms == pytest.approx(expected) and expected < 15.0  # the camera, not the airframe
     assert all(dict(r.scan_speed) == {"M3E": pytest.approx(expected)} for r in scenario.regions)
+
+
+def test_a_fixed_wing_whose_camera_is_slower_than_it_can_fly_gets_no_camera_driven_speed(tmp_path):
+    """A fixed wing whose camera takes every photo only below its ``min_speed`` cannot scan a field without
+    speeds at its camera's pace: the plain KML's fields go to the multirotor camera UAV alone (before, the
+    scenario was refused naming the KML field's scan_speed as below the wing's min_speed)."""
+    m3e = {"id": "M3E", "max_speed": 15.0, "camera": "mavic3e", "survey": {"gsd": 2.0, "front_overlap": 0.9}}
+    wing = {"id": "W", "airframe": "fixed_wing", "max_speed": 20.0, "min_speed": 12.0, "camera": "sony-a6000-16mm",
+            "survey": {"gsd": 1.0, "front_overlap": 0.9}}
+    document = yaml.safe_load(_scenario(tmp_path).read_text())
+    document["uavs"] = [m3e, wing]
+    path = tmp_path / "slow-wing.yaml"
+    path.write_text(yaml.safe_dump(document), encoding="utf-8")
+    with pytest.warns(UserWarning, match="no scan_speed or drag"):
+        scenario = load_scenario(path)
+    assert next(u for u in scenario.uavs if u.id == "W").survey.speed_cap_ms < 12.0
+    assert all(set(r.scan_speed) == {"M3E"} for r in scenario.regions)
