@@ -74,6 +74,14 @@ def closest_approach(flights: Sequence, base: tuple[float, float], horizontal: f
 #: the longest a UAV is held on the ground to keep it apart from another, s, and the steps tried
 MAX_DELAY_S = 900.0
 DELAY_STEP_S = 5.0
+#: a UAV held back keeps the pair apart even if it takes off this much sooner or later than planned, s (vehicles
+#: are armed one after another, and an operator's launch is not to the second)
+TAKEOFF_SLACK_S = 3.0
+
+
+def _conflict(flights: Sequence, base, horizontal: float, vertical: float, delays: Mapping[str, float]) -> bool:
+    found = closest_approach(flights, base, horizontal, vertical, delays)
+    return found is not None and found.conflict
 
 
 def start_delays(flights: Sequence, base: tuple[float, float], horizontal: float,
@@ -83,7 +91,8 @@ def start_delays(flights: Sequence, base: tuple[float, float], horizontal: float
 
     Greedy: while a pair conflicts, the one of the two whose flight ends sooner (its delay costs the makespan
     least) is held back by the least multiple of :data:`DELAY_STEP_S` (on top of its delay so far) after which
-    that pair no longer conflicts, and the whole fleet is checked again."""
+    that pair no longer conflicts, nor would with that take-off :data:`TAKEOFF_SLACK_S` sooner or later, and the
+    whole fleet is checked again."""
     finish = {f.uav: float(f.track.t[-1]) if len(f.track.t) else 0.0 for f in flights}
     delays: dict[str, float] = {}
     for _ in range(4 * len(flights) + 1):
@@ -97,8 +106,8 @@ def start_delays(flights: Sequence, base: tuple[float, float], horizontal: float
             trial = {**delays, held: delays.get(held, 0.0) + float(extra)}
             if trial[held] > MAX_DELAY_S:
                 return None
-            check = closest_approach(pair, base, horizontal, vertical, trial)
-            if check is None or not check.conflict:
+            if not any(_conflict(pair, base, horizontal, vertical, {**trial, held: trial[held] + slack})
+                       for slack in (0.0, -TAKEOFF_SLACK_S, TAKEOFF_SLACK_S)):
                 delays = trial
                 break
         else:

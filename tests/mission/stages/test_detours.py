@@ -188,3 +188,29 @@ def test_every_leg_stays_inside_the_fence_even_where_the_straight_way_leaves_it(
     flown = shapely.LineString(_path(mission))
     assert inside.contains(flown)
     assert not shapely.Polygon(fence).contains(shapely.LineString([mission.home, mission.passes[0].entry]))
+
+
+def test_a_uav_held_back_keeps_apart_even_taking_off_a_few_seconds_off_its_delay():
+    """The SITL airspace flight's two copters at one altitude (``tests/data/fly_airspace.yaml``): the one held back
+    keeps the 20 m separation if it takes off up to ``TAKEOFF_SLACK_S`` sooner or later than its delay (vehicles
+    are armed one after another; an operator's launch is not to the second). Without the slack the least delay
+    that separates them as planned was taken, 5 s, and 3 s early they came 17 m close."""
+    import warnings
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.pipeline import plan_mission
+    from mission.stages.separation import TAKEOFF_SLACK_S, closest_approach
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario = load_scenario(Path(__file__).resolve().parents[2] / "data" / "fly_airspace.yaml")
+    result = plan_mission(scenario, planner="appa")
+    delays = {u["id"]: u["start_delay_s"] for u in result.document["uavs"] if u.get("start_delay_s")}
+    (held, delay), = delays.items()
+    horizontal, vertical = scenario.airspace.separation
+    assert TAKEOFF_SLACK_S == 3.0
+    for slack in (-3.0, -1.5, 0.0, 1.5, 3.0):
+        approach = closest_approach(result.simulation.flights, scenario.base, horizontal, vertical,
+                                    {held: delay + slack})
+        assert not approach.conflict, (slack, approach)
