@@ -93,9 +93,8 @@ if TYPE_CHECKING:  # PuLP (and HiGHS) are imported only when a model is built, s
 
 log = logging.getLogger(__name__)
 
-WARM_STARTS = ("best", "appa", "none")
-#: the rounds of local search of the default warm start
-WARM_ITERATIONS = 1000
+#: the warm starts, and the rounds of local search of the default one
+WARM_STARTS, WARM_ITERATIONS = ("best", "appa", "none"), 1000
 
 
 @dataclass(frozen=True)
@@ -104,19 +103,16 @@ class MILPParams:
 
     Attributes
     ----------
-    solver
-        ``"cbc"`` (bundled with PuLP) or ``"highs"`` (highspy).
-    gap
-        relative optimality gap at which the solver stops and reports ``"optimal"``.
+    solver, gap
+        ``"cbc"`` (bundled with PuLP) or ``"highs"`` (highspy); the relative optimality gap at which it stops and
+        reports ``"optimal"``.
     warm_start
         the plan the solver starts from, whose makespan bounds ``C`` and eliminates arcs: ``"best"`` (APPA
         improved by ``warm_iterations`` rounds of the ``best`` planner's local search: 3-8 s of CPU at 10-20
         regions on the development machine, where 300 rounds take 1-2.5 s), ``"appa"`` or ``"none"``. It gets
-        at most a fifth of ``time_limit``.
-    symmetry
-        add the symmetry-breaking constraints for identical UAVs.
-    threads
-        solver threads.
+        at most a fifth of ``time_limit`` (``warm_iterations`` with another warm start is refused).
+    symmetry, threads
+        add the symmetry-breaking constraints for identical UAVs; the solver's threads.
     """
 
     solver: str = "cbc"
@@ -133,8 +129,7 @@ class MILPParams:
             raise ParamError("warm_start", f"must be one of {', '.join(WARM_STARTS)}, got {self.warm_start!r}")
         check_range("warm_iterations", self.warm_iterations, 1, MAX_ITERATIONS)
         if self.warm_start != "best" and self.warm_iterations != WARM_ITERATIONS:
-            raise ParamError("warm_iterations", f"only warm_start=best runs the local search it counts (got "
-                                                f"warm_start={self.warm_start})")
+            raise ParamError("warm_iterations", f"counts the rounds of warm_start=best, not of {self.warm_start}")
         check_range("gap", self.gap, 0, 1, high_open=True)
         check_range("threads", self.threads, 1, 1024)
 
