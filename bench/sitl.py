@@ -4,6 +4,7 @@ flights of ``bench sitl`` and of the tests. The binaries are given by path; noth
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -70,18 +71,22 @@ class Instance:
         return f"tcp:127.0.0.1:{5760 + 10 * self.number}"
 
     def stop(self) -> None:
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGKILL)
-            self.process.wait(10)
+        self._signal(signal.SIGKILL)
+        self.process.wait(10)
 
     def pause(self) -> None:
         """Freeze it (SIGSTOP): it costs no CPU and its clock stands still until :meth:`resume`."""
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGSTOP)
+        self._signal(signal.SIGSTOP)
 
     def resume(self) -> None:
+        self._signal(signal.SIGCONT)
+
+    def _signal(self, number: int) -> None:
+        """Send its process group ``number``, unless it has died (killed by another thread a moment before, its
+        group gone though not yet reaped)."""
         if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGCONT)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.process.pid, number)
 
 
 def _port_free(port: int) -> bool:
