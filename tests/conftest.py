@@ -79,6 +79,16 @@ def planned_example1_bare(tmp_path_factory) -> Path:
     return out
 
 
+def copy_plan(planned: Path, folder: Path) -> Path:
+    """``folder`` (made) holding a copy of the files of the plan folder ``planned``, so that a flight of it writes
+    its own flight.json and logs."""
+    folder.mkdir(parents=True)
+    for path in planned.iterdir():
+        if path.is_file():
+            (folder / path.name).write_bytes(path.read_bytes())
+    return folder
+
+
 def peers_args(**changes):
     """``bench peers``' parsed default options with ``changes`` set (an ``argparse.Namespace``)."""
     import argparse

@@ -18,6 +18,7 @@ import pytest
 import shapely
 import sitl
 import yaml
+from conftest import copy_plan
 
 from mission.cli.main import main
 
@@ -53,12 +54,7 @@ def planned_in_sorties(tmp_path_factory) -> Path:
 
 def _fresh(planned: Path, tmp_path: Path) -> Path:
     """A copy of the planned folder, so each flight writes its own flight.json."""
-    folder = tmp_path / "plan"
-    folder.mkdir()
-    for path in planned.iterdir():
-        if path.is_file():
-            (folder / path.name).write_bytes(path.read_bytes())
-    return folder
+    return copy_plan(planned, tmp_path / "plan")
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from conftest import copy_plan
 
 from mission.cli.main import main
 
@@ -23,13 +24,8 @@ def planned(tmp_path_factory) -> Path:
 
 
 def _fresh(planned: Path, tmp_path: Path) -> Path:
-    """A copy of the planned folder, so each test writes into its own."""
-    folder = tmp_path / "plan"
-    folder.mkdir()
-    for path in planned.iterdir():
-        if path.is_file():
-            (folder / path.name).write_bytes(path.read_bytes())
-    return folder
+    """A copy of the planned folder, so each flight writes its own flight.json."""
+    return copy_plan(planned, tmp_path / "plan")
 
 
 @pytest.mark.parametrize("value, message", [

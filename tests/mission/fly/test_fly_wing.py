@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 import sitl
+from conftest import copy_plan
 from pymavlink import mavutil
 
 from mission.cli.main import main
@@ -38,11 +39,7 @@ def planned(tmp_path_factory) -> Path:
 
 def _fly(planned: Path, tmp_path: Path, vehicles: dict[str, str]) -> tuple[subprocess.CompletedProcess, Path]:
     """``python -m mission fly`` of a copy of ``planned`` with ``vehicles`` (UAV id -> URL), bounded in time."""
-    folder = tmp_path / "plan"
-    folder.mkdir(parents=True)
-    for path in planned.iterdir():
-        if path.is_file():
-            (folder / path.name).write_bytes(path.read_bytes())
+    folder = copy_plan(planned, tmp_path / "plan")
     args = [a for uav, url in vehicles.items() for a in ("--vehicle", f"{uav}={url}")]
     run = subprocess.run([sys.executable, "-m", "mission", "fly", str(folder), "--yes", "--speedup", str(SPEEDUP),
                           *args], capture_output=True, text=True, cwd=ROOT, timeout=420,
@@ -143,11 +140,7 @@ def test_a_fixed_wing_takes_over_a_lost_vtol_s_field_with_a_mission_amended_in_f
     import threading
 
     binary = sitl.sitl_binary(sitl.ENV_PLANE)
-    folder = tmp_path / "plan"
-    folder.mkdir()
-    for path in planned_both.iterdir():
-        if path.is_file():
-            (folder / path.name).write_bytes(path.read_bytes())
+    folder = copy_plan(planned_both, tmp_path / "plan")
     with sitl.started(binary, [BASE, BASE], speedup=RECOVERY_SPEEDUP, models=["plane", "quadplane"],
                       params=LANDING_PARAMS, headings=HEADINGS) as (plane, quadplane):
         command = [sys.executable, "-m", "mission", "fly", str(folder), "--yes", "--speedup", str(RECOVERY_SPEEDUP),
