@@ -54,7 +54,8 @@ class Takeovers:
     """What recovery did in a flight: ``recovered`` (flight.json's entries ``{"from", "to", "regions",
     "at_s"}``), ``pieces``, the rest regions it made (``F1~1``, ...) by id, and ``waiting``, the work left to
     nobody in the air (:class:`Left`), for a vehicle landed to be re-launched with (:mod:`mission.fly.relaunch`),
-    and the ids of the vehicles the operator declined to re-launch."""
+    and ``declined``, the ids of the vehicles not to be re-launched (the operator's no, unheard, no battery left, or
+    a re-launch that could not be planned)."""
 
     recovered: list = field(default_factory=list)
     pieces: dict = field(default_factory=dict)

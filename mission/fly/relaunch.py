@@ -1,14 +1,13 @@
 """Re-launch: work that a vehicle out left to nobody in the air, flown by a vehicle that has landed.
 
-Recovery (:func:`mission.fly.recovery.recover`) hands what a vehicle out left to the vehicles still flying that
-can take more. When none can (all landed, on their way down, or on batteries whose planned sorties must keep
-their reserve), the work waits (``Takeovers.waiting``). Every monitor round :func:`relaunch` plans the waiting
-work on the vehicles landed from their missions with their links up and heard (and batteries left), from their
-bases (the project pipeline:
-take-off, sweeps, landing, sorties on batteries); each given work gets its missions loaded as sorties after the
-flight it landed from, the first uploaded at once, and stands in its battery swap (its ``swap_time`` on
-batteries, none otherwise) until it is armed and started as a battery swap's next sortie is (asked of the
-operator unless ``--yes``: once before the re-launch is loaded, and for a battery again once it is swapped; a
+Recovery (:func:`mission.fly.recovery.recover`) hands what a vehicle out left to the vehicles still flying that can
+take more. When none can (all landed, on their way down, or on batteries whose planned sorties must keep their
+reserve), the work waits (``Takeovers.waiting``). Every monitor round :func:`relaunch` plans the waiting work on the
+vehicles landed from their missions with their links up and heard (and batteries left), from their bases (the
+project pipeline: take-off, sweeps, landing, sorties on batteries); each given work gets its missions loaded as
+sorties after the flight it landed from, the first uploaded at once, and stands in its battery swap (its
+``swap_time`` on batteries, none otherwise) until it is armed and started as a battery swap's next sortie is (asked
+of the operator unless ``--yes``: once before the re-launch is loaded, and for a battery again once it is swapped; a
 vehicle the operator says no for stays landed and is not asked again, nor is one the work could not be planned on).
 Among no-fly zones (the UAVs kept apart), one vehicle is re-launched at a time, and only while no other is in the
 air: a re-launch is not planned against the others' flights. ``--no-relaunch`` keeps landed vehicles on the ground;
@@ -98,7 +97,8 @@ def _ready(run, v: Vehicle) -> bool:
     except ml.LinkLost as exc:
         ml.hang_up(v.link)
         why = f"link lost ({exc})"
-    if why is None and batteries_left(v) is not None and batteries_left(v) <= 0:
+    left = batteries_left(v)
+    if why is None and left is not None and left <= 0:
         why = f"all its {v.uav.batteries} batteries flown"
     if why is not None:
         run.takeovers.declined.add(v.id)
@@ -125,8 +125,8 @@ def _start(run, v: Vehicle, m, given: Sequence, flight, predicted_s: float | Non
     v.relaunch(sorties, run.origin, regions)
     v.move(Phase.SWAPPING, sortie=v.sortie, until_ms=v.link.clock_ms + round(1000 * swap_s))
     v.sim_flight, v.sim_start_s = flight, now_s + swap_s
-    v.predicted_s = None if predicted_s is None else now_s + swap_s + predicted_s
-    v.simulated_s = None if flight is None else now_s + swap_s + simulated_end(flight, run.options.objective)
+    v.predicted_s = None if predicted_s is None else v.sim_start_s + predicted_s
+    v.simulated_s = None if flight is None else v.sim_start_s + simulated_end(flight, run.options.objective)
     print(f"RECOVERY: {v.id} re-launched for {', '.join(regions)} (left by {left_by}): {len(sorties)} sortie(s) "
           f"from its base{battery}", file=out)
     try:
