@@ -24,6 +24,7 @@ from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.missions import UAVMission, build_missions
+from mission.stages.sweeps import REFINE
 from mission.stages.workers import parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions
@@ -58,10 +59,16 @@ class CostRounds:
     costs_s: float = 0.0
     search_s: float = 0.0
     timing_s: float = 0.0
+    #: the candidate directions the sweep direction search refined last (fewer than :data:`REFINE` to fit a time
+    #: limit: :meth:`mission.stages.costs.FlightCosts.coarser`)
+    refine: int = REFINE
 
     def document(self) -> dict:
-        return {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
-                "predicted_s": [round(v, 3) for v in self.predicted], "flown_s": [round(v, 3) for v in self.flown]}
+        doc = {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
+               "predicted_s": [round(v, 3) for v in self.predicted], "flown_s": [round(v, 3) for v in self.flown]}
+        if self.refine != REFINE:
+            doc["refined_directions"] = self.refine
+        return doc
 
 
 @dataclass(frozen=True)
@@ -302,6 +309,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     probed = time.perf_counter()
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     timing = model.exact_reserve() if time_limit is not None else 0.0
+    # a coarser direction search while its exact timing would leave the first search less than its share
+    while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search \
+            and model.coarser():
+        timing = model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
     best = None
     predicted, flown, seen = [], [], set()
@@ -323,7 +334,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if not plan.success:
             if best is None:
                 return problem, plan, CostRounds((), (), 0, costs_s=built, search_s=searched,
-                                                 timing_s=timed_total)
+                                                 timing_s=timed_total, refine=model.refine)
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
@@ -366,13 +377,16 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if exact < best[2] - 1e-9:
             best = (candidate, own, exact, len(flown) - 1, False)
     plan, own, exact, chosen, converged = best
-    problem = _problem(model, objective, {**overrides, **own})
+    # the last search's costs with every exact arc, the kept plan's own last (with sorties, whose cuts read every
+    # return, the matrices brought up to date)
+    problem = _problem(model, objective, {**overrides, **own}) if problem.sorties else \
+        model.corrected(problem, {**overrides, **own})
     finish = finish_times(problem, plan.routes)
     status = "feasible" if plan.status == "optimal" and not converged else plan.status
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
     return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, costs_s=built, search_s=searched,
-                                     timing_s=timed_total)
+                                     timing_s=timed_total, refine=model.refine)
 
 
 def _scannable(problem: Problem, routes) -> bool:

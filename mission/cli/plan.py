@@ -196,14 +196,20 @@ def camera_in_wind(result) -> list[str]:
 
 def time_limit_note(result, limit: float | None) -> str | None:
     """A note when planning took longer than ``--time-limit`` (beyond 5 % and half a second): where the time went,
-    the parts no search can skip first."""
+    the parts no search can skip first; and when the sweep direction search was made coarser to fit the limit."""
+    from mission.stages.sweeps import REFINE
     from planner.registry import kept_limit
 
     rounds = result.rounds
-    if limit is None or rounds is None or kept_limit(result.plan.runtime, limit):
+    if limit is None or rounds is None:
         return None
+    fields = len(result.scenario.regions)
+    coarse = (f"the sweep direction search refined {rounds.refine} of its best candidate directions ({REFINE} "
+              f"without a limit) to time {fields} fields' sweeps exactly in it") if rounds.refine < REFINE else ""
+    if kept_limit(result.plan.runtime, limit):
+        return f"note: --time-limit {limit:g} s: {coarse}" if coarse else None
     calm = " (with the plan for calm air)" if result.scenario.windy else ""
     return (f"note: --time-limit {limit:g} s: planning took {result.plan.runtime:.1f} s: building the flight-time "
-            f"costs of {len(result.scenario.regions)} fields for {len(result.scenario.uavs)} UAVs{calm} took "
+            f"costs of {fields} fields for {len(result.scenario.uavs)} UAVs{calm} took "
             f"{rounds.costs_s:.1f} s and timing the plans' sweeps exactly {rounds.timing_s:.1f} s (no search skips "
-            f"them), the search {rounds.search_s:.1f} s")
+            f"them), the search {rounds.search_s:.1f} s" + (f"; {coarse}" if coarse else ""))

@@ -123,11 +123,10 @@ def _intervals_at(trap: Polygon, heights: Sequence[float], tol: float) -> list[t
     """Per height ``y``, the x-range of the piece's vertices lying on the horizontal line ``y`` (None if none
     does)."""
     xy = shapely.get_coordinates(trap.exterior)
-    intervals = []
-    for y in heights:
-        on = np.abs(xy[:, 1] - y) <= 1e3 * tol
-        intervals.append((float(xy[on, 0].min()), float(xy[on, 0].max())) if on.any() else None)
-    return intervals
+    on = np.abs(xy[None, :, 1] - np.asarray(heights, float)[:, None]) <= 1e3 * tol      # [heights, points]
+    lo = np.where(on, xy[None, :, 0], np.inf).min(axis=1)
+    hi = np.where(on, xy[None, :, 0], -np.inf).max(axis=1)
+    return [(float(a), float(b)) if any_on else None for a, b, any_on in zip(lo, hi, on.any(axis=1))]
 
 
 def _overlap(a, b, tol: float) -> bool:

@@ -18,7 +18,7 @@ from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
-from mission.stages.sweeps import Sweeps, flying_order, serpentine
+from mission.stages.sweeps import REFINE, Sweeps, flying_order, serpentine
 from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
@@ -50,16 +50,16 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
                    home=home, obstacles=keep_out(scenario, uav), terrain=terrain)
 
 
-def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None) -> Patterns:
+def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *, refine: int = REFINE) -> Patterns:
     """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
-    fastest) flown in every order :func:`pattern_lines` gives, timed by the leg model. In a wind the direction
-    the search finds for it and the calm-air one are both timed, and the faster kept (the search's objective is an
-    estimate)."""
+    fastest, its search refining ``refine`` directions) flown in every order :func:`pattern_lines` gives, timed by
+    the leg model. In a wind the direction the search finds for it and the calm-air one are both timed, and the
+    faster kept (the search's objective is an estimate)."""
     wind = vehicle.airframe.wind
     found = time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
-                                                              wind=wind))
+                                                              wind=wind, refine=refine))
     if sweep_angle is None and any(wind):
-        calm = region_pass_sweeps(region, vehicle.uav)
+        calm = region_pass_sweeps(region, vehicle.uav, refine=refine)
         if calm.angle_deg != found.angle_deg:
             other = time_patterns(region, vehicle, calm)
             if other.time.min() < found.time.min() - 1e-9:
@@ -147,12 +147,19 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     v = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
     arcs[ks + 1, 0] = _return_times(vehicle, leave[ks, v])
 
+    # per axis [P, m]; a missing pattern's ends at +inf, its starts at -inf: every pair with one is infinitely far
+    far_ends = np.where(np.isnan(leave), np.inf, leave).transpose(2, 1, 0).copy()
+    far_starts = np.where(np.isnan(approach), -np.inf, approach).transpose(2, 1, 0).copy()
+
     def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``[J, K]`` costs from regions ``js`` to ``targets``: the closest (end of j, start of k) pair."""
-        ends, starts = leave[js][:, :, None, None], approach[targets][None, None]
-        gap = np.hypot(ends[..., 0] - starts[..., 0], ends[..., 1] - starts[..., 1])               # [J, P, K, P]
-        gap = np.where(np.isfinite(gap), gap, np.inf).transpose(0, 2, 1, 3).reshape(len(js), len(targets), -1)
-        pv, pw = np.divmod(gap.argmin(axis=2), size)
+        ends, starts = far_ends[:, :, js], far_starts[:, :, targets]
+        dx = ends[0][:, None, :, None] - starts[0][None, :, None, :]                   # [P, P, J, K]
+        dy = ends[1][:, None, :, None] - starts[1][None, :, None, :]
+        dx *= dx
+        dy *= dy
+        dx += dy  # the squared gaps
+        pv, pw = np.divmod(dx.reshape(size * size, len(js), len(targets)).argmin(axis=0), size)
         j, k = js[:, None], targets[None, :]
         start, end = leave[j, pv], approach[k, pw]
         speed_j = np.where(scan_speed[js] > 0, scan_speed[js], np.nan)[:, None]

@@ -28,6 +28,9 @@ DEFAULT_ACCEL = 2.5
 ANGLE_GRID_DEG = 10.0
 #: relative margin taken off :meth:`CoverageTime.lower_bound`
 BOUND_MARGIN = 1e-6
+#: how many of the best candidate directions :func:`best_sweeps` refines by default (a plan under a tight time
+#: limit asks for fewer: :meth:`mission.stages.costs.FlightCosts.coarser`)
+REFINE = 2
 
 
 @dataclass(frozen=True)
@@ -270,7 +273,7 @@ def candidate_angles(polygon: Polygon, step_deg: float = ANGLE_GRID_DEG, edges: 
 
 
 def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
-                angles: Sequence[float] | None = None, *, refine: int = 2) -> Sweeps:
+                angles: Sequence[float] | None = None, *, refine: int = REFINE) -> Sweeps:
     """The sweeps of ``polygon`` whose direction minimises ``objective``.
 
     Tries ``angles`` (default: :func:`candidate_angles`), then refines the ``refine`` best of them with a
@@ -348,14 +351,13 @@ OBJECTIVE_EXACT_CELLS = 4
 def chain_cells(sweeps: Sweeps, start, end, exact_cells: int = EXACT_CELLS) -> tuple[list[np.ndarray], float]:
     """The flown cells in order and the distance of everything but the sweep lines (approach, cross-legs,
     moves between cells, departure)."""
-    options = [[serpentine(lines, reverse=r, flip=f) for r in (False, True) for f in (False, True)]
-               for lines in sweeps.cells if len(lines)]
+    options = [_serpentines(lines) for lines in sweeps.cells if len(lines)]   # per cell [4, lines, 2, 2]
     k = len(options)
     if k == 0:
         return [], 0.0
-    entries = np.array([[o[0, 0] for o in opts] for opts in options])      # [k, 4, 2]
-    exits = np.array([[o[-1, 1] for o in opts] for opts in options])       # [k, 4, 2]
-    inner = np.array([_cross_legs(np.stack(opts)) for opts in options])   # [k, 4] cross-legs
+    entries = np.array([opts[:, 0, 0] for opts in options])      # [k, 4, 2]
+    exits = np.array([opts[:, -1, 1] for opts in options])       # [k, 4, 2]
+    inner = np.array([_cross_legs(opts) for opts in options])    # [k, 4] cross-legs
     first = (np.linalg.norm(entries - np.asarray(start, float), axis=2) if start is not None
              else np.zeros((k, 4))) + inner
     last = np.linalg.norm(exits - np.asarray(end, float), axis=2) if end is not None else np.zeros((k, 4))
@@ -366,10 +368,19 @@ def chain_cells(sweeps: Sweeps, start, end, exact_cells: int = EXACT_CELLS) -> t
     return [options[c][o] for c, o in picks], float(cost)
 
 
+def _serpentines(lines: np.ndarray) -> np.ndarray:
+    """The four :func:`serpentine` orders ``[4, k, 2, 2]`` of one cell's lines ``[k, 2, 2]``: (reverse, flip) =
+    (no, no), (no, yes), (yes, no), (yes, yes)."""
+    order = np.stack([lines, lines, lines[::-1], lines[::-1]])
+    odd = np.arange(len(lines)) % 2 == 1
+    backwards = np.stack([odd, ~odd, odd, ~odd])[:, :, None, None]
+    return np.where(backwards, order[:, :, ::-1], order)
+
+
 def _cross_legs(orders: np.ndarray) -> np.ndarray:
     """The length of the moves between consecutive lines of each of ``orders`` ``[o, k, 2, 2]``, m ``[o]``."""
     gaps = orders[:, 1:, 0] - orders[:, :-1, 1]
-    return np.array([float(np.linalg.norm(g, axis=1).sum()) for g in gaps])  # summed per order: the same floats
+    return np.linalg.norm(gaps, axis=2).sum(axis=1)
 
 
 def _exact_order(first: np.ndarray, last: np.ndarray, move: np.ndarray) -> list[tuple[int, int]]:
@@ -382,16 +393,18 @@ def _exact_order(first: np.ndarray, last: np.ndarray, move: np.ndarray) -> list[
     best = np.full((1 << k, k, 4), np.inf)
     back = np.full((1 << k, k, 4), -1)
     best[1 << cells, cells] = first
-    for mask in range(1, 1 << k):  # a superset is always a larger number
-        reach = best[mask].reshape(-1)[:, None, None] + flat                # [4k, k, 4]
-        src, cost = reach.argmin(axis=0), reach.min(axis=0)
-        out = cells[(mask >> cells & 1) == 0]
-        if len(out) == 0:
-            continue
-        nxt = mask | (1 << out)
-        better = cost[out] < best[nxt, out] - 1e-9
-        best[nxt, out] = np.where(better, cost[out], best[nxt, out])
-        back[nxt, out] = np.where(better, src[out], back[nxt, out])
+    masks = np.arange(1 << k)
+    inside = (masks[:, None] >> cells & 1).astype(bool)                      # [2^k, k]
+    size = inside.sum(axis=1)
+    # (subset, cell added) has one predecessor, the subset: every subset of one size is extended at once
+    for count in range(1, k):
+        layer = masks[size == count]
+        reach = best[layer].reshape(len(layer), -1)[:, :, None, None] + flat[None]   # [s, 4k, k, 4]
+        src, cost = reach.argmin(axis=1), reach.min(axis=1)                          # [s, k, 4]
+        at, out = np.nonzero(~inside[layer])
+        nxt = layer[at] | (1 << out)
+        best[nxt, out] = cost[at, out]
+        back[nxt, out] = src[at, out]
     mask = (1 << k) - 1
     c, o = divmod(int(np.argmin(best[mask] + last)), 4)
     picks = [(c, o)]

@@ -204,3 +204,59 @@ def test_the_matrices_built_over_the_cores_are_the_ones_built_here(monkeypatch):
     fresh = FlightCosts(scenario)
     fresh.patterns = [list(row) for row in here.patterns]
     assert np.array_equal(updated.flight_time, fresh.problem().flight_time)
+
+
+def test_a_corrected_problem_has_the_full_builds_scan_times_and_plan_arcs():
+    """``corrected`` (how a plan's last round keeps its costs without rebuilding every matrix) gives the scan times
+    and the exact arcs of the routes just timed that the full rebuild gives, so the plan's finish times are the
+    same; the arcs no route uses keep the values of the problem it corrects."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import refine
+    from planner import finish_times
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=3), FieldSpec(), 11)
+    costs = FlightCosts(scenario)  # 90 pairs: all estimated
+    searched = costs.problem()
+    routes = (tuple(range(0, 10)), tuple(range(10, 22)), tuple(range(22, 30)))
+    own = {}
+    refine(costs, routes, "scanned", own)
+    full, corrected = costs.problem(overrides=own), costs.corrected(searched, own)
+    assert np.array_equal(corrected.scan_time, full.scan_time)
+    assert not np.array_equal(corrected.scan_time, searched.scan_time)  # the routes' regions were made exact
+    for i, j, k in own:
+        assert corrected.flight_time[i, j, k] == full.flight_time[i, j, k]
+    assert np.array_equal(finish_times(corrected, routes), finish_times(full, routes))
+    unused = np.ones(searched.flight_time.shape, bool)
+    unused[tuple(np.array(list(own)).T)] = False
+    assert np.array_equal(corrected.flight_time[unused], searched.flight_time[unused])
+
+
+def test_a_coarser_direction_search_times_the_sweeps_it_finds():
+    """``coarser`` lowers the refinement of the direction search one step at a time down to none (then says no),
+    the pairs made exact after it have the direction ``best_sweeps`` finds with that refinement, and those exact
+    before keep theirs; on these fields the coarse search finds other directions than the full one (what a time
+    limit trades)."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.missions import forget_sweeps
+    from mission.stages.sweeps import REFINE, CoverageTime, best_sweeps
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
+    forget_sweeps()
+    costs = FlightCosts(scenario, exact_pairs=0)
+    before = costs.make_exact(0, 0)
+    assert costs.refine == REFINE
+    steps = [costs.coarser() for _ in range(REFINE + 1)]
+    assert steps == [True] * REFINE + [False] and costs.refine == 0
+    uav, differ = scenario.uavs[0], 0
+    for k, region in enumerate(scenario.regions[1:], start=1):
+        objective = CoverageTime(float(region.scan_speed[uav.id]))
+        coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0).angle_deg
+        full = best_sweeps(region.polygon, uav.scan_width, objective).angle_deg
+        assert costs.make_exact(0, k).angle_deg == coarse
+        differ += coarse != full
+    assert differ > 0
+    assert costs.patterns[0][0] is before

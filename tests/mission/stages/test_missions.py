@@ -168,7 +168,8 @@ def test_a_regions_fastest_sweeps_are_searched_once_and_kept_read_only(monkeypat
                                             "scan_speed": {"U": 5}}]})
     region, uav = scenario.regions[0], scenario.uavs[0]
     searches = []
-    monkeypatch.setattr(missions, "best_sweeps", lambda *args: searches.append(args) or best_sweeps(*args))
+    monkeypatch.setattr(missions, "best_sweeps",
+                        lambda *args, **kw: searches.append(args) or best_sweeps(*args, **kw))
     missions.forget_sweeps()
     first = missions.region_pass_sweeps(region, uav)
     assert missions.region_pass_sweeps(region, uav) is first and len(searches) == 1

@@ -184,6 +184,45 @@ def test_exact_cell_order_is_never_longer_than_greedy():
     assert exact <= greedy + 1e-9
 
 
+@pytest.mark.parametrize("cells", [2, 3, 4, 5])
+def test_the_cell_order_programme_is_the_brute_force_optimum(cells):
+    """The Held-Karp programme over cells with four corner options each (every subset of one size extended at
+    once) finds the cheapest chain that brute force over every order and option finds, on random costs and on
+    costs with ties (rounded), and visits every cell once."""
+    import itertools
+
+    from mission.stages.sweeps import _exact_order
+
+    rng = np.random.default_rng(cells)
+    for trial in range(6):
+        first, last, move = rng.random((cells, 4)), rng.random((cells, 4)), rng.random((cells, 4, cells, 4))
+        if trial % 2:
+            first, last, move = first.round(1), last.round(1), move.round(1)
+        picks = _exact_order(first, last, move)
+
+        def cost(chain, first=first, last=last, move=move):
+            return first[chain[0]] + sum(move[a + b] for a, b in zip(chain[:-1], chain[1:])) + last[chain[-1]]
+
+        best = min(cost(list(zip(order, options))) for order in itertools.permutations(range(cells))
+                   for options in itertools.product(range(4), repeat=cells))
+        assert sorted(c for c, _ in picks) == list(range(cells))
+        assert cost(picks) == pytest.approx(best, abs=1e-12)
+
+
+def test_the_four_serpentines_of_a_cell_are_serpentine_s_orders():
+    """The four orders the cell chain compares are :func:`serpentine`'s (reverse, flip) = (no, no), (no, yes),
+    (yes, no), (yes, yes), line for line, for one to six lines."""
+    from mission.stages.sweeps import _serpentines
+
+    rng = np.random.default_rng(0)
+    for k in range(1, 7):
+        lines = rng.random((k, 2, 2))
+        orders = _serpentines(lines)
+        expected = [serpentine(lines, reverse=r, flip=f) for r in (False, True) for f in (False, True)]
+        assert orders.shape == (4, k, 2, 2)
+        assert all(np.array_equal(o, e) for o, e in zip(orders, expected))
+
+
 def test_random_fields_are_covered_within_half_a_swath():
     """On 60 random non-convex fields (some with holes), any width and direction: coverage >= 99.5 % and no
     sweep point further than W/2 from the field."""
