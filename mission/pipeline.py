@@ -308,6 +308,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     # kept out of the search's share: estimated before the first round, then the last round's
     probed = time.perf_counter()
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
+    rebuild = built  # what the next round's costs are expected to take: the last build's time
     timing = model.exact_reserve() if time_limit is not None else 0.0
     # a coarser direction search while its exact timing would leave the first search less than its share
     while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search \
@@ -325,8 +326,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
                 break
             if r == 0:  # the first search has a share even when what no search skips takes the whole limit
                 left = max(left, min_search)
-            # the first round's share, unless a second round and its exact timing would not fit after it
-            first = FIRST_ROUND_SHARE if rounds > 1 and left * (1 - FIRST_ROUND_SHARE) > timing else 1.0
+            # the first round's share, unless a second round, its costs and its exact timing would not fit after it
+            first = FIRST_ROUND_SHARE if rounds > 1 and left * (1 - FIRST_ROUND_SHARE) > timing + rebuild else 1.0
             limit = left if last else left * first if r == 0 else left / (rounds - r)
         searching = time.perf_counter()
         plan = solve(problem, planner, seed=seed, time_limit=limit, params=params)
@@ -357,15 +358,20 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         if done:
             # with a time limit, what is left of it goes to one more plan on the corrected costs
-            left = time_limit - (time.perf_counter() - started) - timing if time_limit is not None else 0.0
+            left = time_limit - (time.perf_counter() - started) - timing - rebuild if time_limit is not None else 0.0
             if left <= REPLAN_SHARE * (time_limit or 0.0):
                 break
             last = True
+        elif time_limit is not None and time_limit - (time.perf_counter() - started) - timing - rebuild <= 0:
+            break  # no time for another round: its costs' build and its exact timing alone would not fit
         rebuilding = time.perf_counter()
         model.calibrate()  # the next round's estimates scaled by how far this round's exact timing found them
         problem = _problem(model, objective, overrides)
-        built += time.perf_counter() - rebuilding
-    if candidate is not None and candidate.success and _scannable(_problem(model, objective), candidate.routes):
+        rebuild = time.perf_counter() - rebuilding
+        built += rebuild
+    # which UAV can scan what changes with the costs only through the sorties' reach
+    reach = _problem(model, objective) if problem.sorties else problem
+    if candidate is not None and candidate.success and _scannable(reach, candidate.routes):
         own = {}
         timed = time.perf_counter()
         exact = float(refine(model, candidate.routes, objective, own).max())

@@ -105,6 +105,7 @@ class _Legs:
 
     def __init__(self, airframe: Airframe, max_speed: float, home: tuple[float, float]):
         self.airframe, self.max_speed = airframe, max_speed
+        self.calm = not np.asarray(airframe.wind, float).any()  # no wind caps a leg (ground_speed_cap: inf)
         self.home = np.array([home[0], home[1], 0.0])
         self.here = self.home.copy()
         self.origin, self.target, self.speed, self.accel, self.jerk_time = [], [], [], [], []
@@ -164,6 +165,8 @@ class _Legs:
 
     def _wind_cap(self, horizontal: np.ndarray) -> float:
         """Highest ground speed along ``horizontal`` with airspeed <= max_speed in the wind, m/s."""
+        if self.calm:
+            return math.inf
         cap = float(ground_speed_cap(horizontal, self.airframe.wind, self.max_speed))
         if not cap > 0:
             wind = tuple(float(v) for v in self.airframe.wind)

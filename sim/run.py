@@ -15,7 +15,7 @@ import numpy as np
 
 from sim import COVERAGE_MIN
 from sim.airframe import Airframe
-from sim.coverage import coverage_of
+from sim.coverage import footprints, region_coverage
 from sim.fixed_wing import fly_wing
 from sim.flight import SAMPLE_DT, Flight, Track, finish_time, fly, visits_of
 
@@ -103,16 +103,19 @@ def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE
     ``mapper(function, items)`` (default: a loop) gives ``[function(x) for x in items]``, e.g. over processes."""
     airframes = {m.uav.id: airframe_for(scenario, m.uav) for m in missions}
 
-    def one(mission) -> Flight:
+    def one(mission) -> tuple[Flight, np.ndarray]:
+        """The flight and its camera's footprints (where the track is, in a worker)."""
         airframe = airframes[mission.uav.id]
         if getattr(mission, "sorties", ()):
-            return fly_sorties(mission, airframe, sample_dt=sample_dt)
-        return fly_mission(mission.items, mission, airframe, sample_dt=sample_dt)
+            flight = fly_sorties(mission, airframe, sample_dt=sample_dt)
+        else:
+            flight = fly_mission(mission.items, mission, airframe, sample_dt=sample_dt)
+        return flight, footprints(flight.track, swath(scenario, mission.uav, flight.track))
 
-    flights = list(mapper(one, missions)) if mapper is not None else [one(m) for m in missions]
-    uavs = {m.uav.id: m.uav for m in missions}
-    coverage = coverage_of(((f.track, swath(scenario, uavs[f.uav], f.track)) for f in flights),
-                           {r.id: r.polygon for r in scenario.regions}, mapper=mapper)
+    flown = list(mapper(one, missions)) if mapper is not None else [one(m) for m in missions]
+    flights = [flight for flight, _ in flown]
+    coverage = region_coverage([s for _, seen in flown for s in seen], {r.id: r.polygon for r in scenario.regions},
+                               mapper=mapper)
     makespan = max((f.finish_s for f in flights), default=0.0)
     return SimResult(flights=tuple(flights), coverage=coverage, makespan_s=float(makespan), airframes=airframes)
 

@@ -136,41 +136,60 @@ def sweep_lines(cell: Polygon, width: float) -> np.ndarray:
     lines are ``width / 2`` inside and the spacing is ``<= width``. Each line spans the x-range of the cell's
     part inside the strip ``|y - y_line| <= width / 2``.
     """
+    return cells_sweep_lines([cell], width)[0]
+
+
+def cells_sweep_lines(cells: Sequence[Polygon], width: float) -> list[np.ndarray]:
+    """:func:`sweep_lines` of each of ``cells``, all strips at once."""
     if width <= 0:
         raise ValueError(f"width must be > 0, got {width}")
-    xmin, ymin, xmax, ymax = cell.bounds
-    height = ymax - ymin
-    if height <= width:
-        ys = np.array([(ymin + ymax) / 2])
-    else:
-        count = 1 + math.ceil((height - width) / width - 1e-9)
-        ys = np.linspace(ymin + width / 2, ymax - width / 2, count)
-    lo, hi = _strip_extents(cell, ys - width / 2, ys + width / 2)
-    ok = hi > lo
-    lines = np.empty((int(ok.sum()), 2, 2))
-    lines[:, 0, 0], lines[:, 1, 0] = lo[ok], hi[ok]
-    lines[:, :, 1] = ys[ok, None]
-    return lines
+    levels = []
+    for cell in cells:
+        xmin, ymin, xmax, ymax = cell.bounds
+        height = ymax - ymin
+        if height <= width:
+            levels.append(np.array([(ymin + ymax) / 2]))
+        else:
+            count = 1 + math.ceil((height - width) / width - 1e-9)
+            levels.append(np.linspace(ymin + width / 2, ymax - width / 2, count))
+    ys = np.concatenate(levels) if levels else np.zeros(0)
+    owner = np.repeat(np.arange(len(cells)), [len(y) for y in levels])
+    lo, hi = _strip_extents(cells, owner, ys - width / 2, ys + width / 2)
+    out = []
+    for k in range(len(cells)):
+        mine = owner == k
+        ok = mine & (hi > lo)
+        lines = np.empty((int(ok.sum()), 2, 2))
+        lines[:, 0, 0], lines[:, 1, 0] = lo[ok], hi[ok]
+        lines[:, :, 1] = ys[ok, None]
+        out.append(lines)
+    return out
 
 
-def _strip_extents(polygon: Polygon, bottom: np.ndarray, top: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x-range ``(lo, hi)`` ``[s]`` of ``polygon`` within each horizontal strip ``bottom <= y <= top``.
+def _strip_extents(polygons: Sequence[Polygon], owner: np.ndarray, bottom: np.ndarray,
+                   top: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x-range ``(lo, hi)`` ``[s]`` of ``polygons[owner[s]]`` within each horizontal strip ``bottom <= y <= top``.
 
     The extremes of a polygon's part in a strip lie at its vertices inside the strip or where its edges
-    cross the strip's two sides, so they are found from the edges alone (vectorised over edges and strips).
+    cross the strip's two sides, so they are found from the edges alone (vectorised over edges and strips, a
+    strip meeting only its own polygon's).
     """
-    rings = [shapely.get_coordinates(r) for r in (polygon.exterior, *polygon.interiors)]
-    xy = np.concatenate(rings)
-    a = np.concatenate([r[:-1] for r in rings])
-    b = np.concatenate([r[1:] for r in rings])
+    rings = [(k, shapely.get_coordinates(r)) for k, p in enumerate(polygons) for r in (p.exterior, *p.interiors)]
+    xy = np.concatenate([r for _, r in rings])
+    of_point = np.concatenate([np.full(len(r), k) for k, r in rings])
+    a = np.concatenate([r[:-1] for _, r in rings])
+    b = np.concatenate([r[1:] for _, r in rings])
+    of_edge = np.concatenate([np.full(len(r) - 1, k) for k, r in rings])
     candidates, inside = [xy[:, 0][None, :].repeat(len(bottom), 0)], [
-        (xy[:, 1][None, :] >= bottom[:, None]) & (xy[:, 1][None, :] <= top[:, None])]
+        (xy[:, 1][None, :] >= bottom[:, None]) & (xy[:, 1][None, :] <= top[:, None])
+        & (of_point[None, :] == owner[:, None])]
     dy = b[:, 1] - a[:, 1]
+    own = of_edge[None, :] == owner[:, None]
     for level in (bottom, top):
         t = np.divide(level[:, None] - a[None, :, 1], dy[None, :], out=np.full((len(level), len(a)), -1.0),
                       where=dy[None, :] != 0)
         candidates.append(a[None, :, 0] + t * (b - a)[None, :, 0])
-        inside.append((t >= 0) & (t <= 1))
+        inside.append((t >= 0) & (t <= 1) & own)
     x, ok = np.concatenate(candidates, axis=1), np.concatenate(inside, axis=1)
     return np.where(ok, x, np.inf).min(axis=1), np.where(ok, x, -np.inf).max(axis=1)
 
@@ -183,7 +202,7 @@ def region_sweeps(polygon: Polygon, width: float, angle_deg: float) -> Sweeps:
     c, s = math.cos(math.radians(angle)), math.sin(math.radians(angle))
     rotation = np.array([[c, s], [-s, c]])  # row vectors: local = rotated @ rotation
     return Sweeps(angle_deg=angle, width=float(width),
-                  cells=tuple(sweep_lines(cell, width) @ rotation for cell in cells.cells))
+                  cells=tuple(lines @ rotation for lines in cells_sweep_lines(cells.cells, width)))
 
 
 #: sweep directions are kept to this many decimals of a degree, so plan.json replays them exactly
