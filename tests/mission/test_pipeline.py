@@ -196,3 +196,29 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
         differ += not np.isclose(found.angle_deg, best_sweeps(region.polygon, uav.scan_width, objective).angle_deg)
     assert differ > 0  # the coarse search flies other directions than the full one would
     assert coarse.document["sim"]["makespan_s"] == pytest.approx(coarse.plan.makespan, rel=1e-6)
+
+
+def test_no_round_is_started_whose_costs_rebuild_cannot_fit_the_limit(monkeypatch):
+    """After a round, another is prepared (its estimates calibrated, its costs rebuilt) only if the rebuild, as
+    long as the last build took, and its exact timing fit in what is left of the limit: with costs that take
+    two seconds to build, a four-second limit and a planner that is done at once (APPA: the limit is not reached
+    after its first round), the plan is the first round's and nothing is rebuilt."""
+    import time
+
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import FlightCosts
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)
+    build, calibrated = FlightCosts._build_matrices, []
+
+    def slow(self, uavs=None):
+        time.sleep(2.0)
+        build(self, uavs)
+
+    monkeypatch.setattr(FlightCosts, "_build_matrices", slow)
+    monkeypatch.setattr(FlightCosts, "calibrate", lambda self: calibrated.append(1) or 0)
+    result = plan_mission(scenario, planner="appa", time_limit=4.0, simulate=False)
+    assert result.plan.runtime < 4.0
+    assert result.document["cost_rounds"]["rounds"] == 1 and calibrated == []
