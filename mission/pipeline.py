@@ -24,7 +24,7 @@ from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.missions import UAVMission, build_missions
-from mission.stages.sweeps import REFINE
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions
@@ -59,15 +59,17 @@ class CostRounds:
     costs_s: float = 0.0
     search_s: float = 0.0
     timing_s: float = 0.0
-    #: the candidate directions the sweep direction search refined last (fewer than :data:`REFINE` to fit a time
-    #: limit: :meth:`mission.stages.costs.FlightCosts.coarser`)
-    refine: int = REFINE
+    #: the sweep direction search of the last pairs made exact (coarser than the full one to fit a time limit:
+    #: :meth:`mission.stages.costs.FlightCosts.coarser`)
+    search: DirectionSearch = FULL_SEARCH
 
     def document(self) -> dict:
         doc = {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
                "predicted_s": [round(v, 3) for v in self.predicted], "flown_s": [round(v, 3) for v in self.flown]}
-        if self.refine != REFINE:
-            doc["refined_directions"] = self.refine
+        if self.search != FULL_SEARCH:
+            doc["refined_directions"] = self.search.refine
+        if self.search.candidates is not None:
+            doc["candidate_directions"] = self.search.candidates
         return doc
 
 
@@ -335,7 +337,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if not plan.success:
             if best is None:
                 return problem, plan, CostRounds((), (), 0, costs_s=built, search_s=searched,
-                                                 timing_s=timed_total, refine=model.refine)
+                                                 timing_s=timed_total, search=model.search)
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
@@ -392,7 +394,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
     return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, costs_s=built, search_s=searched,
-                                     timing_s=timed_total, refine=model.refine)
+                                     timing_s=timed_total, search=model.search)
 
 
 def _scannable(problem: Problem, routes) -> bool:

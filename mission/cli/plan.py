@@ -197,15 +197,18 @@ def camera_in_wind(result) -> list[str]:
 def time_limit_note(result, limit: float | None) -> str | None:
     """A note when planning took longer than ``--time-limit`` (beyond 5 % and half a second): where the time went,
     the parts no search can skip first; and when the sweep direction search was made coarser to fit the limit."""
-    from mission.stages.sweeps import REFINE
+    from mission.stages.sweeps import FULL_SEARCH
     from planner.registry import kept_limit
 
     rounds = result.rounds
     if limit is None or rounds is None:
         return None
     fields = len(result.scenario.regions)
-    coarse = (f"the sweep direction search refined {rounds.refine} of its best candidate directions ({REFINE} "
-              f"without a limit) to time {fields} fields' sweeps exactly in it") if rounds.refine < REFINE else ""
+    search = rounds.search
+    tried = f"tried only the {search.candidates} candidate directions of lowest bound and " if search.candidates else ""
+    coarse = (f"the sweep direction search {tried}refined {search.refine} of its best candidate directions "
+              f"({FULL_SEARCH.refine} and every candidate without a limit) to time {fields} fields' sweeps exactly in "
+              f"it") if search != FULL_SEARCH else ""
     if kept_limit(result.plan.runtime, limit):
         return f"note: --time-limit {limit:g} s: {coarse}" if coarse else None
     calm = " (with the plan for calm air)" if result.scenario.windy else ""

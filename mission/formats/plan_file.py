@@ -111,13 +111,15 @@ class RegionPlan(DocumentPart):
 class RoundsRecord(DocumentPart):
     """``cost_rounds``: how many plan-and-correct rounds ran, the kept one (from 1), and per round the
     predicted and the flown makespan, s (:class:`mission.pipeline.CostRounds`); ``refined_directions`` when the
-    sweep direction search refined fewer candidate directions than it does by default, to fit a time limit."""
+    sweep direction search refined fewer candidate directions than it does by default, to fit a time limit, and
+    ``candidate_directions`` when it tried only that many."""
 
     rounds: int = required_field()
     chosen_round: int = required_field()
     predicted_s: tuple[float, ...] = required_field(items_of())
     flown_s: tuple[float, ...] = required_field(items_of())
     refined_directions: int | None = optional_field()
+    candidate_directions: int | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)

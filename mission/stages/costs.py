@@ -36,7 +36,7 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.patterns import Patterns, Rectangles
-from mission.stages.sweeps import REFINE
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
 
@@ -67,15 +67,15 @@ class FlightCosts:
 
     ``sweep_angle`` fixes sweep directions as in :func:`mission.stages.missions.build_missions`. Up to
     ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
-    ``refine``: how many of the best candidate directions each searched direction is refined from
-    (:func:`mission.stages.sweeps.best_sweeps`; fewer with :meth:`coarser`).
+    ``search``: how much of the sweep direction search runs for the pairs made exact
+    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`).
     """
 
     def __init__(self, scenario: Scenario, *, sweep_angle: float | Mapping[str, float] | None = None,
-                 exact_pairs: int = EXACT_PAIRS, refine: int = REFINE):
+                 exact_pairs: int = EXACT_PAIRS, search: DirectionSearch = FULL_SEARCH):
         self.scenario = scenario
         self.sweep_angle = sweep_angle
-        self.refine = refine
+        self.search = search
         self.n, self.m = len(scenario.uavs), len(scenario.regions)
         self.models = tuple(wing_costs if uav.fixed_wing else multirotor_costs for uav in scenario.uavs)
         self.vehicles = tuple(model.vehicle(scenario, uav) for model, uav in zip(self.models, scenario.uavs))
@@ -107,13 +107,14 @@ class FlightCosts:
             self._store(uav, region, patterns)
 
     def coarser(self) -> bool:
-        """Refine one candidate direction fewer in the pairs made exact from now on: how a plan fits the exact
-        timing of a thousand fields into its time limit (measured over 112 generated fields, each step a quarter to
-        a third less time per pair, the fastest patterns 0.2-0.3 % longer). False if it refines none already; the
-        pairs already exact are kept."""
-        if self.refine <= 0:
+        """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
+        plan fits the exact timing of a thousand fields into its time limit (measured over 112 generated fields,
+        each step a quarter to a half less time per pair, the fastest patterns 0.1-0.3 % longer). False if it is the
+        coarsest already; the pairs already exact are kept."""
+        coarser = self.search.coarser()
+        if coarser is None:
             return False
-        self.refine -= 1
+        self.search = coarser
         return True
 
     def calibrate(self) -> int:
@@ -168,7 +169,7 @@ class FlightCosts:
         uav, region = pair
         r = self.scenario.regions[region]
         angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
-        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle, refine=self.refine)
+        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle, search=self.search)
 
     def _store(self, uav: int, region: int, patterns: Patterns) -> None:
         """Keep ``patterns`` as ``uav``'s of ``region``; its matrix, if built, is to be updated there."""

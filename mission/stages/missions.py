@@ -26,8 +26,9 @@ import shapely
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import detour, keep_out, routed_items
 from mission.stages.sweeps import (
-    REFINE,
+    FULL_SEARCH,
     CoverageTime,
+    DirectionSearch,
     Sweeps,
     best_sweeps,
     clipped,
@@ -139,7 +140,7 @@ def build_missions(scenario: Scenario, plan: Plan, *, sweep_angle: float | Mappi
 
 
 def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = None,
-                       wind: tuple[float, float] | None = None, refine: int = REFINE) -> Sweeps:
+                       wind: tuple[float, float] | None = None, search: DirectionSearch = FULL_SEARCH) -> Sweeps:
     """The sweeps of ``region`` for ``uav``: fixed direction if given (argument, then the region's own),
     else the fastest one. A fixed direction is rounded to 0.001 degrees like a searched one
     (:func:`mission.stages.sweeps.sweep_direction`), so the direction plan.json records replays the same lines.
@@ -147,14 +148,14 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     ``wind`` (east, north m/s: the UAV's, ``airframe_for(scenario, uav).wind``; None: calm) makes a multirotor's
     search time every candidate's legs at their ground speed in it (:class:`mission.stages.sweeps.CoverageTime`);
     a wind that caps no leg at ``V_ij`` gives the calm sweeps. A fixed wing's search times its lines at their
-    ground speeds in it (:class:`mission.stages.wing_missions.WingCoverageTime`). ``refine``: how many of the best
-    candidate directions the search refines (:func:`mission.stages.sweeps.best_sweeps`)."""
+    ground speeds in it (:class:`mission.stages.wing_missions.WingCoverageTime`). ``search``: how much of the
+    direction search runs (:class:`mission.stages.sweeps.DirectionSearch`)."""
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     polygon = swept_polygon(region, uav)
     if angle is not None:
         return clipped(region_sweeps(polygon, uav.scan_width, sweep_direction(angle)), region.keep_out, polygon)
     speed = float(region.scan_speed[uav.id])
-    effort = {} if refine == REFINE else {"refine": int(refine)}  # the default: the default's key
+    effort = {} if search == FULL_SEARCH else {"search": search}  # the full search: the key it always had
     if uav.fixed_wing:
         windy = {"wind": (float(wind[0]), float(wind[1]))} if wind is not None and any(wind) else {}
         return _fastest_sweeps(polygon.wkb, float(uav.scan_width), speed, uav.wing.radius(speed),
@@ -177,7 +178,7 @@ def swept_polygon(region: Region, uav: UAV) -> shapely.Polygon:
 @lru_cache(maxsize=128)
 def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float, radius: float | None = None,
                     run: float = 0.0, *, wind: tuple[float, float] | None = None,
-                    max_speed: float = math.inf, refine: int = REFINE) -> Sweeps:
+                    max_speed: float = math.inf, search: DirectionSearch = FULL_SEARCH) -> Sweeps:
     """:func:`~mission.stages.sweeps.best_sweeps` of one polygon (WKB), swath and scan speed (and the ``wind``, a
     multirotor's ``max_speed``, part of the key), lines read-only.
     Kept for the next asks (at most 128, about 80 MB with the largest regions the limits allow): a plan costs
@@ -185,7 +186,8 @@ def _fastest_sweeps(polygon_wkb: bytes, width: float, speed: float, radius: floa
     ``refly`` or a benchmark's next planner asks for the same pairs again; the direction search is slow."""
     objective = (CoverageTime(speed, wind=wind, max_speed=max_speed) if radius is None
                  else WingCoverageTime(speed, radius, run, wind=wind or (0.0, 0.0)))
-    sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, objective, refine=refine)
+    sweeps = best_sweeps(shapely.from_wkb(polygon_wkb), width, objective, refine=search.refine,
+                         candidates=search.candidates)
     for cell in sweeps.cells:
         cell.flags.writeable = False
     return sweeps
@@ -255,11 +257,12 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
 
 
 def wing_pass_patterns(region: Region, uav: UAV, *, sweep_angle: float | None = None,
-                       wind: tuple[float, float] | None = None, refine: int = REFINE) -> tuple[float, tuple]:
+                       wind: tuple[float, float] | None = None,
+                       search: DirectionSearch = FULL_SEARCH) -> tuple[float, tuple]:
     """``(sweep angle deg, flying orders [k, 2, 2])`` a fixed wing or VTOL may fly ``region``'s pass in
     (:func:`mission.stages.wing_missions.wing_patterns`; its direction searched in ``wind``); a crosshatch region's
     orders go on with the second pass's fastest order from where the first ends."""
-    sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle, wind=wind, refine=refine)
+    sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle, wind=wind, search=search)
     speed = float(region.scan_speed[uav.id])
     radius, run = uav.wing.radius(speed), uav.wing.run_in(speed)
     orders = wing_patterns(sweeps.cells, radius, run)

@@ -18,7 +18,7 @@ from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
-from mission.stages.sweeps import REFINE, Sweeps, flying_order, serpentine
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, Sweeps, flying_order, serpentine
 from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
@@ -50,16 +50,17 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
                    home=home, obstacles=keep_out(scenario, uav), terrain=terrain)
 
 
-def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *, refine: int = REFINE) -> Patterns:
+def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *,
+                   search: DirectionSearch = FULL_SEARCH) -> Patterns:
     """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
-    fastest, its search refining ``refine`` directions) flown in every order :func:`pattern_lines` gives, timed by
-    the leg model. In a wind the direction the search finds for it and the calm-air one are both timed, and the
-    faster kept (the search's objective is an estimate)."""
+    fastest that ``search`` finds) flown in every order :func:`pattern_lines` gives, timed by the leg model. In a
+    wind the direction the search finds for it and the calm-air one are both timed, and the faster kept (the
+    search's objective is an estimate)."""
     wind = vehicle.airframe.wind
     found = time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
-                                                              wind=wind, refine=refine))
+                                                              wind=wind, search=search))
     if sweep_angle is None and any(wind):
-        calm = region_pass_sweeps(region, vehicle.uav, refine=refine)
+        calm = region_pass_sweeps(region, vehicle.uav, search=search)
         if calm.angle_deg != found.angle_deg:
             other = time_patterns(region, vehicle, calm)
             if other.time.min() < found.time.min() - 1e-9:

@@ -31,6 +31,32 @@ BOUND_MARGIN = 1e-6
 #: how many of the best candidate directions :func:`best_sweeps` refines by default (a plan under a tight time
 #: limit asks for fewer: :meth:`mission.stages.costs.FlightCosts.coarser`)
 REFINE = 2
+#: the candidate directions of lowest lower bound the coarsest search tries (none refined); over 143 generated
+#: fields its sweeps are 0.64 % slower than the full search's (0.56 % with every candidate and none refined), in
+#: a quarter of the time
+COARSE_CANDIDATES = 8
+
+
+@dataclass(frozen=True)
+class DirectionSearch:
+    """How much of the sweep direction search :func:`best_sweeps` runs: ``refine`` of the best candidates refined,
+    and only the ``candidates`` directions of lowest lower bound tried (None: every candidate)."""
+
+    refine: int = REFINE
+    candidates: int | None = None
+
+    def coarser(self) -> DirectionSearch | None:
+        """The next cheaper search: one direction fewer refined, then only :data:`COARSE_CANDIDATES` candidates
+        tried; None from there."""
+        if self.refine > 0:
+            return DirectionSearch(self.refine - 1, self.candidates)
+        if self.candidates is None or self.candidates > COARSE_CANDIDATES:
+            return DirectionSearch(0, COARSE_CANDIDATES)
+        return None
+
+
+#: the search a plan without a time limit runs
+FULL_SEARCH = DirectionSearch()
 
 
 @dataclass(frozen=True)
@@ -292,7 +318,8 @@ def candidate_angles(polygon: Polygon, step_deg: float = ANGLE_GRID_DEG, edges: 
 
 
 def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
-                angles: Sequence[float] | None = None, *, refine: int = REFINE) -> Sweeps:
+                angles: Sequence[float] | None = None, *, refine: int = REFINE,
+                candidates: int | None = None) -> Sweeps:
     """The sweeps of ``polygon`` whose direction minimises ``objective``.
 
     Tries ``angles`` (default: :func:`candidate_angles`), then refines the ``refine`` best of them with a
@@ -303,8 +330,16 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
     An objective with a ``lower_bound(polygon, width, angles)`` (:meth:`CoverageTime.lower_bound`) has its
     candidates tried in the order of their bounds, and one whose bound exceeds the ``max(refine, 1)``-th best
     time found is not laid out: it could not be among the best, so the result is the same.
+
+    ``candidates`` (None: all) tries only that many of the angles, those of lowest bound (the first ones for an
+    objective without a bound): a coarser search.
     """
     angles = candidate_angles(polygon) if angles is None else angles
+    if candidates is not None and len(angles) > candidates:
+        bound = getattr(objective, "lower_bound", None)
+        order = (np.argsort(bound(polygon, width, np.array([sweep_direction(a) for a in angles])), kind="stable")
+                 if bound is not None else np.arange(len(angles)))
+        angles = np.asarray(angles, float)[np.sort(order[:candidates])]
     tried: dict[float, tuple[float, Sweeps]] = {}
     rank: dict[float, int] = {}  # ties: the candidates in their order, then the refinement's directions in turn
     for k, a in enumerate(angles):

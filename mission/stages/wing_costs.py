@@ -25,7 +25,7 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
-from mission.stages.sweeps import REFINE
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.wing_missions import (
     Ends,
     WingCoverageTime,
@@ -83,12 +83,13 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
                    home=np.asarray(scenario.base, float), ends=ends, terrain=terrain)
 
 
-def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *, refine: int = REFINE) -> Patterns:
+def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *,
+                   search: DirectionSearch = FULL_SEARCH) -> Patterns:
     """The exact patterns of ``region`` for a fixed wing or VTOL: the flying orders of
-    :func:`mission.stages.missions.wing_pass_patterns` (``sweep_angle`` degrees, None: the fastest, its search
-    refining ``refine`` directions), with their entry and exit poses and each order's time as the model flies it."""
+    :func:`mission.stages.missions.wing_pass_patterns` (``sweep_angle`` degrees, None: the fastest that ``search``
+    finds), with their entry and exit poses and each order's time as the model flies it."""
     uav = vehicle.uav
-    angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle, wind=_wind(vehicle), refine=refine)
+    angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle, wind=_wind(vehicle), search=search)
     speed = float(region.scan_speed[uav.id])
     entries, exits = pattern_pose_arrays(orders, uav.wing, speed, _wind(vehicle))
     none = np.zeros((len(orders), 2))

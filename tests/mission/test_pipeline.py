@@ -167,7 +167,8 @@ def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_ex
 
 def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_coarser_one(monkeypatch):
     """When the exact timing of a plan's fields would leave the first search less than its share of the limit,
-    the direction search refines fewer directions (here down to none), plan.json says so, every field is flown in
+    the direction search is made cheaper (here down to the coarsest: none refined, eight candidates), plan.json
+    says so, every field is flown in
     the direction that search finds for its UAV, and the flight is still the predicted one; without a limit the
     search is the full one and plan.json does not mention it."""
     import numpy as np
@@ -176,22 +177,23 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import FlightCosts
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import REFINE, CoverageTime, best_sweeps
+    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first
     forget_sweeps()
     full = plan_mission(scenario, time_limit=None)
-    assert full.rounds.refine == REFINE and "refined_directions" not in full.document["cost_rounds"]
+    assert full.rounds.search == FULL_SEARCH and "refined_directions" not in full.document["cost_rounds"]
     monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self: 1e6)  # the timing never fits
     forget_sweeps()
     coarse = plan_mission(scenario, time_limit=1.0)
-    assert coarse.rounds.refine == 0 and coarse.document["cost_rounds"]["refined_directions"] == 0
+    rounds = coarse.document["cost_rounds"]
+    assert rounds["refined_directions"] == 0 and rounds["candidate_directions"] == COARSE_CANDIDATES
     uavs, differ = {u.id: u for u in scenario.uavs}, 0
     for record in coarse.document["regions"]:
         region, uav = next(r for r in scenario.regions if r.id == record["id"]), uavs[record["uav"]]
         objective = CoverageTime(float(region.scan_speed[uav.id]))
-        found = best_sweeps(region.polygon, uav.scan_width, objective, refine=0)
+        found = best_sweeps(region.polygon, uav.scan_width, objective, refine=0, candidates=COARSE_CANDIDATES)
         assert record["sweep_angle_deg"] == pytest.approx(found.angle_deg, abs=1e-9)
         differ += not np.isclose(found.angle_deg, best_sweeps(region.polygon, uav.scan_width, objective).angle_deg)
     assert differ > 0  # the coarse search flies other directions than the full one would

@@ -86,23 +86,24 @@ def test_a_plan_over_its_time_limit_says_where_the_time_went():
 
 
 def test_a_plan_whose_direction_search_was_coarsened_says_so_within_its_limit_or_not():
-    """When the direction search refined fewer directions to fit the limit, ``plan``'s note says how many (and the
-    default) whether or not the limit was kept; at the full search and within the limit, no note."""
+    """When the direction search was made cheaper to fit the limit, ``plan``'s note says how (and what the full
+    search does) whether or not the limit was kept; at the full search and within the limit, no note."""
     from types import SimpleNamespace
 
     from mission.cli.plan import time_limit_note
     from mission.pipeline import CostRounds
-    from mission.stages.sweeps import REFINE
+    from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 
-    def result(runtime, refine):
+    def result(runtime, search):
         return SimpleNamespace(plan=SimpleNamespace(runtime=runtime),
                                scenario=SimpleNamespace(regions=[0] * 1000, uavs=[0] * 50, windy=False),
                                rounds=CostRounds((1.0,), (1.0,), 0, costs_s=15.0, search_s=12.0, timing_s=25.0,
-                                                 refine=refine))
+                                                 search=search))
 
-    assert time_limit_note(result(59.0, REFINE), 60.0) is None
-    kept = time_limit_note(result(59.0, 0), 60.0)
-    assert kept == (f"note: --time-limit 60 s: the sweep direction search refined 0 of its best candidate "
-                    f"directions ({REFINE} without a limit) to time 1000 fields' sweeps exactly in it")
-    over = time_limit_note(result(70.0, 1), 60.0)
-    assert over.startswith("note: --time-limit 60 s: planning took 70.0 s") and "refined 1 of its best" in over
+    assert time_limit_note(result(59.0, FULL_SEARCH), 60.0) is None
+    kept = time_limit_note(result(59.0, DirectionSearch(0, 8)), 60.0)
+    assert kept == ("note: --time-limit 60 s: the sweep direction search tried only the 8 candidate directions of "
+                    "lowest bound and refined 0 of its best candidate directions (2 and every candidate without a "
+                    "limit) to time 1000 fields' sweeps exactly in it")
+    over = time_limit_note(result(70.0, DirectionSearch(1)), 60.0)
+    assert over.startswith("note: --time-limit 60 s: planning took 70.0 s") and "search refined 1 of its best" in over

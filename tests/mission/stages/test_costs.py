@@ -234,27 +234,30 @@ def test_a_corrected_problem_has_the_full_builds_scan_times_and_plan_arcs():
 
 
 def test_a_coarser_direction_search_times_the_sweeps_it_finds():
-    """``coarser`` lowers the refinement of the direction search one step at a time down to none (then says no),
-    the pairs made exact after it have the direction ``best_sweeps`` finds with that refinement, and those exact
-    before keep theirs; on these fields the coarse search finds other directions than the full one (what a time
-    limit trades)."""
+    """``coarser`` makes the direction search cheaper one step at a time (one direction fewer refined, down to
+    none, then only the eight candidates of lowest bound; then it says no), the pairs made exact after it have the
+    direction ``best_sweeps`` finds with that search, and those exact before keep theirs; on these fields the
+    coarsest search finds other directions than the full one (what a time limit trades)."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import REFINE, CoverageTime, best_sweeps
+    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, CoverageTime, DirectionSearch, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
     forget_sweeps()
     costs = FlightCosts(scenario, exact_pairs=0)
     before = costs.make_exact(0, 0)
-    assert costs.refine == REFINE
-    steps = [costs.coarser() for _ in range(REFINE + 1)]
-    assert steps == [True] * REFINE + [False] and costs.refine == 0
+    assert costs.search == FULL_SEARCH
+    searches = []
+    while costs.coarser():
+        searches.append(costs.search)
+    assert searches == [DirectionSearch(1), DirectionSearch(0), DirectionSearch(0, COARSE_CANDIDATES)]
     uav, differ = scenario.uavs[0], 0
     for k, region in enumerate(scenario.regions[1:], start=1):
         objective = CoverageTime(float(region.scan_speed[uav.id]))
-        coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0).angle_deg
+        coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0,
+                             candidates=COARSE_CANDIDATES).angle_deg
         full = best_sweeps(region.polygon, uav.scan_width, objective).angle_deg
         assert costs.make_exact(0, k).angle_deg == coarse
         differ += coarse != full

@@ -223,6 +223,19 @@ def test_the_four_serpentines_of_a_cell_are_serpentine_s_orders():
         assert all(np.array_equal(o, e) for o, e in zip(orders, expected))
 
 
+def test_a_search_of_few_candidates_tries_those_of_lowest_bound():
+    """``candidates=N`` is the search over the N candidate directions of lowest lower bound alone (in their own
+    order), never faster than the search over them all."""
+    for polygon, width, _ in random_fields(12):
+        objective = CoverageTime(7.0)
+        angles = candidate_angles(polygon)
+        lows = objective.lower_bound(polygon, width, angles)
+        few = np.sort(np.argsort(lows, kind="stable")[:5])
+        coarse = best_sweeps(polygon, width, objective, refine=0, candidates=5)
+        assert coarse.angle_deg == best_sweeps(polygon, width, objective, angles[few], refine=0).angle_deg
+        assert objective(coarse) >= objective(best_sweeps(polygon, width, objective, refine=0)) - 1e-9
+
+
 def test_random_fields_are_covered_within_half_a_swath():
     """On 60 random non-convex fields (some with holes), any width and direction: coverage >= 99.5 % and no
     sweep point further than W/2 from the field."""
