@@ -45,8 +45,9 @@ from planner import Problem
 EXACT_PAIRS = 40
 #: from this many regions on, the UAVs' matrices are built over the cores (fewer build faster than a pool starts)
 POOL_REGIONS = 100
-#: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`)
-RESERVE_SAMPLE = 8
+#: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`; one
+#: per 40 regions: a field's direction search takes 6-70 ms by its shape, so eight of a thousand were 40 % off)
+RESERVE_SAMPLE = 24
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 
