@@ -157,14 +157,15 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         from mission.stages.costs import FlightCosts
 
         started = time.perf_counter()  # the time limit covers the costs' build too
-        model = FlightCosts(scenario, sweep_angle=sweep_angle)
+        # with a time limit the rounds are few: the estimates a first round plans on are shaped by each field
+        model = FlightCosts(scenario, sweep_angle=sweep_angle, shaped=time_limit is not None)
         if scenario.sorties:  # fields beyond every sortie's reach are refused before any planning
             _within_reach(scenario, model.problem(objective))
         calm = None
         if scenario.windy:
             # the plan made for calm air is a candidate too (without a time limit, the very plan it would be): the
             # plan that knows the wind never flies slower than it does in this wind
-            calm_model = FlightCosts(scenario.in_calm_air(), sweep_angle=sweep_angle)
+            calm_model = FlightCosts(scenario.in_calm_air(), sweep_angle=sweep_angle, shaped=time_limit is not None)
             share = None if time_limit is None else \
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,

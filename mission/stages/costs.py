@@ -69,11 +69,12 @@ class FlightCosts:
     ``sweep_angle`` fixes sweep directions as in :func:`mission.stages.missions.build_missions`. Up to
     ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
     ``search``: how much of the sweep direction search runs for the pairs made exact
-    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`).
+    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the multirotors'
+    estimates scaled by each region's shape (:meth:`_shape_estimates`), for plans that get few rounds.
     """
 
     def __init__(self, scenario: Scenario, *, sweep_angle: float | Mapping[str, float] | None = None,
-                 exact_pairs: int = EXACT_PAIRS, search: DirectionSearch = FULL_SEARCH):
+                 exact_pairs: int = EXACT_PAIRS, search: DirectionSearch = FULL_SEARCH, shaped: bool = False):
         self.scenario = scenario
         self.sweep_angle = sweep_angle
         self.search = search
@@ -81,17 +82,45 @@ class FlightCosts:
         self.models = tuple(wing_costs if uav.fixed_wing else multirotor_costs for uav in scenario.uavs)
         self.vehicles = tuple(model.vehicle(scenario, uav) for model, uav in zip(self.models, scenario.uavs))
         self.scan_speed = np.array([[r.scan_speed.get(u.id, 0.0) for r in scenario.regions] for u in scenario.uavs])
-        rect = Rectangles.of(scenario)
-        self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, rect))
+        self._rect = Rectangles.of(scenario)
+        self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, self._rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
+        pairs = np.argwhere(self.scan_speed > 0)
+        if shaped and len(pairs) > exact_pairs:
+            self._shape_estimates()
         self._estimated = [list(row) for row in self.patterns]  # the estimates, kept to calibrate the others
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._changed: dict[int, set[int]] = {}  # per UAV, regions made exact since its matrix was built
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
         self._base = scenario.problem()  # its positions, areas and speeds; the times are replaced
-        pairs = np.argwhere(self.scan_speed > 0)
         if len(pairs) <= exact_pairs:
             self.make_exact_all((int(i), int(k)) for i, k in pairs)
+
+    def _shape_estimates(self) -> None:
+        """Scale the multirotors' estimates of each region by its shape
+        (:func:`mission.stages.multirotor_costs.shape_factor`, one layout, for the multirotor that scans it fastest
+        on the estimates): a field's cells and extra turns cost every UAV alike. Over 572 pairs of a generated
+        1000-field survey, exact / estimated time 1.16 +- 0.16 before, 0.93 +- 0.08 after. It makes a first round's
+        plan better (a time-limited plan may get one round or two); over four rounds without a limit the estimates
+        calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, Scale)."""
+        rotors = [i for i in range(self.n) if self.models[i] is multirotor_costs]
+        if not rotors:
+            return
+        estimate = np.array([[p.time.min() for p in self.patterns[i]] for i in rotors])
+        tasks = []
+        for k in range(self.m):
+            can = [j for j, i in enumerate(rotors) if self.scan_speed[i, k] > 0]
+            if can:
+                tasks.append((rotors[min(can, key=lambda j: estimate[j, k])], k))
+        for (_, k), factor in zip(tasks, parallel_map(self._shape_factor, tasks, min_items=POOL_REGIONS)):
+            for i in rotors:
+                self.patterns[i][k] = dataclasses.replace(self.patterns[i][k], time=self.patterns[i][k].time * factor)
+
+    def _shape_factor(self, pair: tuple[int, int]) -> float:
+        """One region's shape factor for one UAV (a worker's task)."""
+        uav, region = pair
+        return multirotor_costs.shape_factor(self.scenario.regions[region], self.scenario.uavs[uav], self._rect,
+                                             region)
 
     # -- exact patterns ---------------------------------------------------------------------------------
     def make_exact(self, uav: int, region: int) -> Patterns:

@@ -18,7 +18,16 @@ from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, Sweeps, flying_order, serpentine
+from mission.stages.sweeps import (
+    FULL_SEARCH,
+    CoverageTime,
+    DirectionSearch,
+    Sweeps,
+    flying_order,
+    region_sweeps,
+    serpentine,
+    sweep_direction,
+)
 from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
@@ -114,6 +123,23 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
     return [Patterns(approach=approach[k], leave=leave[k], time=np.full(4, time[k]),
                      first=np.tile(first[k], (4, 1)), last=np.tile(last[k], (4, 1)))
             for k in range(len(scenario.regions))]
+
+
+def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
+    """How much longer ``region``'s own sweeps take than the estimate's rectangle of them (region ``k`` of
+    ``rect``: its long side ``chord`` long, its short side across), both timed by
+    :class:`~mission.stages.sweeps.CoverageTime` at ``uav``'s swath and scan speed. One layout along the
+    rectangle's long side (along the region's own direction if it fixes one), so that its cells, the turns they
+    add and lines of uneven length count; 1 where either time is not positive."""
+    width, speed = float(uav.scan_width), float(region.scan_speed[uav.id])
+    angle = region.sweep_angle if region.sweep_angle is not None else \
+        math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    objective = CoverageTime(speed)
+    own = objective(region_sweeps(region.polygon, width, sweep_direction(angle)))
+    lines = 1 if rect.short_len[k] <= width else math.ceil((rect.short_len[k] - width) / width - 1e-9) + 1
+    ideal = ((lines * rect.chord[k] + max(rect.short_len[k] - width, 0.0)) / speed
+             + max(2 * lines - 1, 0) * speed / objective.accel)
+    return float(own / ideal) if own > 0 and ideal > 0 else 1.0
 
 
 def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,

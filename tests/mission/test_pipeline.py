@@ -224,3 +224,20 @@ def test_no_round_is_started_whose_costs_rebuild_cannot_fit_the_limit(monkeypatc
     result = plan_mission(scenario, planner="appa", time_limit=4.0, simulate=False)
     assert result.plan.runtime < 4.0
     assert result.document["cost_rounds"]["rounds"] == 1 and calibrated == []
+
+
+def test_a_time_limited_plan_shapes_its_first_estimates_and_an_unlimited_one_does_not(monkeypatch):
+    """Under a time limit (few rounds) the flight costs are built with the shaped estimates, without one (rounds
+    that calibrate the estimates on exact patterns) with the rectangles' (``FlightCosts(shaped=...)``)."""
+    from mission.stages.costs import FlightCosts
+
+    asked, build = [], FlightCosts.__init__
+
+    def recording(self, scenario, **kw):
+        asked.append(kw.get("shaped", False))
+        build(self, scenario, **kw)
+
+    monkeypatch.setattr(FlightCosts, "__init__", recording)
+    plan_mission(farm(), simulate=False)
+    plan_mission(farm(), time_limit=1.0, simulate=False)
+    assert asked == [False, True]

@@ -263,3 +263,54 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
         differ += coarse != full
     assert differ > 0
     assert costs.patterns[0][0] is before
+
+
+def test_a_rectangles_shape_factor_is_one_and_a_notched_fields_more():
+    """The shape factor compares a region's own sweeps with its estimate's rectangle: 1 for a rectangle (the same
+    lines), above 1 for an L and a comb (cells, extra turns, uneven lines)."""
+    from mission.stages.multirotor_costs import shape_factor
+    from mission.stages.patterns import Rectangles
+
+    scenario = parse_scenario({
+        "uavs": [{"id": "U", "max_speed": 12, "altitude": 45, "scan_width": 25}],
+        "regions": [
+            {"id": "rect", "polygon": [[0, 0], [400, 0], [400, 150], [0, 150]], "scan_speed": {"U": 8}},
+            {"id": "L", "polygon": [[0, 0], [300, 0], [300, 80], [90, 80], [90, 260], [0, 260]],
+             "scan_speed": {"U": 8}},
+            {"id": "comb", "polygon": [[0, 0], [400, 0], [400, 300], [300, 300], [300, 60], [250, 60], [250, 300],
+                                       [150, 300], [150, 60], [100, 60], [100, 300], [0, 300]],
+             "scan_speed": {"U": 8}}]})
+    rect, uav = Rectangles.of(scenario), scenario.uavs[0]
+    factors = [shape_factor(region, uav, rect, k) for k, region in enumerate(scenario.regions)]
+    assert factors[0] == pytest.approx(1.0, rel=1e-9)
+    assert factors[1] > 1.05 and factors[2] > 1.05
+
+
+def test_shaped_estimates_are_nearer_the_exact_times():
+    """Asked for (``shaped``, as a time-limited plan does), beyond the pairs timed exactly at once, every
+    multirotor's estimate of a region is scaled by one shape factor (computed for the UAV that scans it fastest):
+    on a generated survey of notched fields the estimates' mean error against the exact patterns falls, and every
+    UAV's estimate of a region moved by the same ratio; not asked for, the estimates are the rectangles'."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages import multirotor_costs
+    from mission.stages.patterns import Rectangles
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=3), FieldSpec(), 5)
+    shaped = FlightCosts(scenario, shaped=True)
+    exact = FlightCosts(scenario, exact_pairs=len(scenario.regions) * 3)  # every pair exact at once
+    rect = Rectangles.of(scenario)
+    raw = [multirotor_costs.estimates(scenario, vehicle, rect) for vehicle in shaped.vehicles]
+    errors = {"shaped": [], "plain": []}
+    for k in range(shaped.m):
+        ratios = [shaped.patterns[i][k].time.min() / raw[i][k].time.min() for i in range(shaped.n)]
+        assert np.allclose(ratios, ratios[0], rtol=1e-12)
+        for i in np.flatnonzero(shaped.scan_speed[:, k] > 0):
+            assert exact.patterns[i][k].exact
+            fastest = exact.patterns[i][k].time.min()
+            errors["shaped"].append(abs(shaped.patterns[i][k].time.min() / fastest - 1))
+            errors["plain"].append(abs(raw[i][k].time.min() / fastest - 1))
+    assert np.mean(errors["shaped"]) < 0.8 * np.mean(errors["plain"])  # measured: 6.8 % against 9.4 %
+    unshaped = FlightCosts(scenario)
+    assert all(np.array_equal(unshaped.patterns[i][k].time, raw[i][k].time) for i in range(3) for k in range(30))
