@@ -339,17 +339,20 @@ def run(args) -> int:
                 routes = ortools_routes(problem, args.reference_limit, params.ortools)
                 if routes is not None:
                     keep(routes, f"ortools {args.reference_limit:g} s{params.label('ortools')}")
+            ortools_runs = {}  # per OR-Tools budget its makespan and seconds: with --ortools-limit, one run for all
             for budget in budgets:
                 plan = solve(problem, "best", seed=k, time_limit=budget, params=params.of("best"))
                 keep(plan.routes, f"best {budget:g} s seed {k}{params.label('best')}")
                 ort_span, ort_s = None, None
                 if has_ortools:
                     ort_budget = args.ortools_limit or budget
-                    started = time.perf_counter()
-                    routes = ortools_routes(problem, ort_budget, params.ortools)
-                    ort_s = time.perf_counter() - started
-                    ort_span = (keep(routes, f"ortools {ort_budget:g} s{params.label('ortools')}")
-                                if routes is not None else None)
+                    if ort_budget not in ortools_runs:
+                        started = time.perf_counter()
+                        routes = ortools_routes(problem, ort_budget, params.ortools)
+                        ortools_runs[ort_budget] = (
+                            keep(routes, f"ortools {ort_budget:g} s{params.label('ortools')}")
+                            if routes is not None else None, time.perf_counter() - started)
+                    ort_span, ort_s = ortools_runs[ort_budget]
                 rows[budget].append({"optimum": optimum, "appa": appa_span, "best": plan.makespan,
                                      "ortools": ort_span, "s_best": plan.runtime, "s_ort": ort_s,
                                      "s_exact": exact_s, "s_milp": milp_s})

@@ -185,7 +185,7 @@ def test_ortools_options_reach_the_routing_parameters(capsys, monkeypatch, fake_
 
 def test_ortools_limit_gives_ortools_its_own_budget(capsys, monkeypatch, fake_clock):
     """``--ortools-limit`` runs OR-Tools at that budget whatever best's (best at 2 s against OR-Tools at 120 s),
-    and the table says which budget its ratios are against."""
+    once per instance for every budget of best's, and the table says which budget its ratios are against."""
     seen = []
     real = peers.ortools_routes
 
@@ -195,5 +195,8 @@ def test_ortools_limit_gives_ortools_its_own_budget(capsys, monkeypatch, fake_cl
 
     monkeypatch.setattr(peers, "ortools_routes", spy)
     assert peers.run(peers_args(sizes="5x2", instances=1, time_limits="0.1,0.2", milp_max=0, ortools_limit=7.0)) == 0
-    assert seen == [7.0, 7.0]
-    assert "OR-Tools' at 7 s" in capsys.readouterr().out
+    assert seen == [7.0]
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] == ["5x2"]]
+    assert [row[1] for row in rows] == ["0.1", "0.2"] and rows[0][11] == rows[1][11]  # the one run's seconds
+    assert "OR-Tools' at 7 s" in out
