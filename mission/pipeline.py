@@ -373,8 +373,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         rebuild = time.perf_counter() - rebuilding
         built += rebuild
     # which UAV can scan what changes with the costs only through the sorties' reach
-    reach = _problem(model, objective) if problem.sorties else problem
-    if candidate is not None and candidate.success and _scannable(reach, candidate.routes):
+    if candidate is not None and candidate.success and \
+            _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
         exact = float(refine(model, candidate.routes, objective, own).max())

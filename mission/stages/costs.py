@@ -102,7 +102,8 @@ class FlightCosts:
         on the estimates): a field's cells and extra turns cost every UAV alike. Over 572 pairs of a generated
         1000-field survey, exact / estimated time 1.16 +- 0.16 before, 0.93 +- 0.08 after. It makes a first round's
         plan better (a time-limited plan may get one round or two); over four rounds without a limit the estimates
-        calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, Scale)."""
+        calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, *1000 fields x 50 UAVs,
+        end to end*)."""
         rotors = [i for i in range(self.n) if self.models[i] is multirotor_costs]
         if not rotors:
             return
@@ -138,9 +139,9 @@ class FlightCosts:
 
     def coarser(self) -> bool:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
-        plan fits the exact timing of a thousand fields into its time limit (measured over 112 generated fields,
-        each step a quarter to a half less time per pair, the fastest patterns 0.1-0.3 % longer). False if it is the
-        coarsest already; the pairs already exact are kept."""
+        plan fits the exact timing of a thousand fields into its time limit (over 143 generated fields 54, 37, 23 and
+        13 ms a field from the full search to the coarsest, the sweeps 0.13, 0.56 and 0.64 % slower than the full
+        search's). False if it is the coarsest already; the pairs already exact are kept."""
         coarser = self.search.coarser()
         if coarser is None:
             return False

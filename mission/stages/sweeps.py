@@ -28,19 +28,17 @@ DEFAULT_ACCEL = 2.5
 ANGLE_GRID_DEG = 10.0
 #: relative margin taken off :meth:`CoverageTime.lower_bound`
 BOUND_MARGIN = 1e-6
-#: how many of the best candidate directions :func:`best_sweeps` refines by default (a plan under a tight time
-#: limit asks for fewer: :meth:`mission.stages.costs.FlightCosts.coarser`)
+#: how many of the best candidate directions :func:`best_sweeps` refines by default
 REFINE = 2
-#: the candidate directions of lowest lower bound the coarsest search tries (none refined); over 143 generated
-#: fields its sweeps are 0.64 % slower than the full search's (0.56 % with every candidate and none refined), in
-#: a quarter of the time
+#: the candidate directions of lowest lower bound the coarsest search tries, none refined (over 143 generated fields
+#: its sweeps are 0.64 % slower than the full search's, in a quarter of the time)
 COARSE_CANDIDATES = 8
 
 
 @dataclass(frozen=True)
 class DirectionSearch:
-    """How much of the sweep direction search :func:`best_sweeps` runs: ``refine`` of the best candidates refined,
-    and only the ``candidates`` directions of lowest lower bound tried (None: every candidate)."""
+    """How much of the direction search :func:`best_sweeps` runs: ``refine`` of the best candidates refined, only the
+    ``candidates`` directions of lowest bound tried (None: all); coarser under a tight time limit."""
 
     refine: int = REFINE
     candidates: int | None = None
@@ -183,8 +181,7 @@ def cells_sweep_lines(cells: Sequence[Polygon], width: float) -> list[np.ndarray
     lo, hi = _strip_extents(cells, owner, ys - width / 2, ys + width / 2)
     out = []
     for k in range(len(cells)):
-        mine = owner == k
-        ok = mine & (hi > lo)
+        ok = (owner == k) & (hi > lo)
         lines = np.empty((int(ok.sum()), 2, 2))
         lines[:, 0, 0], lines[:, 1, 0] = lo[ok], hi[ok]
         lines[:, :, 1] = ys[ok, None]
@@ -396,8 +393,7 @@ def flying_order(sweeps: Sweeps, start: tuple[float, float] | None = None,
     return np.concatenate(chain) if chain else np.zeros((0, 2, 2))
 
 
-#: up to this many cells the cell order is exact (beyond, and in the angle search beyond the second value,
-#: greedy)
+#: up to this many cells the cell order is exact (beyond, and in the angle search beyond the second value, greedy)
 EXACT_CELLS = 9
 OBJECTIVE_EXACT_CELLS = 4
 
