@@ -181,12 +181,18 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``[J, K]`` costs from regions ``js`` to ``targets``: the closest (end of j, start of k) pair."""
         ends, starts = far_ends[:, :, js], far_starts[:, :, targets]
-        dx = ends[0][:, None, :, None] - starts[0][None, :, None, :]                   # [P, P, J, K]
-        dy = ends[1][:, None, :, None] - starts[1][None, :, None, :]
-        dx *= dx
-        dy *= dy
-        dx += dy  # the squared gaps
-        pv, pw = np.divmod(dx.reshape(size * size, len(js), len(targets)).argmin(axis=0), size)
+        nearest = np.full((len(js), len(targets)), np.inf)
+        pv, pw = np.zeros(nearest.shape, np.intp), np.zeros(nearest.shape, np.intp)
+        for v in range(size):  # the first closest pair in (v, w) order, as an argmin over them would find it
+            ex, ey = ends[0, v][:, None], ends[1, v][:, None]
+            for w in range(size):
+                dx, dy = ex - starts[0, w][None, :], ey - starts[1, w][None, :]
+                dx *= dx
+                dy *= dy
+                dx += dy  # the squared gaps [J, K]
+                closer = dx < nearest
+                np.copyto(nearest, dx, where=closer)
+                pv[closer], pw[closer] = v, w
         j, k = js[:, None], targets[None, :]
         start, end = leave[j, pv], approach[k, pw]
         speed_j = np.where(scan_speed[js] > 0, scan_speed[js], np.nan)[:, None]
