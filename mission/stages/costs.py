@@ -269,8 +269,9 @@ class FlightCosts:
             elif i not in self._matrices or changed:
                 self._matrices.pop(i, None)
                 whole.append(i)
-        pooled = self.m >= POOL_REGIONS
-        for i, matrix in zip(whole, parallel_map(self._arc_matrix, whole, min_items=2 if pooled else len(whole) + 1)):
+        pooled = self.m >= POOL_REGIONS  # a matrix is a long task: handed out one at a time
+        matrices = parallel_map(self._arc_matrix, whole, min_items=2 if pooled else len(whole) + 1, chunk=1)
+        for i, matrix in zip(whole, matrices):
             self._matrices[i] = matrix
             self._changed.pop(i, None)
 

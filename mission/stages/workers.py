@@ -63,17 +63,20 @@ def _cpus() -> int:
     return count
 
 
-def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int | None = None) -> list:
+def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int | None = None,
+                 chunk: int | None = None) -> list:
     """``[function(x) for x in items]``, in order; over a pool of forked workers (one per core) when there are
     at least ``min_items`` items (default :data:`MIN_ITEMS`), more than one core, ``fork`` and a single running
-    Python thread. An exception in ``function`` is raised here, as it would be in the loop."""
+    Python thread. Items go out ``chunk`` at a time (default: a quarter of a worker's share, at most
+    :data:`MAX_CHUNK`; 1 for long tasks, whose last chunk would keep one worker busy alone). An exception in
+    ``function`` is raised here, as it would be in the loop."""
     items = list(items)
     min_items = MIN_ITEMS if min_items is None else min_items
     workers = min(cores(), len(items))
     if (len(items) < min_items or workers < 2 or threading.active_count() > 1
             or "fork" not in multiprocessing.get_all_start_methods()):
         return [function(x) for x in items]
-    chunk = max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
+    chunk = chunk or max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"), initializer=_start,
                              initargs=(function,)) as pool:
         # the workers are forked as the first task goes out: a Ctrl-C then would land in the fork's own handlers,
