@@ -42,6 +42,19 @@ def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
         assert pids == {parent}
 
 
+def test_tasks_handed_out_one_at_a_time_give_the_loops_results_from_the_workers():
+    """``chunk=1`` (how the UAVs' cost matrices go out) gives the loop's results in the loop's order, computed in
+    the forked workers (with two cores or more), the same as the default chunks would."""
+    script = ("import os, json\n"
+              "from mission.stages.workers import cores, parallel_map\n"
+              "def f(x):\n    return x * x, os.getpid()\n"
+              "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(40), min_items=1, chunk=1)]))\n")
+    parent, count, out = _in_a_fresh_process(script)
+    assert [value for value, _ in out] == [x * x for x in range(40)]
+    if count >= 2:
+        assert parent not in {pid for _, pid in out}
+
+
 def test_with_another_thread_running_the_work_stays_in_this_process(monkeypatch):
     """While another Python thread runs (as in ``fly``), forking would be unsafe: every item is computed here,
     with workers allowed."""
