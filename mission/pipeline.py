@@ -313,9 +313,15 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     rebuild = built  # what the next round's costs are expected to take: the last build's time
     timing = model.exact_reserve() if time_limit is not None else 0.0
-    # a coarser direction search while its exact timing would leave the first search less than its share
-    while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search \
-            and model.coarser():
+    # a coarser direction search while its exact timing would leave the first search less than its share (each step
+    # estimated from the last, the one chosen timed on its own sample)
+    coarsened = False
+    while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search:
+        ratio = model.coarser()
+        if not ratio:
+            break
+        timing, coarsened = timing * ratio, True
+    if coarsened:
         timing = model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
     best = None

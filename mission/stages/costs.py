@@ -36,7 +36,7 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.patterns import Patterns, Rectangles
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
+from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, DirectionSearch
 from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
 
@@ -48,6 +48,10 @@ POOL_REGIONS = 100
 #: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`; one
 #: per 40 regions: a field's direction search takes 6-70 ms by its shape, so eight of a thousand were 40 % off)
 RESERVE_SAMPLE = 24
+#: time per field of the direction searches :meth:`FlightCosts.coarser` steps through, against the full one (over 143
+#: generated fields 54, 37, 23 and 13 ms): a coarser search's exact timing estimated before it is timed
+SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.69, DirectionSearch(0): 0.43,
+               DirectionSearch(0, COARSE_CANDIDATES): 0.24}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 
@@ -137,16 +141,17 @@ class FlightCosts:
         for (uav, region), patterns in zip(todo, parallel_map(self._exact, todo)):
             self._store(uav, region, patterns)
 
-    def coarser(self) -> bool:
+    def coarser(self) -> float:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
-        plan fits the exact timing of a thousand fields into its time limit (over 143 generated fields 54, 37, 23 and
-        13 ms a field from the full search to the coarsest, the sweeps 0.13, 0.56 and 0.64 % slower than the full
-        search's). False if it is the coarsest already; the pairs already exact are kept."""
-        coarser = self.search.coarser()
+        plan fits the exact timing of a thousand fields into its time limit (the sweeps 0.13, 0.56 and 0.64 % slower
+        than the full search's from one step to the coarsest). Returns the expected ratio of its time per field to
+        the search's before (:data:`SEARCH_TIME`), 0 if it is the coarsest already; the pairs already exact are
+        kept."""
+        before, coarser = self.search, self.search.coarser()
         if coarser is None:
-            return False
+            return 0.0
         self.search = coarser
-        return True
+        return SEARCH_TIME.get(coarser, 1.0) / SEARCH_TIME.get(before, 1.0)
 
     def calibrate(self) -> int:
         """Scale each estimated pattern time by how far the estimates of its region were off where it is exact:

@@ -235,11 +235,13 @@ def test_a_corrected_problem_has_the_full_builds_scan_times_and_plan_arcs():
 
 def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     """``coarser`` makes the direction search cheaper one step at a time (one direction fewer refined, down to
-    none, then only the eight candidates of lowest bound; then it says no), the pairs made exact after it have the
+    none, then only the eight candidates of lowest bound; then it says no, 0), each step with the ratio of its
+    expected time per field to the step before, the pairs made exact after it have the
     direction ``best_sweeps`` finds with that search, and those exact before keep theirs; on these fields the
     coarsest search finds other directions than the full one (what a time limit trades)."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import SEARCH_TIME
     from mission.stages.missions import forget_sweeps
     from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, CoverageTime, DirectionSearch, best_sweeps
     from planner.instances import InstanceSpec
@@ -249,10 +251,13 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     costs = FlightCosts(scenario, exact_pairs=0)
     before = costs.make_exact(0, 0)
     assert costs.search == FULL_SEARCH
-    searches = []
-    while costs.coarser():
+    searches, ratios = [], []
+    while ratio := costs.coarser():
         searches.append(costs.search)
+        ratios.append(ratio)
     assert searches == [DirectionSearch(1), DirectionSearch(0), DirectionSearch(0, COARSE_CANDIDATES)]
+    assert all(0 < r < 1 for r in ratios)  # each step expected cheaper than the one before
+    assert np.prod(ratios) == pytest.approx(SEARCH_TIME[searches[-1]] / SEARCH_TIME[FULL_SEARCH])
     uav, differ = scenario.uavs[0], 0
     for k, region in enumerate(scenario.regions[1:], start=1):
         objective = CoverageTime(float(region.scan_speed[uav.id]))
