@@ -136,9 +136,8 @@ def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
         math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
     objective = CoverageTime(speed)
     own = objective(region_sweeps(region.polygon, width, sweep_direction(angle)))
-    lines = 1 if rect.short_len[k] <= width else math.ceil((rect.short_len[k] - width) / width - 1e-9) + 1
-    ideal = ((lines * rect.chord[k] + max(rect.short_len[k] - width, 0.0)) / speed
-             + max(2 * lines - 1, 0) * speed / objective.accel)
+    lines = rect.line_layout(width)[0][k]
+    ideal = objective.calm_seconds(lines * rect.chord[k], max(rect.short_len[k] - width, 0.0), lines)
     return float(own / ideal) if own > 0 and ideal > 0 else 1.0
 
 

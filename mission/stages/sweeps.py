@@ -123,7 +123,7 @@ class CoverageTime:
         chain, connecting = chain_cells(sweeps, None, None, exact_cells=OBJECTIVE_EXACT_CELLS)
         lines = sum(len(c) for c in chain)
         if not self.windy:
-            return (sweeps.sweep_length + connecting) / self.speed + max(2 * lines - 1, 0) * self.speed / self.accel
+            return self.calm_seconds(sweeps.sweep_length, connecting, lines)
         points = np.concatenate(chain).reshape(-1, 2)       # line starts and ends in flying order
         legs = np.diff(points, axis=0)                      # lines, cross-legs and moves between cells
         length = np.linalg.norm(legs, axis=1)
@@ -133,6 +133,10 @@ class CoverageTime:
         with np.errstate(divide="ignore", invalid="ignore"):
             seconds = np.where(moving, length / ground, 0.0)
         return float(seconds.sum() + (ground[moving] / self.accel).sum())
+
+    def calm_seconds(self, length: float, connecting: float, lines: int) -> float:
+        """Seconds in calm air of ``lines`` lines ``length`` m long in all, with ``connecting`` m flown between them."""
+        return (length + connecting) / self.speed + max(2 * lines - 1, 0) * self.speed / self.accel
 
     def lower_bound(self, polygon: Polygon, width: float, angles: np.ndarray) -> np.ndarray:
         """Seconds ``[a]`` that the sweeps of ``polygon`` (swath ``width``) at each of ``angles`` (degrees) take
@@ -326,17 +330,15 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
 
     An objective with a ``lower_bound(polygon, width, angles)`` (:meth:`CoverageTime.lower_bound`) has its
     candidates tried in the order of their bounds, and one whose bound exceeds the ``max(refine, 1)``-th best
-    time found is not laid out: it could not be among the best, so the result is the same.
-
-    ``candidates`` (None: all) tries only that many of the angles, those of lowest bound (the first ones for an
-    objective without a bound): a coarser search.
+    time found is not laid out: it could not be among the best, so the result is the same. ``candidates`` (None:
+    all) tries only that many of the angles, those of lowest bound (the first ones without a bound): coarser.
     """
-    angles = candidate_angles(polygon) if angles is None else angles
+    angles = np.asarray(candidate_angles(polygon) if angles is None else angles, float)
+    bound, best_of = getattr(objective, "lower_bound", None), max(refine, 1)
+    lows = None if bound is None else bound(polygon, width, np.array([sweep_direction(a) for a in angles]))
     if candidates is not None and len(angles) > candidates:
-        bound = getattr(objective, "lower_bound", None)
-        order = (np.argsort(bound(polygon, width, np.array([sweep_direction(a) for a in angles])), kind="stable")
-                 if bound is not None else np.arange(len(angles)))
-        angles = np.asarray(angles, float)[np.sort(order[:candidates])]
+        keep = np.arange(candidates) if lows is None else np.sort(np.argsort(lows, kind="stable")[:candidates])
+        angles, lows = angles[keep], None if lows is None else lows[keep]
     tried: dict[float, tuple[float, Sweeps]] = {}
     rank: dict[float, int] = {}  # ties: the candidates in their order, then the refinement's directions in turn
     for k, a in enumerate(angles):
@@ -350,18 +352,16 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
             rank.setdefault(angle, len(angles) + len(tried))
         return tried[angle][0]
 
-    bound, best_of = getattr(objective, "lower_bound", None), max(refine, 1)
-    if bound is None or len(angles) <= best_of:
-        candidates = range(len(angles))
+    if lows is None or len(angles) <= best_of:
+        laid_out = range(len(angles))
     else:
-        lows = bound(polygon, width, np.array([sweep_direction(a) for a in angles]))
-        candidates, kept = [], []  # kept: the best_of lowest times so far
+        laid_out, kept = [], []  # kept: the best_of lowest times so far
         for k in np.argsort(lows, kind="stable"):
             if len(kept) == best_of and lows[k] > kept[-1]:
                 continue
-            candidates.append(int(k))
+            laid_out.append(int(k))
             kept = sorted([*kept, cost(angles[k])])[:best_of]
-    ranked = sorted(candidates, key=lambda k: (cost(angles[k]), k))
+    ranked = sorted(laid_out, key=lambda k: (cost(angles[k]), k))
     for k in ranked[:refine]:
         angle = angles[k]
         minimize_scalar(cost, bounds=(angle - ANGLE_GRID_DEG / 2, angle + ANGLE_GRID_DEG / 2), method="bounded",
