@@ -315,13 +315,13 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     timing = model.exact_reserve() if time_limit is not None else 0.0
     # a coarser direction search while its exact timing would leave the first search less than its share (each step
     # estimated from the last, the one chosen timed on its own sample)
-    coarsened = False
+    searched_first = model.search
     while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search:
         ratio = model.coarser()
         if not ratio:
             break
-        timing, coarsened = timing * ratio, True
-    if coarsened:
+        timing *= ratio
+    if model.search != searched_first:
         timing = model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
     best = None
@@ -365,14 +365,15 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         seen.add(plan.routes)
         if last or (time_limit is not None and time.perf_counter() - started >= time_limit):
             break
+        # what a next round would have to search in, after its costs' build and its exact timing
+        left = time_limit - (time.perf_counter() - started) - timing - rebuild if time_limit is not None else 0.0
         if done:
             # with a time limit, what is left of it goes to one more plan on the corrected costs
-            left = time_limit - (time.perf_counter() - started) - timing - rebuild if time_limit is not None else 0.0
             if left <= REPLAN_SHARE * (time_limit or 0.0):
                 break
             last = True
-        elif time_limit is not None and time_limit - (time.perf_counter() - started) - timing - rebuild <= 0:
-            break  # no time for another round: its costs' build and its exact timing alone would not fit
+        elif time_limit is not None and left <= 0:
+            break
         rebuilding = time.perf_counter()
         model.calibrate()  # the next round's estimates scaled by how far this round's exact timing found them
         problem = _problem(model, objective, overrides)
