@@ -8,6 +8,8 @@ import sys
 import threading
 from pathlib import Path
 
+import pytest
+
 from mission.stages.workers import parallel_map
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -26,13 +28,15 @@ def _square_and_pid(x):
     return x * x, os.getpid()
 
 
-def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
+@pytest.mark.parametrize("chunk", ["", ", chunk=1"])
+def test_the_pool_gives_the_loops_results_in_order_from_worker_processes(chunk):
     """In a fresh process (one thread, as ``plan`` runs), 60 items give the loop's results in the loop's order;
-    with two cores or more they were computed in forked workers, not in that process (on one core, there)."""
+    with two cores or more they were computed in forked workers, not in that process (on one core, there); the
+    same handed out one at a time (``chunk=1``, how the UAVs' cost matrices go out)."""
     script = ("import os, json\n"
               "from mission.stages.workers import cores, parallel_map\n"
               "def f(x):\n    return x * x, os.getpid()\n"
-              "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(60), min_items=1)]))\n")
+              f"print(json.dumps([os.getpid(), cores(), parallel_map(f, range(60), min_items=1{chunk})]))\n")
     parent, count, out = _in_a_fresh_process(script)
     assert [value for value, _ in out] == [x * x for x in range(60)]
     pids = {pid for _, pid in out}
@@ -40,19 +44,6 @@ def test_the_pool_gives_the_loops_results_in_order_from_worker_processes():
         assert parent not in pids
     else:
         assert pids == {parent}
-
-
-def test_tasks_handed_out_one_at_a_time_give_the_loops_results_from_the_workers():
-    """``chunk=1`` (how the UAVs' cost matrices go out) gives the loop's results in the loop's order, computed in
-    the forked workers (with two cores or more), the same as the default chunks would."""
-    script = ("import os, json\n"
-              "from mission.stages.workers import cores, parallel_map\n"
-              "def f(x):\n    return x * x, os.getpid()\n"
-              "print(json.dumps([os.getpid(), cores(), parallel_map(f, range(40), min_items=1, chunk=1)]))\n")
-    parent, count, out = _in_a_fresh_process(script)
-    assert [value for value, _ in out] == [x * x for x in range(40)]
-    if count >= 2:
-        assert parent not in {pid for _, pid in out}
 
 
 def test_with_another_thread_running_the_work_stays_in_this_process(monkeypatch):
