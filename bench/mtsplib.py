@@ -10,7 +10,9 @@ Per instance and m the table gives the planner's value, the best-known value of 
 status: see ``bench/data/mtsplib/README.md``), the gap in % and the lower bound twice the distance to the
 farthest city, which every plan must reach (checked: a value below it is a bug). ``--tours FILE.json`` writes
 every row's tours (TSPLIB node numbers, each from node 1 back to it) with its value, so that a value below a
-best-known can be checked by anyone.
+best-known can be checked by anyone. ``--seeds N`` runs every row with the seeds ``--seed`` .. ``--seed + N - 1``:
+a row then gives its mean value and gap and its worst seed's gap, and the summary the mean and the worst over
+every run.
 """
 
 from __future__ import annotations
@@ -22,11 +24,13 @@ import numpy as np
 
 from bench.experiment import Experiment
 from mission.errors import MissionError, OptionError, ScenarioError, param_option
-from mission.model.limits import random_seed
+from mission.model.limits import MAX_SEED, random_seed
 
 DATA = Path(__file__).parent / "data" / "mtsplib"
 """The shipped instances and best-known values."""
 SALESMEN = (2, 3, 5, 7)
+#: at most this many seeds a row (``--seeds``)
+MAX_SEEDS = 100
 
 
 def mtsp_problem(coords: np.ndarray, salesmen: int):
@@ -70,6 +74,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--instances", default="", help="comma-separated instance names (default: all in DIR)")
     parser.add_argument("--planner", default="best", help="planner (default best)")
     parser.add_argument("--seed", type=random_seed, default=0, help="planner seed (default 0)")
+    parser.add_argument("--seeds", type=int, default=1, metavar="N",
+                        help="run every row with N seeds from --seed on: mean and worst gap (default 1)")
     parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                         help="planner parameter, repeatable, as plan --param (e.g. --param population=0)")
     parser.add_argument("--tours", metavar="FILE.json", help="also write every row's tours and value there")
@@ -90,6 +96,11 @@ def run(args) -> int:
         raise OptionError("--salesmen", f"expected comma-separated integers, got {args.salesmen!r}") from None
     if not salesmen or min(salesmen) < 1:
         raise OptionError("--salesmen", "expected integers >= 1")
+    if not 1 <= args.seeds <= MAX_SEEDS:
+        raise OptionError("--seeds", f"expected 1 to {MAX_SEEDS} seeds, got {args.seeds}")
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    if seeds[-1] > MAX_SEED:
+        raise OptionError("--seeds", f"the last seed {seeds[-1]} is beyond {MAX_SEED}")
     wanted = {v.strip() for v in args.instances.split(",") if v.strip()}
     files = sorted(p for p in folder.glob("*.tsp") if not wanted or p.stem in wanted)
     if not files:
@@ -101,29 +112,43 @@ def run(args) -> int:
         from mission.formats.output import refuse_foreign
 
         refuse_foreign(Path(args.tours).parent, [Path(args.tours).name])
-    print(f"mtsplib: planner {args.planner}, {args.time_limit:g} s per instance and m, seed {args.seed}; "
-          f"closed tours from node 1, Euclidean distances not rounded")
-    print(f"{'instance':>10} {'m':>2} {'value':>10} {'best known':>10} {'status':>11} {'gap %':>7} "
-          f"{'bound':>9} {'s':>6}")
-    gaps, tours = [], []
+    several = len(seeds) > 1
+    print(f"mtsplib: planner {args.planner}, {args.time_limit:g} s per instance and m, "
+          + (f"seeds {seeds[0]}-{seeds[-1]}" if several else f"seed {seeds[0]}")
+          + "; closed tours from node 1, Euclidean distances not rounded")
+    print(f"{'instance':>10} {'m':>2} {'mean value' if several else 'value':>10} {'best known':>10} {'status':>11} "
+          f"{'gap %':>7} " + (f"{'worst %':>7} " if several else "") + f"{'bound':>9} {'s':>6}")
+    gaps, tours, worst = [], [], None
     for name, coords in instances:
         bound = lower_bound(coords)
         for m in salesmen:
-            plan = solve(mtsp_problem(coords, m), args.planner, seed=args.seed, time_limit=args.time_limit,
-                         params=params or None)
-            if plan.makespan < bound * (1 - 1e-9):
-                raise RuntimeError(f"{name} m={m}: value {plan.makespan} below the lower bound {bound}")
             value, status = known.get((name, m), (None, "missing"))
-            gap = 100 * (plan.makespan - value) / value if value else None
-            if gap is not None:
-                gaps.append(gap)
-            print(f"{name:>10} {m:>2} {plan.makespan:>10.2f} {value if value else '-':>10} {status:>11} "
-                  f"{'-' if gap is None else f'{gap:.2f}':>7} {bound:>9.2f} {plan.runtime:>6.1f}", flush=True)
-            tours.append({"instance": name, "salesmen": m, "value": plan.makespan, "best_known": value,
-                          "status": status, "below_best_known": bool(value and plan.makespan < value - 1e-9),
-                          "tours": [[1, *(k + 2 for k in route), 1] for route in plan.routes]})
+            values, runtimes = [], []
+            for seed in seeds:
+                plan = solve(mtsp_problem(coords, m), args.planner, seed=seed, time_limit=args.time_limit,
+                             params=params or None)
+                if plan.makespan < bound * (1 - 1e-9):
+                    raise RuntimeError(f"{name} m={m}: value {plan.makespan} below the lower bound {bound}")
+                values.append(plan.makespan)
+                runtimes.append(plan.runtime)
+                tours.append({"instance": name, "salesmen": m, "seed": seed, "value": plan.makespan,
+                              "best_known": value, "status": status,
+                              "below_best_known": bool(value and plan.makespan < value - 1e-9),
+                              "tours": [[1, *(k + 2 for k in route), 1] for route in plan.routes]})
+            row_gaps = [100 * (v - value) / value for v in values] if value else []
+            gaps.extend(row_gaps)
+            if row_gaps and (worst is None or max(row_gaps) > worst[0]):
+                worst = (max(row_gaps), name, m, seeds[int(np.argmax(row_gaps))])
+            gap = f"{np.mean(row_gaps):.2f}" if row_gaps else "-"
+            print(f"{name:>10} {m:>2} {np.mean(values):>10.2f} {value if value else '-':>10} {status:>11} "
+                  f"{gap:>7} " + (f"{f'{max(row_gaps):.2f}' if row_gaps else '-':>7} " if several else "")
+                  + f"{bound:>9.2f} {np.mean(runtimes):>6.1f}", flush=True)
     if gaps:
-        print(f"mean gap {np.mean(gaps):.2f} % over {len(gaps)} instances with a best-known value")
+        runs = f" ({len(gaps)} runs of {len(seeds)} seeds)" if several else ""
+        print(f"mean gap {np.mean(gaps):.2f} % over {len(gaps) // len(seeds)} instances with a best-known "
+              f"value{runs}")
+        if several:
+            print(f"worst run {worst[0]:+.2f} % ({worst[1]} m={worst[2]}, seed {worst[3]})")
     if args.tours:
         write_tours(Path(args.tours), tours)
         below = sum(t["below_best_known"] for t in tours)

@@ -138,3 +138,37 @@ def test_the_shipped_tours_below_best_known_values_are_what_they_claim():
                       for t in tours)
         assert longest == pytest.approx(row["value"], rel=1e-12)
         assert lower_bound(coords) <= longest < known[(row["instance"], row["salesmen"])][0]
+
+
+def test_bench_mtsplib_seeds_give_each_row_its_mean_and_worst_gap(tmp_path, capsys, fake_clock):
+    """``--seeds 3`` runs every row with seeds 5, 6 and 7: the row's value and gap are the means of the three
+    runs written to ``--tours`` (one entry per seed), its worst gap their largest, and the summary's worst run
+    names that row and seed."""
+    import json
+
+    (tmp_path / "tiny.tsp").write_text(TINY)
+    (tmp_path / "best_known.csv").write_text("instance,salesmen,best_known,source,status\ntiny,2,59.0,test,test\n")
+    out = tmp_path / "tours.json"
+    assert main(["bench", "mtsplib", str(tmp_path), "--time-limit", "0.2", "--salesmen", "2", "--seed", "5",
+                 "--seeds", "3", "--tours", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    runs = json.loads(out.read_text())["rows"]
+    assert [(r["salesmen"], r["seed"]) for r in runs] == [(2, 5), (2, 6), (2, 7)]
+    gaps = [100 * (r["value"] - 59.0) / 59.0 for r in runs]
+    row = next(line.split() for line in lines if line.strip().startswith("tiny"))
+    assert float(row[2]) == pytest.approx(np.mean([r["value"] for r in runs]), abs=0.01)
+    assert float(row[5]) == pytest.approx(np.mean(gaps), abs=0.01)
+    assert float(row[6]) == pytest.approx(max(gaps), abs=0.01)
+    assert any(line.startswith("mean gap") and "(3 runs of 3 seeds)" in line for line in lines)
+    seed = runs[int(np.argmax(gaps))]["seed"]
+    assert f"worst run {max(gaps):+.2f} % (tiny m=2, seed {seed})" in lines
+
+
+@pytest.mark.parametrize("argv, message", [(["--seeds", "0"], "--seeds: expected 1 to 100"),
+                                           (["--seed", str(2**63 - 1), "--seeds", "2"], "--seeds: the last seed")])
+def test_bench_mtsplib_refuses_seeds_out_of_range_before_any_work(tmp_path, capsys, argv, message):
+    """No seed at all, or seeds running past the largest seed, is one line naming ``--seeds``, exit 2, no table."""
+    (tmp_path / "tiny.tsp").write_text(TINY)
+    assert main(["bench", "mtsplib", str(tmp_path), *argv]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith(f"error: {message}") and "tiny" not in captured.out
