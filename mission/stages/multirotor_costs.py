@@ -176,28 +176,37 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     # per axis [P, m]; a missing pattern's ends at +inf, its starts at -inf: every pair with one is infinitely far
     far_ends = np.where(np.isnan(leave), np.inf, leave).transpose(2, 1, 0).copy()
     far_starts = np.where(np.isnan(approach), -np.inf, approach).transpose(2, 1, 0).copy()
+    # per (region, pattern) row k * size + w: where it leaves and its last line's (duration, lost); where it
+    # starts, its first line's and its time
+    departures = np.concatenate([leave, last[..., :2]], axis=2).reshape(m * size, 4)
+    arrivals = np.concatenate([approach, first[..., :2], time[..., None]], axis=2).reshape(m * size, 5)
 
     def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``[J, K]`` costs from regions ``js`` to ``targets``: the closest (end of j, start of k) pair."""
         ends, starts = far_ends[:, :, js], far_starts[:, :, targets]
         nearest = np.full((len(js), len(targets)), np.inf)
-        pv, pw = np.zeros(nearest.shape, np.intp), np.zeros(nearest.shape, np.intp)
+        pair = np.zeros(nearest.shape, np.intp)  # v * size + w of the closest (end v of j, start w of k)
+        gap, dy = np.empty_like(nearest), np.empty_like(nearest)
         for v in range(size):  # the first closest pair in (v, w) order, as an argmin over them would find it
             ex, ey = ends[0, v][:, None], ends[1, v][:, None]
             for w in range(size):
-                dx, dy = ex - starts[0, w][None, :], ey - starts[1, w][None, :]
-                dx *= dx
+                np.subtract(ex, starts[0, w][None, :], out=gap)
+                np.subtract(ey, starts[1, w][None, :], out=dy)
+                gap *= gap
                 dy *= dy
-                dx += dy  # the squared gaps [J, K]
-                closer = dx < nearest
-                np.copyto(nearest, dx, where=closer)
-                pv[closer], pw[closer] = v, w
-        j, k = js[:, None], targets[None, :]
-        start, end = leave[j, pv], approach[k, pw]
+                gap += dy  # the squared gaps [J, K]
+                closer = gap < nearest
+                np.copyto(nearest, gap, where=closer)
+                np.putmask(pair, closer, v * size + w)
+        pv, pw = np.divmod(pair, size)
+        # the closest pair's leaving and arriving records [J, K, 4] and [J, K, 5], one gather each
+        leaving = np.take(departures, js[:, None] * size + pv, axis=0)
+        arriving = np.take(arrivals, targets[None, :] * size + pw, axis=0)
+        start, end = leaving[..., :2], arriving[..., :2]
         speed_j = np.where(scan_speed[js] > 0, scan_speed[js], np.nan)[:, None]
         d, lost = _legs(vehicle, start, end, vehicle.uav.max_speed, np.broadcast_to(speed_j, start.shape[:2]))
-        return (d - junction_blend(cb, last[j, pv, 0], last[j, pv, 1], d, lost)
-                - junction_blend(cb, d, lost, first[k, pw, 0], first[k, pw, 1]) + time[k, pw])
+        return (d - junction_blend(cb, leaving[..., 2], leaving[..., 3], d, lost)
+                - junction_blend(cb, d, lost, arriving[..., 2], arriving[..., 3]) + arriving[..., 4])
 
     # between regions, block by block: the rows of ks, then (after a change) the columns of ks
     for lo in range(0, len(ks), _BLOCK):
