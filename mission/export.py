@@ -301,17 +301,9 @@ def write_files(directory: Path, files: dict[str, str | bytes]) -> list[Path]:
 
 
 def dji_reason(uav) -> str | None:
-    """Why ``uav`` cannot fly a DJI wayline (not a multirotor, no DJI camera preset of
-    :data:`mission.model.camera.CAMERAS`, faster than DJI's wayline speeds), or None."""
-    from mission.model.camera import MAX_WAYLINE_SPEED
-
-    if uav.fixed_wing:
-        return ("a VTOL" if uav.airframe == "vtol" else "a fixed wing") + ", not a multirotor"
-    if uav.camera is None or getattr(uav.camera, "dji", None) is None:
-        return "no DJI camera preset"
-    if uav.max_speed > MAX_WAYLINE_SPEED:
-        return f"max_speed {uav.max_speed:g} m/s, above DJI's {MAX_WAYLINE_SPEED:g} m/s wayline limit"
-    return None
+    """Why ``uav`` cannot fly a DJI wayline (:meth:`mission.model.scenario.UAV.dji_problem`), or None."""
+    problem = uav.dji_problem()
+    return None if problem is None else problem[1]
 
 
 def dji_skipped(scenario: Scenario) -> dict[str, str]:

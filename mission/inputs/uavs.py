@@ -64,9 +64,6 @@ def parse_uavs(reader: Reader, value, survey: Mapping | None = None) -> tuple[UA
                         sim=sim,
                         camera=camera, survey=geometry, format=fmt,
                         **_parse_battery(reader, item, where), **_parse_airframe(reader, item, where, max_speed, sim)))
-        if fmt == "dji" and uavs[-1].fixed_wing:
-            raise reader.fail(f"{where}.format", f"dji: DJI waylines fly multirotors only, and {short(uid)} is a "
-                                                 f"{uavs[-1].airframe}")
         if fmt == "dji":
             _check_dji(reader, uavs[-1], where)
     if survey is not None and not any(u.camera is not None for u in uavs):
@@ -123,17 +120,23 @@ def _parse_camera(reader: Reader, item: Mapping, where: str, survey: Mapping | N
 
 
 def _check_dji(reader: Reader, uav: UAV, where: str) -> None:
-    """A ``format: dji`` UAV needs a DJI camera (the KMZ names the drone and the payload) and DJI's wayline
-    speeds (:data:`mission.model.camera.MAX_WAYLINE_SPEED`)."""
+    """A ``format: dji`` UAV is a multirotor with a DJI camera (the KMZ names the drone and the payload) within
+    DJI's wayline speeds (:meth:`mission.model.scenario.UAV.dji_problem`)."""
     from mission.model.camera import CAMERAS, MAX_WAYLINE_SPEED
 
-    if uav.camera is None or uav.camera.dji is None:
+    problem = uav.dji_problem()
+    if problem is None:
+        return
+    field = problem[0]
+    if field == "format":
+        raise reader.fail(f"{where}.format", f"dji: DJI waylines fly multirotors only, and {short(uav.id)} is a "
+                                             f"{uav.airframe}")
+    if field == "camera":
         known = ", ".join(name for name, c in CAMERAS.items() if c.dji is not None)
         raise reader.fail(f"{where}.format", f"dji needs a DJI camera (camera: {known}) to name the drone and "
                                              "payload in the KMZ")
-    if uav.max_speed > MAX_WAYLINE_SPEED:
-        raise reader.fail(f"{where}.max_speed", f"{uav.max_speed:g} m/s: DJI waylines fly at most "
-                                                f"{MAX_WAYLINE_SPEED:g} m/s (format: dji)")
+    raise reader.fail(f"{where}.max_speed", f"{uav.max_speed:g} m/s: DJI waylines fly at most "
+                                            f"{MAX_WAYLINE_SPEED:g} m/s (format: dji)")
 
 
 def _parse_battery(reader: Reader, item: Mapping, where: str) -> dict:

@@ -73,6 +73,20 @@ class UAV:
         """True for a fixed wing or a VTOL (it flies its survey and transits as a fixed wing)."""
         return self.airframe != "multirotor"
 
+    def dji_problem(self) -> tuple[str, str] | None:
+        """``(field, why)`` this UAV cannot fly a DJI wayline (not a multirotor, no DJI camera preset of
+        :data:`mission.model.camera.CAMERAS`, faster than DJI's wayline speeds), or None: what ``format: dji``
+        refuses and ``--dji`` skips."""
+        from mission.model.camera import MAX_WAYLINE_SPEED
+
+        if self.fixed_wing:
+            return "format", ("a VTOL" if self.airframe == "vtol" else "a fixed wing") + ", not a multirotor"
+        if self.camera is None or getattr(self.camera, "dji", None) is None:
+            return "camera", "no DJI camera preset"
+        if self.max_speed > MAX_WAYLINE_SPEED:
+            return "max_speed", f"max_speed {self.max_speed:g} m/s, above DJI's {MAX_WAYLINE_SPEED:g} m/s wayline limit"
+        return None
+
     @property
     def budget(self) -> float:
         """Flight time one sortie may take, s: ``endurance - reserve`` (inf without an endurance)."""
