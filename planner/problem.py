@@ -200,11 +200,16 @@ def _checked_scan_time(value, can_scan: np.ndarray) -> np.ndarray:
 
 def _checked_flight_time(value, n: int, m: int) -> np.ndarray:
     """``value`` as a float array after checking it is a valid ``[n, m + 1, m + 1]`` flight-time table."""
-    flight = np.array(value, dtype=float)
+    if isinstance(value, np.ndarray) and value.dtype == float and value.flags.owndata and not value.flags.writeable:
+        flight = value  # read-only already (another problem's, or handed over frozen): shared, not copied
+    else:
+        flight = np.array(value, dtype=float)
     if flight.shape != (n, m + 1, m + 1):
         raise ValueError(f"flight_time must have shape ({n}, {m + 1}, {m + 1}), got {flight.shape}")
-    if not np.all(np.isfinite(flight)):
+    # two reductions, no [n, m + 1, m + 1] temporaries (a NaN or an inf anywhere makes one of them not finite)
+    low, high = (flight.min(), flight.max()) if flight.size else (0.0, 0.0)
+    if not (np.isfinite(low) and np.isfinite(high)):
         raise ValueError("flight_time must be finite (no NaN or inf)")
-    if np.any(flight < 0):
+    if low < 0:
         raise ValueError("flight_time must be >= 0")
     return flight

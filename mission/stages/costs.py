@@ -236,6 +236,7 @@ class FlightCosts:
         np.maximum(flight, 0.0, out=flight)  # a transit's two corner blends never exceed it; guards rounding
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
+        flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
         return self._base.replace(scan_time=scan, flight_time=flight, objective=objective)
 
     def corrected(self, problem: Problem, overrides: Mapping[tuple[int, int, int], float]) -> Problem:
@@ -250,6 +251,7 @@ class FlightCosts:
         _override(flight, scan, overrides)
         i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
         flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
+        flight.setflags(write=False)
         return problem.replace(scan_time=scan, flight_time=flight)
 
     def _matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:

@@ -71,6 +71,26 @@ def test_explicit_times_are_kept_copied_and_read_only():
     assert problem.objective == "scanned" and not problem.landed
 
 
+def test_a_frozen_flight_table_is_shared_and_a_writable_one_copied():
+    """A read-only flight-time table (another problem's, or one its builder froze) is taken without a copy (at a
+    thousand fields each copy is 400 MB); a writable one, or a read-only view of one, is copied; both checked."""
+    problem = small_problem(0, regions=3, uavs=2)
+    _, flight = _explicit_times(problem)
+    flight.setflags(write=False)
+    given = problem.replace(flight_time=flight)
+    assert given.flight_time is flight and given.replace(objective="landed").flight_time is flight
+    writable = np.array(flight)
+    assert not np.shares_memory(problem.replace(flight_time=writable).flight_time, writable)
+    view = writable.view()
+    view.setflags(write=False)
+    assert not np.shares_memory(problem.replace(flight_time=view).flight_time, writable)
+    bad = np.array(flight)
+    bad[0, 1, 2] = np.nan
+    bad.setflags(write=False)
+    with pytest.raises(ValueError, match="flight_time must be finite"):
+        problem.replace(flight_time=bad)
+
+
 def test_replace_keeps_explicit_times_unless_overridden():
     """replace() keeps given times when other fields change; None derives them again; derived ones follow."""
     problem = small_problem(0, regions=3, uavs=2)
