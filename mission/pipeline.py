@@ -312,17 +312,20 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     probed = time.perf_counter()
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     rebuild = built  # what the next round's costs are expected to take: the last build's time
-    timing = model.exact_reserve() if time_limit is not None else 0.0
-    # a coarser direction search while its exact timing would leave the first search less than its share (each step
-    # estimated from the last, the one chosen timed on its own sample)
-    searched_first = model.search
-    while time_limit is not None and timing > time_limit - (time.perf_counter() - started) - min_search:
-        ratio = model.coarser()
-        if not ratio:
-            break
-        timing *= ratio
-    if model.search != searched_first:
-        timing = model.exact_reserve()
+    timing = 0.0
+    if time_limit is not None:
+        # the cheapest direction search timed first (a sample of it costs a quarter of the full one's); a coarser
+        # search than this model's while its exact timing would leave the first search less than its share (each
+        # step estimated from that sample), the one chosen timed on its own sample unless it is the cheapest
+        coarsest = model.coarsest()
+        probe = model.exact_reserve(coarsest)
+        timing = probe * model.relative_time(model.search, coarsest)
+        while timing > time_limit - (time.perf_counter() - started) - min_search:
+            ratio = model.coarser()
+            if not ratio:
+                break
+            timing *= ratio
+        timing = probe if model.search == coarsest else model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
     best = None
     predicted, flown, seen = [], [], set()

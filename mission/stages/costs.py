@@ -96,6 +96,8 @@ class FlightCosts:
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._changed: dict[int, set[int]] = {}  # per UAV, regions made exact since its matrix was built
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
+        # per direction search other than this one's, patterns a reserve sample timed with it (stored if it comes)
+        self._probes: dict[DirectionSearch, dict[tuple[int, int], Patterns]] = {}
         self._base = scenario.problem()  # its positions, areas and speeds; the times are replaced
         if len(pairs) <= exact_pairs:
             self.make_exact_all((int(i), int(k)) for i, k in pairs)
@@ -151,7 +153,22 @@ class FlightCosts:
         if coarser is None:
             return 0.0
         self.search = coarser
-        return SEARCH_TIME.get(coarser, 1.0) / SEARCH_TIME.get(before, 1.0)
+        for (uav, region), patterns in self._probes.pop(coarser, {}).items():
+            if not self.patterns[uav][region].exact:
+                self._store(uav, region, patterns)
+        return self.relative_time(coarser, before)
+
+    def coarsest(self) -> DirectionSearch:
+        """The cheapest direction search :meth:`coarser` comes to from this one."""
+        search = self.search
+        while (coarser := search.coarser()) is not None:
+            search = coarser
+        return search
+
+    @staticmethod
+    def relative_time(search: DirectionSearch, to: DirectionSearch) -> float:
+        """The expected ratio of ``search``'s time per field to ``to``'s (:data:`SEARCH_TIME`)."""
+        return SEARCH_TIME.get(search, 1.0) / SEARCH_TIME.get(to, 1.0)
 
     def calibrate(self) -> int:
         """Scale each estimated pattern time by how far the estimates of its region were off where it is exact:
@@ -177,11 +194,14 @@ class FlightCosts:
                         changed += 1
         return changed
 
-    def exact_reserve(self) -> float:
+    def exact_reserve(self, search: DirectionSearch | None = None) -> float:
         """Wall seconds a first plan's exact timing is expected to take: the exact patterns of every region that
         has none yet, for one UAV each, spread over the cores. Timed on a few of them, made exact now (each for
         the UAV that scans it fastest on the estimates: likely the one a plan gives it), and scaled by the
-        regions' holes (a hole about doubles a region's direction search: the decomposition's cells) and passes."""
+        regions' holes (a hole about doubles a region's direction search: the decomposition's cells) and passes.
+        With a ``search`` other than this model's the sample is timed with it and kept aside, stored only if
+        :meth:`coarser` comes to it (how a plan probes the cheapest search before it knows which it can afford)."""
+        search = self.search if search is None else search
         todo = [k for k in range(self.m) if not any(self.patterns[i][k].exact for i in range(self.n))]
         if not todo:
             return 0.0
@@ -192,20 +212,27 @@ class FlightCosts:
                   for k, r in ((k, self.scenario.regions[k]) for k in todo)}
         estimate = np.array([[p.time.min() for p in row] for row in self.patterns])
         started = time.perf_counter()
+        probes = self._probes.setdefault(search, {}) if search != self.search else None
         for k in sample:  # here, in turn: the time of one pattern
             can = np.flatnonzero(self.scan_speed[:, k] > 0)
-            self.make_exact(int(can[np.argmin(estimate[can, k])]), k)
+            uav = int(can[np.argmin(estimate[can, k])])
+            if probes is None:
+                self.make_exact(uav, k)
+            elif (uav, k) not in probes:
+                probes[(uav, k)] = self._exact((uav, k), search)
         each = (time.perf_counter() - started) / sum(weight[k] for k in sample)
         rest = len(todo) - len(sample)
         speedup = max(1.0, POOL_EFFICIENCY * share) if rest >= MIN_ITEMS else 1.0
         return each * (sum(weight.values()) - sum(weight[k] for k in sample)) / speedup
 
-    def _exact(self, pair: tuple[int, int]) -> Patterns:
-        """The exact patterns of one ``(uav, region)`` pair (a worker's task)."""
+    def _exact(self, pair: tuple[int, int], search: DirectionSearch | None = None) -> Patterns:
+        """The exact patterns of one ``(uav, region)`` pair (a worker's task), by this model's direction search
+        or ``search``."""
         uav, region = pair
         r = self.scenario.regions[region]
         angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
-        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle, search=self.search)
+        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle,
+                                               search=self.search if search is None else search)
 
     def _store(self, uav: int, region: int, patterns: Patterns) -> None:
         """Keep ``patterns`` as ``uav``'s of ``region``; its matrix, if built, is to be updated there."""

@@ -184,7 +184,7 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     forget_sweeps()
     full = plan_mission(scenario, time_limit=None)
     assert full.rounds.search == FULL_SEARCH and "refined_directions" not in full.document["cost_rounds"]
-    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self: 1e6)  # the timing never fits
+    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 1e6)  # the timing never fits
     forget_sweeps()
     coarse = plan_mission(scenario, time_limit=1.0)
     rounds = coarse.document["cost_rounds"]

@@ -270,6 +270,41 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     assert costs.patterns[0][0] is before
 
 
+def test_a_reserve_probe_of_the_cheapest_search_is_kept_aside_until_the_model_comes_to_it():
+    """``exact_reserve(coarsest)`` times its sample with the cheapest direction search without making anything
+    exact (a model that keeps the full search keeps its patterns, its own sample then made exact with it); once
+    ``coarser`` reaches that search, the sample's patterns are stored as exact, the very ones ``make_exact`` would
+    compute with it."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.missions import forget_sweeps
+    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, DirectionSearch
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=2), FieldSpec(), 4)
+    forget_sweeps()
+    costs = FlightCosts(scenario, exact_pairs=0)
+    coarsest = costs.coarsest()
+    assert coarsest == DirectionSearch(0, COARSE_CANDIDATES) and costs.search == FULL_SEARCH
+    assert costs.exact_reserve(coarsest) > 0
+    assert not any(p.exact for row in costs.patterns for p in row)  # the probe is kept aside
+    assert costs.exact_reserve() > 0  # the full search's own sample: made exact with it
+    full = {(i, k): p for i, row in enumerate(costs.patterns) for k, p in enumerate(row) if p.exact}
+    assert full
+    other = FlightCosts(scenario, exact_pairs=0)
+    other.exact_reserve(coarsest)
+    probed = set(other._probes[coarsest])
+    assert probed == set(full)  # the same sample: each region for the UAV fastest on it
+    while other.coarser():
+        pass
+    assert other.search == coarsest
+    for i, k in probed:
+        stored = other.patterns[i][k]
+        assert stored.exact
+        again = FlightCosts(scenario, exact_pairs=0, search=coarsest).make_exact(i, k)
+        assert stored.angle_deg == again.angle_deg and np.array_equal(stored.time, again.time)
+
+
 def test_a_rectangles_shape_factor_is_one_and_a_notched_fields_more():
     """The shape factor compares a region's own sweeps with its estimate's rectangle: 1 for a rectangle (the same
     lines), above 1 for an L and a comb (cells, extra turns, uneven lines)."""
