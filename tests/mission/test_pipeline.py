@@ -226,6 +226,30 @@ def test_no_round_is_started_whose_costs_rebuild_cannot_fit_the_limit(monkeypatc
     assert result.document["cost_rounds"]["rounds"] == 1 and calibrated == []
 
 
+def test_when_the_costs_and_the_timing_take_the_whole_limit_the_first_search_gets_its_least_share(monkeypatch):
+    """With an exact timing expected to take far longer than the limit, the first search is given
+    ``LEAST_SEARCH_SHARE`` of the limit, not the fifth that decides how coarse the direction search goes: the
+    overrun is the work no search skips, not a search on top of it (a later round gets what the real timing left)."""
+    import mission.pipeline as pipeline
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import FlightCosts
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)
+    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 1e6)  # the timing never fits
+    limits, solve = [], pipeline.solve
+
+    def recording(problem, planner, **kw):
+        limits.append(kw["time_limit"])
+        return solve(problem, planner, **kw)
+
+    monkeypatch.setattr(pipeline, "solve", recording)
+    plan_mission(scenario, time_limit=4.0, simulate=False)
+    assert limits[0] == pytest.approx(pipeline.LEAST_SEARCH_SHARE * 4.0)
+    assert pipeline.LEAST_SEARCH_SHARE < pipeline.MIN_SEARCH_SHARE
+
+
 def test_a_time_limited_plan_shapes_its_first_estimates_and_an_unlimited_one_does_not(monkeypatch):
     """Under a time limit (few rounds) the flight costs are built with the shaped estimates, without one (rounds
     that calibrate the estimates on exact patterns) with the rectangles' (``FlightCosts(shaped=...)``)."""
