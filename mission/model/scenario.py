@@ -183,9 +183,12 @@ class Scenario:
         """True when some UAV has an ``endurance`` (its routes are flown in sorties, the objective ``landed``)."""
         return any(u.endurance is not None for u in self.uavs)
 
-    def problem(self) -> Problem:
+    def problem(self, *, scan_time: np.ndarray | None = None, flight_time: np.ndarray | None = None,
+                objective: str | None = None) -> Problem:
         """The planner's immutable problem (node 0 = base, centres from the polygons' centroids); with
-        endurances, their :class:`planner.sorties.Endurance` and the ``landed`` objective."""
+        endurances, their :class:`planner.sorties.Endurance` and the ``landed`` objective (default; ``objective``
+        another). ``scan_time`` ``[n, m]`` and ``flight_time`` ``[n, m + 1, m + 1]``, s, replace Eq. 1-2's times (the
+        flight-time costs': at a thousand fields Eq. 1-2's table alone is 400 MB)."""
         ids = [u.id for u in self.uavs]
         speed = np.array([[r.scan_speed.get(uid, 0.0) for r in self.regions] for uid in ids])
         endurance = None
@@ -199,7 +202,8 @@ class Scenario:
                        max_speed=np.array([u.max_speed for u in self.uavs]),
                        scan_width=np.array([u.scan_width for u in self.uavs]),
                        scan_speed=speed, uav_ids=tuple(ids), region_ids=tuple(r.id for r in self.regions),
-                       objective="landed" if endurance is not None else "scanned", endurance=endurance)
+                       objective=objective or ("landed" if endurance is not None else "scanned"), endurance=endurance,
+                       scan_time=scan_time, flight_time=flight_time)
 
 
 def require_origin(scenario: Scenario) -> Origin:

@@ -98,7 +98,6 @@ class FlightCosts:
         self._routes: dict[tuple[int, tuple[int, ...], str], RouteTiming] = {}
         # per direction search other than this one's, patterns a reserve sample timed with it (stored if it comes)
         self._probes: dict[DirectionSearch, dict[tuple[int, int], Patterns]] = {}
-        self._base = scenario.problem()  # its positions, areas and speeds; the times are replaced
         if len(pairs) <= exact_pairs:
             self.make_exact_all((int(i), int(k)) for i, k in pairs)
 
@@ -264,7 +263,7 @@ class FlightCosts:
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
-        return self._base.replace(scan_time=scan, flight_time=flight, objective=objective)
+        return self.scenario.problem(scan_time=scan, flight_time=flight, objective=objective)
 
     def corrected(self, problem: Problem, overrides: Mapping[tuple[int, int, int], float]) -> Problem:
         """``problem`` (one :meth:`problem` made) with the scan times of the pairs made exact since and

@@ -26,3 +26,26 @@ def test_dji_problem_names_the_field_that_keeps_a_uav_off_dji_waylines(changes, 
         assert problem is None and dji_reason(uav) is None
     else:
         assert problem[0] == field and why in problem[1] and dji_reason(uav) == problem[1]
+
+
+def test_a_scenarios_problem_takes_given_times_instead_of_eq_1_2():
+    """``Scenario.problem(scan_time=, flight_time=, objective=)`` is the scenario's problem (its positions, areas,
+    speeds and ids) with those times and that objective: how the flight-time costs build theirs without Eq. 1-2's
+    table first (400 MB at a thousand fields); a frozen table is taken as it is."""
+    import numpy as np
+
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=5, uavs=2), FieldSpec(), 3)
+    paper = scenario.problem()
+    scan = np.where(paper.can_scan, paper.scan_time * 2.0, np.inf)
+    flight = paper.flight_time * 3.0
+    flight.setflags(write=False)
+    given = scenario.problem(scan_time=scan, flight_time=flight, objective="landed")
+    assert given.flight_time is flight and np.array_equal(given.scan_time, scan) and given.landed
+    assert not paper.landed
+    for name in ("positions", "area", "max_speed", "scan_width", "scan_speed", "distance"):
+        assert np.array_equal(getattr(given, name), getattr(paper, name)), name
+    assert given.uav_ids == paper.uav_ids and given.region_ids == paper.region_ids
