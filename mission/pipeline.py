@@ -173,16 +173,13 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             share = None if time_limit is None else \
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
-                                               params=params, rounds=rounds,
-                                               min_search=MIN_SEARCH_SHARE * (share or 0.0),
-                                               least_search=LEAST_SEARCH_SHARE * (share or 0.0))
+                                               params=params, rounds=rounds, shares_of=share or 0.0)
         # what is left of the limit (the costs' build, and in a wind the calm plan, included)
         built = time.perf_counter() - started
         left = None if time_limit is None else max(time_limit - built, 0.0)
         problem, plan, history = _plan_on_flight_costs(model, planner, objective, seed=seed, time_limit=left,
                                                        params=params, rounds=rounds, candidate=calm,
-                                                       min_search=MIN_SEARCH_SHARE * (time_limit or 0.0),
-                                                       least_search=LEAST_SEARCH_SHARE * (time_limit or 0.0))
+                                                       shares_of=time_limit or 0.0)
         plan = dataclasses.replace(plan, runtime=time.perf_counter() - started)
         history = dataclasses.replace(history, costs_s=built + history.costs_s)
         chosen = model.chosen_patterns(plan.routes, objective)
@@ -302,13 +299,14 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,
                           rounds: int, candidate: Plan | None = None,
-                          min_search: float = 0.0, least_search: float = 0.0) -> tuple[Problem, Plan, CostRounds]:
+                          shares_of: float = 0.0) -> tuple[Problem, Plan, CostRounds]:
     """Plan, time the plan's routes exactly, correct the arcs it used, re-plan; keep the plan that flies
     fastest (``candidate``'s routes, timed the same way, are kept if they fly faster still: the plan made for calm
     air, in a wind). Stops when a plan's predicted makespan is its flown one, a plan comes back, a re-plan predicts
     no better than the best flown so far, or after ``rounds``; with a time limit, what is left of it then goes
     to one last plan on the corrected costs (anytime planners use it). The direction search is coarsened while its
-    exact timing would leave the first search less than ``min_search`` s; the first search gets ``least_search`` s
+    exact timing would leave the first search less than :data:`MIN_SEARCH_SHARE` of ``shares_of`` s (the whole
+    limit, of which ``time_limit`` is what the caller left); the first search gets :data:`LEAST_SEARCH_SHARE` of it
     even when the costs and the timing take the whole limit."""
     from mission.stages.costs import refine
 
@@ -328,7 +326,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         coarsest = model.coarsest()
         probe = model.exact_reserve(coarsest)
         timing = probe * model.relative_time(model.search, coarsest)
-        while timing > time_limit - (time.perf_counter() - started) - min_search:
+        while timing > time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
             ratio = model.coarser()
             if not ratio:
                 break
@@ -345,7 +343,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             if r and left <= 0:  # a plan found in no time would only cost its own exact timing
                 break
             if r == 0:  # the first search has a share even when what no search skips takes the whole limit
-                left = max(left, least_search)
+                left = max(left, LEAST_SEARCH_SHARE * shares_of)
             # the first round's share, unless a second round, its costs and its exact timing would not fit after it
             first = FIRST_ROUND_SHARE if rounds > 1 and left * (1 - FIRST_ROUND_SHARE) > timing + rebuild else 1.0
             limit = left if last else left * first if r == 0 else left / (rounds - r)
