@@ -112,15 +112,21 @@ class FlightCosts:
         rotors = [i for i in range(self.n) if self.models[i] is multirotor_costs]
         if not rotors:
             return
-        estimate = np.array([[p.time.min() for p in self.patterns[i]] for i in rotors])
-        tasks = []
-        for k in range(self.m):
-            can = [j for j, i in enumerate(rotors) if self.scan_speed[i, k] > 0]
-            if can:
-                tasks.append((rotors[min(can, key=lambda j: estimate[j, k])], k))
+        tasks = self._fastest(rotors, range(self.m))
         for (_, k), factor in zip(tasks, parallel_map(self._shape_factor, tasks, min_items=POOL_REGIONS)):
             for i in rotors:
                 self.patterns[i][k] = dataclasses.replace(self.patterns[i][k], time=self.patterns[i][k].time * factor)
+
+    def _fastest(self, uavs: Sequence[int], regions: Iterable[int]) -> list[tuple[int, int]]:
+        """``(uav, region)`` for each of ``regions`` that one of ``uavs`` can scan: the one of them whose patterns
+        of it are fastest now (on the estimates: likely the one a plan gives it; the first on ties)."""
+        fastest = np.array([[p.time.min() for p in self.patterns[i]] for i in uavs])
+        out = []
+        for k in regions:
+            can = [j for j, i in enumerate(uavs) if self.scan_speed[i, k] > 0]
+            if can:
+                out.append((uavs[min(can, key=lambda j: fastest[j, k])], k))
+        return out
 
     def _shape_factor(self, pair: tuple[int, int]) -> float:
         """One region's shape factor for one UAV (a worker's task)."""
@@ -209,12 +215,10 @@ class FlightCosts:
         sample = todo[::max(1, len(todo) // count)][:count]
         weight = {k: (1.0 + len(r.polygon.interiors)) * (2.0 if getattr(r, "crosshatch", False) else 1.0)
                   for k, r in ((k, self.scenario.regions[k]) for k in todo)}
-        estimate = np.array([[p.time.min() for p in row] for row in self.patterns])
+        chosen = self._fastest(range(self.n), sample)
         started = time.perf_counter()
         probes = self._probes.setdefault(search, {}) if search != self.search else None
-        for k in sample:  # here, in turn: the time of one pattern
-            can = np.flatnonzero(self.scan_speed[:, k] > 0)
-            uav = int(can[np.argmin(estimate[can, k])])
+        for uav, k in chosen:  # here, in turn: the time of one pattern
             if probes is None:
                 self.make_exact(uav, k)
             elif (uav, k) not in probes:
