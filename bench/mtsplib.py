@@ -118,7 +118,7 @@ def run(args) -> int:
           + "; closed tours from node 1, Euclidean distances not rounded")
     print(f"{'instance':>10} {'m':>2} {'mean value' if several else 'value':>10} {'best known':>10} {'status':>11} "
           f"{'gap %':>7} " + (f"{'worst %':>7} " if several else "") + f"{'bound':>9} {'s':>6}")
-    gaps, tours, worst = [], [], None
+    gaps, tours, worst_run = [], [], None
     for name, coords in instances:
         bound = lower_bound(coords)
         for m in salesmen:
@@ -137,18 +137,18 @@ def run(args) -> int:
                               "tours": [[1, *(k + 2 for k in route), 1] for route in plan.routes]})
             row_gaps = [100 * (v - value) / value for v in values] if value else []
             gaps.extend(row_gaps)
-            if row_gaps and (worst is None or max(row_gaps) > worst[0]):
-                worst = (max(row_gaps), name, m, seeds[int(np.argmax(row_gaps))])
-            gap = f"{np.mean(row_gaps):.2f}" if row_gaps else "-"
+            if row_gaps and (worst_run is None or max(row_gaps) > worst_run[0]):
+                worst_run = (max(row_gaps), name, m, seeds[int(np.argmax(row_gaps))])
+            gap, worst = (f"{np.mean(row_gaps):.2f}", f"{max(row_gaps):.2f}") if row_gaps else ("-", "-")
             print(f"{name:>10} {m:>2} {np.mean(values):>10.2f} {value if value else '-':>10} {status:>11} "
-                  f"{gap:>7} " + (f"{f'{max(row_gaps):.2f}' if row_gaps else '-':>7} " if several else "")
-                  + f"{bound:>9.2f} {np.mean(runtimes):>6.1f}", flush=True)
+                  f"{gap:>7} " + (f"{worst:>7} " if several else "") + f"{bound:>9.2f} {np.mean(runtimes):>6.1f}",
+                  flush=True)
     if gaps:
         runs = f" ({len(gaps)} runs of {len(seeds)} seeds)" if several else ""
         print(f"mean gap {np.mean(gaps):.2f} % over {len(gaps) // len(seeds)} instances with a best-known "
               f"value{runs}")
         if several:
-            print(f"worst run {worst[0]:+.2f} % ({worst[1]} m={worst[2]}, seed {worst[3]})")
+            print(f"worst run {worst_run[0]:+.2f} % ({worst_run[1]} m={worst_run[2]}, seed {worst_run[3]})")
     if args.tours:
         write_tours(Path(args.tours), tours)
         below = sum(t["below_best_known"] for t in tours)
