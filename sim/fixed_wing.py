@@ -4,8 +4,8 @@ The aircraft flies at its airspeed in the air mass, between ``min_speed`` and ``
 banking: the L1 guidance of ArduPlane's ``AP_L1_Control`` gives a lateral acceleration towards a point one L1
 distance ahead on the track from the previous waypoint to the next (from the ground velocity: air velocity plus
 the steady ``wind``, so a crosswind leg is flown crabbed), the bank follows its demand with a first-order lag
-and is limited to ``roll_limit``, and the heading turns at ``g tan(bank) / v`` (``v`` the airspeed: a turn at a
-steady bank is a circle in the air mass, drifting downwind over the ground). A waypoint is
+and is limited to ``roll_limit``, and the heading turns at ``turn_efficiency * g tan(bank) / v`` (``v`` the airspeed:
+a turn at a steady bank is a circle in the air mass, drifting downwind over the ground). A waypoint is
 reached as ArduPlane reaches it: within ``min(wp_radius, L1) * min(1, turn / 90 degrees)`` of it, or once past
 the line through it square to the track. So a line is captured with the overshoot the guidance shows, and
 a turn is flown with the radius the bank allows, not on the spot. Altitude moves towards each waypoint's in
@@ -13,7 +13,7 @@ proportion to the leg flown, within the climb and sink rates.
 
 Take-off: NAV_TAKEOFF rolls along the take-off heading until its airspeed (the ground speed less the
 tailwind component) is ``min_speed`` and climbs holding that heading at ``takeoff_pitch`` (at most
-``climb_rate``) to its altitude; NAV_VTOL_TAKEOFF climbs vertically at
+``climb_rate``; at ``takeoff_climb`` if given) to its altitude; NAV_VTOL_TAKEOFF climbs vertically at
 ``hover_climb``, then the aircraft turns on the spot to its next waypoint and accelerates to flying speed
 (the transition: from the headwind component's airspeed, drifting with the wind). Landing: NAV_LAND glides
 from the previous waypoint's altitude to the touch-down point and rolls out from its ground speed along its
@@ -64,6 +64,7 @@ class _Aircraft:
         self.samples: list[tuple] = []
         self.state, self.region = "takeoff", ""
         self.alpha = 1.0 - math.exp(-dt / wing.roll_tau)
+        self.accel = wing.speed_accel
 
     @property
     def at(self) -> tuple[float, float, float]:
@@ -98,9 +99,9 @@ class _Aircraft:
         limit = math.radians(wing.roll_limit)
         demand = max(-limit, min(limit, math.atan(turn_accel / G)))
         self.bank += (demand - self.bank) * self.alpha
-        self.psi += G * math.tan(self.bank) / max(self.v, 1.0) * dt
+        self.psi += wing.turn_efficiency * G * math.tan(self.bank) / max(self.v, 1.0) * dt
         self.psi = (self.psi + math.pi) % (2 * math.pi) - math.pi
-        step = wing.speed_accel * dt
+        step = self.accel * dt
         self.v += max(-step, min(step, self.commanded - self.v))
         if self.windy:
             gx, gy = self.v * math.cos(self.psi) + self.we, self.v * math.sin(self.psi) + self.wn
@@ -215,8 +216,13 @@ class _Aircraft:
         while self.v < wing.min_speed - 1e-9:
             self._straight(min(self.v + wing.takeoff_accel * self.dt, wing.min_speed))
         pitch = math.radians(wing.takeoff_pitch)
+        cruise = self.commanded
+        if wing.takeoff_speed is not None:  # full throttle: up to the climb-out's airspeed, as fast as on the roll
+            self.commanded, self.accel = wing.takeoff_speed * wing.eas2tas, wing.takeoff_accel
         while self.z < z - 1e-6:
-            self._advance(0.0, min(wing.climb_rate, self.v * math.sin(pitch), (z - self.z) / self.dt))
+            rate = min(wing.climb_rate, self.v * math.sin(pitch)) if wing.takeoff_climb is None else wing.takeoff_climb
+            self._advance(0.0, min(rate, (z - self.z) / self.dt))
+        self.commanded, self.accel = cruise, wing.speed_accel
 
     def vertical(self, z: float, rate: float) -> None:
         while abs(self.z - z) > 1e-6:

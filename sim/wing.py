@@ -52,6 +52,11 @@ class Wing:
         ``min(wp_radius, L1 distance) * min(1, turn / 90 degrees)`` before it.
     takeoff_pitch
         the climb-out pitch of a runway or hand launch take-off, degrees (TKOFF ... param1 of NAV_TAKEOFF).
+    takeoff_climb, takeoff_speed
+        the runway take-off's climb-out: its vertical speed m/s (None: ``v sin(takeoff_pitch)``, at most
+        ``climb_rate``) and the airspeed m/s it speeds up to at ``takeoff_accel`` (None: the commanded one at
+        ``speed_accel``). ArduPlane climbs out at full throttle, not at TECS_CLMB_MAX: its SITL plane at 9.6-10.4 m/s,
+        speeding up to 27 m/s over the ground in calm air (AIRSPEED_CRUISE 22).
     takeoff_accel
         the ground roll's acceleration to ``min_speed``, m/s^2. Fitted.
     glide_slope
@@ -78,6 +83,10 @@ class Wing:
         the true airspeed over the (equivalent) airspeed the autopilot holds: above 1 in thin air, so every
         commanded airspeed is flown that much faster over the ground. 1.03 at 600 m AMSL in the standard
         atmosphere; ArduPlane SITL's atmosphere gives 1.056 at 580 m (its ground speed over its airspeed).
+    turn_efficiency
+        the heading rate a bank gives, over a coordinated turn's ``g tan(bank) / v``: 1 for a coordinated turn.
+        ArduPlane SITL's plane turns at 0.75-0.81 of it (its ATTITUDE yaw rate against its roll), so its turns
+        onto a line overshoot further than the bank alone says.
     """
 
     min_speed: float = 12.0
@@ -93,6 +102,8 @@ class Wing:
     l1_damping: float = 0.75
     wp_radius: float = 90.0
     takeoff_pitch: float = 15.0
+    takeoff_climb: float | None = None
+    takeoff_speed: float | None = None
     takeoff_accel: float = 2.0
     glide_slope: float = 5.0
     landing_decel: float = 2.0
@@ -107,11 +118,12 @@ class Wing:
     land_disarm_delay: float = 20.0
     edge_margin: float = 10.0
     eas2tas: float = 1.0
+    turn_efficiency: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None and f.name == "turn_radius":
+            if value is None and f.name in ("turn_radius", "takeoff_climb", "takeoff_speed"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                     or value < 0 or (value == 0 and f.name not in NON_NEGATIVE):
@@ -119,6 +131,9 @@ class Wing:
                                  f"got {value!r}")
         if self.min_speed > self.max_speed:
             raise ValueError(f"min_speed {self.min_speed:g} exceeds max_speed {self.max_speed:g}")
+        if not 0.3 <= self.turn_efficiency <= 1.0:
+            raise ValueError(f"turn_efficiency must be in [0.3, 1] (the heading rate over a coordinated turn's), "
+                             f"got {self.turn_efficiency!r}")
         if not 0.9 <= self.eas2tas <= 1.5:
             raise ValueError(f"eas2tas must be in [0.9, 1.5] (true over equivalent airspeed), got {self.eas2tas!r}")
         for name in ("max_bank", "roll_limit"):

@@ -3,6 +3,7 @@ captures lines, takes off and lands as its airframe does, and its camera only co
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -115,3 +116,52 @@ def test_the_turn_radius_follows_the_bank_or_is_given():
     """r = v^2 / (g tan(bank)); a given turn_radius replaces it."""
     assert Wing(max_bank=30.0).radius(20.0) == pytest.approx(400 / (G * math.tan(math.radians(30))))
     assert Wing(turn_radius=90.0).radius(20.0) == 90.0
+
+
+def test_an_airframe_turning_at_half_a_coordinated_turn_s_rate_turns_no_tighter_than_half_its_curvature():
+    """turn_efficiency 0.5 (the heading rate half of g tan(bank) / v): the same corner is flown with the track's
+    curvature never above half of g tan(roll_limit) / v^2, and the guidance still turns it through the corner by
+    banking up to its limit; the coordinated airframe turns that corner tighter than the half allows."""
+    items = [waypoint(600, 0), waypoint(600, 600)]
+    tightest = G * math.tan(math.radians(WING.roll_limit)) / 20.0 ** 2
+
+    def curvatures(wing):
+        t = fly_wing(items, wing, speed=20.0, start=(0, 0, 60, 0.0, 20.0), sample_dt=0.1).track
+        heading = np.unwrap(np.arctan2(np.diff(t.y), np.diff(t.x)))
+        step = np.hypot(np.diff(t.x), np.diff(t.y))
+        return np.abs(np.diff(heading)) / step[1:], heading
+
+    half, heading = curvatures(dataclasses.replace(WING, turn_efficiency=0.5))
+    assert half.max() <= 0.5 * tightest * 1.05
+    assert heading[-1] - heading[0] == pytest.approx(math.pi / 2, abs=0.15)
+    assert curvatures(WING)[0].max() > 0.5 * tightest * 1.05  # the coordinated one does turn tighter than that
+
+
+@pytest.mark.parametrize("efficiency", [0.2, 1.1])
+def test_a_turn_efficiency_outside_0_3_to_1_is_refused(efficiency):
+    """The heading rate over a coordinated turn's lies in [0.3, 1]."""
+    with pytest.raises(ValueError, match="turn_efficiency"):
+        Wing(min_speed=13.0, max_speed=24.0, turn_efficiency=efficiency)
+
+
+def test_a_runway_take_off_climbs_out_at_its_given_rate_and_speeds_up_to_its_given_airspeed():
+    """takeoff_climb 9.5 m/s and takeoff_speed 25 m/s (ArduPlane's full-throttle climb-out): the climb to 80 m is
+    flown at 9.5 m/s (80 / 9.5 s after lift-off, not the 5 m/s of climb_rate), its airspeed rising to 25 *
+    eas2tas, and after it the airspeed comes back to the commanded 20 m/s; without them it climbs at
+    v sin(takeoff_pitch), at most climb_rate."""
+    items = [MissionItem(Command.NAV_TAKEOFF, 0, 0, 80, params=(15, 0, 0, 0), kind="takeoff"), waypoint(6000, 0, 80)]
+    given = dataclasses.replace(WING, takeoff_climb=9.5, takeoff_speed=25.0, takeoff_accel=5.0, eas2tas=1.05)
+    fast = fly_wing(items, given, speed=20.0, sample_dt=0.1)
+    slow = fly_wing(items, WING, speed=20.0, sample_dt=0.1)
+    t = fast.track
+    airborne = (t.z > 0.0) & (t.state == "takeoff")
+    climb = np.diff(t.z[airborne]) / np.diff(t.t[airborne])
+    assert np.median(climb) == pytest.approx(9.5, abs=1e-6)
+    assert t.speed[airborne].max() == pytest.approx(np.hypot(25.0 * 1.05, 9.5), abs=0.2)
+    assert t.speed[-1] == pytest.approx(20.0 * 1.05, abs=0.1)
+    lift = t.t[airborne][0]
+    assert fast.item_times[0] - lift == pytest.approx(80 / 9.5, abs=0.3)
+    s = slow.track
+    up = (s.z > 0.0) & (s.state == "takeoff")
+    assert np.diff(s.z[up]).max() / 0.1 <= WING.climb_rate + 1e-6
+    assert slow.item_times[0] > fast.item_times[0] + 5.0
