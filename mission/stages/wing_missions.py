@@ -27,34 +27,17 @@ from scipy import special
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.terrain import follow_pass, lift_transits, target_height
 from mission.stages.wind_lines import wing_line_speeds
-from sim.dubins import pair_lengths, shortest_path
+from mission.stages.wing_turns import Pose, dubins_waypoints, line_poses, line_runs
+from sim.dubins import pair_lengths
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
 from sim.run import airframe_for
 from sim.wing import Wing
 
-#: most degrees of arc between two waypoints of a turn
-ARC_STEP_DEG = 30.0
 #: most lines skipped between two flown one after the other (alternate transects)
 MAX_SKIP = 8
 #: the VTOL's braking leg before its vertical landing, s of flight beyond the braking distance
 BRAKE_MARGIN_S = 3.0
-
-
-@dataclass(frozen=True)
-class Pose:
-    """Where an aircraft is and where it heads: local m, altitude m above home, heading radians
-    counter-clockwise from east."""
-
-    x: float
-    y: float
-    z: float
-    heading: float
-
-    @property
-    def plane(self) -> np.ndarray:
-        """``[3]`` ``(x, y, heading)``, the Dubins pose."""
-        return np.array([self.x, self.y, self.heading])
 
 
 def wind_of(scenario: Scenario, uav: UAV) -> tuple[float, float]:
@@ -74,32 +57,6 @@ def landing_heading(scenario: Scenario, uav: UAV) -> float:
     towards = (np.array([r.center for r in scenario.regions]) if scenario.regions else base[None, :]).mean(axis=0) \
         - base
     return float(math.atan2(towards[1], towards[0])) if np.hypot(*towards) > 1.0 else 0.0
-
-
-def dubins_waypoints(start: Pose, end: Pose, radius: float, *, kind: str, region: str | None = None,
-                     include_end: bool = True) -> list[MissionItem]:
-    """The waypoints of the shortest Dubins path ``start -> end`` of ``radius`` m: every :data:`ARC_STEP_DEG`
-    along its arcs and at the end of its straight part; altitude from ``start.z`` to ``end.z`` in proportion
-    to the distance flown."""
-    path = shortest_path(start.plane, end.plane, radius)
-    marks, at = [], 0.0
-    for letter, length in zip(path.word, path.segments):
-        if length <= 1e-6:
-            continue
-        if letter == "S":
-            marks.append(at + length)
-        else:
-            steps = max(1, math.ceil(length / radius / math.radians(ARC_STEP_DEG) - 1e-9))
-            marks.extend(at + length * np.arange(1, steps + 1) / steps)
-        at += length
-    if not include_end and marks:
-        marks = marks[:-1]
-    if not marks:
-        return []
-    poses = path.pose_at(np.array(marks))
-    total = max(path.length, 1e-9)
-    return [MissionItem(Command.NAV_WAYPOINT, float(p[0]), float(p[1]), float(start.z + (end.z - start.z) * d / total),
-                        kind=kind, region=region) for p, d in zip(poses, marks)]
 
 
 @dataclass(frozen=True)
@@ -180,51 +137,12 @@ def line_orders(count: int, skip: int) -> list[list[int]]:
     return [zigzag, forwards] if zigzag != forwards else [zigzag]
 
 
-def _line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> tuple[np.ndarray, np.ndarray]:
-    """``[k, 3]`` run-in poses (a ``run`` before each line's start, heading along it; ``lead`` before the first
-    one's, if given) and ``[k, 3]`` run-out poses (``out`` past its end, default ``run``; each a number or ``[k]``)
-    of lines ``[k, 2, 2]`` as flown."""
-    d = lines[:, 1] - lines[:, 0]
-    length = np.linalg.norm(d, axis=1)
-    unit = np.divide(d, length[:, None], out=np.tile([1.0, 0.0], (len(d), 1)), where=length[:, None] > 0)
-    heading = np.arctan2(unit[:, 1], unit[:, 0])
-    back = np.full(len(lines), float(run)) if np.ndim(run) == 0 else np.array(run, float)
-    if lead is not None and len(lines):
-        back[0] = lead
-    out = run if out is None else out
-    entry = np.column_stack([lines[:, 0] - back[:, None] * unit, heading])
-    ahead = out * unit if np.ndim(out) == 0 else np.asarray(out, float)[:, None] * unit
-    leave = np.column_stack([lines[:, 1] + ahead, heading])
-    return entry, leave
-
-
-#: a downwind line's extra run-in, in half-circle times of its tailwind (ArduPlane SITL's wing overshoots the turn
-#: onto a downwind line by about 45 m in 7 m/s and is level on it 80 m on: 1.75 covers its field, 0.5 left 95-97 %)
-DOWNWIND_RUN = 1.75
-
-
-def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
-    """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s: ``Wing.run_in``,
-    ``Wing.lead_in`` for the first line, the run-out as the run-in (None). In a ``wind`` (east, north m/s) a line
-    with a tailwind ``w_par`` gets ``w_par * pi r / V * DOWNWIND_RUN`` more run-in (its turn drifts along it) and
-    the line before it as much more run-out (``[k]`` runs; not the last line: no turn follows it)."""
-    run, lead = wing.run_in(speed), wing.lead_in(speed)
-    if not any(wind):
-        return run, lead, None
-    d = lines[:, 1] - lines[:, 0]
-    tail = (d[:, 0] * wind[0] + d[:, 1] * wind[1]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
-    half = math.pi * wing.radius(speed) / wing.speed(speed) * DOWNWIND_RUN
-    extra = np.maximum(tail, 0.0) * half
-    return (run + extra, lead + (float(extra[0]) if len(lines) else 0.0),
-            np.where(np.arange(len(lines)) + 1 < len(lines), run + np.maximum(-tail, 0.0) * half, run))
-
-
 def turn_length(lines: np.ndarray, radius: float, run: float) -> float:
     """Length m of the turns between consecutive ``lines`` ``[k, 2, 2]`` (flying order): Dubins paths from
     each run-out to the next run-in."""
     if len(lines) < 2:
         return 0.0
-    entry, leave = _line_poses(lines, run)
+    entry, leave = line_poses(lines, run)
     return float(pair_lengths(leave[:-1], entry[1:], radius).sum())
 
 
@@ -283,7 +201,7 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None, w
     wing: Wing = uav.wing
     speed = float(region.scan_speed[uav.id])
     z, rid, radius = uav.altitude, region.id, wing.radius(speed)
-    entry, leave = _line_poses(lines, *line_runs(wing, speed, lines, wind))
+    entry, leave = line_poses(lines, *line_runs(wing, speed, lines, wind))
     items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
     slowed = wing_line_speeds(uav, lines, speed, wind)
     for k, (start, end) in enumerate(lines):
@@ -494,7 +412,7 @@ def pattern_pose_arrays(lines_list: Sequence[np.ndarray], wing: Wing, speed: flo
     flown at ``speed`` m/s (in the steady ``wind``, :func:`line_runs`)."""
     entries, exits = [], []
     for lines in lines_list:
-        entry, leave = _line_poses(lines, *line_runs(wing, speed, lines, wind))
+        entry, leave = line_poses(lines, *line_runs(wing, speed, lines, wind))
         entries.append(entry[0])
         exits.append(leave[-1])
     return np.array(entries).reshape(-1, 3), np.array(exits).reshape(-1, 3)

@@ -17,16 +17,13 @@ from mission.model.wind import Wind
 from mission.pipeline import plan_mission
 from mission.stages.sweeps import best_sweeps
 from mission.stages.wing_missions import (
-    DOWNWIND_RUN,
     WingCoverageTime,
     cell_order,
     landing_heading,
     line_orders,
-    line_runs,
     turn_length,
 )
 from sim.items import Command
-from sim.wing import Wing
 
 MIXED = SCENARIOS / "mixed-fleet.yaml"
 
@@ -269,18 +266,3 @@ def test_the_sweep_direction_of_a_wing_turns_across_a_strong_wind():
     windy_sweeps = best_sweeps(field, 100.0, WingCoverageTime(20.0, 60.0, 100.0, wind=(8.0, 0.0)))
     assert math.sin(math.radians(calm.angle_deg)) == pytest.approx(0.0, abs=1e-3)
     assert math.cos(math.radians(windy_sweeps.angle_deg)) == pytest.approx(0.0, abs=1e-3)
-
-
-def test_a_line_flown_downwind_gets_a_longer_run_in_and_the_line_before_it_as_much_run_out():
-    """The turn onto a downwind line drifts along it: in an 8 m/s wind along the lines, the downwind lines' run-ins
-    and the upwind lines' run-outs grow by 8 m/s * pi r / V * DOWNWIND_RUN (the U-turn between them stays square);
-    the others keep the calm run, which is also what calm air gives every line."""
-    wing, speed = Wing(min_speed=13.0, max_speed=24.0, max_bank=35.0), 20.0
-    lines = np.array([[[0.0, 0.0], [800.0, 0.0]], [[800.0, 150.0], [0.0, 150.0]], [[0.0, 300.0], [800.0, 300.0]]])
-    run_in, lead, run_out = line_runs(wing, speed, lines, (8.0, 0.0))
-    extra = 8.0 * math.pi * wing.radius(speed) / wing.speed(speed) * DOWNWIND_RUN
-    calm = wing.run_in(speed)
-    assert run_in == pytest.approx([calm + extra, calm, calm + extra])
-    assert run_out == pytest.approx([calm, calm + extra, calm])
-    assert lead == pytest.approx(wing.lead_in(speed) + extra)
-    assert line_runs(wing, speed, lines) == (calm, wing.lead_in(speed), None)
