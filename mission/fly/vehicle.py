@@ -304,8 +304,11 @@ class Vehicle:
         self.relaunch_sortie = self.sortie
 
     def last_scan_seq(self) -> int | None:
-        """The row of the last sweep or turn waypoint (its reaching is the UAV's finish), or None."""
-        scans = [k + 1 for k, item in enumerate(self.items) if item.kind in ("sweep", "turn")]
+        """The row of the last navigation item of a region, or None: its reaching is the UAV's finish, as the
+        simulator's (:func:`sim.flight.finish_time`) and so the plan's. That is the last sweep point, or for a
+        fixed wing or VTOL the run-out after its last line."""
+        scans = [k + 1 for k, item in enumerate(self.items)
+                 if item.region and int(item.command) < MAV_CMD_NAV_LAST]
         return scans[-1] if scans else None
 
     def next_nav_seq(self, seq: int) -> int:

@@ -131,3 +131,20 @@ def test_an_aircraft_amended_in_flight_flies_on_from_its_pose_to_its_planned_lan
     # from start with no pass: straight to the landing
     home = wing_route_items(sub, uav, [], start=start, heading=mission.heading)
     assert home[-1].command == Command.NAV_VTOL_LAND and not any(i.region for i in home)
+
+
+def test_the_finish_fly_times_is_the_item_the_simulator_s_and_the_plan_s_finish_counts(planned, copters):
+    """fly's finish of a UAV (Vehicle.last_scan_seq, the row whose MISSION_ITEM_REACHED ends its survey) is the item
+    whose simulated time is the flight's finish_s, the time the plan predicts: for a fixed wing and a VTOL the
+    run-out after their last line (a last line's end would count 7-13 s early, ArduPlane SITL's bias against the
+    prediction), for a multirotor its last sweep point."""
+    from types import SimpleNamespace
+
+    from mission.fly.vehicle import Vehicle
+
+    for result in (planned, copters):
+        for mission, flight in zip(result.missions, result.simulation.flights):
+            seq = Vehicle.last_scan_seq(SimpleNamespace(items=mission.items))
+            assert flight.item_times[seq - 1] == pytest.approx(flight.finish_s), mission.uav.id
+            if mission.uav.fixed_wing:
+                assert mission.items[seq - 1].kind == "wing_turn"
