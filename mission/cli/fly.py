@@ -194,8 +194,9 @@ def _summary(document: dict) -> str:
         lines.append(f"{u['id']:<10} {u['status']:<7} {s(u['finish_s']):>9} {s(u.get('simulated_s')):>9} "
                      f"{s(u.get('predicted_s')):>9} {s(u['landed_s']):>9}  {', '.join(u['regions_done'])}"
                      + (f"  ({u['reason']})" if u.get("reason") else ""))
-    event = "landing" if document.get("objective") == "landed" else "last sweep point"
-    lines.append(f"(simulated, predicted: the plan's {event}; finish s: the last sweep point reached)")
+    event = "landing" if document.get("objective") == "landed" else "finish"
+    lines.append(f"(simulated, predicted: the plan's {event}; finish s: the last sweep point reached, for a fixed "
+                 "wing or VTOL the run-out after its last line)")
     cov = ", ".join(f"{rid} {v:.1%}" for rid, v in document["coverage"].items())
     lines.append(f"coverage from the flown tracks: {cov}")
     for r in document["recovered"]:

@@ -4,7 +4,7 @@ Contract (README, "Flying real vehicles"): ``{"uavs": [{"id", "status": "landed"
 "landed_s", "regions_done": [...]}], "coverage": {"R1": 0.998, ...}, "recovered": [{"from", "to", "regions",
 "at_s"}]}``, times in s from the first take-off command on the vehicles' own clocks (null where it did not
 happen). Additive fields: per UAV ``reason`` (why it is out), ``predicted_s`` and ``simulated_s`` (the plan's finish
-times by its ``objective``, also given: the last sweep point for ``scanned``, the landing for ``landed``), ``tlog``,
+times by its ``objective``, also given: the finish for ``scanned``, the landing for ``landed``), ``tlog``,
 ``sorties`` (for a plan in sorties or a vehicle re-launched, each flown one's ``takeoff_s``, ``landed_s`` and
 ``flight_s``, the landing null where it did not land), ``banked_line_s`` (a fixed wing or VTOL: the seconds it flew
 its sweep lines banked, its camera off the strip), ``fence`` (with no-fly zones: its geofence's ``items``, the fence
@@ -122,7 +122,8 @@ class FlightSortie(_FlightPart):
 
 @dataclass(frozen=True, kw_only=True)
 class FlightUAV(_FlightPart):
-    """One UAV of ``uavs``: ``landed`` or ``out``, its last sweep point reached and its landing, s (None where it
+    """One UAV of ``uavs``: ``landed`` or ``out``, its finish (the last sweep point reached; for a fixed wing or
+    VTOL the run-out after its last line, as the plan's finish counts it) and its landing, s (None where it
     did not happen), the regions it finished, the plan's and the simulator's finish times (null without them),
     why it is out, its telemetry log, for a plan in sorties its flown sorties, and for a fixed wing or VTOL the
     seconds it flew its sweep lines banked."""

@@ -84,8 +84,10 @@ def line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> t
     return entry, leave
 
 
-#: how near a downwind line, m, the aircraft must fly (level enough for the camera) for its run-in to end
-SETTLED_M = 2.0
+#: how near a downwind line, m, the aircraft must fly (level enough for the camera) for its run-in to end. At 3 m
+#: ArduPlane SITL's plane (turn_efficiency 0.7) gets the 105 m more in 7 m/s that covered its field (95 m left
+#: 98.8 %; 5 m would give 74 m), and a coordinated wing 6 m (2 m: 29 m, more than its coverage needs)
+SETTLED_M = 3.0
 #: the steps the winds and spacings of :func:`downwind_run` are rounded to (m/s, m): its results are cached
 WIND_STEP, SPACING_STEP = 0.25, 1.0
 

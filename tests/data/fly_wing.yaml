@@ -1,13 +1,15 @@
 # The survey the ArduPlane SITL flight tests fly: a fixed wing and a QuadPlane VTOL, one field each, about
 # 700 m from the farm strip. The aircraft's simulator keys are the SITL airframes' parameters
 # (plane.parm: NAVL1_PERIOD 15, WP_RADIUS 50, ROLL_LIMIT_DEG 65; quadplane.parm: NAVL1_PERIOD 14, WP_RADIUS 90),
-# its EAS2TAS the ratio of ground speed to airspeed those SITLs fly at 580 m AMSL, its speeds inside their AIRSPEED_MIN..AIRSPEED_MAX, the VTOL's cruise above Q_ASSIST_SPEED 18.
+# its EAS2TAS the ratio of ground speed to airspeed those SITLs fly at 580 m AMSL, the fixed wing's turn_efficiency and
+# take-off keys what SITL's plane was measured to fly (docs/simulation.md), its speeds inside their AIRSPEED_MIN..AIRSPEED_MAX, the VTOL's cruise above Q_ASSIST_SPEED 18.
 name: fly-wing
 origin: {lat: 46.4925, lon: 6.7340, alt: 520.0}
 base: [0.0, 0.0]
 uavs:
   - {id: Wing, airframe: fixed_wing, max_speed: 22.0, min_speed: 12.0, max_bank: 35, altitude: 80.0,
-     scan_width: 90.0, landing_heading: 90, sim: {l1_period: 15, wp_radius: 50, roll_limit: 65, eas2tas: 1.056}}
+     scan_width: 90.0, landing_heading: 90, sim: {l1_period: 15, wp_radius: 50, roll_limit: 65, eas2tas: 1.056,
+          turn_efficiency: 0.7, takeoff_climb: 9.5, takeoff_speed: 25.7, takeoff_accel: 5.0}}
   - {id: VTOL, airframe: vtol, max_speed: 24.0, min_speed: 14.0, max_bank: 35, altitude: 70.0,
      scan_width: 80.0, sim: {l1_period: 14, wp_radius: 90, roll_limit: 65, eas2tas: 1.056}}
 regions:

@@ -201,7 +201,8 @@ def test_simulate_waypoints_flies_a_fixed_wing_file_as_the_plan_simulated_it(tmp
                   if u["id"] == "Wing")
     capsys.readouterr()
     wing = ["--sim", "min_speed=12", "--sim", "max_bank=35", "--sim", "l1_period=15", "--sim", "wp_radius=50",
-            "--sim", "roll_limit=65", "--sim", "eas2tas=1.056"]
+            "--sim", "roll_limit=65", "--sim", "eas2tas=1.056", "--sim", "turn_efficiency=0.7", "--sim",
+            "takeoff_climb=9.5", "--sim", "takeoff_speed=25.7", "--sim", "takeoff_accel=5"]
     assert main(["simulate", "--waypoints", str(out / "Wing.waypoints"), "--airframe", "fixed_wing",
                  "--heading", "90", "--speed", "22", *wing]) == 0
     lines = capsys.readouterr().out.strip().splitlines()

@@ -31,10 +31,10 @@ the top airspeed of the SITL airframe into the wind, measured: 10.5 m/s (default
 wind 40 degrees or more off the nose it reaches 11.3, so the copters' lines run across the wind below it). Their
 transits at ``max_speed`` are flown at that airspeed: where the wind matters most.
 
-Measured (the copters in three runs at 100x, the wing in two at 50x): the copters 150.0-150.5 s against 145.6 s
+Measured (the copters in three runs at 100x, the wing at 50x): the copters 150.0-150.5 s against 145.6 s
 predicted (+3.0-3.4 %) and 102.0 s against 100.2 s (+1.8-1.9 %), 99.56-99.69 % covered; the fixed wing with the
-wind across its lines 348.8-349.1 s against 359.9 s (-3.0-3.1 %), 100 % covered; along its lines 389.5 s against
-407.2 s (-4.3 %), 100 % covered (:data:`ALONG_THE_LINES`).
+wind across its lines 353.5 s against 354.7 s (-0.3 %), 100 % covered; along its lines 405.0 s against 409.4 s
+(-1.1 %), 100 % covered (:data:`ALONG_THE_LINES`). The wing's finish is its last line's run-out, as the plan's.
 """
 
 from __future__ import annotations
@@ -159,14 +159,13 @@ def test_copters_in_an_8_m_s_sitl_wind_finish_within_5_percent_of_the_plan_made_
 
 
 #: the fixed wing's flights: the scenario's wind across its lines, and the same wind turned to blow along them.
-#: Along them (wind 7 m/s from 90) the downwind lines' run-ins of 1.75 half-circle times of their tailwind
-#: (mission.stages.wing_missions.DOWNWIND_RUN) cover the field (95-97 % with half a half-circle time: the SITL wing
-#: overshoots its turn onto a downwind line by about 45 m). Item by item the model flies SITL's legs within 0.8 s
-#: (lines, turns and run-ins, upwind and downwind alike; 3 s short from the climb to the last sweep point): the
-#: -6.3 % (389.5 s against 415.6 s) was the last line's run-out, flown into the wind with the downwind lines' extra
-#: (119 m, 8 s) though no turn followed it, which the model's finish counts and fly's does not, and the take-off
-#: (SITL climbs to 80 m in 11 s, the model in 22 s: in every wing flight, calm too). Without that extra run-out:
-#: 389.5 s against 407.2 s.
+#: Along them (wind 7 m/s from 90) the downwind lines' run-ins are as long as the model, turning at the SITL
+#: plane's turn_efficiency 0.7, needs to settle on them (mission.stages.wing_turns.downwind_run: 106 m more): they
+#: cover the field. Shorter ones left SITL's field 92.7 % (none), 97.3 % (68 m), 98.2 % (85 m) and 98.8 % (95 m)
+#: covered: the SITL wing overshoots its turn onto a downwind line by about 45 m. Before the take-off and the turns
+#: were calibrated (fly_wing_wind.yaml's sim: keys) and fly counted the run-out after the last line as the plan does,
+#: the wing finished -4.3 % (389.5 s against 407.2 s): SITL climbed to 80 m in 11 s, the model in 22 s, and the
+#: run-out (7-13 s) was in the prediction only.
 ALONG_THE_LINES = pytest.param(90.0, id="along-its-lines")
 
 

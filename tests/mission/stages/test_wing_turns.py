@@ -52,7 +52,7 @@ def _worst_off_line(flown, k: int) -> float:
 
 def test_a_downwind_line_is_flown_level_on_it_from_its_start_and_not_without_its_longer_run_in():
     """ArduPlane SITL's wing in 7 m/s along its lines: the turn onto the downwind line drifts along it and overshoots
-    it, so with the calm runs the middle line's start is flown banked or more than 2 m off it; with the runs
+    it, so with the calm runs the middle line's start is flown banked or more than SETTLED_M off it; with the runs
     line_runs gives (the downwind line's run-in and the line before's run-out made longer), it is flown level
     within SETTLED_M of it from its start on (and a metre: downwind_run flies the turn from a line already
     settled, this pass from its first line's own turn)."""
