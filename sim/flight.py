@@ -117,10 +117,11 @@ class _Legs:
 
     def _add(self, target, speed, accel, jerk_time, wait, state, region, blend_in, waypoint,
              first_speed=math.nan, commanded=math.nan):
+        end = np.array(target, float)  # never changed in place: the leg's end, and the next leg's origin
         self.first_speed.append(first_speed)
         self.commanded.append(commanded)
-        self.origin.append(self.here.copy())
-        self.target.append(np.asarray(target, float))
+        self.origin.append(self.here)
+        self.target.append(end)
         self.speed.append(speed)
         self.accel.append(accel)
         self.jerk_time.append(jerk_time)
@@ -129,7 +130,7 @@ class _Legs:
         self.region.append(region)
         self.blend_in.append(blend_in)
         self.waypoint.append(waypoint)
-        self.here = np.asarray(target, float).copy()
+        self.here = end
 
     def hold(self, seconds: float, state: str) -> None:
         if seconds > 0:

@@ -400,10 +400,16 @@ def end_run(uav: UAV, airframe: Airframe) -> float:
     line in ``b`` seconds (jerk-limited, at most ``Vmax_i``: the line starts at the transit speed while the
     speed change takes effect). 0 for stop-and-turn (``corner_blend: 0``). Default airframe: 8.5 m.
     """
-    blend = min(airframe.corner_blend, uav.max_speed / airframe.accel + airframe.jerk_times()[0])
+    return _end_run(float(uav.max_speed), airframe)
+
+
+@lru_cache(maxsize=256)
+def _end_run(max_speed: float, airframe: Airframe) -> float:
+    """:func:`end_run` at a top speed of ``max_speed`` m/s (the same for every pass of a UAV: computed once)."""
+    blend = min(airframe.corner_blend, max_speed / airframe.accel + airframe.jerk_times()[0])
     if not blend > 0:
         return 0.0
-    leg = profile.leg_profiles([1e6], [uav.max_speed], [airframe.accel], [airframe.jerk_times()[0]])
+    leg = profile.leg_profiles([1e6], [max_speed], [airframe.accel], [airframe.jerk_times()[0]])
     return float(leg.state(np.array([0]), np.array([blend]))[0][0])
 
 
