@@ -5,11 +5,12 @@ min) and any scenario files given (``--scenario``, e.g. ``scenarios/mixed-fleet.
 ``--speed`` m/s (default: drawn from 6-10) from a direction drawn per scenario, unless a file has its own. Each is
 planned twice through :func:`mission.pipeline.plan_mission`: knowing the wind, and for calm air; both plans' missions
 are flown by the simulator in the wind. Per scenario the table gives the wind, the plan's predicted and simulated
-makespans and their difference (the issue's target: within 2 %), the calm plan's makespan in the wind and its lowest
-coverage there, the ratio (knowing / calm: never above 1 by construction, since the plan for calm air is one of the
-candidates the plan that knows the wind is chosen from, timed with what the wind adds: a fixed wing's longer run-ins
-onto downwind lines, without which a calm plan's wing leaves its fields under 99 % covered in the wind), the lowest
-coverage, and whether every battery landed with its reserve.
+makespans and their difference (the issue's target: within 2 %), the calm plan's makespan in the wind, its lowest
+coverage and whether its batteries kept their reserves there, the ratio (knowing / calm: the plan for calm air is one
+of the candidates the plan that knows the wind is chosen from, timed with what the wind adds: a fixed wing's longer
+run-ins onto downwind lines, the sorties the batteries fly in it), the lowest coverage, and whether every battery
+landed with its reserve. A calm plan that leaves a field under 99 % covered or lands a battery below its reserve in
+the wind is no alternative: the plan that knows the wind is not held against it (it may take longer: more sorties).
 """
 
 from __future__ import annotations
@@ -74,7 +75,8 @@ def run_one(name: str, scenario, planner: str, time_limit: float) -> dict:
             "wings": sum(u.fixed_wing for u in scenario.uavs), "wind": f"{top.speed:g} from {top.from_deg:g}",
             "predicted_s": knowing.plan.makespan, "simulated_s": flown, "calm_s": calm_s,
             "coverage": min(knowing.simulation.coverage.values()), "calm_coverage": min(calm_flown.coverage.values()),
-            "reserve": not knowing.simulation.below_reserve, "seconds": time.perf_counter() - started}
+            "reserve": not knowing.simulation.below_reserve, "calm_reserve": not calm_flown.below_reserve,
+            "seconds": time.perf_counter() - started}
 
 
 def run(args) -> int:
@@ -110,22 +112,28 @@ def run(args) -> int:
             continue
         print(f"fields-{seed}: {rows[-1]['seconds']:.0f} s", file=sys.stderr)
     head = ["scenario", "fields", "UAVs", "wings", "wind m/s from deg", "predicted min", "simulated min", "difference",
-            "calm plan in the wind min", "its min coverage", "knowing / calm", "min coverage", "reserve kept"]
+            "calm plan in the wind min", "its min coverage", "its reserve kept", "knowing / calm", "min coverage",
+            "reserve kept"]
     lines = [markdown(head, [[r["scenario"], str(r["regions"]), str(r["uavs"]), str(r["wings"]), r["wind"],
                               f"{r['predicted_s'] / 60:.1f}", f"{r['simulated_s'] / 60:.1f}",
                               f"{r['simulated_s'] / r['predicted_s'] - 1:+.2%}", f"{r['calm_s'] / 60:.1f}",
-                              f"{r['calm_coverage']:.2%}", f"{r['simulated_s'] / r['calm_s']:.3f}",
+                              f"{r['calm_coverage']:.2%}", "yes" if r["calm_reserve"] else "NO",
+                              f"{r['simulated_s'] / r['calm_s']:.3f}",
                               f"{r['coverage']:.2%}", "yes" if r["reserve"] else "NO"] for r in rows])]
-    # never slower than a calm plan that covers its fields in the wind (one that does not is no alternative)
+    # never slower than a calm plan that covers its fields and keeps its reserves in the wind (one that does not is
+    # no alternative)
+    alternative = [r["calm_coverage"] >= 0.99 and r["calm_reserve"] for r in rows]
     good = [abs(r["simulated_s"] / r["predicted_s"] - 1) <= 0.02 and r["coverage"] >= 0.99 and r["reserve"]
-            and (r["simulated_s"] <= r["calm_s"] * (1 + 1e-9) or r["calm_coverage"] < 0.99) for r in rows]
+            and (r["simulated_s"] <= r["calm_s"] * (1 + 1e-9) or not alt) for r, alt in zip(rows, alternative)]
     if rows:
-        ratio = np.array([r["simulated_s"] / r["calm_s"] for r in rows])
+        ratio = np.array([r["simulated_s"] / r["calm_s"] for r, alt in zip(rows, alternative) if alt])
         limit = "none" if args.time_limit is None else f"{args.time_limit:g} s"
-        lines += ["", f"{len(rows)} scenarios, planner {args.planner}, time limit {limit}: knowing / "
-                      f"calm mean {ratio.mean():.3f} (max {ratio.max():.3f}); {sum(good)} of {len(rows)} within 2 %, "
-                      "never slower than a calm plan that covers its fields in the wind, >= 99 % covered and every "
-                      "reserve kept"]
+        against = (f"knowing / calm mean {ratio.mean():.3f} (max {ratio.max():.3f}) where the calm plan is an "
+                   f"alternative" if len(ratio) else "no calm plan is an alternative")
+        lines += ["", f"{len(rows)} scenarios, planner {args.planner}, time limit {limit}: {against} ("
+                      f"{len(rows) - len(ratio)} under-covered or below a reserve in the wind); {sum(good)} of "
+                      f"{len(rows)} within 2 %, never slower than a calm plan that covers its fields and keeps its "
+                      "reserves in the wind, >= 99 % covered and every reserve kept"]
     print("\n".join(lines))
     return 0 if all(good) else 1
 
