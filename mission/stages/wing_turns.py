@@ -2,8 +2,9 @@
 
 A sweep line is flown level from a *run-in* after the turn onto it to a *run-out* before the next
 (:meth:`sim.wing.Wing.run_in`). In a wind a turn drifts downwind, and the turn onto a downwind line overshoots it:
-that line's run-in is made as long as the simulated aircraft needs to settle on it (:func:`downwind_run`), and the
-line before it gets as much more run-out. The turns themselves are Dubins paths written as waypoints every
+that line's run-in is made as long as the simulated aircraft needs to settle on it (:func:`extra_run`), and the
+line before it gets as much more run-out; so is every line's of an airframe turning at less than a coordinated
+turn's rate. The turns themselves are Dubins paths written as waypoints every
 :data:`ARC_STEP_DEG` degrees of their arcs. Local metres, headings in radians counter-clockwise from east.
 """
 
@@ -84,37 +85,39 @@ def line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> t
     return entry, leave
 
 
-#: how near a downwind line, m, the aircraft must fly (level enough for the camera) for its run-in to end. At 3 m
-#: ArduPlane SITL's plane (turn_efficiency 0.7) gets the 105 m more in 7 m/s that covered its field (95 m left
-#: 98.8 %; 5 m would give 74 m), and a coordinated wing 6 m (2 m: 29 m, more than its coverage needs)
+#: how near a line, m, the aircraft must fly (level enough for the camera) for its run-in to end
 SETTLED_M = 3.0
-#: the steps the winds and spacings of :func:`downwind_run` are rounded to (m/s, m): its results are cached
+#: the steps the winds and spacings of :func:`extra_run` are rounded to (m/s, m): its results are cached
 WIND_STEP, SPACING_STEP = 0.25, 1.0
 
 
 def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
     """``(run-in, lead-in, run-out)`` m of ``lines`` ``[k, 2, 2]`` (flying order) at ``speed`` m/s: ``Wing.run_in``,
-    ``Wing.lead_in`` for the first line, the run-out as the run-in (None). In a ``wind`` (east, north m/s) a line
-    flown downwind after a turn from the line before it gets :func:`downwind_run` more run-in, and the line before
-    it as much more run-out, so that the turn between them stays square (``[k]`` runs; the last line keeps the
-    plain run-out: no turn follows it). A first line flown downwind gets as much more lead-in as after a U-turn
-    (its transit's last arc drifts too)."""
+    ``Wing.lead_in`` for the first line, the run-out as the run-in (None), unless the turn onto a line needs more
+    (:func:`extra_run`: a downwind line, or any line of an airframe turning less than a coordinated turn). A line
+    flown the other way from the line before it gets that much more run-in and the line before as much more run-out,
+    so that the U-turn between them stays square; any other line (the first, one after a turn between cells or
+    passes) as much more run-in (lead-in) as after a U-turn from two turn radii beside it (``[k]`` runs; the last
+    line keeps the plain run-out: no turn follows it)."""
     run, lead = wing.run_in(speed), wing.lead_in(speed)
-    if not any(wind) or not len(lines):
+    coordinated = wing.turn_efficiency >= 1.0
+    if (coordinated and not any(wind)) or not len(lines):
         return run, lead, None
     d = lines[:, 1] - lines[:, 0]
     unit = d / np.maximum(np.linalg.norm(d, axis=1), 1e-9)[:, None]
     side = np.column_stack([-unit[:, 1], unit[:, 0]])  # left of each line
     tail, leftwards = unit @ np.asarray(wind, float), side @ np.asarray(wind, float)
-    # the line before each, to its left (positive) or right; the first line's transit as a half-circle from the left
-    beside = np.concatenate([[2.0 * wing.radius(speed)],
-                             np.einsum("ij,ij->i", lines[:-1, 1] - lines[1:, 0], side[1:])])
+    # a U-turn from the line before: flown the other way; its end to the left (positive) or right of this start
+    u_turn = np.concatenate([[False], np.einsum("ij,ij->i", unit[:-1], unit[1:]) < -0.9])
+    beside = np.concatenate([[0.0], np.einsum("ij,ij->i", lines[:-1, 1] - lines[1:, 0], side[1:])])
+    beside = np.where(u_turn, beside, 2.0 * wing.radius(speed))
     extra = np.zeros(len(lines))
-    for k in np.flatnonzero(tail > 0.0):
+    for k in range(len(lines)) if not coordinated else np.flatnonzero(tail > 0.0):
         towards = -leftwards[k] if beside[k] >= 0 else leftwards[k]  # blowing from the line before towards it
-        extra[k] = downwind_run(wing, float(speed), _step(tail[k], WIND_STEP), _step(towards, WIND_STEP),
-                                _step(abs(beside[k]), SPACING_STEP))
-    return run + extra, lead + float(extra[0]), run + np.append(extra[1:], 0.0)
+        extra[k] = extra_run(wing, float(speed), _step(tail[k], WIND_STEP), _step(towards, WIND_STEP),
+                             _step(abs(beside[k]), SPACING_STEP))
+    out = run + np.where(u_turn[1:], extra[1:], 0.0)
+    return run + extra, lead + float(extra[0]), np.append(out, run)
 
 
 def _step(value: float, step: float) -> float:
@@ -122,31 +125,35 @@ def _step(value: float, step: float) -> float:
 
 
 @lru_cache(maxsize=4096)
-def downwind_run(wing: Wing, speed: float, tail: float, across: float, spacing: float) -> float:
-    """The extra run-in, m, of a line flown at ``speed`` m/s with a tailwind ``tail`` m/s after a turn from the
-    line ``spacing`` m to its left (flown the other way, into the wind), ``across`` m/s blowing from that line
-    towards it: how much further along it the model's aircraft settles (within :data:`SETTLED_M` of it, level)
-    than in calm air, where the plain run-in is enough. The turn onto a downwind line drifts along it and
-    overshoots it; the settling is flown, not estimated (:func:`sim.fixed_wing.fly_wing`)."""
-    if tail <= 0.0:
+def extra_run(wing: Wing, speed: float, tail: float, across: float, spacing: float) -> float:
+    """The extra run-in, m, of a line flown at ``speed`` m/s with a tailwind ``tail`` m/s (negative: a headwind)
+    after a U-turn from the line ``spacing`` m to its left (flown the other way), ``across`` m/s blowing from that
+    line towards it: how far past the line's start the model's aircraft is last off it (further than
+    :data:`SETTLED_M`, or banked for the camera) with the plain runs. The turn onto a downwind line drifts along it
+    and overshoots it; an airframe that turns at less than a coordinated turn's rate (``turn_efficiency``)
+    overshoots in calm air too. The settling is flown, not estimated (:func:`sim.fixed_wing.fly_wing`); a
+    coordinated turn settles within the plain run-in onto a line that is not downwind (0)."""
+    if wing.turn_efficiency >= 1.0 and tail <= 0.0:
         return 0.0
-    calm = max(_settled(wing, speed, 0.0, 0.0, spacing), 0.0)
-    return max(_settled(wing, speed, tail, across, spacing) - calm, 0.0)
+    return max(_settled(wing, speed, tail, across, spacing), 0.0)
 
 
 @lru_cache(maxsize=1024)
 def _settled(wing: Wing, speed: float, tail: float, across: float, spacing: float) -> float:
     """How far past a line's start, m, the aircraft is last off it (further than :data:`SETTLED_M`, or banked
-    for the camera), after a turn from the line ``spacing`` m to its left, with the plain runs (negative: settled
-    before the start). The line runs east from the origin, the line before it west ``spacing`` m north."""
+    for the camera), after a turn from the line ``spacing`` m to its left, with the plain runs (-inf: never off it
+    past the start). The line runs east from the origin, the line before it west ``spacing`` m north."""
     run = wing.run_in(speed)
     top = wing.speed(speed)
+    if top + tail <= 0.0 or top - tail <= 0.0:
+        raise ValueError(f"a wind of {abs(tail):g} m/s along the lines is as fast as the airspeed {top:g} m/s")
     ground = top + tail
     length = max(6.0 * wing.l1_distance(ground), 2.0 * run) + run
     before = np.array([[[length, spacing], [0.0, spacing]], [[0.0, 0.0], [length, 0.0]]])
     entry, leave = line_poses(before, run)
     z = 100.0
-    items = [MissionItem(Command.NAV_WAYPOINT, 0.0, spacing, z, kind="sweep")]
+    items = [MissionItem(Command.NAV_WAYPOINT, 0.0, spacing, z, kind="sweep"),
+             MissionItem(Command.NAV_WAYPOINT, *map(float, leave[0, :2]), z, kind="wing_turn")]
     items += dubins_waypoints(Pose(*leave[0, :2], z, leave[0, 2]), Pose(*entry[1, :2], z, entry[1, 2]),
                               wing.radius(speed), kind="wing_turn")
     items += [MissionItem(Command.NAV_WAYPOINT, 0.0, 0.0, z, kind="wing_turn"),

@@ -154,20 +154,18 @@ def test_a_straight_dubins_path_along_the_wind_takes_its_length_over_airspeed_pl
 
 
 def test_the_last_line_flown_into_the_wind_keeps_the_calm_run_out():
-    """A pass's last line gets no downwind run-out (issue 30): with the wind along the lines the upwind line before a
-    downwind one runs out as much further as the downwind one runs in (mission.stages.wing_turns.downwind_run), but
-    the last, flown into the wind too, has no turn after it and keeps the calm run (ArduPlane SITL flew those 119 m
-    at 14 m/s over the ground for nothing, and the model's finish, counted to the run-out's end, was 8 s later); a
-    lone line keeps it too."""
+    """A pass's last line gets no longer run-out (issue 30): with the wind along the lines, the upwind line before a
+    downwind one runs out as much further as the downwind one runs in (mission.stages.wing_turns.extra_run), but
+    the last line, with no turn after it, keeps the plain run (ArduPlane SITL once flew a downwind extra there,
+    into the wind, for nothing, and the model's finish, counted to the run-out's end, came later); a lone line
+    keeps it too."""
     from mission.stages.wing_turns import line_runs
 
     speed, wind = 20.0, (-8.0, 0.0)  # the air moves west: the lines flown east are upwind
     lines = np.array([[[0.0, 0.0], [800.0, 0.0]], [[800.0, 150.0], [0.0, 150.0]], [[0.0, 300.0], [800.0, 300.0]]])
     run_in, lead, run_out = line_runs(WING, speed, lines, wind)
     calm = WING.run_in(speed)
-    extra = run_in[1] - calm
-    assert extra > 10.0
-    assert run_in == pytest.approx([calm, calm + extra, calm])
+    assert run_in[0] == pytest.approx(calm) and run_in[2] == pytest.approx(calm) and run_in[1] > calm + 10.0
     assert lead == pytest.approx(WING.lead_in(speed))
-    assert run_out == pytest.approx([calm + extra, calm, calm])
+    assert run_out[0] == pytest.approx(run_in[1]) and run_out[1:] == pytest.approx([calm, calm])
     assert line_runs(WING, speed, lines[:1], wind)[2] == pytest.approx([calm])
