@@ -152,7 +152,7 @@ def _in_wind(scenario, wind: tuple[float, float] | None):
 
     steady = Wind.steady(*wind)
     try:
-        check_wind(Reader("--wind"), steady, scenario.uavs)
+        check_wind(Reader("--wind"), steady, scenario.uavs, scenario.regions)
     except ScenarioError as exc:
         raise OptionError("--wind", exc.message) from None
     return dataclasses.replace(scenario, wind=steady)

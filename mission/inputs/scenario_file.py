@@ -97,11 +97,11 @@ def parse_scenario(document, path: str | Path = "<scenario>") -> Scenario:
     sim = parse_sim(reader, doc["sim"], "sim") if "sim" in doc else {}
     _check_airframes(reader, sim, uavs)
     wind = parse_wind(reader, doc, sim)  # takes sim.wind out of sim
-    if wind is not None:
-        check_wind(reader, wind, uavs)
     if camera_driven:
         _say_camera_speeds(reader, regions, default_speeds)
     regions = _cap_scan_speeds(reader, regions, uavs)
+    if wind is not None:
+        check_wind(reader, wind, uavs, regions)
     airspace = parse_airspace(reader, doc, file_zones)
     if airspace is not None:
         check_airspace(reader, airspace, base, uavs)

@@ -7,7 +7,7 @@ import math
 from collections.abc import Mapping, Sequence
 
 from mission.inputs.reader import Reader
-from mission.model.limits import MAX_ALTITUDE, MAX_SPEED
+from mission.model.limits import MAX_ALTITUDE, MAX_SPEED, short
 from mission.model.wind import Wind, WindLayer
 
 WIND_KEYS = {"speed", "from", "layers"}
@@ -62,10 +62,10 @@ def _layer(reader: Reader, item: Mapping, where: str, up_to: float) -> WindLayer
     return WindLayer(up_to=up_to, speed=speed, from_deg=source % 360.0)
 
 
-def check_wind(reader: Reader, wind: Wind, uavs: Sequence) -> None:
+def check_wind(reader: Reader, wind: Wind, uavs: Sequence, regions: Sequence = ()) -> None:
     """Refuse a UAV the wind at its altitude is too strong for: a multirotor that cannot make way against it at
-    its ``max_speed``, a fixed wing or VTOL whose ground speed into it at its top airspeed falls below
-    :data:`WING_GROUND_SPEED_FLOOR`."""
+    its ``max_speed``, a fixed wing or VTOL whose ground speed into it at its top airspeed, or at the airspeed it
+    scans one of ``regions`` at (a line may run into the wind), falls below :data:`WING_GROUND_SPEED_FLOOR`."""
     for i, uav in enumerate(uavs):
         layer = wind.layer(uav.altitude)
         if uav.fixed_wing:
@@ -75,6 +75,14 @@ def check_wind(reader: Reader, wind: Wind, uavs: Sequence) -> None:
                                           f"{uav.id} (uavs[{i}]) at its top airspeed {top:.1f} m/s would make "
                                           f"{top - layer.speed:.1f} m/s over the ground into it (the floor is "
                                           f"{WING_GROUND_SPEED_FLOOR:g} m/s)")
+            for region in regions:
+                scan = float(region.scan_speed.get(uav.id, 0.0) or 0.0)
+                air = uav.wing.speed(scan) if scan > 0 else math.inf
+                if air - layer.speed < WING_GROUND_SPEED_FLOOR:
+                    raise reader.fail("wind", f"{layer.speed:g} m/s from {layer.from_deg:g} at {uav.altitude:g} m: "
+                                              f"{uav.id} (uavs[{i}]) scanning {short(region.id)} at {air:.1f} m/s "
+                                              f"airspeed would make {air - layer.speed:.1f} m/s over the ground on a "
+                                              f"line into it (the floor is {WING_GROUND_SPEED_FLOOR:g} m/s)")
         elif layer.speed >= uav.max_speed:
             raise reader.fail("wind", f"{layer.speed:g} m/s at {uav.altitude:g} m is as strong as or stronger than "
                                       f"{uav.id}'s (uavs[{i}]) max_speed {uav.max_speed:g} m/s: it could not fly "

@@ -46,6 +46,7 @@ def test_layers_give_each_uav_the_wind_at_its_altitude():
 @pytest.mark.parametrize("wind, uavs, field, message", [
     ({"speed": 12, "from": 90}, (QUAD,), "wind", "as strong as or stronger than Q's (uavs[0]) max_speed 12"),
     ({"speed": 14, "from": 90}, (WING,), "wind", "W (uavs[0]) at its top airspeed 18.0 m/s would make 4.0 m/s"),
+    ({"speed": 10, "from": 90}, (WING,), "wind", "W (uavs[0]) scanning 'F' at 14.0 m/s airspeed would make 4.0 m/s"),
     ({"speed": 5}, (QUAD,), "wind.from", "missing"),
     ({"speed": -1, "from": 0}, (QUAD,), "wind.speed", ">= 0"),
     ({"speed": 5, "from": 400}, (QUAD,), "wind.from", "<= 360"),
@@ -55,7 +56,8 @@ def test_layers_give_each_uav_the_wind_at_its_altitude():
 ])
 def test_a_wind_a_uav_cannot_fly_in_or_a_malformed_one_is_refused_naming_the_field(wind, uavs, field, message):
     """A multirotor that cannot make way against the wind, a wing whose ground speed into it would fall under the
-    floor, and malformed values are refused in one line naming the field."""
+    floor at its top airspeed or on a line it scans into the wind, and malformed values are refused in one line
+    naming the field."""
     regions = ({**FIELD, "scan_speed": {u["id"]: 14 if u is WING else 6 for u in uavs}},)
     with pytest.raises(ScenarioError) as caught:
         scenario(wind, uavs=uavs, regions=regions)
