@@ -36,8 +36,8 @@ from bench.experiment import Experiment, markdown
 from mission.errors import MissionError, OptionError
 
 DATA = Path(__file__).resolve().parent / "data"
-#: the targets of a fixed wing's or VTOL's flight (issue 27): its last sweep point within 5 % of the predicted
-#: time, every region at least 99 % covered
+#: the targets of a fixed wing's or VTOL's flight (issue 27): its finish (the run-out after its last line) within
+#: 5 % of the predicted time, every region at least 99 % covered
 TARGET_ERROR_PCT, TARGET_COVERAGE = 5.0, 0.99
 #: what a plane needs beyond its defaults to arm a mission with a landing sequence
 PLANE_PARAMS = {"RTL_AUTOLAND": 2}
@@ -187,7 +187,8 @@ def fly_scenario(path: Path, args) -> list[dict]:
     for entry in flight["uavs"]:
         uav = next(u for u in scenario.uavs if u.id == entry["id"])
         sim = simulated.get(uav.id, {})
-        # the plan's predicted time is its objective's: the last sweep point, or (with sorties) the last landing
+        # the plan's predicted time is its objective's: the finish (the last sweep point; a wing's run-out after its
+        # last line), or (with sorties) the last landing
         event = "landed_s" if flight.get("objective") == "landed" else "finish_s"
         predicted, finish = entry.get("predicted_s"), entry[event]
         rows.append({"scenario": scenario.name, "uav": uav.id, "airframe": uav.airframe, "status": entry["status"],

@@ -53,7 +53,8 @@ class Track:
 
 @dataclass(frozen=True)
 class RegionVisit:
-    """A region's pass: ``enter_s`` when its entry waypoint was reached, ``leave_s`` its last sweep point, s."""
+    """A region's pass: ``enter_s`` when its entry waypoint was reached, ``leave_s`` its last item (the last sweep
+    point; a fixed wing's run-out after its last line), s."""
 
     region: str
     enter_s: float
@@ -74,8 +75,9 @@ class Flight:
     takeoff_s
         take-off altitude reached, s.
     finish_s
-        last region's last sweep point reached (what the paper's makespan models), s; without regions the
-        last waypoint.
+        last region's last item reached (what the paper's makespan models: the last sweep point, for a fixed
+        wing or VTOL the run-out after its last line, for a multirotor with a turnaround the run-out waypoint
+        after its last line), s; without regions the last waypoint.
     landed_s
         disarmed after landing, s (NaN if the mission does not land).
     distance_m

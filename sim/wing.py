@@ -86,7 +86,8 @@ class Wing:
     turn_efficiency
         the heading rate a bank gives, over a coordinated turn's ``g tan(bank) / v``: 1 for a coordinated turn.
         ArduPlane SITL's plane turns at 0.75-0.81 of it (its ATTITUDE yaw rate against its roll), so its turns
-        onto a line overshoot further than the bank alone says.
+        onto a line overshoot further than the bank alone says; 0.7 reproduces the coverage it leaves (the SITL
+        test scenarios' value).
     """
 
     min_speed: float = 12.0
@@ -131,6 +132,8 @@ class Wing:
                                  f"got {value!r}")
         if self.min_speed > self.max_speed:
             raise ValueError(f"min_speed {self.min_speed:g} exceeds max_speed {self.max_speed:g}")
+        if self.takeoff_speed is not None and self.takeoff_speed < self.min_speed:
+            raise ValueError(f"takeoff_speed {self.takeoff_speed:g} is below min_speed {self.min_speed:g}")
         if not 0.3 <= self.turn_efficiency <= 1.0:
             raise ValueError(f"turn_efficiency must be in [0.3, 1] (the heading rate over a coordinated turn's), "
                              f"got {self.turn_efficiency!r}")

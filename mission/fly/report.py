@@ -63,7 +63,8 @@ def briefing(flying: Sequence[Vehicle], document: Mapping) -> str:
 
 def flight_entry(v: Vehicle) -> dict:
     """``v``'s entry of ``flight.json``'s ``uavs`` (:mod:`mission.formats.flight_file`): status, finish (its last
-    sweep point reached), landing, regions done, the plan's and the simulator's times, its sorties."""
+    region's last waypoint reached: :meth:`Vehicle.last_scan_seq`), landing, regions done, the plan's and the
+    simulator's times, its sorties."""
     link = v.link
     finish_seq = v.last_scan_seq() if not v.queue and v.takeoff_ms is not None else None
     finish = None

@@ -305,8 +305,8 @@ class Vehicle:
 
     def last_scan_seq(self) -> int | None:
         """The row of the last navigation item of a region, or None: its reaching is the UAV's finish, as the
-        simulator's (:func:`sim.flight.finish_time`) and so the plan's. That is the last sweep point, or for a
-        fixed wing or VTOL the run-out after its last line."""
+        simulator's (:func:`sim.flight.finish_time`) and so the plan's. That is the last sweep point, or the
+        run-out after the last line: a fixed wing's or VTOL's, or a multirotor's with a ``turnaround``."""
         scans = [k + 1 for k, item in enumerate(self.items)
                  if item.region and int(item.command) < MAV_CMD_NAV_LAST]
         return scans[-1] if scans else None

@@ -120,8 +120,8 @@ def test_the_turn_radius_follows_the_bank_or_is_given():
 
 def test_an_airframe_turning_at_half_a_coordinated_turn_s_rate_turns_no_tighter_than_half_its_curvature():
     """turn_efficiency 0.5 (the heading rate half of g tan(bank) / v): the same corner is flown with the track's
-    curvature never above half of g tan(roll_limit) / v^2, and the guidance still turns it through the corner by
-    banking up to its limit; the coordinated airframe turns that corner tighter than the half allows."""
+    curvature never above half of g tan(roll_limit) / v^2, and the guidance still turns it through the corner; the
+    coordinated airframe turns that corner tighter than the half allows."""
     items = [waypoint(600, 0), waypoint(600, 600)]
     tightest = G * math.tan(math.radians(WING.roll_limit)) / 20.0 ** 2
 
@@ -142,6 +142,12 @@ def test_a_turn_efficiency_outside_0_3_to_1_is_refused(efficiency):
     """The heading rate over a coordinated turn's lies in [0.3, 1]."""
     with pytest.raises(ValueError, match="turn_efficiency"):
         Wing(min_speed=13.0, max_speed=24.0, turn_efficiency=efficiency)
+
+
+def test_a_climb_out_slower_than_the_stall_is_refused():
+    """A take-off climb-out's airspeed below min_speed would fly below the stall: refused, naming both."""
+    with pytest.raises(ValueError, match="takeoff_speed 11 is below min_speed 13"):
+        Wing(min_speed=13.0, max_speed=24.0, takeoff_speed=11.0, takeoff_climb=9.0)
 
 
 def test_a_runway_take_off_climbs_out_at_its_given_rate_and_speeds_up_to_its_given_airspeed():

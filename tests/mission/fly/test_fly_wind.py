@@ -1,7 +1,7 @@
 """``python -m mission fly`` in wind on ArduPilot SITL (through ``MISSION_SITL`` and ``MISSION_SITL_PLANE`` only,
 issue 30): a survey planned with the scenario's ``wind: {speed, from}`` is flown by SITL autopilots whose
-simulated air is that same wind, and each UAV reaches its last sweep point within 5 % of the plan's prediction,
-every region at least 99 % covered by the flown tracks.
+simulated air is that same wind, and each UAV reaches its finish (a copter's last sweep point, the wing's run-out
+after its last line) within 5 % of the plan's prediction, every region at least 99 % covered by the flown tracks.
 
 The SITL wind (:func:`bench.sitl.wind_params`), read in ArduPilot's source:
 
@@ -33,8 +33,8 @@ transits at ``max_speed`` are flown at that airspeed: where the wind matters mos
 
 Measured (the copters in three runs at 100x, the wing at 50x): the copters 150.0-150.5 s against 145.6 s
 predicted (+3.0-3.4 %) and 102.0 s against 100.2 s (+1.8-1.9 %), 99.56-99.69 % covered; the fixed wing with the
-wind across its lines 353.5 s against 354.7 s (-0.3 %), 100 % covered; along its lines 405.0 s against 409.4 s
-(-1.1 %), 100 % covered (:data:`ALONG_THE_LINES`). The wing's finish is its last line's run-out, as the plan's.
+wind across its lines 365.5 s against 366.7 s (-0.3 %), 100 % covered; along its lines 413.4 s against 418.3 s
+(-1.2 %), 100 % covered (:data:`ALONG_THE_LINES`). The wing's finish is its last line's run-out, as the plan's.
 """
 
 from __future__ import annotations
@@ -116,7 +116,7 @@ def _measured(plan: dict, document: dict, folder: Path, wind: tuple[float, float
         airspeed = (f"; airspeed 95th percentile {np.percentile(air, 95):.1f} m/s, max {air.max():.1f} m/s"
                     if len(air) else "")
         finish, landed = uav.get("finish_s") or math.nan, uav.get("landed_s") or math.nan
-        lines.append(f"{uav['id']}: {uav['status']}, last sweep point flown {finish:.1f} s, predicted "
+        lines.append(f"{uav['id']}: {uav['status']}, finish flown {finish:.1f} s, predicted "
                      f"{predicted[uav['id']]:.1f} s ({error:+.1f} %), landed {landed:.1f} s; coverage {coverage}"
                      f"{airspeed}")
     text = "\n".join(lines)
@@ -125,7 +125,7 @@ def _measured(plan: dict, document: dict, folder: Path, wind: tuple[float, float
 
 
 def _check(plan: dict, folder: Path, run: subprocess.CompletedProcess, wind: tuple[float, float]) -> None:
-    """Every UAV landed, reached its last sweep point within 5 % of the prediction, every region >= 99 % covered
+    """Every UAV landed, reached its finish within 5 % of the prediction, every region >= 99 % covered
     (exit 0); what was measured is printed first."""
     assert run.returncode in (0, 3) and (folder / "flight.json").exists(), run.stdout[-3000:] + run.stderr[-3000:]
     document = json.loads((folder / "flight.json").read_text())
@@ -145,8 +145,8 @@ def test_copters_in_an_8_m_s_sitl_wind_finish_within_5_percent_of_the_plan_made_
     their SITL air blowing the same (``SIM_WIND_SPD`` 8, ``SIM_WIND_DIR`` 270, no turbulence): A's field lies
     upwind of the base (its transit out is flown at its top airspeed, a quarter of it over the ground: the wind
     makes its flight 60 % longer than in calm air), B's downwind; their lines run across the wind. Each lands,
-    reaches its last sweep point within 5 % of the predicted time, and every region is >= 99 % covered by the
-    flown tracks (exit 0)."""
+    reaches its finish (its last sweep point) within 5 % of the predicted time, and every region is >= 99 % covered
+    by the flown tracks (exit 0)."""
     binary = sitl.sitl_binary()
     wind = _wind(COPTERS)
     assert wind[0] == 8.0
@@ -160,11 +160,12 @@ def test_copters_in_an_8_m_s_sitl_wind_finish_within_5_percent_of_the_plan_made_
 
 #: the fixed wing's flights: the scenario's wind across its lines, and the same wind turned to blow along them.
 #: Along them (wind 7 m/s from 90) the downwind lines' run-ins are as long as the model, turning at the SITL
-#: plane's turn_efficiency 0.7, needs to settle on them (mission.stages.wing_turns.downwind_run: 106 m more): they
-#: cover the field. Shorter ones left SITL's field 92.7 % (none), 97.3 % (68 m), 98.2 % (85 m) and 98.8 % (95 m)
-#: covered: the SITL wing overshoots its turn onto a downwind line by about 45 m. Before the take-off and the turns
+#: plane's turn_efficiency 0.7, needs to settle on them (mission.stages.wing_turns.extra_run: 173 m more): they
+#: cover the field. Shorter ones (the old fitted constant's lengths, on the plan of then) left SITL's field 92.7 %
+#: (none), 97.3 % (68 m), 98.2 % (85 m) and 98.8 % (95 m) covered: the SITL wing overshoots its turn onto a downwind
+#: line by about 45 m. Before the take-off and the turns
 #: were calibrated (fly_wing_wind.yaml's sim: keys) and fly counted the run-out after the last line as the plan does,
-#: the wing finished -4.3 % (389.5 s against 407.2 s): SITL climbed to 80 m in 11 s, the model in 22 s, and the
+#: the wing finished -4.3 % (389.5 s against 407.2 s): SITL climbed to 80 m in 11 s, the model in 23 s, and the
 #: run-out (7-13 s) was in the prediction only.
 ALONG_THE_LINES = pytest.param(90.0, id="along-its-lines")
 
@@ -174,8 +175,9 @@ def test_a_fixed_wing_in_a_7_m_s_sitl_wind_finishes_within_5_percent_of_the_plan
     """An ArduPlane SITL fixed wing flies, through ``fly``, the plan made for ``wind: {speed: 7, from: 0}``, its
     SITL air blowing the same (``SIM_WIND_SPD`` 7, ``SIM_WIND_DIR`` 0, no turbulence): it takes off from its
     runway into the wind (the plan's landing heading, by default into the wind), flies its lines across the wind
-    crabbed into it, lands into the wind through its landing sequence and disarms; it reaches its last sweep point
-    within 5 % of the predicted time and its field is >= 99 % covered by the flown tracks (exit 0). The same with
+    crabbed into it, lands into the wind through its landing sequence and disarms; it reaches its finish (the run-out
+    after its last line) within 5 % of the predicted time and its field is >= 99 % covered by the flown tracks
+    (exit 0). The same with
     the wind from 90, along its lines (slow upwind, fast downwind, the turns drifting; :data:`ALONG_THE_LINES`)."""
     from mission.inputs.scenario_file import load_scenario
     from mission.stages.wing_missions import landing_heading

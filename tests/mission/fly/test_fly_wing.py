@@ -66,8 +66,8 @@ def test_a_fixed_wing_and_a_vtol_fly_their_survey_on_arduplane(planned, tmp_path
     """An ArduPlane SITL fixed wing and a QuadPlane SITL VTOL fly the plan from the command line: each passes
     the airframe checks, uploads and verifies its mission, arms, takes off (the VTOL vertically, the wing down
     its runway), flies its lines, lands through its landing sequence and disarms; each region is >= 99 % covered
-    by the flown tracks, each aircraft reaches its last sweep point within 5 % of the predicted time, and no
-    sweep line is flown banked for more than 1 % of its time (exit 0)."""
+    by the flown tracks, each aircraft reaches its finish (the run-out after its last line) within 5 % of the
+    predicted time, and no sweep line is flown banked for more than 1 % of its time (exit 0)."""
     binary = sitl.sitl_binary(sitl.ENV_PLANE)
     plan = json.loads((planned / "plan.json").read_text())
     with sitl.started(binary, [BASE, BASE], speedup=SPEEDUP, models=["plane", "quadplane"],
