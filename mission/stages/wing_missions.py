@@ -27,7 +27,7 @@ from scipy import special
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.terrain import follow_pass, lift_transits, target_height
 from mission.stages.wind_lines import wing_line_speeds
-from mission.stages.wing_turns import Pose, dubins_waypoints, line_poses, line_runs
+from mission.stages.wing_turns import Pose, dubins_waypoints, line_items, line_poses, line_runs
 from sim.dubins import pair_lengths
 from sim.fixed_wing import fly_wing
 from sim.items import SPEED_TYPE_AIRSPEED, Command, MissionItem, speed_item, trigger_item
@@ -205,19 +205,18 @@ def wing_pass_items(region: Region, uav: UAV, lines: np.ndarray, terrain=None, w
     items = [speed_item(speed, entry[0, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED)]
     slowed = wing_line_speeds(uav, lines, speed, wind)
     for k, (start, end) in enumerate(lines):
-        if k:
-            items += dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]), Pose(*entry[k, :2], z, entry[k, 2]),
-                                      radius, kind="wing_turn", region=rid)
+        line = line_items(lines, entry, leave, k, z, radius, rid)
+        items += line.turn
         line_speed = speed if slowed is None else float(slowed.speeds[k])
         if line_speed != speed:  # from its run-in on, back to the scan speed after its run-out
             items.append(speed_item(line_speed, entry[k, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
-        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn", region=rid))
+        items.append(line.start)
         if uav.trigger_spacing:
             items.append(trigger_item(uav.trigger_spacing, start, z, rid))
-        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, end), z, kind="sweep", region=rid))
+        items.append(line.end)
         if uav.trigger_spacing:
             items.append(trigger_item(0.0, end, z, rid))
-        items.append(MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=rid))
+        items.append(line.run_out)
         if line_speed != speed and k + 1 < len(lines):
             items.append(speed_item(speed, leave[k, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))
     items.append(speed_item(uav.max_speed, leave[-1, :2], z, rid, speed_type=SPEED_TYPE_AIRSPEED))

@@ -85,6 +85,30 @@ def line_poses(lines: np.ndarray, run, lead: float | None = None, out=None) -> t
     return entry, leave
 
 
+@dataclass(frozen=True)
+class LineItems:
+    """The waypoints of one sweep line of a fixed wing's pass: the Dubins turn onto it from the line before's
+    run-out (empty for the first), its start, its end (the ``"sweep"`` leg) and its run-out."""
+
+    turn: list[MissionItem]
+    start: MissionItem
+    end: MissionItem
+    run_out: MissionItem
+
+
+def line_items(lines: np.ndarray, entry: np.ndarray, leave: np.ndarray, k: int, z: float, radius: float,
+               region: str | None = None) -> LineItems:
+    """The waypoints of line ``k`` of ``lines`` ``[k, 2, 2]`` (flying order) at altitude ``z`` m, with the run-in
+    and run-out poses ``entry``, ``leave`` ``[k, 3]`` (:func:`line_poses`) and turns of ``radius`` m."""
+    turn = [] if k == 0 else dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]),
+                                              Pose(*entry[k, :2], z, entry[k, 2]), radius, kind="wing_turn",
+                                              region=region)
+    start, end = lines[k]
+    return LineItems(turn, MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn", region=region),
+                     MissionItem(Command.NAV_WAYPOINT, *map(float, end), z, kind="sweep", region=region),
+                     MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn", region=region))
+
+
 #: how near a line, m, the aircraft must fly (level enough for the camera) for its run-in to end
 SETTLED_M = 3.0
 #: the steps the winds and spacings of :func:`extra_run` are rounded to (m/s, m): its results are cached
@@ -112,7 +136,7 @@ def line_runs(wing: Wing, speed: float, lines: np.ndarray, wind=(0.0, 0.0)):
     beside = np.concatenate([[0.0], np.einsum("ij,ij->i", lines[:-1, 1] - lines[1:, 0], side[1:])])
     beside = np.where(u_turn, beside, 2.0 * wing.radius(speed))
     extra = np.zeros(len(lines))
-    for k in range(len(lines)) if not coordinated else np.flatnonzero(tail > 0.0):
+    for k in range(len(lines)):
         towards = -leftwards[k] if beside[k] >= 0 else leftwards[k]  # blowing from the line before towards it
         extra[k] = extra_run(wing, float(speed), _step(tail[k], WIND_STEP), _step(towards, WIND_STEP),
                              _step(abs(beside[k]), SPACING_STEP))
@@ -138,7 +162,6 @@ def extra_run(wing: Wing, speed: float, tail: float, across: float, spacing: flo
     return max(_settled(wing, speed, tail, across, spacing), 0.0)
 
 
-@lru_cache(maxsize=1024)
 def _settled(wing: Wing, speed: float, tail: float, across: float, spacing: float) -> float:
     """How far past a line's start, m, the aircraft is last off it (further than :data:`SETTLED_M`, or banked
     for the camera), after a turn from the line ``spacing`` m to its left, with the plain runs (-inf: never off it
@@ -149,15 +172,11 @@ def _settled(wing: Wing, speed: float, tail: float, across: float, spacing: floa
         raise ValueError(f"a wind of {abs(tail):g} m/s along the lines is as fast as the airspeed {top:g} m/s")
     ground = top + tail
     length = max(6.0 * wing.l1_distance(ground), 2.0 * run) + run
-    before = np.array([[[length, spacing], [0.0, spacing]], [[0.0, 0.0], [length, 0.0]]])
-    entry, leave = line_poses(before, run)
-    z = 100.0
-    items = [MissionItem(Command.NAV_WAYPOINT, 0.0, spacing, z, kind="sweep"),
-             MissionItem(Command.NAV_WAYPOINT, *map(float, leave[0, :2]), z, kind="wing_turn")]
-    items += dubins_waypoints(Pose(*leave[0, :2], z, leave[0, 2]), Pose(*entry[1, :2], z, entry[1, 2]),
-                              wing.radius(speed), kind="wing_turn")
-    items += [MissionItem(Command.NAV_WAYPOINT, 0.0, 0.0, z, kind="wing_turn"),
-              MissionItem(Command.NAV_WAYPOINT, length, 0.0, z, kind="sweep")]
+    lines = np.array([[[length, spacing], [0.0, spacing]], [[0.0, 0.0], [length, 0.0]]])
+    entry, leave = line_poses(lines, run)
+    z, radius = 100.0, wing.radius(speed)
+    before, after = (line_items(lines, entry, leave, k, z, radius) for k in (0, 1))
+    items = [before.end, before.run_out, *after.turn, after.start, after.end]  # flown from the line before's start
     wind = (tail, -across)
     crab = math.asin(max(-1.0, min(1.0, across / top)))  # the line before flown crabbed into the wind
     flight = fly_wing(items, wing, speed=speed, wind=wind, sample_dt=DT,

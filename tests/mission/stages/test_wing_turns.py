@@ -9,9 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from mission.stages.wing_turns import SETTLED_M, Pose, dubins_waypoints, extra_run, line_poses, line_runs
+from mission.stages.wing_turns import SETTLED_M, extra_run, line_items, line_poses, line_runs
 from sim.fixed_wing import DT, fly_wing
-from sim.items import Command, MissionItem
 from sim.wing import Wing
 
 #: ArduPlane SITL's plane as tests/data/fly_wing_wind.yaml has it
@@ -28,18 +27,15 @@ def _lines(spacing: float) -> np.ndarray:
 
 def _fly_pass(wing: Wing, speed: float, lines: np.ndarray, wind, runs):
     """The model flying ``lines`` with the given ``(run-in, lead-in, run-out)`` as wing_pass_items lays them out
-    (start, end and run-out waypoints, Dubins turns), from the first run-in on, and when each line's start and end
-    were reached."""
+    (line_items: Dubins turns, start, end and run-out waypoints), from the first run-in on, and when each line's
+    start and end were reached."""
     entry, leave = line_poses(lines, *runs)
     z, items, starts, ends = 100.0, [], [], []
-    for k, (start, end) in enumerate(lines):
-        if k:
-            items += dubins_waypoints(Pose(*leave[k - 1, :2], z, leave[k - 1, 2]), Pose(*entry[k, :2], z, entry[k, 2]),
-                                      wing.radius(speed), kind="wing_turn")
+    for k in range(len(lines)):
+        line = line_items(lines, entry, leave, k, z, wing.radius(speed))
+        items += line.turn
         starts.append(len(items))
-        items += [MissionItem(Command.NAV_WAYPOINT, *map(float, start), z, kind="wing_turn"),
-                  MissionItem(Command.NAV_WAYPOINT, *map(float, end), z, kind="sweep"),
-                  MissionItem(Command.NAV_WAYPOINT, *map(float, leave[k, :2]), z, kind="wing_turn")]
+        items += [line.start, line.end, line.run_out]
         ends.append(len(items) - 2)
     flight = fly_wing(items, wing, speed=speed, wind=wind, sample_dt=DT,
                       start=(*entry[0, :2], z, entry[0, 2], wing.speed(speed)))
