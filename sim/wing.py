@@ -58,7 +58,7 @@ class Wing:
         ``speed_accel``). ArduPlane climbs out at full throttle, not at TECS_CLMB_MAX: its SITL plane at 9.6-10.4 m/s,
         speeding up to 27 m/s over the ground in calm air (AIRSPEED_CRUISE 22).
     takeoff_accel
-        the ground roll's acceleration to ``min_speed``, m/s^2. Fitted.
+        the ground roll's acceleration to ``min_speed``, m/s^2 (and the climb-out's to ``takeoff_speed``). Fitted.
     glide_slope
         the final approach's slope, degrees: the approach waypoint is this high over its distance from the
         touch-down point.

@@ -69,20 +69,19 @@ def check_wind(reader: Reader, wind: Wind, uavs: Sequence, regions: Sequence = (
     for i, uav in enumerate(uavs):
         layer = wind.layer(uav.altitude)
         if uav.fixed_wing:
+            where = f"{layer.speed:g} m/s from {layer.from_deg:g} at {uav.altitude:g} m: {uav.id} (uavs[{i}])"
+            floor = f"(the floor is {WING_GROUND_SPEED_FLOOR:g} m/s)"
             top = uav.wing.speed(uav.max_speed)
             if top - layer.speed < WING_GROUND_SPEED_FLOOR:
-                raise reader.fail("wind", f"{layer.speed:g} m/s from {layer.from_deg:g} at {uav.altitude:g} m: "
-                                          f"{uav.id} (uavs[{i}]) at its top airspeed {top:.1f} m/s would make "
-                                          f"{top - layer.speed:.1f} m/s over the ground into it (the floor is "
-                                          f"{WING_GROUND_SPEED_FLOOR:g} m/s)")
+                raise reader.fail("wind", f"{where} at its top airspeed {top:.1f} m/s would make "
+                                          f"{top - layer.speed:.1f} m/s over the ground into it {floor}")
             for region in regions:
                 scan = float(region.scan_speed.get(uav.id, 0.0) or 0.0)
                 air = uav.wing.speed(scan) if scan > 0 else math.inf
                 if air - layer.speed < WING_GROUND_SPEED_FLOOR:
-                    raise reader.fail("wind", f"{layer.speed:g} m/s from {layer.from_deg:g} at {uav.altitude:g} m: "
-                                              f"{uav.id} (uavs[{i}]) scanning {short(region.id)} at {air:.1f} m/s "
-                                              f"airspeed would make {air - layer.speed:.1f} m/s over the ground on a "
-                                              f"line into it (the floor is {WING_GROUND_SPEED_FLOOR:g} m/s)")
+                    raise reader.fail("wind", f"{where} scanning {short(region.id)} at {air:.1f} m/s airspeed would "
+                                              f"make {air - layer.speed:.1f} m/s over the ground on a line into it "
+                                              f"{floor}")
         elif layer.speed >= uav.max_speed:
             raise reader.fail("wind", f"{layer.speed:g} m/s at {uav.altitude:g} m is as strong as or stronger than "
                                       f"{uav.id}'s (uavs[{i}]) max_speed {uav.max_speed:g} m/s: it could not fly "
