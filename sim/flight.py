@@ -193,9 +193,9 @@ def ground_speed_cap(horizontal, wind, max_speed: float) -> np.ndarray:
     ``<= 0`` (or NaN) where the wind is too strong to make way."""
     horizontal = np.asarray(horizontal, float)
     wind = np.asarray(wind, float)
-    norm = np.linalg.norm(horizontal, axis=-1)
     if not wind.any():
-        return np.full(norm.shape, np.inf)
+        return np.full(horizontal.shape[:-1], np.inf)
+    norm = np.linalg.norm(horizontal, axis=-1)
     unit = horizontal / np.where(norm > 0, norm, 1.0)[..., None]
     along = unit @ wind
     across2 = float(wind @ wind) - along ** 2

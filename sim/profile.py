@@ -157,20 +157,24 @@ def leg_durations(length, speed, accel, jerk_time, *, first_speed=None, switch=N
         first, switch = np.broadcast_arrays(np.asarray(first_speed, float), np.asarray(switch, float))
         first, switch = np.broadcast_to(first, length.shape), np.broadcast_to(switch, length.shape)
         changed = np.isfinite(first) & np.isfinite(switch) & (first != speed)
-        if changed.any():
-            t_c, _ = _changed(length[changed], first[changed], speed[changed], accel[changed], switch[changed])
-            ok = np.all(np.isfinite(t_c), axis=1)
+        if changed.all():  # every leg (a cost matrix's transits from a scan speed): no gathering
+            stop = _changed_stop(*_change_phases(length, first, speed, accel, switch))
+            end = np.where(np.isnan(stop), end, stop)
+        elif changed.any():
+            stop = _changed_stop(*_change_phases(length[changed], first[changed], speed[changed], accel[changed],
+                                                 switch[changed]))
+            ok = ~np.isnan(stop)
             end = end.copy()
             flat = end.reshape(-1)
-            flat[np.flatnonzero(changed.reshape(-1))[ok]] = t_c[ok, -1]
+            flat[np.flatnonzero(changed.reshape(-1))[ok]] = stop[ok]
             end = flat.reshape(length.shape)
     return end + jerk_time
 
 
-def _changed(length, first, second, accel, switch):
-    """Breakpoints of legs that start under limit ``first`` and switch to ``second`` at time ``switch``:
-    accelerate towards ``first``, at ``switch`` move at ``accel`` to ``second``, cruise, brake. NaN rows where
-    the leg is too short for that."""
+def _change_phases(length, first, second, accel, switch):
+    """The phases of legs that start under limit ``first`` and switch to ``second`` at time ``switch``
+    (:func:`_changed`): the first acceleration's end, the speed at the switch, the second limit reached, the
+    cruise's duration (negative where the leg is too short for that), the stop."""
     reach = np.minimum(first / accel, switch)            # end of the first acceleration
     v_switch = accel * reach
     settle = switch + np.abs(second - v_switch) / accel  # the second limit reached
@@ -179,6 +183,20 @@ def _changed(length, first, second, accel, switch):
     brake = second ** 2 / (2 * accel)
     cruise = (length - x_settle - brake) / second
     stop = settle + cruise + second / accel
+    return reach, v_switch, settle, cruise, stop
+
+
+def _changed_stop(reach, v_switch, settle, cruise, stop):
+    """The stop times of :func:`_change_phases`, NaN where :func:`_changed` gives a NaN row."""
+    finite = np.isfinite(reach) & np.isfinite(settle) & np.isfinite(settle + cruise) & np.isfinite(stop)
+    return np.where(finite & ~(cruise < 0), stop, np.nan)
+
+
+def _changed(length, first, second, accel, switch):
+    """Breakpoints of legs that start under limit ``first`` and switch to ``second`` at time ``switch``:
+    accelerate towards ``first``, at ``switch`` move at ``accel`` to ``second``, cruise, brake. NaN rows where
+    the leg is too short for that."""
+    reach, v_switch, settle, cruise, stop = _change_phases(length, first, second, accel, switch)
     t = np.stack([np.zeros_like(length), reach, switch, settle, settle + cruise, stop], axis=1)
     v = np.stack([np.zeros_like(length), v_switch, v_switch, second, second, np.zeros_like(length)], axis=1)
     t[cruise < 0] = np.nan

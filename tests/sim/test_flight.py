@@ -208,7 +208,8 @@ def test_leg_profile_is_jerk_limited(length, v, first):
 
 def test_leg_durations_equal_the_profiles_durations():
     """profile.leg_durations (what the flight-time costs use for many legs at once) gives exactly the
-    durations of the full profiles, with and without a speed change part-way, on random legs."""
+    durations of the full profiles, with and without a speed change part-way (on some legs, on every leg), on
+    random legs."""
     from sim import profile
 
     rng = np.random.default_rng(3)
@@ -221,3 +222,10 @@ def test_leg_durations_equal_the_profiles_durations():
     fast = profile.leg_durations(length, speed, accel, jerk_time, first_speed=first, switch=switch)
     np.testing.assert_allclose(fast, full, rtol=0, atol=1e-12)
     assert np.isfinite(first).sum() > 200 and np.any(full != profile.leg_durations(length, speed, accel, jerk_time))
+    # every leg changing speed (a cost matrix's transits from a field: no legs to pick out), some too short to
+    every = rng.uniform(1, 20, k)
+    full = profile.leg_profiles(length, speed, accel, jerk_time, first_speed=every, switch=switch).duration
+    fast = profile.leg_durations(length, speed, accel, jerk_time, first_speed=every, switch=switch)
+    np.testing.assert_array_equal(fast, full)
+    plain = profile.leg_durations(length, speed, accel, jerk_time)
+    assert np.sum(fast != plain) > k / 2 and np.sum(fast == plain) > 0
