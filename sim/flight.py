@@ -118,8 +118,10 @@ class _Legs:
         return len(self.state)
 
     def _add(self, target, speed, accel, jerk_time, wait, state, region, blend_in, waypoint,
-             first_speed=math.nan, commanded=math.nan):
-        end = np.array(target, float)  # never changed in place: the leg's end, and the next leg's origin
+             first_speed=math.nan, commanded=math.nan, *, end: np.ndarray | None = None):
+        """Append a leg to ``target``; ``end``: it as a new float array already (never changed in place: the
+        leg's end, and the next leg's origin)."""
+        end = np.array(target, float) if end is None else end
         self.first_speed.append(first_speed)
         self.commanded.append(commanded)
         self.origin.append(self.here)
@@ -149,21 +151,24 @@ class _Legs:
 
     def straight(self, target, speed: float, state: str, region: str, *, waypoint: bool) -> bool:
         """A straight leg to ``target`` at ``speed`` (capped by wind and the climb/descent rates)."""
-        delta = np.asarray(target, float) - self.here
-        length = float(np.linalg.norm(delta))
+        end = np.array(target, float)
+        delta = end - self.here
+        length = math.sqrt(delta.dot(delta))  # np.linalg.norm's own arithmetic, without its overhead (a leg each)
         if length < 1e-6:
             return False
         a = self.airframe
-        cap = self._wind_cap(delta[:2])
-        if delta[2] > 0:
-            cap = min(cap, a.climb_rate * length / delta[2])
-        elif delta[2] < 0:
-            cap = min(cap, a.descent_rate * length / -delta[2])
+        cap = math.inf if self.calm else self._wind_cap(delta[:2])
+        rise = float(delta[2])
+        if rise > 0:
+            cap = min(cap, a.climb_rate * length / rise)
+        elif rise < 0:
+            cap = min(cap, a.descent_rate * length / -rise)
         blended = waypoint and bool(self.waypoint) and self.waypoint[-1]
         # a rounded corner: the autopilot planned this leg with the speed in force before the waypoint
         before = self.commanded[-1] if blended and self.commanded[-1] != speed else math.nan
         self._add(target, min(speed, cap), a.accel, a.jerk_times()[0], math.nan, state, region,
-                  a.corner_blend if blended else 0.0, waypoint, first_speed=min(before, cap), commanded=speed)
+                  a.corner_blend if blended else 0.0, waypoint, first_speed=min(before, cap), commanded=speed,
+                  end=end)
         return True
 
     def _wind_cap(self, horizontal: np.ndarray) -> float:

@@ -36,7 +36,7 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.patterns import Patterns, Rectangles
-from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, DirectionSearch
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
 
@@ -48,10 +48,11 @@ POOL_REGIONS = 100
 #: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`; one
 #: per 40 regions: a field's direction search takes 6-70 ms by its shape, so eight of a thousand were 40 % off)
 RESERVE_SAMPLE = 24
-#: time per field of the direction searches :meth:`FlightCosts.coarser` steps through, against the full one (over 143
-#: generated fields 54, 37, 23 and 13 ms): a coarser search's exact timing estimated before it is timed
-SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.69, DirectionSearch(0): 0.43,
-               DirectionSearch(0, COARSE_CANDIDATES): 0.24}
+#: time per field of a field's exact patterns (the direction search and the patterns' timing) with each search
+#: :meth:`FlightCosts.coarser` steps through, against the full one's (over 450 fields of a generated 1000-field survey:
+#: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms): a coarser search's exact timing estimated before it is timed
+SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
+               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 
@@ -150,10 +151,10 @@ class FlightCosts:
 
     def coarser(self) -> float:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
-        plan fits the exact timing of a thousand fields into its time limit (the sweeps 0.13, 0.56 and 0.64 % slower
-        than the full search's from one step to the coarsest). Returns the expected ratio of its time per field to
-        the search's before (:data:`SEARCH_TIME`), 0 if it is the coarsest already; the pairs already exact are
-        kept."""
+        plan fits the exact timing of a thousand fields into its time limit (the sweeps 0.14, 0.53, 0.68, 1.27 and
+        2.51 % slower than the full search's from one step to the coarsest). Returns the expected ratio of its time
+        per field to the search's before (:data:`SEARCH_TIME`), 0 if it is the coarsest already; the pairs already
+        exact are kept."""
         before, coarser = self.search, self.search.coarser()
         if coarser is None:
             return 0.0

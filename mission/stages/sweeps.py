@@ -30,9 +30,12 @@ ANGLE_GRID_DEG = 10.0
 BOUND_MARGIN = 1e-6
 #: how many of the best candidate directions :func:`best_sweeps` refines by default
 REFINE = 2
-#: the candidate directions of lowest lower bound the coarsest search tries, none refined (over 143 generated fields
-#: its sweeps are 0.64 % slower than the full search's, in a quarter of the time)
-COARSE_CANDIDATES = 8
+#: the candidate directions of lowest lower bound the coarser searches try, none refined, step by step (over 450
+#: fields of a generated 1000-field survey, a field's exact patterns in 0.35, 0.27 and 0.22 of the full search's time,
+#: the sweeps 0.68, 1.27 and 2.51 % slower; with one candidate 0.20 and 4.1 %, not worth it)
+CANDIDATE_STEPS = (8, 4, 2)
+#: the cheapest search :meth:`DirectionSearch.coarser` comes to
+COARSEST_CANDIDATES = CANDIDATE_STEPS[-1]
 
 
 @dataclass(frozen=True)
@@ -44,13 +47,12 @@ class DirectionSearch:
     candidates: int | None = None
 
     def coarser(self) -> DirectionSearch | None:
-        """The next cheaper search: one direction fewer refined, then only :data:`COARSE_CANDIDATES` candidates
-        tried; None from there."""
+        """The next cheaper search: one direction fewer refined, then fewer candidates tried, as
+        :data:`CANDIDATE_STEPS` lists them; None from the last."""
         if self.refine > 0:
             return DirectionSearch(self.refine - 1, self.candidates)
-        if self.candidates is None or self.candidates > COARSE_CANDIDATES:
-            return DirectionSearch(0, COARSE_CANDIDATES)
-        return None
+        fewer = [c for c in CANDIDATE_STEPS if self.candidates is None or c < self.candidates]
+        return DirectionSearch(0, fewer[0]) if fewer else None
 
 
 #: the search a plan without a time limit runs

@@ -177,7 +177,7 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import FlightCosts
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, CoverageTime, best_sweeps
+    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first
@@ -188,12 +188,12 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     forget_sweeps()
     coarse = plan_mission(scenario, time_limit=1.0)
     rounds = coarse.document["cost_rounds"]
-    assert rounds["refined_directions"] == 0 and rounds["candidate_directions"] == COARSE_CANDIDATES
+    assert rounds["refined_directions"] == 0 and rounds["candidate_directions"] == COARSEST_CANDIDATES
     uavs, differ = {u.id: u for u in scenario.uavs}, 0
     for record in coarse.document["regions"]:
         region, uav = next(r for r in scenario.regions if r.id == record["id"]), uavs[record["uav"]]
         objective = CoverageTime(float(region.scan_speed[uav.id]))
-        found = best_sweeps(region.polygon, uav.scan_width, objective, refine=0, candidates=COARSE_CANDIDATES)
+        found = best_sweeps(region.polygon, uav.scan_width, objective, refine=0, candidates=COARSEST_CANDIDATES)
         assert record["sweep_angle_deg"] == pytest.approx(found.angle_deg, abs=1e-9)
         differ += not np.isclose(found.angle_deg, best_sweeps(region.polygon, uav.scan_width, objective).angle_deg)
     assert differ > 0  # the coarse search flies other directions than the full one would

@@ -243,7 +243,7 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import SEARCH_TIME
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, CoverageTime, DirectionSearch, best_sweeps
+    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, CoverageTime, DirectionSearch, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
@@ -255,14 +255,15 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     while ratio := costs.coarser():
         searches.append(costs.search)
         ratios.append(ratio)
-    assert searches == [DirectionSearch(1), DirectionSearch(0), DirectionSearch(0, COARSE_CANDIDATES)]
+    assert searches == [DirectionSearch(1), DirectionSearch(0), DirectionSearch(0, 8), DirectionSearch(0, 4),
+                        DirectionSearch(0, 2)]
     assert all(0 < r < 1 for r in ratios)  # each step expected cheaper than the one before
     assert np.prod(ratios) == pytest.approx(SEARCH_TIME[searches[-1]] / SEARCH_TIME[FULL_SEARCH])
     uav, differ = scenario.uavs[0], 0
     for k, region in enumerate(scenario.regions[1:], start=1):
         objective = CoverageTime(float(region.scan_speed[uav.id]))
         coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0,
-                             candidates=COARSE_CANDIDATES).angle_deg
+                             candidates=COARSEST_CANDIDATES).angle_deg
         full = best_sweeps(region.polygon, uav.scan_width, objective).angle_deg
         assert costs.make_exact(0, k).angle_deg == coarse
         differ += coarse != full
@@ -278,14 +279,14 @@ def test_a_reserve_probe_of_the_cheapest_search_is_kept_aside_until_the_model_co
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSE_CANDIDATES, FULL_SEARCH, DirectionSearch
+    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, DirectionSearch
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=2), FieldSpec(), 4)
     forget_sweeps()
     costs = FlightCosts(scenario, exact_pairs=0)
     coarsest = costs.coarsest()
-    assert coarsest == DirectionSearch(0, COARSE_CANDIDATES) and costs.search == FULL_SEARCH
+    assert coarsest == DirectionSearch(0, COARSEST_CANDIDATES) and costs.search == FULL_SEARCH
     assert costs.exact_reserve(coarsest) > 0
     assert not any(p.exact for row in costs.patterns for p in row)  # the probe is kept aside
     assert costs.exact_reserve() > 0  # the full search's own sample: made exact with it
