@@ -171,6 +171,24 @@ def leg_durations(length, speed, accel, jerk_time, *, first_speed=None, switch=N
     return end + jerk_time
 
 
+def cruising_legs(speed, accel, jerk_time, *, first_speed=None, switch=None):
+    """Legs long enough to cruise, in closed form: ``(shortest, offset)`` ``[K]`` such that a leg of length
+    ``L >= shortest`` m lasts ``L / speed + offset`` s as :func:`leg_durations` times it (up to rounding): it reaches
+    ``speed`` (after the change from ``first_speed`` at ``switch``, where there is one) and holds it before braking.
+    Arguments as :func:`leg_durations`, without the length."""
+    speed, accel, jerk_time = np.broadcast_arrays(*(np.asarray(v, float) for v in (speed, accel, jerk_time)))
+    shortest, offset = speed ** 2 / accel, speed / accel + jerk_time  # rest to rest: 2 ramps of v / a, cruise between
+    if first_speed is None or switch is None:
+        return shortest, offset
+    first, switch = (np.broadcast_to(np.asarray(v, float), speed.shape) for v in (first_speed, switch))
+    changed = np.isfinite(first) & np.isfinite(switch) & (first != speed)
+    zero = np.zeros(speed.shape)
+    reach, _, settle, cruise, stop = _change_phases(zero, first, speed, accel, switch)
+    # at length 0 the cruise is -(the distance the change and the braking take) / speed: the shortest leg that cruises
+    ok = changed & np.isfinite(reach) & np.isfinite(settle) & np.isfinite(stop)
+    return np.where(ok, -cruise * speed, shortest), np.where(ok, stop + jerk_time, offset)
+
+
 def _change_phases(length, first, second, accel, switch):
     """The phases of legs that start under limit ``first`` and switch to ``second`` at time ``switch``
     (:func:`_changed`): the first acceleration's end, the speed at the switch, the second limit reached, the

@@ -88,6 +88,10 @@ class FlightCosts:
         self.vehicles = tuple(model.vehicle(scenario, uav) for model, uav in zip(self.models, scenario.uavs))
         self.scan_speed = np.array([[r.scan_speed.get(u.id, 0.0) for r in scenario.regions] for u in scenario.uavs])
         self._rect = Rectangles.of(scenario)
+        # at a thousand fields the multirotors' arcs between fields far apart are estimated (their matrices build in
+        # a fifth of the time); every arc a plan flies is timed exactly all the same
+        self._near = multirotor_costs.near_pairs(self._rect.corners.mean(axis=1)) \
+            if self.m >= multirotor_costs.FAR_FROM and multirotor_costs in self.models else None
         self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, self._rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
         pairs = np.argwhere(self.scan_speed > 0)
@@ -302,7 +306,8 @@ class FlightCosts:
             if i in self._matrices and changed and len(changed) * 3 < self.m:
                 arcs, _ = self._matrices[i]
                 self._matrices[i] = self.models[i].arc_matrix(self.vehicles[i], self.patterns[i],
-                                                              self.scan_speed[i], arcs=arcs.copy(), changed=changed)
+                                                              self.scan_speed[i], arcs=arcs.copy(), changed=changed,
+                                                              **self._matrix_options(i))
                 del self._changed[i]
             elif i not in self._matrices or changed:
                 self._matrices.pop(i, None)
@@ -315,7 +320,13 @@ class FlightCosts:
 
     def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
         """One UAV's whole matrix (a worker's task)."""
-        return self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav])
+        return self.models[uav].arc_matrix(self.vehicles[uav], self.patterns[uav], self.scan_speed[uav],
+                                           **self._matrix_options(uav))
+
+    def _matrix_options(self, uav: int) -> dict:
+        """What ``uav``'s model's ``arc_matrix`` takes besides its patterns: a multirotor's near pairs (its far
+        arcs estimated, :func:`mission.stages.multirotor_costs.arc_matrix`)."""
+        return {"near": self._near} if self.models[uav] is multirotor_costs and self._near is not None else {}
 
     # -- exact routes -----------------------------------------------------------------------------------
     def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:

@@ -36,6 +36,10 @@ from sim.run import airframe_for
 
 #: patterns tried per region: four corners, forwards and backwards
 MAX_PATTERNS = 8
+#: from this many regions on, a multirotor's arcs between regions far apart are estimated (:func:`arc_matrix`)
+FAR_FROM = 300
+#: the regions nearest each region whose arcs from and to it are always timed from the nearest pattern ends
+NEAR_REGIONS = 100
 #: (region, region) pairs per block of a cost matrix: a block's arrays (256 KiB each) stay in the cache (a UAV's
 #: matrix of a thousand fields builds in 0.30 s, against 0.55 s in blocks of 64 thousand pairs)
 _BLOCK_PAIRS = 32_768
@@ -142,12 +146,35 @@ def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
     return float(own / ideal) if own > 0 and ideal > 0 else 1.0
 
 
+def near_pairs(centres: np.ndarray, count: int | None = None) -> np.ndarray:
+    """``[m, m]`` whether region ``k`` is among the ``count`` (default :data:`NEAR_REGIONS`) regions nearest region
+    ``j`` (itself included) or ``j`` among ``k``'s, by the distance between their ``centres`` ``[m, 2]`` (local m):
+    the pairs whose arcs :func:`arc_matrix` times from the nearest pattern ends, whatever the distance."""
+    m, count = len(centres), NEAR_REGIONS if count is None else count
+    near = np.zeros((m, m), bool)
+    if count >= m:
+        near[:] = True
+        return near
+    gaps = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=2)
+    nearest = np.argpartition(gaps, count - 1, axis=1)[:, :count]
+    near[np.arange(m)[:, None], nearest] = True
+    return near | near.T
+
+
 def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,
-               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None):
+               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None,
+               near: np.ndarray | None = None):
     """One UAV's ``[m + 1, m + 1]`` costs (node 0 the base; column 0 the return) over the nearest pattern
     ends, and its ``[m]`` fastest pattern times. With ``arcs`` (the matrix before) and ``changed`` (the regions
     whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``: the values a full
-    build gives."""
+    build gives.
+
+    ``near`` (:func:`near_pairs`, ``[m, m]``; None: every pair) with a UAV in calm air, over flat ground and clear of
+    zones: the arcs between regions not near each other are estimated, the transit from the fastest pattern's end
+    to the fastest pattern's start, a leg long enough to cruise in closed form (:func:`sim.profile.cruising_legs`;
+    those too short are timed as the near ones). It errs long by at most the two fields' sizes, on arcs a good
+    plan seldom flies (each is timed exactly once a plan does); a thousand fields' matrix builds in a fifth of the
+    time."""
     m = len(patterns)
     size = max(len(p.time) for p in patterns)
     approach = np.full((m, size, 2), np.nan)
@@ -181,45 +208,89 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     # starts, its first line's and its time
     departures = np.concatenate([leave, last[..., :2]], axis=2).reshape(m * size, 4)
     arrivals = np.concatenate([approach, first[..., :2], time[..., None]], axis=2).reshape(m * size, 5)
+    speed = np.where(scan_speed > 0, scan_speed, np.nan)  # the speed in force leaving each region
 
     def between(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """``[J, K]`` costs from regions ``js`` to ``targets``: the closest (end of j, start of k) pair."""
+        """Costs from regions ``js`` to ``targets`` (index arrays that broadcast together): the closest (end of j,
+        start of k) pair."""
         ends, starts = far_ends[:, :, js], far_starts[:, :, targets]
-        nearest = np.full((len(js), len(targets)), np.inf)
+        nearest = np.full(np.broadcast_shapes(js.shape, targets.shape), np.inf)
         pair = np.zeros(nearest.shape, np.intp)  # v * size + w of the closest (end v of j, start w of k)
         gap, dy = np.empty_like(nearest), np.empty_like(nearest)
         for v in range(size):  # the first closest pair in (v, w) order, as an argmin over them would find it
-            ex, ey = ends[0, v][:, None], ends[1, v][:, None]
+            ex, ey = ends[0, v], ends[1, v]
             for w in range(size):
-                np.subtract(ex, starts[0, w][None, :], out=gap)
-                np.subtract(ey, starts[1, w][None, :], out=dy)
+                np.subtract(ex, starts[0, w], out=gap)
+                np.subtract(ey, starts[1, w], out=dy)
                 gap *= gap
                 dy *= dy
-                gap += dy  # the squared gaps [J, K]
+                gap += dy  # the squared gaps
                 closer = gap < nearest
                 np.copyto(nearest, gap, where=closer)
                 np.putmask(pair, closer, v * size + w)
         pv, pw = np.divmod(pair, size)
-        # the closest pair's leaving and arriving records [J, K, 4] and [J, K, 5], one gather each
-        leaving = np.take(departures, js[:, None] * size + pv, axis=0)
-        arriving = np.take(arrivals, targets[None, :] * size + pw, axis=0)
+        # the closest pair's leaving and arriving records [..., 4] and [..., 5], one gather each
+        leaving = np.take(departures, js * size + pv, axis=0)
+        arriving = np.take(arrivals, targets * size + pw, axis=0)
         start, end = leaving[..., :2], arriving[..., :2]
-        speed_j = np.where(scan_speed[js] > 0, scan_speed[js], np.nan)[:, None]
-        d, lost = _legs(vehicle, start, end, vehicle.uav.max_speed, np.broadcast_to(speed_j, start.shape[:2]))
+        d, lost = _legs(vehicle, start, end, vehicle.uav.max_speed, np.broadcast_to(speed[js], nearest.shape))
         return (d - junction_blend(cb, leaving[..., 2], leaving[..., 3], d, lost)
                 - junction_blend(cb, d, lost, arriving[..., 2], arriving[..., 3]) + arriving[..., 4])
 
+    costs = between
+    if near is not None and _flat_calm_clear(vehicle):
+        costs = _far_estimates(vehicle, between, near, approach, leave, time, first, last, speed)
     # between regions, block by block: the rows of ks, then (after a change) the columns of ks
     block = max(1, _BLOCK_PAIRS // m)
     for lo in range(0, len(ks), block):
         js = ks[lo:lo + block]
-        arcs[js + 1, 1:] = between(js, every)
+        arcs[js + 1, 1:] = costs(js[:, None], every[None, :])
     if changed is not None:
         block = max(1, _BLOCK_PAIRS // max(len(ks), 1))
         for lo in range(0, m, block):
             js = every[lo:lo + block]
-            arcs[js[:, None] + 1, ks[None, :] + 1] = between(js, ks)
+            arcs[js[:, None] + 1, ks[None, :] + 1] = costs(js[:, None], ks[None, :])
     return arcs, fastest
+
+
+def _flat_calm_clear(vehicle: Vehicle) -> bool:
+    """Whether ``vehicle``'s transits are straight legs at one speed (no wind, terrain or zones): what the far
+    estimate of :func:`arc_matrix` assumes."""
+    return vehicle.terrain is None and vehicle.obstacles is None and not np.any(vehicle.airframe.wind)
+
+
+def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave, time, first, last, speed):
+    """``costs(js, targets)`` for :func:`arc_matrix`: ``between`` (the nearest pattern ends) for the pairs ``near``
+    and the far ones too short to cruise, the closed-form estimate from the fastest patterns for the others."""
+    a, top = vehicle.airframe, vehicle.uav.max_speed
+    at = np.arange(len(time))
+    quickest = np.argmin(time, axis=1)  # the fastest pattern of each region (the first on ties)
+    out_at, in_at = leave[at, quickest], approach[at, quickest]
+    out_leg, in_leg, in_time = last[at, quickest], first[at, quickest], time[at, quickest]
+    first_speed = np.where(np.isfinite(speed) & (speed != top), speed, np.nan)  # as _legs plans a calm transit
+    shortest, offset = profile.cruising_legs(np.full(len(time), top), a.accel, a.jerk_times()[0],
+                                             first_speed=first_speed, switch=a.speed_change_lag)
+    lost_per_m = 1.0 / top - 1.0 / np.fmax(top, first_speed)
+    # junction_blend's terms that belong to one side: the corner blend asked for and half of the pattern's leg
+    out_cap = np.minimum(a.corner_blend, out_leg[:, 0] / 2)
+    in_cap = np.minimum(a.corner_blend, in_leg[:, 0] / 2)
+
+    def costs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        dx, dy = in_at[targets, 0] - out_at[js, 0], in_at[targets, 1] - out_at[js, 1]
+        length = np.sqrt(dx * dx + dy * dy)
+        d = length / top + offset[js]
+        lost = offset[js] + length * lost_per_m[js]
+        half = d / 2
+        blend_out = np.maximum(np.minimum(np.minimum(out_cap[js], half), (out_leg[js, 1] + lost) / 2), 0.0)
+        blend_in = np.maximum(np.minimum(np.minimum(in_cap[targets], half), (lost + in_leg[targets, 1]) / 2), 0.0)
+        out = d - blend_out - blend_in + in_time[targets]
+        rows, cols = np.nonzero(near[js, targets] | ~(length >= shortest[js]))
+        if len(rows):
+            out[rows, cols] = between(np.broadcast_to(js, out.shape)[rows, cols],
+                                      np.broadcast_to(targets, out.shape)[rows, cols])
+        return out
+
+    return costs
 
 
 # -- timing primitives ---------------------------------------------------------------------------------------

@@ -355,3 +355,133 @@ def test_shaped_estimates_are_nearer_the_exact_times():
     assert np.mean(errors["shaped"]) < 0.8 * np.mean(errors["plain"])  # measured: 6.8 % against 9.4 %
     unshaped = FlightCosts(scenario)
     assert all(np.array_equal(unshaped.patterns[i][k].time, raw[i][k].time) for i in range(3) for k in range(30))
+
+
+def _field_costs(regions: int, seed: int, sim: dict | None = None) -> FlightCosts:
+    """Flight costs of a generated field survey of ``regions`` fields and two multirotors (``sim`` keys for all)."""
+    from mission.inputs.generate import FieldSpec, field_scenario_document
+    from planner.instances import InstanceSpec
+
+    document = field_scenario_document(InstanceSpec(regions=regions, uavs=2), FieldSpec(),
+                                       np.random.default_rng(seed), "far")
+    if sim:
+        document["sim"] = {**document.get("sim", {}), **sim}
+    return FlightCosts(parse_scenario(document, "<far>"), exact_pairs=0)
+
+
+def test_near_pairs_hold_each_regions_nearest_both_ways():
+    """``near_pairs`` marks, for every region, the ``count`` regions whose centres are nearest (itself included),
+    and the pair both ways; with ``count`` at least the regions, every pair."""
+    from mission.stages.multirotor_costs import near_pairs
+
+    centres = np.random.default_rng(5).uniform(0, 5000, (40, 2))
+    near = near_pairs(centres, count=6)
+    gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2)
+    for j in range(40):
+        assert near[j, np.argsort(gaps[j])[:6]].all()
+    assert np.array_equal(near, near.T) and near.diagonal().all()
+    assert 6 * 40 <= near.sum() < 12 * 40  # no more than the nearest, both ways
+    assert near_pairs(centres, count=40).all()
+
+
+def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones_exact():
+    """With ``near`` pairs a multirotor's matrix keeps the full build's value on every near pair (the base row and
+    the returns too); every other arc is the leg model's own time of the transit from the fastest pattern's end to
+    the fastest pattern's start, both corner blends and that pattern (recomputed here with ``_legs``), and errs
+    long by no more than the fields' size allows."""
+    from mission.stages import multirotor_costs as mc
+    from sim.flight import junction_blend
+
+    costs = _field_costs(60, 2)
+    i = 0
+    costs.make_exact_all([(i, k) for k in range(0, costs.m, 2) if costs.scan_speed[i, k] > 0])
+    vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
+    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=8)
+    estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
+    exact, _ = mc.arc_matrix(vehicle, patterns, speed)
+    far = np.zeros(exact.shape, bool)
+    far[1:, 1:] = ~near
+    assert far.sum() > 0.7 * costs.m ** 2
+    assert np.array_equal(estimated[~far], exact[~far])
+    cb = vehicle.airframe.corner_blend
+    for j, k in np.argwhere(~near)[::97]:
+        p, q = patterns[j], patterns[k]
+        v, w = int(np.argmin(p.time)), int(np.argmin(q.time))
+        d, lost = mc._legs(vehicle, p.leave[v][None], q.approach[w][None], vehicle.uav.max_speed,
+                           speed[j] if speed[j] > 0 else np.nan)
+        expected = (d - junction_blend(cb, p.last[v, 0], p.last[v, 1], d, lost)
+                    - junction_blend(cb, d, lost, q.first[w, 0], q.first[w, 1]) + q.time[w])[0]
+        assert estimated[j + 1, k + 1] == pytest.approx(expected, rel=1e-9)
+    # the transit is longer by at most how far apart the two fields' pattern ends lie (flown at Vmax), the pattern
+    # of the target shorter than the nearest one's by at most the spread of its pattern times
+    spread = lambda points: max(np.linalg.norm(a - b) for a in points for b in points)  # noqa: E731
+    out = np.array([spread(p.leave) for p in patterns])
+    into = np.array([spread(p.approach) for p in patterns])
+    times = np.array([p.time.max() - p.time.min() for p in patterns])
+    j, k = np.nonzero(~near)
+    error = estimated[j + 1, k + 1] - exact[j + 1, k + 1]
+    assert np.any(error != 0) and np.all(error <= (out[j] + into[k]) / vehicle.uav.max_speed + 1.0)
+    assert np.all(error >= -times[k] - 1.0)
+
+
+def test_far_estimates_update_as_a_full_build_does():
+    """A matrix with far estimates, updated for regions made exact since, is the one a full build with the same
+    near pairs gives (their rows and columns estimated or timed the same way)."""
+    from mission.stages import multirotor_costs as mc
+
+    costs = _field_costs(60, 3)
+    i = 1
+    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=8)
+    before, _ = mc.arc_matrix(costs.vehicles[i], costs.patterns[i], costs.scan_speed[i], near=near)
+    changed = [k for k in (3, 17, 40) if costs.scan_speed[i, k] > 0]
+    costs.make_exact_all([(i, k) for k in changed])
+    updated, _ = mc.arc_matrix(costs.vehicles[i], costs.patterns[i], costs.scan_speed[i], arcs=before.copy(),
+                               changed=changed, near=near)
+    full, _ = mc.arc_matrix(costs.vehicles[i], costs.patterns[i], costs.scan_speed[i], near=near)
+    assert changed and np.array_equal(updated, full) and not np.array_equal(updated, before)
+    exact, _ = mc.arc_matrix(costs.vehicles[i], costs.patterns[i], costs.scan_speed[i])
+    assert not np.array_equal(full, exact)  # far arcs estimated, in the update as in the build
+
+
+@pytest.mark.parametrize("sim", [{"wind": [4.0, -3.0]}, {"accel": 0.2}])
+def test_far_arcs_are_timed_exactly_in_a_wind_and_where_a_leg_cannot_cruise(sim):
+    """In a wind (a transit's speed depends on its heading) every arc is timed from the nearest pattern ends, near
+    pairs or not; with an acceleration so low that legs between neighbouring fields never reach their speed, those
+    far pairs are timed exactly too (the closed form holds only for legs that cruise), the others estimated."""
+    from mission.stages import multirotor_costs as mc
+
+    costs = _field_costs(40, 4, sim)
+    i = 0
+    vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
+    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=1)  # every region alone: every other pair far
+    estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
+    exact, _ = mc.arc_matrix(vehicle, patterns, speed)
+    same = estimated == exact
+    if "wind" in sim:
+        assert same.all()
+    else:
+        a = vehicle.airframe
+        shortest = vehicle.uav.max_speed ** 2 / a.accel
+        assert 0 < same[1:, 1:].mean() < 1 and shortest > 1000
+        # where the fastest patterns are further apart than a cruising leg needs, the arc is estimated
+        quickest = [int(np.argmin(p.time)) for p in patterns]
+        gaps = np.array([[np.linalg.norm(patterns[k].approach[quickest[k]] - patterns[j].leave[quickest[j]])
+                          for k in range(costs.m)] for j in range(costs.m)])
+        assert same[1:, 1:][gaps < 0.9 * shortest].all()
+
+
+def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatch):
+    """From ``FAR_FROM`` regions on, the multirotors' matrices estimate their far arcs (here lowered to a survey of
+    60 fields): the plan still flies exactly as predicted, each arc it uses timed exactly."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.pipeline import plan_mission
+    from mission.stages import multirotor_costs as mc
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=60, uavs=3), FieldSpec(), 6)
+    monkeypatch.setattr(mc, "FAR_FROM", 50)
+    monkeypatch.setattr(mc, "NEAR_REGIONS", 8)
+    assert FlightCosts(scenario, exact_pairs=0)._near is not None
+    result = plan_mission(scenario, time_limit=None, rounds=3)
+    assert result.document["sim"]["makespan_s"] == pytest.approx(result.plan.makespan, rel=1e-6)
