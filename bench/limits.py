@@ -90,6 +90,7 @@ def _plan_limits(sizes, limits, names, args) -> int:
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.pipeline import plan_mission
+    from mission.stages.missions import forget_sweeps
     from planner.instances import InstanceSpec
 
     scale, extra = TOLERANCE
@@ -101,6 +102,7 @@ def _plan_limits(sizes, limits, names, args) -> int:
                 if not _accepts(name, m):
                     continue
                 for limit in limits:
+                    forget_sweeps()  # each plan from nothing, not from the sweeps the one before searched
                     started = time.perf_counter()
                     result = plan_mission(scenario, planner=name, time_limit=limit)
                     whole = time.perf_counter() - started

@@ -46,6 +46,9 @@ MIN_SEARCH_SHARE = 0.2
 LEAST_SEARCH_SHARE = 0.05
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
+#: with a time limit, what is kept after a plan's exact timing per byte of the flight-time table, s: the corrected
+#: problem copies it (0.7 s for the 400 MB of 1000 fields x 50 UAVs, kept twice over)
+AFTER_TIMING_S_PER_BYTE = 3.5e-9
 #: and at least this long, s, even when building its costs took the share
 MIN_CALM_S = 0.05
 
@@ -333,6 +336,9 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             timing *= ratio
         timing = probe if model.search == coarsest else model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
+    # a plan's exact timing ends in time for what follows it (the corrected problem's copy of the flight table)
+    deadline = None if time_limit is None else \
+        started + time_limit - AFTER_TIMING_S_PER_BYTE * problem.flight_time.nbytes
     best = None
     predicted, flown, seen = [], [], set()
     r, last = 0, False
@@ -357,7 +363,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
-        exact = float(refine(model, plan.routes, objective, own).max())
+        exact = float(refine(model, plan.routes, objective, own, deadline=deadline).max())
         timing = time.perf_counter() - timed
         timed_total += timing
         if problem.sorties:
@@ -393,7 +399,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
-        exact = float(refine(model, candidate.routes, objective, own).max())
+        exact = float(refine(model, candidate.routes, objective, own, deadline=deadline).max())
         timed_total += time.perf_counter() - timed
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)

@@ -55,6 +55,9 @@ SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0
                DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
+#: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
+#: end in time (each batch starts the worker pool again: tens of ms)
+DEADLINE_BATCHES = 5
 
 
 @dataclass
@@ -146,12 +149,27 @@ class FlightCosts:
             self._store(uav, region, self._exact((uav, region)))
         return self.patterns[uav][region]
 
-    def make_exact_all(self, pairs: Iterable[tuple[int, int]]) -> None:
+    def make_exact_all(self, pairs: Iterable[tuple[int, int]], *, deadline: float | None = None) -> None:
         """The exact patterns of every ``(uav, region)`` pair not yet exact, computed over this machine's cores
-        when there are many (:func:`mission.stages.workers.parallel_map`; the same patterns as one by one)."""
+        when there are many (:func:`mission.stages.workers.parallel_map`; the same patterns as one by one).
+
+        With a ``deadline`` (``time.perf_counter()`` s) many pairs go in :data:`DEADLINE_BATCHES` batches, and after
+        each the direction search is made coarser (:meth:`coarser`) while the rest, at the pace measured so far,
+        would end past it: the exact timing of a plan keeps its time limit when its estimate was short."""
         todo = [pair for pair in dict.fromkeys(pairs) if not self.patterns[pair[0]][pair[1]].exact]
-        for (uav, region), patterns in zip(todo, parallel_map(self._exact, todo)):
-            self._store(uav, region, patterns)
+        size = max(1, len(todo) if deadline is None else max(MIN_ITEMS, -(-len(todo) // DEADLINE_BATCHES)))
+        spent, done = 0.0, 0
+        for lo in range(0, len(todo), size):
+            batch, started = todo[lo:lo + size], time.perf_counter()
+            for (uav, region), patterns in zip(batch, parallel_map(self._exact, batch)):
+                self._store(uav, region, patterns)
+            spent, done = spent + time.perf_counter() - started, done + len(batch)
+            rest = len(todo) - done
+            if deadline is not None and rest:
+                pace = spent / done
+                while time.perf_counter() + pace * rest > deadline and (ratio := self.coarser()):
+                    spent *= ratio
+                    pace *= ratio
 
     def coarser(self) -> float:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
@@ -388,11 +406,11 @@ def _route_timing(steps, returns, route: Sequence[int], objective: str) -> Route
 
 
 def refine(costs: FlightCosts, routes: Sequence[Sequence[int]], objective: str,
-           overrides: dict[tuple[int, int, int], float]) -> np.ndarray:
+           overrides: dict[tuple[int, int, int], float], *, deadline: float | None = None) -> np.ndarray:
     """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes``; records in ``overrides`` the
-    exact cost of every arc they use (returns included)."""
+    exact cost of every arc they use (returns included). ``deadline``: as for :meth:`FlightCosts.make_exact_all`."""
     finish = np.zeros(costs.n)
-    costs.make_exact_all((i, k) for i, route in enumerate(routes) for k in route)
+    costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route), deadline=deadline)
     for i, route in enumerate(routes):
         timing = costs.route(i, route, objective)
         finish[i] = timing.landed if objective == "landed" else timing.scanned

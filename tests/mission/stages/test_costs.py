@@ -485,3 +485,36 @@ def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatc
     assert FlightCosts(scenario, exact_pairs=0)._near is not None
     result = plan_mission(scenario, time_limit=None, rounds=3)
     assert result.document["sim"]["makespan_s"] == pytest.approx(result.plan.makespan, rel=1e-6)
+
+
+def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
+    """Under a deadline the pairs are made exact in batches: once the rest would end past it, the direction search
+    is made coarser for them (here down to the coarsest, the deadline being now), the first batch keeping the
+    search it was timed with; a deadline far off changes nothing, and every pair is exact either way."""
+    import time
+
+    from mission.stages import costs as module
+    from mission.stages.missions import forget_sweeps
+    from mission.stages.sweeps import FULL_SEARCH
+
+    costs = _field_costs(50, 7)
+    pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
+    assert len(pairs) >= 2 * module.MIN_ITEMS
+    forget_sweeps()
+    costs.make_exact_all(pairs, deadline=time.perf_counter())
+    assert costs.search == costs.coarsest() != FULL_SEARCH
+    assert all(costs.patterns[i][k].exact for i, k in pairs)
+    first = max(module.MIN_ITEMS, -(-len(pairs) // module.DEADLINE_BATCHES))  # the first batch
+    full = _field_costs(50, 7)
+    coarse = _field_costs(50, 7)
+    coarse.search = coarse.coarsest()
+    differ = 0
+    for n, (i, k) in enumerate(pairs):
+        forget_sweeps()
+        expected = (full if n < first else coarse).make_exact(i, k)
+        assert costs.patterns[i][k].angle_deg == expected.angle_deg
+        differ += n >= first and full.make_exact(i, k).angle_deg != expected.angle_deg
+    assert differ > 0  # the batches after the first did fly the coarser search's directions
+    later = _field_costs(50, 7)
+    later.make_exact_all(pairs[:40], deadline=time.perf_counter() + 3600)
+    assert later.search == FULL_SEARCH
