@@ -35,7 +35,7 @@ import numpy as np
 
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
-from mission.stages.patterns import Patterns, Rectangles
+from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
 from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
@@ -91,10 +91,9 @@ class FlightCosts:
         self.vehicles = tuple(model.vehicle(scenario, uav) for model, uav in zip(self.models, scenario.uavs))
         self.scan_speed = np.array([[r.scan_speed.get(u.id, 0.0) for r in scenario.regions] for u in scenario.uavs])
         self._rect = Rectangles.of(scenario)
-        # at a thousand fields the multirotors' arcs between fields far apart are estimated (their matrices build in
-        # a fifth of the time); every arc a plan flies is timed exactly all the same
-        self._near = multirotor_costs.near_pairs(self._rect.corners.mean(axis=1)) \
-            if self.m >= multirotor_costs.FAR_FROM and multirotor_costs in self.models else None
+        # at a thousand fields the arcs between fields far apart are estimated on one pattern each (the matrices
+        # build in a fifth of the time); every arc a plan flies is timed exactly all the same
+        self._near = near_pairs(self._rect.corners.mean(axis=1)) if self.m >= FAR_FROM else None
         self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, self._rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
         pairs = np.argwhere(self.scan_speed > 0)
@@ -342,9 +341,9 @@ class FlightCosts:
                                            **self._matrix_options(uav))
 
     def _matrix_options(self, uav: int) -> dict:
-        """What ``uav``'s model's ``arc_matrix`` takes besides its patterns: a multirotor's near pairs (its far
-        arcs estimated, :func:`mission.stages.multirotor_costs.arc_matrix`)."""
-        return {"near": self._near} if self.models[uav] is multirotor_costs and self._near is not None else {}
+        """What ``uav``'s model's ``arc_matrix`` takes besides its patterns: the near pairs, from
+        :data:`~mission.stages.patterns.FAR_FROM` regions on (the far arcs estimated)."""
+        return {} if self._near is None else {"near": self._near}
 
     # -- exact routes -----------------------------------------------------------------------------------
     def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:

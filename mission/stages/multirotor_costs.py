@@ -36,10 +36,6 @@ from sim.run import airframe_for
 
 #: patterns tried per region: four corners, forwards and backwards
 MAX_PATTERNS = 8
-#: from this many regions on, a multirotor's arcs between regions far apart are estimated (:func:`arc_matrix`)
-FAR_FROM = 300
-#: the regions nearest each region whose arcs from and to it are always timed from the nearest pattern ends
-NEAR_REGIONS = 100
 #: (region, region) pairs per block of a cost matrix: a block's arrays (256 KiB each) stay in the cache (a UAV's
 #: matrix of a thousand fields builds in 0.30 s, against 0.55 s in blocks of 64 thousand pairs)
 _BLOCK_PAIRS = 32_768
@@ -146,21 +142,6 @@ def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
     return float(own / ideal) if own > 0 and ideal > 0 else 1.0
 
 
-def near_pairs(centres: np.ndarray, count: int | None = None) -> np.ndarray:
-    """``[m, m]`` whether region ``k`` is among the ``count`` (default :data:`NEAR_REGIONS`) regions nearest region
-    ``j`` (itself included) or ``j`` among ``k``'s, by the distance between their ``centres`` ``[m, 2]`` (local m):
-    the pairs whose arcs :func:`arc_matrix` times from the nearest pattern ends, whatever the distance."""
-    m, count = len(centres), NEAR_REGIONS if count is None else count
-    near = np.zeros((m, m), bool)
-    if count >= m:
-        near[:] = True
-        return near
-    gaps = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=2)
-    nearest = np.argpartition(gaps, count - 1, axis=1)[:, :count]
-    near[np.arange(m)[:, None], nearest] = True
-    return near | near.T
-
-
 def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,
                arcs: np.ndarray | None = None, changed: Sequence[int] | None = None,
                near: np.ndarray | None = None):
@@ -169,12 +150,12 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``: the values a full
     build gives.
 
-    ``near`` (:func:`near_pairs`, ``[m, m]``; None: every pair) with a UAV in calm air, over flat ground and clear of
-    zones: the arcs between regions not near each other are estimated, the transit from the fastest pattern's end
-    to the fastest pattern's start, a leg long enough to cruise in closed form (:func:`sim.profile.cruising_legs`;
-    those too short are timed as the near ones). It errs long by at most the two fields' sizes, on arcs a good
-    plan seldom flies (each is timed exactly once a plan does); a thousand fields' matrix builds in a fifth of the
-    time."""
+    ``near`` (:func:`mission.stages.patterns.near_pairs`, ``[m, m]``; None: every pair) with a UAV in calm air,
+    over flat ground and clear of zones: the arcs between regions not near each other are estimated, the transit
+    from the fastest pattern's end to the fastest pattern's start, a leg long enough to cruise in closed form
+    (:func:`sim.profile.cruising_legs`; those too short are timed as the near ones). It errs long by at most the
+    two fields' sizes, on arcs a good plan seldom flies (each is timed exactly once a plan does); a thousand
+    fields' matrix builds in a third of the time."""
     m = len(patterns)
     size = max(len(p.time) for p in patterns)
     approach = np.full((m, size, 2), np.nan)

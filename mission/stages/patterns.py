@@ -57,6 +57,28 @@ class Patterns:
                 np.column_stack([self.leave, self.exit_heading]))
 
 
+#: from this many regions on, the arcs between regions far apart are estimated on one pattern each (an ``arc_matrix``
+#: with ``near``: :func:`mission.stages.multirotor_costs.arc_matrix`, :func:`mission.stages.wing_costs.arc_matrix`)
+FAR_FROM = 300
+#: the regions nearest each region whose arcs from and to it are always timed in full
+NEAR_REGIONS = 100
+
+
+def near_pairs(centres: np.ndarray, count: int | None = None) -> np.ndarray:
+    """``[m, m]`` whether region ``k`` is among the ``count`` (default :data:`NEAR_REGIONS`) regions nearest region
+    ``j`` (itself included) or ``j`` among ``k``'s, by the distance between their ``centres`` ``[m, 2]`` (local m):
+    the pairs whose arcs every ``arc_matrix`` times in full (over every pattern end), whatever the distance."""
+    m, count = len(centres), NEAR_REGIONS if count is None else count
+    near = np.zeros((m, m), bool)
+    if count >= m:
+        near[:] = True
+        return near
+    gaps = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=2)
+    nearest = np.argpartition(gaps, count - 1, axis=1)[:, :count]
+    near[np.arange(m)[:, None], nearest] = True
+    return near | near.T
+
+
 def matrix_rows(m: int, arcs: np.ndarray | None,
                 changed: Iterable[int] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What an ``arc_matrix`` of ``m`` regions computes: ``(every region, the regions whose rows and columns are

@@ -42,6 +42,8 @@ from sim.run import airframe_for
 
 #: (exit, entry) pattern pairs whose Dubins transits are computed at once in :func:`arc_matrix`
 _PAIRS = 4096
+#: region pairs per block of :func:`arc_matrix` with far estimates (one Dubins transit each, the near ones sixteen)
+_FAR_PAIRS = 8192
 
 
 def speed_lag(uav: UAV, from_speed) -> np.ndarray:
@@ -183,11 +185,17 @@ def route_steps(vehicle: Vehicle, patterns: Sequence[Patterns], speeds: Sequence
 
 
 def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.ndarray, *,
-               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None):
+               arcs: np.ndarray | None = None, changed: Sequence[int] | None = None,
+               near: np.ndarray | None = None):
     """A fixed wing's or VTOL's ``[m + 1, m + 1]`` arc costs (node 0 the base, column 0 the return; the pattern
     of the target included), each the fastest over every pair of patterns (Dubins transits between their
     poses), and its ``[m]`` fastest pattern times. With ``arcs`` (the matrix before) and ``changed`` (the regions
-    whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``."""
+    whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``.
+
+    ``near`` (:func:`mission.stages.patterns.near_pairs`, ``[m, m]``; None: every pair): the arcs between regions
+    not near each other are the Dubins transit (in the wind, if any) from the fastest pattern's exit to the fastest
+    pattern's entry, and that pattern: one pair of poses instead of every pair, never shorter than the fastest
+    over them, on arcs a good plan seldom flies (each is timed exactly once a plan does)."""
     m, uav, ends, wind = len(patterns), vehicle.uav, vehicle.ends, _wind(vehicle)
     size = max(len(p.time) for p in patterns)
     entry = np.full((m, size, 3), np.nan)
@@ -216,6 +224,10 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
         total = np.where(valid[js, :, None, None] & valid[None, None, targets], total, np.inf)
         return total.min(axis=(1, 3))
 
+    if near is not None:
+        _with_far_estimates(uav, wind, near, arcs, ks, changed is not None, flat_exit, safe_entry, valid, time,
+                            speed)
+        return arcs, fastest
     block = max(1, _PAIRS // max(1, m * size * size))
     for lo in range(0, len(ks), block):
         js = ks[lo:lo + block]
@@ -226,3 +238,41 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
             js = every[lo:lo + rows]
             arcs[js[:, None] + 1, ks[None, :] + 1] = between(js, ks)
     return arcs, fastest
+
+
+def _with_far_estimates(uav: UAV, wind, near: np.ndarray, arcs: np.ndarray, ks: np.ndarray, update: bool,
+                        flat_exit, safe_entry, valid, time, speed) -> None:
+    """The region-to-region arcs of :func:`arc_matrix` with ``near``, in ``arcs``: the rows of ``ks``, and with
+    ``update`` their columns too."""
+    m, size = time.shape
+    at = np.arange(m)
+    quickest = np.argmin(time, axis=1)  # the fastest pattern of each region (the first on ties)
+    exit_fast, entry_fast, time_fast = flat_exit[at, quickest], safe_entry[at, quickest], time[at, quickest]
+
+    def pairs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """``[Q]`` fastest transit plus pattern over every pair of patterns, for region pairs ``js``, ``targets``
+        ``[Q]``."""
+        transit = transit_times(uav, flat_exit[js, :, None, :], safe_entry[targets, None, :, :],
+                                speed[js, None, None], wind)                 # [Q, P, P]
+        total = np.where(valid[js, :, None] & valid[targets, None, :], transit + time[targets, None, :], np.inf)
+        return total.min(axis=(1, 2))
+
+    def costs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Arcs from regions ``js`` ``[J, 1]`` to ``targets`` ``[1, K]``: estimated, the near pairs in full."""
+        out = transit_times(uav, exit_fast[js], entry_fast[targets], speed[js], wind) + time_fast[targets]
+        rows, cols = np.nonzero(near[js, targets])
+        if len(rows):
+            out[rows, cols] = pairs(np.broadcast_to(js, out.shape)[rows, cols],
+                                    np.broadcast_to(targets, out.shape)[rows, cols])
+        return out
+
+    block = max(1, _FAR_PAIRS // m)
+    every = np.arange(m)
+    for lo in range(0, len(ks), block):
+        js = ks[lo:lo + block]
+        arcs[js + 1, 1:] = costs(js[:, None], every[None, :])
+    if update:
+        block = max(1, _FAR_PAIRS // max(len(ks), 1))
+        for lo in range(0, m, block):
+            js = every[lo:lo + block]
+            arcs[js[:, None] + 1, ks[None, :] + 1] = costs(js[:, None], ks[None, :])

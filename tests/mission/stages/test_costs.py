@@ -372,7 +372,7 @@ def _field_costs(regions: int, seed: int, sim: dict | None = None) -> FlightCost
 def test_near_pairs_hold_each_regions_nearest_both_ways():
     """``near_pairs`` marks, for every region, the ``count`` regions whose centres are nearest (itself included),
     and the pair both ways; with ``count`` at least the regions, every pair."""
-    from mission.stages.multirotor_costs import near_pairs
+    from mission.stages.patterns import near_pairs
 
     centres = np.random.default_rng(5).uniform(0, 5000, (40, 2))
     near = near_pairs(centres, count=6)
@@ -390,13 +390,14 @@ def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones
     the fastest pattern's start, both corner blends and that pattern (recomputed here with ``_legs``), and errs
     long by no more than the fields' size allows."""
     from mission.stages import multirotor_costs as mc
+    from mission.stages.patterns import near_pairs
     from sim.flight import junction_blend
 
     costs = _field_costs(60, 2)
     i = 0
     costs.make_exact_all([(i, k) for k in range(0, costs.m, 2) if costs.scan_speed[i, k] > 0])
     vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
-    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=8)
+    near = near_pairs(costs._rect.corners.mean(axis=1), count=8)
     estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
     exact, _ = mc.arc_matrix(vehicle, patterns, speed)
     far = np.zeros(exact.shape, bool)
@@ -428,10 +429,11 @@ def test_far_estimates_update_as_a_full_build_does():
     """A matrix with far estimates, updated for regions made exact since, is the one a full build with the same
     near pairs gives (their rows and columns estimated or timed the same way)."""
     from mission.stages import multirotor_costs as mc
+    from mission.stages.patterns import near_pairs
 
     costs = _field_costs(60, 3)
     i = 1
-    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=8)
+    near = near_pairs(costs._rect.corners.mean(axis=1), count=8)
     before, _ = mc.arc_matrix(costs.vehicles[i], costs.patterns[i], costs.scan_speed[i], near=near)
     changed = [k for k in (3, 17, 40) if costs.scan_speed[i, k] > 0]
     costs.make_exact_all([(i, k) for k in changed])
@@ -449,11 +451,12 @@ def test_far_arcs_are_timed_exactly_in_a_wind_and_where_a_leg_cannot_cruise(sim)
     pairs or not; with an acceleration so low that legs between neighbouring fields never reach their speed, those
     far pairs are timed exactly too (the closed form holds only for legs that cruise), the others estimated."""
     from mission.stages import multirotor_costs as mc
+    from mission.stages.patterns import near_pairs
 
     costs = _field_costs(40, 4, sim)
     i = 0
     vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
-    near = mc.near_pairs(costs._rect.corners.mean(axis=1), count=1)  # every region alone: every other pair far
+    near = near_pairs(costs._rect.corners.mean(axis=1), count=1)  # every region alone: every other pair far
     estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
     exact, _ = mc.arc_matrix(vehicle, patterns, speed)
     same = estimated == exact
@@ -471,17 +474,18 @@ def test_far_arcs_are_timed_exactly_in_a_wind_and_where_a_leg_cannot_cruise(sim)
 
 
 def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatch):
-    """From ``FAR_FROM`` regions on, the multirotors' matrices estimate their far arcs (here lowered to a survey of
-    60 fields): the plan still flies exactly as predicted, each arc it uses timed exactly."""
+    """From ``FAR_FROM`` regions on, the matrices estimate their far arcs (here lowered to a survey of 60 fields):
+    the plan still flies exactly as predicted, each arc it uses timed exactly."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.pipeline import plan_mission
-    from mission.stages import multirotor_costs as mc
+    from mission.stages import costs as module
+    from mission.stages import patterns
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=60, uavs=3), FieldSpec(), 6)
-    monkeypatch.setattr(mc, "FAR_FROM", 50)
-    monkeypatch.setattr(mc, "NEAR_REGIONS", 8)
+    monkeypatch.setattr(module, "FAR_FROM", 50)
+    monkeypatch.setattr(patterns, "NEAR_REGIONS", 8)
     assert FlightCosts(scenario, exact_pairs=0)._near is not None
     result = plan_mission(scenario, time_limit=None, rounds=3)
     assert result.document["sim"]["makespan_s"] == pytest.approx(result.plan.makespan, rel=1e-6)
@@ -518,3 +522,38 @@ def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
     later = _field_costs(50, 7)
     later.make_exact_all(pairs[:40], deadline=time.perf_counter() + 3600)
     assert later.search == FULL_SEARCH
+
+
+def test_a_wings_far_arcs_are_the_dubins_transit_between_its_fastest_patterns():
+    """With ``near`` pairs a fixed wing's matrix keeps the full build's value on every near pair; every other arc is
+    the Dubins transit (in the wind) from the fastest pattern's exit to the fastest pattern's entry plus that
+    pattern, never shorter than the fastest over every pair of patterns; an update is the full build's."""
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import wing_costs
+    from mission.stages.patterns import near_pairs
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "windy-fleet.yaml")
+    costs = FlightCosts(scenario, exact_pairs=0)
+    i = next(k for k, u in enumerate(scenario.uavs) if u.fixed_wing)
+    vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
+    near = near_pairs(costs._rect.corners.mean(axis=1), count=2)
+    estimated, _ = wing_costs.arc_matrix(vehicle, patterns, speed, near=near)
+    full, _ = wing_costs.arc_matrix(vehicle, patterns, speed)
+    far = np.zeros(full.shape, bool)
+    far[1:, 1:] = ~near
+    assert far.any() and np.array_equal(estimated[~far], full[~far])
+    assert np.all(estimated[far] >= full[far] - 1e-9) and np.any(estimated[far] > full[far] + 1e-6)
+    wind, uav = wing_costs._wind(vehicle), vehicle.uav
+    for j, k in np.argwhere(~near):
+        p, q = patterns[j], patterns[k]
+        v, w = int(np.argmin(p.time)), int(np.argmin(q.time))
+        flying = speed[j] if speed[j] > 0 else uav.wing.min_speed
+        expected = wing_costs.transit_times(uav, p.poses()[1][v], q.poses()[0][w], flying, wind) + q.time[w]
+        assert estimated[j + 1, k + 1] == pytest.approx(float(expected), rel=1e-9)
+    changed = [k for k in range(costs.m) if speed[k] > 0][:2]
+    costs.make_exact_all([(i, k) for k in changed])
+    updated, _ = wing_costs.arc_matrix(vehicle, patterns, speed, arcs=estimated.copy(), changed=changed, near=near)
+    rebuilt, _ = wing_costs.arc_matrix(vehicle, patterns, speed, near=near)
+    assert np.array_equal(updated, rebuilt) and not np.array_equal(updated, estimated)
