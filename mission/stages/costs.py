@@ -77,7 +77,7 @@ class FlightCosts:
     ``sweep_angle`` fixes sweep directions as in :func:`mission.stages.missions.build_missions`. Up to
     ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
     ``search``: how much of the sweep direction search runs for the pairs made exact
-    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the multirotors'
+    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the
     estimates scaled by each region's shape (:meth:`_shape_estimates`), for plans that get few rounds.
     """
 
@@ -109,20 +109,21 @@ class FlightCosts:
             self.make_exact_all((int(i), int(k)) for i, k in pairs)
 
     def _shape_estimates(self) -> None:
-        """Scale the multirotors' estimates of each region by its shape
-        (:func:`mission.stages.multirotor_costs.shape_factor`, one layout, for the multirotor that scans it fastest
-        on the estimates): a field's cells and extra turns cost every UAV alike. Over 572 pairs of a generated
-        1000-field survey, exact / estimated time 1.16 +- 0.16 before, 0.93 +- 0.08 after. It makes a first round's
-        plan better (a time-limited plan may get one round or two); over four rounds without a limit the estimates
-        calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, *1000 fields x 50 UAVs,
-        end to end*)."""
-        rotors = [i for i in range(self.n) if self.models[i] is multirotor_costs]
-        if not rotors:
-            return
-        tasks = self._fastest(rotors, range(self.m))
-        for (_, k), factor in zip(tasks, parallel_map(self._shape_factor, tasks, min_items=POOL_REGIONS)):
-            for i in rotors:
-                self.patterns[i][k] = dataclasses.replace(self.patterns[i][k], time=self.patterns[i][k].time * factor)
+        """Scale each model's estimates of each region by its shape (``shape_factor`` of
+        :mod:`mission.stages.multirotor_costs` and of :mod:`mission.stages.wing_costs`, one layout, for the UAV of
+        that model that scans it fastest on the estimates): a field's cells and extra turns cost every UAV alike.
+        Over 572 multirotor pairs of a generated 1000-field survey, exact / estimated time 1.16 +- 0.16 before, 0.93
+        +- 0.08 after; over 20 of its fields for a fixed wing 2.6 before, 1.10 +- 0.28 after. It makes a first
+        round's plan better (a time-limited plan may get one round or two); over four rounds without a limit the
+        estimates calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, *1000
+        fields x 50 UAVs, end to end*)."""
+        for model in dict.fromkeys(self.models):
+            group = [i for i in range(self.n) if self.models[i] is model]
+            tasks = self._fastest(group, range(self.m))
+            for (_, k), factor in zip(tasks, parallel_map(self._shape_factor, tasks, min_items=POOL_REGIONS)):
+                for i in group:
+                    self.patterns[i][k] = dataclasses.replace(self.patterns[i][k],
+                                                              time=self.patterns[i][k].time * factor)
 
     def _fastest(self, uavs: Sequence[int], regions: Iterable[int]) -> list[tuple[int, int]]:
         """``(uav, region)`` for each of ``regions`` that one of ``uavs`` can scan: the one of them whose patterns
@@ -136,9 +137,9 @@ class FlightCosts:
         return out
 
     def _shape_factor(self, pair: tuple[int, int]) -> float:
-        """One region's shape factor for one UAV (a worker's task)."""
+        """One region's shape factor for one UAV, by its model (a worker's task)."""
         uav, region = pair
-        return multirotor_costs.shape_factor(self.scenario.regions[region], self.scenario.uavs[uav], self._rect,
+        return self.models[uav].shape_factor(self.scenario.regions[region], self.scenario.uavs[uav], self._rect,
                                              region)
 
     # -- exact patterns ---------------------------------------------------------------------------------

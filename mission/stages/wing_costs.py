@@ -25,7 +25,7 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
+from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, region_sweeps, sweep_direction
 from mission.stages.wing_missions import (
     Ends,
     WingCoverageTime,
@@ -147,6 +147,27 @@ def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float,
     if not any(wind):
         return objective.flown(lines, lines * chord, spacing) / speed
     return objective.seconds(lines, lines * chord, spacing, heading)
+
+
+def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
+    """How much longer ``region``'s own sweeps take a fixed wing than the estimate's rectangle of them (region ``k``
+    of ``rect``), both by :class:`~mission.stages.wing_missions.WingCoverageTime` in calm air at ``uav``'s swath and
+    scan speed: one layout along the rectangle's long side (along the region's own direction if it fixes one), and
+    for each cell after the first a full circle and the way from the cell before (centre to centre), which the
+    objective leaves out and a wing flies; 1 where either time is not positive."""
+    wing = uav.wing
+    width, speed = float(uav.scan_width), max(float(region.scan_speed[uav.id]), wing.min_speed)
+    radius = wing.radius(speed)
+    objective = WingCoverageTime(speed, radius, wing.run_in(speed))
+    angle = region.sweep_angle if region.sweep_angle is not None else \
+        math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    sweeps = region_sweeps(region.polygon, width, sweep_direction(angle))
+    centres = [cell.reshape(-1, 2).mean(axis=0) for cell in sweeps.cells if len(cell)]
+    between = sum(2 * math.pi * radius + float(np.linalg.norm(b - a)) for a, b in zip(centres[:-1], centres[1:]))
+    own = objective(sweeps) + between / speed
+    lines, spacing = rect.line_layout(width)
+    ideal = estimate(uav, lines[k], rect.chord[k], spacing[k], speed)
+    return float(own / ideal) if own > 0 and ideal > 0 else 1.0
 
 
 def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Patterns]:

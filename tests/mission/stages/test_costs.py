@@ -557,3 +557,53 @@ def test_a_wings_far_arcs_are_the_dubins_transit_between_its_fastest_patterns():
     updated, _ = wing_costs.arc_matrix(vehicle, patterns, speed, arcs=estimated.copy(), changed=changed, near=near)
     rebuilt, _ = wing_costs.arc_matrix(vehicle, patterns, speed, near=near)
     assert np.array_equal(updated, rebuilt) and not np.array_equal(updated, estimated)
+
+
+def test_a_wings_shape_factor_is_one_on_a_rectangle_and_counts_a_combs_cells():
+    """A fixed wing's shape factor compares a region's own sweeps (with a circle and the way between cells, which
+    a wing flies) with its estimate's rectangle: 1 for a rectangle, well above 1 for a comb whose teeth are cells."""
+    from mission.stages.patterns import Rectangles
+    from mission.stages.wing_costs import shape_factor
+
+    scenario = parse_scenario({
+        "uavs": [{"id": "W", "airframe": "fixed_wing", "max_speed": 24, "min_speed": 13, "max_bank": 35,
+                  "altitude": 120, "scan_width": 60}],
+        "regions": [
+            {"id": "rect", "polygon": [[0, 0], [900, 0], [900, 400], [0, 400]], "scan_speed": {"W": 20}},
+            {"id": "comb", "polygon": [[0, 0], [900, 0], [900, 700], [700, 700], [700, 150], [550, 150],
+                                       [550, 700], [350, 700], [350, 150], [200, 150], [200, 700], [0, 700]],
+             "scan_speed": {"W": 20}}]})
+    rect, uav = Rectangles.of(scenario), scenario.uavs[0]
+    factors = [shape_factor(region, uav, rect, k) for k, region in enumerate(scenario.regions)]
+    assert factors[0] == pytest.approx(1.0, rel=1e-9)
+    assert factors[1] > 1.5
+
+
+def test_shaped_wing_estimates_are_nearer_the_exact_times():
+    """Asked for (``shaped``), a fixed wing's estimates are scaled by its own shape factor too: on generated
+    notched fields its mean error against the exact patterns (of the log ratio) falls by more than half (0.59 to
+    0.21 here: the rectangles' estimates are up to several times short), each model by its own factor."""
+    from bench.generated import field_scenario_document
+    from mission.inputs.generate import FieldSpec
+    from mission.stages import wing_costs
+    from mission.stages.patterns import Rectangles
+    from planner.instances import InstanceSpec
+
+    document = field_scenario_document(InstanceSpec(regions=12, uavs=3), FieldSpec(), np.random.default_rng(8), "w")
+    document["uavs"][0] = {"id": document["uavs"][0]["id"], "airframe": "fixed_wing", "max_speed": 24.0,
+                           "min_speed": 13.0, "max_bank": 35, "altitude": 120.0, "scan_width": 110.0}
+    scenario = parse_scenario(document, "<w>")
+    shaped = FlightCosts(scenario, shaped=True, exact_pairs=0)
+    plain = FlightCosts(scenario, exact_pairs=0)
+    raw = wing_costs.estimates(scenario, shaped.vehicles[0], Rectangles.of(scenario))
+    errors = {"shaped": [], "plain": []}
+    for k in np.flatnonzero(shaped.scan_speed[0] > 0):
+        assert np.allclose(plain.patterns[0][k].time, raw[k].time)
+        fastest = plain.make_exact(0, k).time.min()
+        errors["shaped"].append(abs(np.log(shaped.patterns[0][k].time.min() / fastest)))
+        errors["plain"].append(abs(np.log(raw[k].time.min() / fastest)))
+    assert len(errors["plain"]) >= 8 and np.mean(errors["shaped"]) < 0.5 * np.mean(errors["plain"])
+    # one factor per model and region: the two multirotors' alike, the wing's its own
+    ratio = np.array([[shaped.patterns[i][k].time.min() / plain.patterns[i][k].time.min() for k in range(shaped.m)]
+                      for i in range(3)])
+    assert np.allclose(ratio[1], ratio[2], rtol=1e-12) and not np.allclose(ratio[0], ratio[1])
