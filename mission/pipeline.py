@@ -336,9 +336,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             timing *= ratio
         timing = probe if model.search == coarsest else model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
-    # a plan's exact timing ends in time for what follows it (the corrected problem's copy of the flight table)
-    deadline = None if time_limit is None else \
-        started + time_limit - AFTER_TIMING_S_PER_BYTE * problem.flight_time.nbytes
+    # a plan's exact timing ends in time for what follows it: the corrected problem's copy of the flight table, or
+    # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took
+    deadline = None if time_limit is None else started + time_limit - (
+        built if problem.sorties else AFTER_TIMING_S_PER_BYTE * problem.flight_time.nbytes)
     best = None
     predicted, flown, seen = [], [], set()
     r, last = 0, False

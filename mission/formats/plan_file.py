@@ -112,7 +112,8 @@ class RoundsRecord(DocumentPart):
     """``cost_rounds``: how many plan-and-correct rounds ran, the kept one (from 1), and per round the
     predicted and the flown makespan, s (:class:`mission.pipeline.CostRounds`); ``refined_directions`` when the
     sweep direction search refined fewer candidate directions than it does by default, to fit a time limit, and
-    ``candidate_directions`` when it tried only that many."""
+    ``candidate_directions`` when it tried only that many: the coarsest search the plan came to (fields made exact
+    before it came there keep a finer search's directions; each field's own is in ``regions``)."""
 
     rounds: int = required_field()
     chosen_round: int = required_field()

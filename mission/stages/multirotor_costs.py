@@ -153,9 +153,10 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     ``near`` (:func:`mission.stages.patterns.near_pairs`, ``[m, m]``; None: every pair) with a UAV in calm air,
     over flat ground and clear of zones: the arcs between regions not near each other are estimated, the transit
     from the fastest pattern's end to the fastest pattern's start, a leg long enough to cruise in closed form
-    (:func:`sim.profile.cruising_legs`; those too short are timed as the near ones). It errs long by at most the
-    two fields' sizes, on arcs a good plan seldom flies (each is timed exactly once a plan does); a thousand
-    fields' matrix builds in a third of the time."""
+    (:func:`sim.profile.cruising_legs`; those too short are timed as the near ones). It errs mostly long, by at
+    most the two fields' sizes (long) and the spread of the target's pattern times (short: the nearest pattern
+    ends may belong to a slower pattern), on arcs a good plan seldom flies (each is timed exactly once a plan
+    does); a thousand fields' matrix builds in a third of the time."""
     m = len(patterns)
     size = max(len(p.time) for p in patterns)
     approach = np.full((m, size, 2), np.nan)

@@ -267,8 +267,10 @@ def _with_far_estimates(uav: UAV, wind, near: np.ndarray, arcs: np.ndarray, ks: 
     ``update`` their columns too."""
     m, size = time.shape
     at = np.arange(m)
-    quickest = np.argmin(time, axis=1)  # the fastest pattern of each region (the first on ties)
-    exit_fast, entry_fast, time_fast = flat_exit[at, quickest], safe_entry[at, quickest], time[at, quickest]
+    # the fastest pattern of each region with poses (the first on ties); a region with none is infinitely far
+    quickest = np.argmin(np.where(valid, time, np.inf), axis=1)
+    exit_fast, entry_fast = flat_exit[at, quickest], safe_entry[at, quickest]
+    time_fast = np.where(valid[at, quickest], time[at, quickest], np.inf)
 
     def pairs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``[Q]`` fastest transit plus pattern over every pair of patterns, for region pairs ``js``, ``targets``
@@ -280,7 +282,8 @@ def _with_far_estimates(uav: UAV, wind, near: np.ndarray, arcs: np.ndarray, ks: 
 
     def costs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Arcs from regions ``js`` ``[J, 1]`` to ``targets`` ``[1, K]``: estimated, the near pairs in full."""
-        out = transit_times(uav, exit_fast[js], entry_fast[targets], speed[js], wind) + time_fast[targets]
+        out = transit_times(uav, exit_fast[js], entry_fast[targets], speed[js], wind) + time_fast[targets] \
+            + np.where(np.isfinite(time_fast[js]), 0.0, np.inf)
         rows, cols = np.nonzero(near[js, targets])
         if len(rows):
             out[rows, cols] = pairs(np.broadcast_to(js, out.shape)[rows, cols],

@@ -223,6 +223,7 @@ def test_leg_durations_equal_the_profiles_durations():
     np.testing.assert_allclose(fast, full, rtol=0, atol=1e-12)
     assert np.isfinite(first).sum() > 200 and np.any(full != profile.leg_durations(length, speed, accel, jerk_time))
     # every leg changing speed (a cost matrix's transits from a field: no legs to pick out), some too short to
+    # finish the change
     every = rng.uniform(1, 20, k)
     full = profile.leg_profiles(length, speed, accel, jerk_time, first_speed=every, switch=switch).duration
     fast = profile.leg_durations(length, speed, accel, jerk_time, first_speed=every, switch=switch)

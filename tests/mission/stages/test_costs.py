@@ -5,6 +5,7 @@ never changes to suit the costs. Here every exact route time must equal what fly
 mission the mission layer builds, for several airframe settings, one region and several.
 """
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -127,17 +128,22 @@ def test_estimate_is_near_the_exact_time_on_rectangles():
         assert estimate == pytest.approx(exact, rel=0.05)
 
 
-@pytest.mark.parametrize("name", ["mixed-fleet.yaml", "airspace.yaml", "hills.yaml"])
-def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, monkeypatch):
+@pytest.mark.parametrize("name, far", [("mixed-fleet.yaml", False), ("airspace.yaml", False), ("hills.yaml", False),
+                                       ("mixed-fleet.yaml", True), ("windy-fleet.yaml", True)])
+def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, far, monkeypatch):
     """After some (UAV, region) pairs are made exact, each UAV's arc matrix recomputes only those regions' rows
-    and columns (multirotors and fixed wings, round zones, over terrain): the problem is exactly the one a full
-    build on the same patterns gives; and the exact patterns computed over the worker pool are the ones computed
-    one by one."""
+    and columns (multirotors and fixed wings, round zones, over terrain, and with far arcs estimated, here from one
+    region on): the problem is exactly the one a full build on the same patterns gives; and the exact patterns
+    computed over the worker pool are the ones computed one by one."""
     from pathlib import Path
 
     from mission.inputs.scenario_file import load_scenario
-    from mission.stages import workers
+    from mission.stages import costs as module
+    from mission.stages import patterns, workers
 
+    if far:
+        monkeypatch.setattr(module, "FAR_FROM", 1)
+        monkeypatch.setattr(patterns, "NEAR_REGIONS", 2)
     scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / name)
     pairs = lambda costs: [(i, k) for i in range(costs.n) for k in range(costs.m)  # noqa: E731
                            if costs.scan_speed[i, k] > 0][::2]
@@ -156,6 +162,7 @@ def test_a_matrix_updated_for_changed_regions_is_the_full_build(name, monkeypatc
     a, b = updated.problem(), fresh.problem()
     assert np.array_equal(a.flight_time, b.flight_time) and np.array_equal(a.scan_time, b.scan_time)
     assert len(updated._changed) == 0  # the changes were applied, not left pending
+    assert (updated._near is not None) == far
 
 
 def test_calibrate_scales_a_regions_estimates_by_how_far_its_exact_pattern_found_them():
@@ -552,6 +559,15 @@ def test_a_wings_far_arcs_are_the_dubins_transit_between_its_fastest_patterns():
         flying = speed[j] if speed[j] > 0 else uav.wing.min_speed
         expected = wing_costs.transit_times(uav, p.poses()[1][v], q.poses()[0][w], flying, wind) + q.time[w]
         assert estimated[j + 1, k + 1] == pytest.approx(float(expected), rel=1e-9)
+    # a region without a pattern to fly (no poses) is as far from every other as in the full build
+    blank = patterns[0]
+    patterns[0] = dataclasses.replace(blank, approach=np.full_like(blank.approach, np.nan),
+                                      leave=np.full_like(blank.leave, np.nan))
+    lone, _ = wing_costs.arc_matrix(vehicle, patterns, speed, near=near)
+    lone_full, _ = wing_costs.arc_matrix(vehicle, patterns, speed)
+    for matrix in (lone_full, lone):
+        assert np.isinf(matrix[1, 2:]).all() and np.isinf(matrix[2:, 1]).all()
+    patterns[0] = blank
     changed = [k for k in range(costs.m) if speed[k] > 0][:2]
     costs.make_exact_all([(i, k) for k in changed])
     updated, _ = wing_costs.arc_matrix(vehicle, patterns, speed, arcs=estimated.copy(), changed=changed, near=near)
@@ -607,3 +623,26 @@ def test_shaped_wing_estimates_are_nearer_the_exact_times():
     ratio = np.array([[shaped.patterns[i][k].time.min() / plain.patterns[i][k].time.min() for k in range(shaped.m)]
                       for i in range(3)])
     assert np.allclose(ratio[1], ratio[2], rtol=1e-12) and not np.allclose(ratio[0], ratio[1])
+
+
+def test_a_multirotors_far_arcs_round_no_fly_zones_are_timed_in_full():
+    """Round no-fly zones (a transit is the shortest way round them) every arc of a multirotor is timed from the
+    nearest pattern ends, near pairs or not: the far estimate's straight leg would cut through the zones."""
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import multirotor_costs as mc
+    from mission.stages.patterns import near_pairs
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "airspace.yaml")
+    costs = FlightCosts(scenario, exact_pairs=0)
+    near = near_pairs(costs._rect.corners.mean(axis=1), count=1)
+    checked = 0
+    for i, vehicle in enumerate(costs.vehicles):
+        if costs.models[i] is not mc or vehicle.obstacles is None:
+            continue
+        estimated, _ = mc.arc_matrix(vehicle, costs.patterns[i], costs.scan_speed[i], near=near)
+        full, _ = mc.arc_matrix(vehicle, costs.patterns[i], costs.scan_speed[i])
+        assert np.array_equal(estimated, full)
+        checked += 1
+    assert checked > 0 and not near.all()
