@@ -139,8 +139,9 @@ class FlightCosts:
     def _shape_factor(self, pair: tuple[int, int]) -> float:
         """One region's shape factor for one UAV, by its model (a worker's task)."""
         uav, region = pair
-        return self.models[uav].shape_factor(self.scenario.regions[region], self.scenario.uavs[uav], self._rect,
-                                             region)
+        r = self.scenario.regions[region]
+        angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
+        return self.models[uav].shape_factor(r, self.scenario.uavs[uav], self._rect, region, angle)
 
     # -- exact patterns ---------------------------------------------------------------------------------
     def make_exact(self, uav: int, region: int) -> Patterns:

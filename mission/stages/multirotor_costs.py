@@ -126,15 +126,15 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
             for k in range(len(scenario.regions))]
 
 
-def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
-    """How much longer ``region``'s own sweeps take than the estimate's rectangle of them (region ``k`` of
-    ``rect``: its long side ``chord`` long, its short side across), both timed by
-    :class:`~mission.stages.sweeps.CoverageTime` at ``uav``'s swath and scan speed. One layout along the
-    rectangle's long side (along the region's own direction if it fixes one), so that its cells, the turns they
-    add and lines of uneven length count; 1 where either time is not positive."""
+def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int, sweep_angle: float | None = None) -> float:
+    """How much longer ``region``'s own sweeps take than the estimate's rectangle of them (region ``k`` of ``rect``:
+    its long side ``chord`` long, its short side across), both timed by :class:`~mission.stages.sweeps.CoverageTime`
+    at ``uav``'s swath and scan speed. One layout along the rectangle's long side (along ``sweep_angle`` degrees, or
+    the region's own direction, if either fixes one), so that its cells, the turns they add and lines of uneven
+    length count; 1 where either time is not positive."""
     width, speed = float(uav.scan_width), float(region.scan_speed[uav.id])
-    angle = region.sweep_angle if region.sweep_angle is not None else \
-        math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    angle = sweep_angle if sweep_angle is not None else region.sweep_angle
+    angle = angle if angle is not None else math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
     objective = CoverageTime(speed)
     own = objective(region_sweeps(region.polygon, width, sweep_direction(angle)))
     lines = rect.line_layout(width)[0][k]

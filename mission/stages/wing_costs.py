@@ -149,18 +149,18 @@ def estimate(uav: UAV, lines: float, chord: float, spacing: float, speed: float,
     return objective.seconds(lines, lines * chord, spacing, heading)
 
 
-def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int) -> float:
-    """How much longer ``region``'s own sweeps take a fixed wing than the estimate's rectangle of them (region ``k``
-    of ``rect``), both by :class:`~mission.stages.wing_missions.WingCoverageTime` in calm air at ``uav``'s swath and
-    scan speed: one layout along the rectangle's long side (along the region's own direction if it fixes one), and
-    for each cell after the first a full circle and the way from the cell before (centre to centre), which the
-    objective leaves out and a wing flies; 1 where either time is not positive."""
+def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int, sweep_angle: float | None = None) -> float:
+    """How much longer ``region``'s own sweeps take a fixed wing than the estimate's rectangle of them (region ``k`` of
+    ``rect``), both by :class:`~mission.stages.wing_missions.WingCoverageTime` in calm air at ``uav``'s swath and
+    scan speed: one layout along the rectangle's long side (along ``sweep_angle`` degrees, or the region's own
+    direction, if either fixes one), and for each cell after the first a full circle and the way from the cell
+    before (centre to centre), which the objective leaves out and a wing flies; 1 where either time is not positive."""
     wing = uav.wing
     width, speed = float(uav.scan_width), max(float(region.scan_speed[uav.id]), wing.min_speed)
     radius = wing.radius(speed)
     objective = WingCoverageTime(speed, radius, wing.run_in(speed))
-    angle = region.sweep_angle if region.sweep_angle is not None else \
-        math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    angle = sweep_angle if sweep_angle is not None else region.sweep_angle
+    angle = angle if angle is not None else math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
     sweeps = region_sweeps(region.polygon, width, sweep_direction(angle))
     centres = [cell.reshape(-1, 2).mean(axis=0) for cell in sweeps.cells if len(cell)]
     between = sum(2 * math.pi * radius + float(np.linalg.norm(b - a)) for a, b in zip(centres[:-1], centres[1:]))

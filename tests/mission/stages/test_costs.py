@@ -332,6 +332,11 @@ def test_a_rectangles_shape_factor_is_one_and_a_notched_fields_more():
     factors = [shape_factor(region, uav, rect, k) for k, region in enumerate(scenario.regions)]
     assert factors[0] == pytest.approx(1.0, rel=1e-9)
     assert factors[1] > 1.05 and factors[2] > 1.05
+    # a plan's fixed direction (--sweep-angle) is the layout the factor times: along the comb's teeth, another one
+    along = shape_factor(scenario.regions[2], uav, rect, 2, sweep_angle=90.0)
+    assert along != pytest.approx(factors[2], rel=1e-3)
+    model = FlightCosts(dataclasses.replace(scenario, regions=scenario.regions * 15), sweep_angle=90.0, shaped=True)
+    assert model._shape_factor((0, 2)) == pytest.approx(along, rel=1e-12)
 
 
 def test_shaped_estimates_are_nearer_the_exact_times():
