@@ -161,10 +161,12 @@ class FlightCosts:
         size = max(1, len(todo) if deadline is None else max(MIN_ITEMS, -(-len(todo) // DEADLINE_BATCHES)))
         spent, done = 0.0, 0
         for lo in range(0, len(todo), size):
-            batch, started = todo[lo:lo + size], time.perf_counter()
+            # not those a coarser search's reserve probe made exact since (stored by coarser())
+            batch = [pair for pair in todo[lo:lo + size] if not self.patterns[pair[0]][pair[1]].exact]
+            started = time.perf_counter()
             for (uav, region), patterns in zip(batch, parallel_map(self._exact, batch)):
                 self._store(uav, region, patterns)
-            spent, done = spent + time.perf_counter() - started, done + len(batch)
+            spent, done = spent + time.perf_counter() - started, done + min(size, len(todo) - lo)
             rest = len(todo) - done
             if deadline is not None and rest:
                 pace = spent / done

@@ -651,3 +651,23 @@ def test_a_multirotors_far_arcs_round_no_fly_zones_are_timed_in_full():
         assert np.array_equal(estimated, full)
         checked += 1
     assert checked > 0 and not near.all()
+
+
+def test_the_deadline_batches_keep_the_reserve_probes_a_coarser_search_stores():
+    """Pairs that a reserve probe of the coarsest search timed are stored as exact once the batches come to that
+    search, and are not timed again by a later batch: the very probe patterns stay."""
+    import time
+
+    from mission.stages import costs as module
+    from mission.stages.missions import forget_sweeps
+
+    costs = _field_costs(50, 7)
+    forget_sweeps()
+    coarsest = costs.coarsest()
+    costs.exact_reserve(coarsest)
+    probes = dict(costs._probes[coarsest])
+    first = [(i, k) for k in range(costs.m) for i in range(costs.n)
+             if costs.scan_speed[i, k] > 0 and (i, k) not in probes][:module.MIN_ITEMS]
+    costs.make_exact_all([*first, *probes], deadline=time.perf_counter())
+    assert costs.search == coarsest and probes
+    assert all(costs.patterns[i][k] is patterns for (i, k), patterns in probes.items())
