@@ -77,6 +77,8 @@ class CostRounds:
             doc["refined_directions"] = self.search.refine
         if self.search.candidates is not None:
             doc["candidate_directions"] = self.search.candidates
+        if self.search.orders is not None:
+            doc["flying_orders"] = self.search.orders
         return doc
 
 

@@ -206,9 +206,10 @@ def time_limit_note(result, limit: float | None) -> str | None:
     fields = len(result.scenario.regions)
     search = rounds.search
     tried = f"tried only the {search.candidates} candidate directions of lowest bound and " if search.candidates else ""
+    orders = f", timing only {search.orders} flying orders of each field," if search.orders else ""
     coarse = (f"the sweep direction search {tried}refined {search.refine} of its best candidate directions "
-              f"({FULL_SEARCH.refine} and every candidate without a limit) to time {fields} fields' sweeps exactly in "
-              f"it") if search != FULL_SEARCH else ""
+              f"({FULL_SEARCH.refine} and every candidate without a limit){orders} to time {fields} fields' sweeps "
+              f"exactly in it") if search != FULL_SEARCH else ""
     if kept_limit(result.plan.runtime, limit):
         return f"note: --time-limit {limit:g} s: {coarse}" if coarse else None
     calm = " (with the plan for calm air)" if result.scenario.windy else ""

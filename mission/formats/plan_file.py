@@ -112,8 +112,9 @@ class RoundsRecord(DocumentPart):
     """``cost_rounds``: how many plan-and-correct rounds ran, the kept one (from 1), and per round the
     predicted and the flown makespan, s (:class:`mission.pipeline.CostRounds`); ``refined_directions`` when the
     sweep direction search refined fewer candidate directions than it does by default, to fit a time limit, and
-    ``candidate_directions`` when it tried only that many: the coarsest search the plan came to (fields made exact
-    before it came there keep a finer search's directions; each field's own is in ``regions``)."""
+    ``candidate_directions`` when it tried only that many, ``flying_orders`` when a field's exact patterns timed only
+    that many of its flying orders: the coarsest search the plan came to (fields made exact before it came there
+    keep a finer search's directions and orders; each field's own is in ``regions``)."""
 
     rounds: int = required_field()
     chosen_round: int = required_field()
@@ -121,6 +122,7 @@ class RoundsRecord(DocumentPart):
     flown_s: tuple[float, ...] = required_field(items_of())
     refined_directions: int | None = optional_field()
     candidate_directions: int | None = optional_field()
+    flying_orders: int | None = optional_field()
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -50,9 +50,10 @@ POOL_REGIONS = 100
 RESERVE_SAMPLE = 24
 #: time per field of a field's exact patterns (the direction search and the patterns' timing) with each search
 #: :meth:`FlightCosts.coarser` steps through, against the full one's (over 450 fields of a generated 1000-field survey:
-#: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms): a coarser search's exact timing estimated before it is timed
+#: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms; two flying orders timed instead of all: 0.12 of the full search's time
+#: against 0.22): a coarser search's exact timing estimated before it is timed
 SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
-               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22}
+               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not

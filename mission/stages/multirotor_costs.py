@@ -68,11 +68,11 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, 
     search's objective is an estimate)."""
     wind = vehicle.airframe.wind
     found = time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
-                                                              wind=wind, search=search))
+                                                              wind=wind, search=search), orders=search.orders)
     if sweep_angle is None and any(wind):
         calm = region_pass_sweeps(region, vehicle.uav, search=search)
         if calm.angle_deg != found.angle_deg:
-            other = time_patterns(region, vehicle, calm)
+            other = time_patterns(region, vehicle, calm, orders=search.orders)
             if other.time.min() < found.time.min() - 1e-9:
                 return other
     return found
@@ -366,9 +366,10 @@ def _return_times(vehicle: Vehicle, leave: np.ndarray, *, exact: bool = False) -
     return vehicle.landing + d
 
 
-def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
-    """Exact :class:`Patterns` of ``sweeps``: each flying order timed by the simulator's leg model."""
-    orders = pattern_lines(sweeps, crosshatch_sweeps(region, vehicle.uav, sweeps))
+def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps, *, orders: int | None = None) -> Patterns:
+    """Exact :class:`Patterns` of ``sweeps``: each flying order (the first ``orders`` of :func:`pattern_lines`; None:
+    all) timed by the simulator's leg model."""
+    orders = pattern_lines(sweeps, crosshatch_sweeps(region, vehicle.uav, sweeps), count=orders)
     uav = vehicle.uav
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
@@ -392,24 +393,27 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps) -> Patterns:
                     last=np.array(last), lines=tuple(orders), angle_deg=float(sweeps.angle_deg), exact=True)
 
 
-def pattern_lines(sweeps: Sweeps, second: Sweeps | None = None) -> tuple[np.ndarray, ...]:
+def pattern_lines(sweeps: Sweeps, second: Sweeps | None = None, *, count: int | None = None) -> tuple[np.ndarray, ...]:
     """The flying orders a region's pass may take, deterministic for given sweeps: a one-cell region's four
     serpentines; for several cells the best chain from each corner of the lines' bounding box and each
     chain backwards (duplicates dropped). With a ``second`` pass (a crosshatch region), each order goes on
-    with the second pass's lines flown from where it ends (:func:`mission.stages.missions.crosshatched`)."""
+    with the second pass's lines flown from where it ends (:func:`mission.stages.missions.crosshatched`).
+    ``count``: only the first that many (None: all), each the order it is in the whole list."""
     if second is not None:
-        return tuple(crosshatched(lines, second) for lines in pattern_lines(sweeps))
+        return tuple(crosshatched(lines, second) for lines in pattern_lines(sweeps, count=count))
     cells = [c for c in sweeps.cells if len(c)]
     if len(cells) == 1:
-        return tuple(serpentine(cells[0], reverse=r, flip=f) for r in (False, True) for f in (False, True))
+        return tuple(serpentine(cells[0], reverse=r, flip=f) for r in (False, True) for f in (False, True))[:count]
     points = sweeps.lines.reshape(-1, 2)
     (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
     orders, seen = [], set()
     for corner in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+        if count is not None and len(orders) >= count:
+            break
         chain = flying_order(sweeps, corner)
         for lines in (chain, chain[::-1, ::-1]):
             key = lines.round(6).tobytes()
             if key not in seen:
                 seen.add(key)
                 orders.append(np.ascontiguousarray(lines))
-    return tuple(orders[:MAX_PATTERNS])
+    return tuple(orders[:MAX_PATTERNS if count is None else min(count, MAX_PATTERNS)])

@@ -177,7 +177,7 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import FlightCosts
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, CoverageTime, best_sweeps
+    from mission.stages.sweeps import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first
@@ -189,6 +189,7 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     coarse = plan_mission(scenario, time_limit=1.0)
     rounds = coarse.document["cost_rounds"]
     assert rounds["refined_directions"] == 0 and rounds["candidate_directions"] == COARSEST_CANDIDATES
+    assert rounds["flying_orders"] == COARSEST_ORDERS
     uavs, differ = {u.id: u for u in scenario.uavs}, 0
     for record in coarse.document["regions"]:
         region, uav = next(r for r in scenario.regions if r.id == record["id"]), uavs[record["uav"]]

@@ -250,7 +250,14 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import SEARCH_TIME
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, CoverageTime, DirectionSearch, best_sweeps
+    from mission.stages.sweeps import (
+        COARSEST_CANDIDATES,
+        COARSEST_ORDERS,
+        FULL_SEARCH,
+        CoverageTime,
+        DirectionSearch,
+        best_sweeps,
+    )
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
@@ -263,7 +270,7 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
         searches.append(costs.search)
         ratios.append(ratio)
     assert searches == [DirectionSearch(1), DirectionSearch(0), DirectionSearch(0, 8), DirectionSearch(0, 4),
-                        DirectionSearch(0, 2)]
+                        DirectionSearch(0, 2), DirectionSearch(0, 2, COARSEST_ORDERS)]
     assert all(0 < r < 1 for r in ratios)  # each step expected cheaper than the one before
     assert np.prod(ratios) == pytest.approx(SEARCH_TIME[searches[-1]] / SEARCH_TIME[FULL_SEARCH])
     uav, differ = scenario.uavs[0], 0
@@ -272,7 +279,12 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
         coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0,
                              candidates=COARSEST_CANDIDATES).angle_deg
         full = best_sweeps(region.polygon, uav.scan_width, objective).angle_deg
-        assert costs.make_exact(0, k).angle_deg == coarse
+        patterns = costs.make_exact(0, k)
+        assert patterns.angle_deg == coarse
+        # the first orders of the region's own, the very lines the export rebuilds from a pattern index
+        every = pattern_lines(region_sweeps(region.polygon, uav.scan_width, coarse))
+        assert 1 <= len(patterns.lines) == min(COARSEST_ORDERS, len(every))
+        assert all(np.array_equal(a, b) for a, b in zip(patterns.lines, every))
         differ += coarse != full
     assert differ > 0
     assert costs.patterns[0][0] is before
@@ -286,14 +298,14 @@ def test_a_reserve_probe_of_the_cheapest_search_is_kept_aside_until_the_model_co
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSEST_CANDIDATES, FULL_SEARCH, DirectionSearch
+    from mission.stages.sweeps import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, DirectionSearch
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=2), FieldSpec(), 4)
     forget_sweeps()
     costs = FlightCosts(scenario, exact_pairs=0)
     coarsest = costs.coarsest()
-    assert coarsest == DirectionSearch(0, COARSEST_CANDIDATES) and costs.search == FULL_SEARCH
+    assert coarsest == DirectionSearch(0, COARSEST_CANDIDATES, COARSEST_ORDERS) and costs.search == FULL_SEARCH
     assert costs.exact_reserve(coarsest) > 0
     assert not any(p.exact for row in costs.patterns for p in row)  # the probe is kept aside
     assert costs.exact_reserve() > 0  # the full search's own sample: made exact with it
