@@ -336,7 +336,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             if not ratio:
                 break
             timing *= ratio
-        timing = probe if model.search == coarsest else model.exact_reserve()
+        # the chosen search timed on its own sample, unless it lays its sweeps out as the cheapest does (they are
+        # kept from the probe: a sample of them would time only the patterns)
+        timing = probe * model.relative_time(model.search, coarsest) \
+            if model.search.directions == coarsest.directions else model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
     # a plan's exact timing ends in time for what follows it: the corrected problem's copy of the flight table, or
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took

@@ -378,7 +378,7 @@ class FlightCosts:
         for i, route in enumerate(routes):
             for k, w in zip(route, self.route(i, route, objective).patterns):
                 p = self.patterns[i][k]
-                out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], w)
+                out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], p.index_of(w))
         return out
 
 

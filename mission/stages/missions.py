@@ -261,13 +261,12 @@ def wing_pass_patterns(region: Region, uav: UAV, *, sweep_angle: float | None = 
                        wind: tuple[float, float] | None = None,
                        search: DirectionSearch = FULL_SEARCH) -> tuple[float, tuple]:
     """``(sweep angle deg, flying orders [k, 2, 2])`` a fixed wing or VTOL may fly ``region``'s pass in
-    (:func:`mission.stages.wing_missions.wing_patterns`, the first ``search.orders`` of them; its direction searched
-    in ``wind``); a crosshatch region's orders go on with the second pass's fastest order from where the first
-    ends."""
+    (:func:`mission.stages.wing_missions.wing_patterns`; its direction searched in ``wind``); a crosshatch region's
+    orders go on with the second pass's fastest order from where the first ends."""
     sweeps = region_pass_sweeps(region, uav, sweep_angle=sweep_angle, wind=wind, search=search)
     speed = float(region.scan_speed[uav.id])
     radius, run = uav.wing.radius(speed), uav.wing.run_in(speed)
-    orders = wing_patterns(sweeps.cells, radius, run)[:search.orders]
+    orders = wing_patterns(sweeps.cells, radius, run)
     second = crosshatch_sweeps(region, uav, sweeps)
     if second is not None and len(second.lines):
         follow = wing_patterns(second.cells, radius, run)

@@ -17,7 +17,7 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
-from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
+from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows, order_and_reverse
 from mission.stages.sweeps import (
     FULL_SEARCH,
     CoverageTime,
@@ -63,7 +63,8 @@ def vehicle(scenario: Scenario, uav: UAV) -> Vehicle:
 def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, *,
                    search: DirectionSearch = FULL_SEARCH) -> Patterns:
     """The exact patterns of ``region`` for a multirotor: its sweeps (``sweep_angle`` degrees, None: the
-    fastest that ``search`` finds) flown in every order :func:`pattern_lines` gives, timed by the leg model. In a
+    fastest that ``search`` finds) flown in every order :func:`pattern_lines` gives (or the fewer ``search.orders``
+    asks for: :func:`time_patterns`), timed by the leg model. In a
     wind the direction the search finds for it and the calm-air one are both timed, and the faster kept (the
     search's objective is an estimate)."""
     wind = vehicle.airframe.wind
@@ -367,9 +368,21 @@ def _return_times(vehicle: Vehicle, leave: np.ndarray, *, exact: bool = False) -
 
 
 def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps, *, orders: int | None = None) -> Patterns:
-    """Exact :class:`Patterns` of ``sweeps``: each flying order (the first ``orders`` of :func:`pattern_lines`; None:
-    all) timed by the simulator's leg model."""
-    orders = pattern_lines(sweeps, crosshatch_sweeps(region, vehicle.uav, sweeps), count=orders)
+    """Exact :class:`Patterns` of ``sweeps``: each flying order of :func:`pattern_lines` timed by the simulator's leg
+    model; with ``orders`` (:data:`mission.stages.sweeps.COARSEST_ORDERS`) only the first and the one flying it
+    backwards (:func:`mission.stages.patterns.order_and_reverse`; for several cells, whose chains are costly, the
+    first two: a corner's chain and the same backwards)."""
+    second = crosshatch_sweeps(region, vehicle.uav, sweeps)
+    index = None
+    if orders is None:
+        orders = pattern_lines(sweeps, second)
+    elif len([c for c in sweeps.cells if len(c)]) > 1:
+        orders = pattern_lines(sweeps, second, count=orders)
+    else:  # one cell: its four serpentines are cheap to lay out, and two of them fly the same path both ways
+        first = pattern_lines(sweeps)
+        index = order_and_reverse(first)
+        every = first if second is None else pattern_lines(sweeps, second)
+        orders = tuple(every[i] for i in index)
     uav = vehicle.uav
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
@@ -390,7 +403,8 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps, *, orders: i
         first.append((float(timing.duration[lo]), float(timing.lost[lo])))
         last.append((float(timing.duration[hi]), float(timing.lost[hi])))
     return Patterns(approach=np.array(approach), leave=np.array(leave), time=np.array(time), first=np.array(first),
-                    last=np.array(last), lines=tuple(orders), angle_deg=float(sweeps.angle_deg), exact=True)
+                    last=np.array(last), lines=tuple(orders), angle_deg=float(sweeps.angle_deg), exact=True,
+                    order_index=index)
 
 
 def pattern_lines(sweeps: Sweeps, second: Sweeps | None = None, *, count: int | None = None) -> tuple[np.ndarray, ...]:

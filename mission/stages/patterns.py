@@ -6,7 +6,7 @@ shared by the multirotor's timing (:mod:`mission.stages.multirotor_costs`) and t
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +50,13 @@ class Patterns:
     """``[P]`` a fixed wing's heading at ``approach`` and (``exit_heading``) at ``leave``, radians
     counter-clockwise from east (None for a multirotor)."""
     exit_heading: np.ndarray | None = None
+    order_index: tuple[int, ...] | None = None
+    """each pattern's place among every flying order its model gives the region (what ``plan.json``'s ``pattern``
+    records); None: its own place (every order timed)."""
+
+    def index_of(self, pattern: int) -> int:
+        """Where pattern ``pattern`` stands among every flying order of the region."""
+        return pattern if self.order_index is None else self.order_index[pattern]
 
     def poses(self) -> tuple[np.ndarray, np.ndarray]:
         """``[P, 3]`` entry and exit Dubins poses ``(x, y, heading)`` of a fixed wing's patterns."""
@@ -77,6 +84,16 @@ def near_pairs(centres: np.ndarray, count: int | None = None) -> np.ndarray:
     nearest = np.argpartition(gaps, count - 1, axis=1)[:, :count]
     near[np.arange(m)[:, None], nearest] = True
     return near | near.T
+
+
+def order_and_reverse(orders: Sequence[np.ndarray]) -> tuple[int, ...]:
+    """The places among ``orders`` (flying orders ``[k, 2, 2]``) of the first and of the one flying it backwards (else
+    the second): what the cheapest search times (``DirectionSearch.orders``), so that a route can enter the field
+    where the first order leaves it."""
+    if len(orders) < 2:
+        return tuple(range(len(orders)))
+    backwards = orders[0][::-1, ::-1]
+    return 0, next((i for i in range(1, len(orders)) if np.array_equal(orders[i], backwards)), 1)
 
 
 def matrix_rows(m: int, arcs: np.ndarray | None,

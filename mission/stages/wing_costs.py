@@ -24,7 +24,7 @@ import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
-from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows
+from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows, order_and_reverse
 from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, region_sweeps, sweep_direction
 from mission.stages.wing_missions import (
     Ends,
@@ -89,9 +89,14 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, 
                    search: DirectionSearch = FULL_SEARCH) -> Patterns:
     """The exact patterns of ``region`` for a fixed wing or VTOL: the flying orders of
     :func:`mission.stages.missions.wing_pass_patterns` (``sweep_angle`` degrees, None: the fastest that ``search``
-    finds), with their entry and exit poses and each order's time as the model flies it."""
+    finds; with ``search.orders`` only the first and the one flying it backwards), with their entry and exit poses and
+    each order's time as the model flies it."""
     uav = vehicle.uav
     angle, orders = wing_pass_patterns(region, uav, sweep_angle=sweep_angle, wind=_wind(vehicle), search=search)
+    index = None
+    if search.orders is not None:  # the cheapest search: an order and the same backwards
+        index = order_and_reverse(orders)
+        orders = tuple(orders[i] for i in index)
     speed = float(region.scan_speed[uav.id])
     entries, exits = pattern_pose_arrays(orders, uav.wing, speed, _wind(vehicle))
     none = np.zeros((len(orders), 2))
@@ -100,7 +105,7 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, 
                     first=none,
                     last=none,
                     lines=tuple(orders), angle_deg=angle, exact=True, entry_heading=entries[:, 2],
-                    exit_heading=exits[:, 2])
+                    exit_heading=exits[:, 2], order_index=index)
 
 
 def _wind(vehicle: Vehicle) -> tuple[float, float]:

@@ -273,7 +273,7 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
                         DirectionSearch(0, 2), DirectionSearch(0, 2, COARSEST_ORDERS)]
     assert all(0 < r < 1 for r in ratios)  # each step expected cheaper than the one before
     assert np.prod(ratios) == pytest.approx(SEARCH_TIME[searches[-1]] / SEARCH_TIME[FULL_SEARCH])
-    uav, differ = scenario.uavs[0], 0
+    uav, differ, reversed_pairs = scenario.uavs[0], 0, 0
     for k, region in enumerate(scenario.regions[1:], start=1):
         objective = CoverageTime(float(region.scan_speed[uav.id]))
         coarse = best_sweeps(region.polygon, uav.scan_width, objective, refine=0,
@@ -281,12 +281,17 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
         full = best_sweeps(region.polygon, uav.scan_width, objective).angle_deg
         patterns = costs.make_exact(0, k)
         assert patterns.angle_deg == coarse
-        # the first orders of the region's own, the very lines the export rebuilds from a pattern index
-        every = pattern_lines(region_sweeps(region.polygon, uav.scan_width, coarse))
+        # two of the region's own orders, the very lines the export rebuilds from the pattern index plan.json keeps;
+        # one cell: a serpentine and the same path backwards
+        sweeps = region_sweeps(region.polygon, uav.scan_width, coarse)
+        every = pattern_lines(sweeps)
         assert 1 <= len(patterns.lines) == min(COARSEST_ORDERS, len(every))
-        assert all(np.array_equal(a, b) for a, b in zip(patterns.lines, every))
+        assert all(np.array_equal(lines, every[patterns.index_of(w)]) for w, lines in enumerate(patterns.lines))
+        if len([c for c in sweeps.cells if len(c)]) == 1 and len(every) > 1:
+            assert np.array_equal(patterns.lines[1], patterns.lines[0][::-1, ::-1])
+            reversed_pairs += 1
         differ += coarse != full
-    assert differ > 0
+    assert differ > 0 and reversed_pairs > 0
     assert costs.patterns[0][0] is before
 
 
@@ -683,3 +688,18 @@ def test_the_deadline_batches_keep_the_reserve_probes_a_coarser_search_stores():
     costs.make_exact_all([*first, *probes], deadline=time.perf_counter())
     assert costs.search == coarsest and probes
     assert all(costs.patterns[i][k] is patterns for (i, k), patterns in probes.items())
+
+
+@pytest.mark.parametrize("count", [1, 2, 5, 6])
+def test_order_and_reverse_finds_the_serpentine_flown_backwards(count):
+    """Of a cell's four serpentines, ``order_and_reverse`` keeps the first and the one flying the same path the
+    other way (for odd and even line counts a different one of the four); a single order alone."""
+    from mission.stages.patterns import order_and_reverse
+    from mission.stages.sweeps import serpentine
+
+    lines = np.array([[[0.0, 10.0 * i], [100.0, 10.0 * i]] for i in range(count)])
+    orders = [serpentine(lines, reverse=r, flip=f) for r in (False, True) for f in (False, True)]
+    first, other = order_and_reverse(orders)
+    assert first == 0 and np.array_equal(orders[other], orders[0][::-1, ::-1])
+    assert other == (3 if count % 2 else 2) or count == 1
+    assert order_and_reverse(orders[:1]) == (0,)
