@@ -114,7 +114,7 @@ class RoundsRecord(DocumentPart):
     sweep direction search refined fewer candidate directions than it does by default, to fit a time limit, and
     ``candidate_directions`` when it tried only that many, ``flying_orders`` when a field's exact patterns timed only
     that many of its flying orders: the coarsest search the plan came to (fields made exact before it came there
-    keep a finer search's directions and orders; each field's own is in ``regions``)."""
+    keep a finer search's directions and orders; each field's own direction is in ``regions``)."""
 
     rounds: int = required_field()
     chosen_round: int = required_field()

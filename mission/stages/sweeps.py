@@ -36,8 +36,8 @@ REFINE = 2
 CANDIDATE_STEPS = (8, 4, 2)
 #: the candidates of the cheapest searches :meth:`DirectionSearch.coarser` comes to
 COARSEST_CANDIDATES = CANDIDATE_STEPS[-1]
-#: the flying orders the cheapest search times per field (the first two: a corner's and, for several cells, the
-#: same chain backwards)
+#: the flying orders the cheapest search times per field: one and the same path backwards
+#: (:func:`mission.stages.patterns.order_and_reverse`)
 COARSEST_ORDERS = 2
 
 
@@ -45,8 +45,8 @@ COARSEST_ORDERS = 2
 class DirectionSearch:
     """How much of the direction search :func:`best_sweeps` runs: ``refine`` of the best candidates refined, only the
     ``candidates`` directions of lowest bound tried (None: all); coarser under a tight time limit. ``orders``: of the
-    flying orders a field's exact patterns time, only the first that many (None: all; the cheapest step: a field's
-    patterns cost more than its search there)."""
+    flying orders a field's exact patterns time, only that many, one and its reverse (None: all; the cheapest step:
+    a field's patterns cost more than its search there)."""
 
     refine: int = REFINE
     candidates: int | None = None
