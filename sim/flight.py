@@ -345,9 +345,10 @@ def junction_blend(blend_in, duration_before, lost_before, duration_after, lost_
     """How long two consecutive legs overlap at their corner, s (arrays broadcast): ``blend_in`` (the corner
     blend asked for, 0 for a full stop), at most half of either leg and the mean time they lose to
     accelerating and braking."""
-    return np.maximum(np.minimum.reduce(np.broadcast_arrays(
-        np.asarray(blend_in, float), np.asarray(duration_before, float) / 2, np.asarray(duration_after, float) / 2,
-        (np.asarray(lost_before, float) + np.asarray(lost_after, float)) / 2)), 0.0)
+    # one side's terms first: a row's or a column's (a cost matrix's) before the pairs'
+    one_side = np.minimum(np.asarray(blend_in, float), np.asarray(duration_before, float) / 2)
+    return np.maximum(np.minimum(np.minimum(one_side, np.asarray(duration_after, float) / 2),
+                                 (np.asarray(lost_before, float) + np.asarray(lost_after, float)) / 2), 0.0)
 
 
 def _evaluate(items, legs: _Legs, timing: Timing, reached_by: np.ndarray, landed: bool, uav: str,

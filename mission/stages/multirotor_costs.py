@@ -254,19 +254,16 @@ def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave,
     shortest, offset = profile.cruising_legs(np.full(len(time), top), a.accel, a.jerk_times()[0],
                                              first_speed=first_speed, switch=a.speed_change_lag)
     lost_per_m = 1.0 / top - 1.0 / np.fmax(top, first_speed)
-    # junction_blend's terms that belong to one side: the corner blend asked for and half of the pattern's leg
-    out_cap = np.minimum(a.corner_blend, out_leg[:, 0] / 2)
-    in_cap = np.minimum(a.corner_blend, in_leg[:, 0] / 2)
+    cb = a.corner_blend
 
     def costs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         dx, dy = in_at[targets, 0] - out_at[js, 0], in_at[targets, 1] - out_at[js, 1]
         length = np.sqrt(dx * dx + dy * dy)
         d = length / top + offset[js]
         lost = offset[js] + length * lost_per_m[js]
-        half = d / 2
-        blend_out = np.maximum(np.minimum(np.minimum(out_cap[js], half), (out_leg[js, 1] + lost) / 2), 0.0)
-        blend_in = np.maximum(np.minimum(np.minimum(in_cap[targets], half), (lost + in_leg[targets, 1]) / 2), 0.0)
-        out = d - blend_out - blend_in + in_time[targets]
+        # junction_blend is the same either way round: each field's own leg first, its terms reduced per row or column
+        out = (d - junction_blend(cb, out_leg[js, 0], out_leg[js, 1], d, lost)
+               - junction_blend(cb, in_leg[targets, 0], in_leg[targets, 1], d, lost) + in_time[targets])
         rows, cols = np.nonzero(near[js, targets] | ~(length >= shortest[js]))
         if len(rows):
             out[rows, cols] = between(np.broadcast_to(js, out.shape)[rows, cols],
