@@ -17,7 +17,15 @@ import numpy as np
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
-from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows, order_and_reverse
+from mission.stages.patterns import (
+    Patterns,
+    Rectangles,
+    Vehicle,
+    fill_arcs,
+    in_full,
+    matrix_rows,
+    order_and_reverse,
+)
 from mission.stages.sweeps import (
     FULL_SEARCH,
     CoverageTime,
@@ -171,7 +179,7 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
                                                                                  p.first, p.last)
     fastest = np.min(time, axis=1)
     cb = vehicle.airframe.corner_blend
-    every, ks, arcs = matrix_rows(m, arcs, changed)
+    _, ks, arcs = matrix_rows(m, arcs, changed)
     # from the base: the nearest pattern start of each region
     gap = np.linalg.norm(approach[ks] - vehicle.home, axis=2)
     w = np.where(np.isfinite(gap), gap, np.inf).argmin(axis=1)
@@ -223,16 +231,8 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     costs = between
     if near is not None and _flat_calm_clear(vehicle):
         costs = _far_estimates(vehicle, between, near, approach, leave, time, first, last, speed)
-    # between regions, block by block: the rows of ks, then (after a change) the columns of ks
-    block = max(1, _BLOCK_PAIRS // m)
-    for lo in range(0, len(ks), block):
-        js = ks[lo:lo + block]
-        arcs[js + 1, 1:] = costs(js[:, None], every[None, :])
-    if changed is not None:
-        block = max(1, _BLOCK_PAIRS // max(len(ks), 1))
-        for lo in range(0, m, block):
-            js = every[lo:lo + block]
-            arcs[js[:, None] + 1, ks[None, :] + 1] = costs(js[:, None], ks[None, :])
+    # between regions: the rows of ks, then (after a change) the columns of ks
+    fill_arcs(arcs, ks, costs, _BLOCK_PAIRS, columns=changed is not None)
     return arcs, fastest
 
 
@@ -264,11 +264,7 @@ def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave,
         # junction_blend is the same either way round: each field's own leg first, its terms reduced per row or column
         out = (d - junction_blend(cb, out_leg[js, 0], out_leg[js, 1], d, lost)
                - junction_blend(cb, in_leg[targets, 0], in_leg[targets, 1], d, lost) + in_time[targets])
-        rows, cols = np.nonzero(near[js, targets] | ~(length >= shortest[js]))
-        if len(rows):
-            out[rows, cols] = between(np.broadcast_to(js, out.shape)[rows, cols],
-                                      np.broadcast_to(targets, out.shape)[rows, cols])
-        return out
+        return in_full(out, js, targets, near[js, targets] | ~(length >= shortest[js]), between)
 
     return costs
 

@@ -96,6 +96,33 @@ def order_and_reverse(orders: Sequence[np.ndarray]) -> tuple[int, ...]:
     return 0, next((i for i in range(1, len(orders)) if np.array_equal(orders[i], backwards)), 1)
 
 
+def fill_arcs(arcs: np.ndarray, ks: np.ndarray, costs, block_pairs: int, *, columns: bool) -> None:
+    """Region-to-region arcs of an ``arc_matrix`` into ``arcs`` ``[m + 1, m + 1]``: the rows of regions ``ks``, and
+    with ``columns`` their columns too, by ``costs(js [J, 1], targets [1, K])``, in blocks of about ``block_pairs``
+    pairs (small enough that a block's arrays stay in the cache)."""
+    m = len(arcs) - 1
+    every = np.arange(m)
+    block = max(1, block_pairs // m)
+    for lo in range(0, len(ks), block):
+        js = ks[lo:lo + block]
+        arcs[js + 1, 1:] = costs(js[:, None], every[None, :])
+    if columns:
+        block = max(1, block_pairs // max(len(ks), 1))
+        for lo in range(0, m, block):
+            js = every[lo:lo + block]
+            arcs[js[:, None] + 1, ks[None, :] + 1] = costs(js[:, None], ks[None, :])
+
+
+def in_full(estimated: np.ndarray, js: np.ndarray, targets: np.ndarray, where: np.ndarray, full) -> np.ndarray:
+    """``estimated`` ``[J, K]`` arcs from regions ``js`` ``[J, 1]`` to ``targets`` ``[1, K]``, those ``where`` holds
+    replaced by ``full(js [Q], targets [Q])`` (the arcs timed over every pattern end)."""
+    rows, cols = np.nonzero(where)
+    if len(rows):
+        estimated[rows, cols] = full(np.broadcast_to(js, estimated.shape)[rows, cols],
+                                     np.broadcast_to(targets, estimated.shape)[rows, cols])
+    return estimated
+
+
 def matrix_rows(m: int, arcs: np.ndarray | None,
                 changed: Iterable[int] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What an ``arc_matrix`` of ``m`` regions computes: ``(every region, the regions whose rows and columns are

@@ -24,7 +24,7 @@ import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.missions import wing_pass_patterns
-from mission.stages.patterns import Patterns, Rectangles, Vehicle, matrix_rows, order_and_reverse
+from mission.stages.patterns import Patterns, Rectangles, Vehicle, fill_arcs, in_full, matrix_rows, order_and_reverse
 from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, region_sweeps, sweep_direction
 from mission.stages.wing_missions import (
     Ends,
@@ -270,8 +270,7 @@ def _with_far_estimates(uav: UAV, wind, near: np.ndarray, arcs: np.ndarray, ks: 
                         flat_exit, safe_entry, valid, time, speed) -> None:
     """The region-to-region arcs of :func:`arc_matrix` with ``near``, in ``arcs``: the rows of ``ks``, and with
     ``update`` their columns too."""
-    m, size = time.shape
-    at = np.arange(m)
+    at = np.arange(len(time))
     # the fastest pattern of each region with poses (the first on ties); a region with none is infinitely far
     quickest = np.argmin(np.where(valid, time, np.inf), axis=1)
     exit_fast, entry_fast = flat_exit[at, quickest], safe_entry[at, quickest]
@@ -289,19 +288,6 @@ def _with_far_estimates(uav: UAV, wind, near: np.ndarray, arcs: np.ndarray, ks: 
         """Arcs from regions ``js`` ``[J, 1]`` to ``targets`` ``[1, K]``: estimated, the near pairs in full."""
         out = transit_times(uav, exit_fast[js], entry_fast[targets], speed[js], wind) + time_fast[targets] \
             + np.where(np.isfinite(time_fast[js]), 0.0, np.inf)
-        rows, cols = np.nonzero(near[js, targets])
-        if len(rows):
-            out[rows, cols] = pairs(np.broadcast_to(js, out.shape)[rows, cols],
-                                    np.broadcast_to(targets, out.shape)[rows, cols])
-        return out
+        return in_full(out, js, targets, near[js, targets], pairs)
 
-    block = max(1, _FAR_PAIRS // m)
-    every = np.arange(m)
-    for lo in range(0, len(ks), block):
-        js = ks[lo:lo + block]
-        arcs[js + 1, 1:] = costs(js[:, None], every[None, :])
-    if update:
-        block = max(1, _FAR_PAIRS // max(len(ks), 1))
-        for lo in range(0, m, block):
-            js = every[lo:lo + block]
-            arcs[js[:, None] + 1, ks[None, :] + 1] = costs(js[:, None], ks[None, :])
+    fill_arcs(arcs, ks, costs, _FAR_PAIRS, columns=update)
