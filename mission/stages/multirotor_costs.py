@@ -369,13 +369,13 @@ def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps, *, orders: i
     index = None
     if orders is None:
         orders = pattern_lines(sweeps, second)
-    elif len([c for c in sweeps.cells if len(c)]) > 1:
-        orders = pattern_lines(sweeps, second, count=orders)
-    else:  # one cell: its four serpentines are cheap to lay out, and two of them fly the same path both ways
-        first = pattern_lines(sweeps)
-        index = order_and_reverse(first)
-        every = first if second is None else pattern_lines(sweeps, second)
-        orders = tuple(every[i] for i in index)
+    else:
+        # one cell's four serpentines are cheap to lay out (two fly the same path both ways); several cells' chains
+        # are not, and the first two are a corner's chain and the same backwards
+        several = sum(1 for c in sweeps.cells if len(c)) > 1
+        every = pattern_lines(sweeps, count=orders if several else None)
+        index = order_and_reverse(every)
+        orders = tuple(every[i] if second is None else crosshatched(every[i], second) for i in index)
     uav = vehicle.uav
     approach, leave, time, first, last = [], [], [], [], []
     for lines in orders:
