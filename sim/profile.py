@@ -157,17 +157,10 @@ def leg_durations(length, speed, accel, jerk_time, *, first_speed=None, switch=N
         first, switch = np.broadcast_arrays(np.asarray(first_speed, float), np.asarray(switch, float))
         first, switch = np.broadcast_to(first, length.shape), np.broadcast_to(switch, length.shape)
         changed = np.isfinite(first) & np.isfinite(switch) & (first != speed)
-        if changed.all():  # every leg (a cost matrix's transits from a scan speed): no gathering
-            stop = _changed_stop(*_change_phases(length, first, speed, accel, switch))
-            end = np.where(np.isnan(stop), end, stop)
-        elif changed.any():
-            stop = _changed_stop(*_change_phases(length[changed], first[changed], speed[changed], accel[changed],
-                                                 switch[changed]))
-            ok = ~np.isnan(stop)
-            end = end.copy()
-            flat = end.reshape(-1)
-            flat[np.flatnonzero(changed.reshape(-1))[ok]] = stop[ok]
-            end = flat.reshape(length.shape)
+        if changed.any():  # every leg's change timed at once (a cost matrix's transits all change), no gathering
+            reach, _, settle, cruise, stop = _change_phases(length, first, speed, accel, switch)
+            stop = _changed_stop(reach, settle, cruise, stop)
+            end = np.where(changed & ~np.isnan(stop), stop, end)
     return end + jerk_time
 
 
@@ -204,7 +197,7 @@ def _change_phases(length, first, second, accel, switch):
     return reach, v_switch, settle, cruise, stop
 
 
-def _changed_stop(reach, v_switch, settle, cruise, stop):
+def _changed_stop(reach, settle, cruise, stop):
     """The stop times of :func:`_change_phases`, NaN where :func:`_changed` gives a NaN row."""
     finite = np.isfinite(reach) & np.isfinite(settle) & np.isfinite(settle + cruise) & np.isfinite(stop)
     return np.where(finite & ~(cruise < 0), stop, np.nan)
