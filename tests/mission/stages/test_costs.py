@@ -398,6 +398,16 @@ def _field_costs(regions: int, seed: int, sim: dict | None = None) -> FlightCost
     return FlightCosts(parse_scenario(document, "<far>"), exact_pairs=0)
 
 
+def _estimated_and_full(model, vehicle, patterns, speed, near):
+    """A cost model's matrix with its far arcs estimated (``near``), the full build, and ``[m + 1, m + 1]`` where the
+    two may differ (the pairs not near)."""
+    estimated, _ = model.arc_matrix(vehicle, patterns, speed, near=near)
+    full, _ = model.arc_matrix(vehicle, patterns, speed)
+    far = np.zeros(full.shape, bool)
+    far[1:, 1:] = ~near
+    return estimated, full, far
+
+
 def test_near_pairs_hold_each_regions_nearest_both_ways():
     """``near_pairs`` marks, for every region, the ``count`` regions whose centres are nearest (itself included),
     and the pair both ways; with ``count`` at least the regions, every pair."""
@@ -427,10 +437,7 @@ def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones
     costs.make_exact_all([(i, k) for k in range(0, costs.m, 2) if costs.scan_speed[i, k] > 0])
     vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
     near = near_pairs(costs._rect.corners.mean(axis=1), count=8)
-    estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
-    exact, _ = mc.arc_matrix(vehicle, patterns, speed)
-    far = np.zeros(exact.shape, bool)
-    far[1:, 1:] = ~near
+    estimated, exact, far = _estimated_and_full(mc, vehicle, patterns, speed, near)
     assert far.sum() > 0.7 * costs.m ** 2
     assert np.array_equal(estimated[~far], exact[~far])
     cb = vehicle.airframe.corner_blend
@@ -568,10 +575,7 @@ def test_a_wings_far_arcs_are_the_dubins_transit_between_its_fastest_patterns():
     i = next(k for k, u in enumerate(scenario.uavs) if u.fixed_wing)
     vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
     near = near_pairs(costs._rect.corners.mean(axis=1), count=2)
-    estimated, _ = wing_costs.arc_matrix(vehicle, patterns, speed, near=near)
-    full, _ = wing_costs.arc_matrix(vehicle, patterns, speed)
-    far = np.zeros(full.shape, bool)
-    far[1:, 1:] = ~near
+    estimated, full, far = _estimated_and_full(wing_costs, vehicle, patterns, speed, near)
     assert far.any() and np.array_equal(estimated[~far], full[~far])
     assert np.all(estimated[far] >= full[far] - 1e-9) and np.any(estimated[far] > full[far] + 1e-6)
     wind, uav = wing_costs._wind(vehicle), vehicle.uav
