@@ -23,8 +23,8 @@ from mission.formats.plan_terrain import PlanTerrain
 from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.missions import UAVMission, build_missions
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions

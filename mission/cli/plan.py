@@ -197,7 +197,7 @@ def camera_in_wind(result) -> list[str]:
 def time_limit_note(result, limit: float | None) -> str | None:
     """A note when planning took longer than ``--time-limit`` (beyond 5 % and half a second): where the time went,
     the parts no search can skip first; and when the sweep direction search was made coarser to fit the limit."""
-    from mission.stages.sweeps import FULL_SEARCH
+    from mission.stages.direction_search import FULL_SEARCH
     from planner.registry import kept_limit
 
     rounds = result.rounds

@@ -35,8 +35,8 @@ import numpy as np
 
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
 from mission.stages.workers import MIN_ITEMS, cores, parallel_map
 from planner import Problem
 
@@ -78,7 +78,7 @@ class FlightCosts:
     ``sweep_angle`` fixes sweep directions as in :func:`mission.stages.missions.build_missions`. Up to
     ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
     ``search``: how much of the sweep direction search runs for the pairs made exact
-    (:class:`mission.stages.sweeps.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the
+    (:class:`mission.stages.direction_search.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the
     estimates scaled by each region's shape (:meth:`_shape_estimates`), for plans that get few rounds.
     """
 

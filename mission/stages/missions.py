@@ -25,10 +25,9 @@ import shapely
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import detour, keep_out, routed_items
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.sweeps import (
-    FULL_SEARCH,
     CoverageTime,
-    DirectionSearch,
     Sweeps,
     best_sweeps,
     clipped,
@@ -149,7 +148,7 @@ def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = 
     search time every candidate's legs at their ground speed in it (:class:`mission.stages.sweeps.CoverageTime`);
     a wind that caps no leg at ``V_ij`` gives the calm sweeps. A fixed wing's search times its lines at their
     ground speeds in it (:class:`mission.stages.wing_missions.WingCoverageTime`). ``search``: how much of the
-    direction search runs (:class:`mission.stages.sweeps.DirectionSearch`)."""
+    direction search runs (:class:`mission.stages.direction_search.DirectionSearch`)."""
     angle = sweep_angle if sweep_angle is not None else region.sweep_angle
     polygon = swept_polygon(region, uav)
     if angle is not None:

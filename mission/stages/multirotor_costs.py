@@ -16,6 +16,7 @@ import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
 from mission.stages.detours import keep_out
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.missions import crosshatch_sweeps, crosshatched, pass_items, region_pass_sweeps
 from mission.stages.patterns import (
     Patterns,
@@ -26,16 +27,7 @@ from mission.stages.patterns import (
     matrix_rows,
     order_and_reverse,
 )
-from mission.stages.sweeps import (
-    FULL_SEARCH,
-    CoverageTime,
-    DirectionSearch,
-    Sweeps,
-    flying_order,
-    region_sweeps,
-    serpentine,
-    sweep_direction,
-)
+from mission.stages.sweeps import CoverageTime, Sweeps, flying_order, region_sweeps, serpentine, sweep_direction
 from mission.stages.terrain import return_height, target_height, transit_path
 from sim import profile
 from sim.flight import chain_timing, ground_speed_cap, junction_blend
@@ -362,9 +354,9 @@ def _return_times(vehicle: Vehicle, leave: np.ndarray, *, exact: bool = False) -
 
 def time_patterns(region: Region, vehicle: Vehicle, sweeps: Sweeps, *, orders: int | None = None) -> Patterns:
     """Exact :class:`Patterns` of ``sweeps``: each flying order of :func:`pattern_lines` timed by the simulator's leg
-    model; with ``orders`` (:data:`mission.stages.sweeps.COARSEST_ORDERS`) only the first and the one flying it
-    backwards (:func:`mission.stages.patterns.order_and_reverse`; for several cells, whose chains are costly, the
-    first two: a corner's chain and the same backwards)."""
+    model; with ``orders`` (:data:`mission.stages.direction_search.COARSEST_ORDERS`) only the first and the one
+    flying it backwards (:func:`mission.stages.patterns.order_and_reverse`; for several cells, whose chains are
+    costly, the first two: a corner's chain and the same backwards)."""
     second = crosshatch_sweeps(region, vehicle.uav, sweeps)
     index = None
     if orders is None:

@@ -30,48 +30,6 @@ ANGLE_GRID_DEG = 10.0
 BOUND_MARGIN = 1e-6
 #: how many of the best candidate directions :func:`best_sweeps` refines by default
 REFINE = 2
-#: the candidate directions of lowest lower bound the coarser searches try, none refined, step by step (over 450
-#: fields of a generated 1000-field survey, a field's exact patterns in 0.35, 0.27 and 0.22 of the full search's time,
-#: the sweeps 0.68, 1.27 and 2.51 % slower; with one candidate 0.20 and 4.1 %, not worth it)
-CANDIDATE_STEPS = (8, 4, 2)
-#: the candidates of the cheapest searches :meth:`DirectionSearch.coarser` comes to
-COARSEST_CANDIDATES = CANDIDATE_STEPS[-1]
-#: the flying orders the cheapest search times per field: one and the same path backwards
-#: (:func:`mission.stages.patterns.order_and_reverse`)
-COARSEST_ORDERS = 2
-
-
-@dataclass(frozen=True)
-class DirectionSearch:
-    """How much of the direction search :func:`best_sweeps` runs: ``refine`` of the best candidates refined, only the
-    ``candidates`` directions of lowest bound tried (None: all); coarser under a tight time limit. ``orders``: of the
-    flying orders a field's exact patterns time, only that many, one and its reverse (None: all; the cheapest step:
-    a field's patterns cost more than its search there)."""
-
-    refine: int = REFINE
-    candidates: int | None = None
-    orders: int | None = None
-
-    def coarser(self) -> DirectionSearch | None:
-        """The next cheaper search: one direction fewer refined, then fewer candidates tried, as
-        :data:`CANDIDATE_STEPS` lists them, then :data:`COARSEST_ORDERS` flying orders timed; None from the last."""
-        if self.refine > 0:
-            return DirectionSearch(self.refine - 1, self.candidates, self.orders)
-        fewer = [c for c in CANDIDATE_STEPS if self.candidates is None or c < self.candidates]
-        if fewer:
-            return DirectionSearch(0, fewer[0], self.orders)
-        if self.orders is None or self.orders > COARSEST_ORDERS:
-            return DirectionSearch(0, self.candidates, COARSEST_ORDERS)
-        return None
-
-    @property
-    def directions(self) -> DirectionSearch:
-        """This search without its cap on the flying orders: what lays out the sweeps."""
-        return DirectionSearch(self.refine, self.candidates)
-
-
-#: the search a plan without a time limit runs
-FULL_SEARCH = DirectionSearch()
 
 
 @dataclass(frozen=True)

@@ -23,9 +23,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from mission.model.scenario import UAV, Region, Scenario
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.missions import wing_pass_patterns
 from mission.stages.patterns import Patterns, Rectangles, Vehicle, fill_arcs, in_full, matrix_rows, order_and_reverse
-from mission.stages.sweeps import FULL_SEARCH, DirectionSearch, region_sweeps, sweep_direction
+from mission.stages.sweeps import region_sweeps, sweep_direction
 from mission.stages.wing_missions import (
     Ends,
     WingCoverageTime,

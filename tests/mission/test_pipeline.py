@@ -176,8 +176,9 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import FlightCosts
+    from mission.stages.direction_search import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, CoverageTime, best_sweeps
+    from mission.stages.sweeps import CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first

@@ -92,7 +92,7 @@ def test_a_plan_whose_direction_search_was_coarsened_says_so_within_its_limit_or
 
     from mission.cli.plan import time_limit_note
     from mission.pipeline import CostRounds
-    from mission.stages.sweeps import FULL_SEARCH, DirectionSearch
+    from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 
     def result(runtime, search):
         return SimpleNamespace(plan=SimpleNamespace(runtime=runtime),

@@ -249,15 +249,9 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages.costs import SEARCH_TIME
+    from mission.stages.direction_search import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, DirectionSearch
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import (
-        COARSEST_CANDIDATES,
-        COARSEST_ORDERS,
-        FULL_SEARCH,
-        CoverageTime,
-        DirectionSearch,
-        best_sweeps,
-    )
+    from mission.stages.sweeps import CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
@@ -302,8 +296,8 @@ def test_a_reserve_probe_of_the_cheapest_search_is_kept_aside_until_the_model_co
     compute with it."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
+    from mission.stages.direction_search import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, DirectionSearch
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, DirectionSearch
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=30, uavs=2), FieldSpec(), 4)
@@ -534,8 +528,8 @@ def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
     import time
 
     from mission.stages import costs as module
+    from mission.stages.direction_search import FULL_SEARCH
     from mission.stages.missions import forget_sweeps
-    from mission.stages.sweeps import FULL_SEARCH
 
     costs = _field_costs(50, 7)
     pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
