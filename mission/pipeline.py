@@ -47,8 +47,9 @@ LEAST_SEARCH_SHARE = 0.05
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
 #: with a time limit, what is kept after a plan's exact timing per byte of the flight-time table, s: the corrected
-#: problem copies it (0.7 s for the 400 MB of 1000 fields x 50 UAVs, kept twice over)
-AFTER_TIMING_S_PER_BYTE = 3.5e-9
+#: problem corrects it in place and checks it (0.10 s for the 400 MB of 1000 fields x 50 UAVs, kept twice over;
+#: a copy took 0.7-1.7 s)
+AFTER_TIMING_S_PER_BYTE = 5e-10
 #: and at least this long, s, even when building its costs took the share
 MIN_CALM_S = 0.05
 
@@ -341,7 +342,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         timing = probe * model.relative_time(model.search, coarsest) \
             if model.search.directions == coarsest.directions else model.exact_reserve()
     searched, timed_total = 0.0, time.perf_counter() - probed
-    # a plan's exact timing ends in time for what follows it: the corrected problem's copy of the flight table, or
+    # a plan's exact timing ends in time for what follows it: the corrected problem's check of the flight table, or
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took
     deadline = None if time_limit is None else started + time_limit - (
         built if problem.sorties else AFTER_TIMING_S_PER_BYTE * problem.flight_time.nbytes)
@@ -397,7 +398,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         rebuilding = time.perf_counter()
         model.calibrate()  # the next round's estimates scaled by how far this round's exact timing found them
-        problem = _problem(model, objective, overrides)
+        problem = _problem(model, objective, overrides, donor=problem)
         rebuild = time.perf_counter() - rebuilding
         built += rebuild
     # which UAV can scan what changes with the costs only through the sorties' reach
@@ -417,7 +418,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     # the last search's costs with every exact arc, the kept plan's own last (with sorties, whose cuts read every
     # return, the matrices brought up to date)
     problem = _problem(model, objective, {**overrides, **own}) if problem.sorties else \
-        model.corrected(problem, {**overrides, **own})
+        model.corrected(problem, {**overrides, **own}, donate=True)
     finish = finish_times(problem, plan.routes)
     status = "feasible" if plan.status == "optimal" and not converged else plan.status
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
@@ -431,11 +432,12 @@ def _scannable(problem: Problem, routes) -> bool:
     return all(problem.can_scan[i, k] for i, route in enumerate(routes) for k in route)
 
 
-def _problem(model, objective: str, overrides=None) -> Problem:
-    """The flight-cost problem with the pairs beyond one sortie's reach made unscannable."""
+def _problem(model, objective: str, overrides=None, donor: Problem | None = None) -> Problem:
+    """The flight-cost problem with the pairs beyond one sortie's reach made unscannable (``donor``: as for
+    :meth:`mission.stages.costs.FlightCosts.problem`)."""
     from planner.sorties import within_reach
 
-    problem = model.problem(objective, overrides)
+    problem = model.problem(objective, overrides, donor=donor)
     return within_reach(problem) if problem.sorties else problem
 
 

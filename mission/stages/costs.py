@@ -27,6 +27,7 @@ so re-planning on the corrected problem converges on a plan whose predicted time
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -37,7 +38,7 @@ from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
-from mission.stages.workers import MIN_ITEMS, cores, parallel_map
+from mission.stages.workers import MIN_ITEMS, cores, parallel_map, shared_array
 from planner import Problem
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
@@ -277,12 +278,17 @@ class FlightCosts:
 
     # -- the planner's problem --------------------------------------------------------------------------
     def problem(self, objective: str = "scanned",
-                overrides: Mapping[tuple[int, int, int], float] | None = None) -> Problem:
+                overrides: Mapping[tuple[int, int, int], float] | None = None, *,
+                donor: Problem | None = None) -> Problem:
         """The planner's problem on these costs; ``overrides`` maps ``(uav, j, k)`` nodes to exact arc costs
-        (pattern of ``k`` included) that replace the estimates."""
+        (pattern of ``k`` included) that replace the estimates. ``donor``: a problem of this scenario the caller
+        drops with this call, whose flight table is overwritten instead of a new one allocated (see
+        :func:`_donated`)."""
         scan = np.full((self.n, self.m), np.inf)
-        flight = np.zeros((self.n, self.m + 1, self.m + 1))
         self._build_matrices()
+        flight = _donated(donor, (self.n, self.m + 1, self.m + 1))
+        if flight is None:
+            flight = np.empty((self.n, self.m + 1, self.m + 1))
         for i in range(self.n):
             arcs, fastest = self._matrix(i)
             can = self.scan_speed[i] > 0
@@ -296,15 +302,20 @@ class FlightCosts:
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
         return self.scenario.problem(scan_time=scan, flight_time=flight, objective=objective)
 
-    def corrected(self, problem: Problem, overrides: Mapping[tuple[int, int, int], float]) -> Problem:
+    def corrected(self, problem: Problem, overrides: Mapping[tuple[int, int, int], float], *,
+                  donate: bool = False) -> Problem:
         """``problem`` (one :meth:`problem` made) with the scan times of the pairs made exact since and
         ``overrides``, as :meth:`problem` would set them, the other transits as they were: the arcs a plan flies
-        exact without bringing every matrix up to date (at a thousand fields that takes seconds)."""
+        exact without bringing every matrix up to date (at a thousand fields that takes seconds). ``donate``: the
+        caller drops ``problem`` with this call, and its flight table is corrected in place instead of copied
+        (:func:`_donated`)."""
         scan = problem.scan_time.copy()
         for i, k in np.argwhere(self.scan_speed > 0):
             if self.patterns[i][k].exact:
                 scan[i, k] = self.patterns[i][k].time.min()
-        flight = problem.flight_time.copy()
+        flight = _donated(problem, problem.flight_time.shape) if donate else None
+        if flight is None:
+            flight = problem.flight_time.copy()
         _override(flight, scan, overrides)
         i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
         flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
@@ -334,11 +345,24 @@ class FlightCosts:
             elif i not in self._matrices or changed:
                 self._matrices.pop(i, None)
                 whole.append(i)
-        pooled = self.m >= POOL_REGIONS  # a matrix is a long task: handed out one at a time
-        matrices = parallel_map(self._arc_matrix, whole, min_items=2 if pooled else len(whole) + 1, chunk=1)
+        if self.m >= POOL_REGIONS and len(whole) >= 2:
+            # a matrix is a long task, handed out one at a time; the workers write it where this process reads it
+            table = shared_array((len(whole), self.m + 1, self.m + 1))
+            fastest = parallel_map(functools.partial(self._arc_matrix_into, table), enumerate(whole),
+                                   min_items=2, chunk=1)
+            matrices = list(zip(table, fastest))
+        else:
+            matrices = [self._arc_matrix(i) for i in whole]
         for i, matrix in zip(whole, matrices):
             self._matrices[i] = matrix
             self._changed.pop(i, None)
+
+    def _arc_matrix_into(self, table: np.ndarray, task: tuple[int, int]) -> np.ndarray:
+        """One UAV's whole matrix written into ``table[row]`` for ``task`` ``(row, uav)``; returns its fastest
+        pattern times (a worker's task)."""
+        row, uav = task
+        table[row], fastest = self._arc_matrix(uav)
+        return fastest
 
     def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
         """One UAV's whole matrix (a worker's task)."""
@@ -380,6 +404,20 @@ class FlightCosts:
                 p = self.patterns[i][k]
                 out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], p.index_of(w))
         return out
+
+
+def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | None:
+    """``problem``'s flight table made writable again, to be overwritten by the next problem's (a thousand fields'
+    is 400 MB: a new one, written once, took 0.05-1.5 s on a virtual machine whose memory was fresh), or None if
+    there is no such table to reuse. The caller gives ``problem`` up: it must not be read again, as its table
+    changes under it."""
+    if problem is None:
+        return None
+    flight = problem.flight_time
+    if flight.shape != shape or flight.dtype != float or not flight.flags.owndata:
+        return None
+    flight.setflags(write=True)
+    return flight
 
 
 def _override(flight: np.ndarray, scan: np.ndarray, overrides: Mapping[tuple[int, int, int], float]) -> None:

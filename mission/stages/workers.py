@@ -10,6 +10,7 @@ MILP solver) are not, which is safe as long as the work forked runs numpy, scipy
 
 from __future__ import annotations
 
+import mmap
 import multiprocessing
 import os
 import signal
@@ -18,6 +19,8 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from mission.errors import MissionError
 
@@ -91,6 +94,15 @@ def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: 
         except BaseException:  # an interrupt, a task's error: the queued tasks are dropped, the running ones end
             pool.shutdown(wait=True, cancel_futures=True)
             raise
+
+
+def shared_array(shape: tuple[int, ...]) -> np.ndarray:
+    """A new float array of ``shape``, zeros, in memory the workers :func:`parallel_map` forks share with this
+    process: what a worker writes into it is seen here, so a task can hand back a large result without pickling it
+    (a thousand fields' cost matrix is 8 MB)."""
+    size = int(np.prod(shape)) * np.dtype(float).itemsize
+    buffer = mmap.mmap(-1, max(size, 1))  # anonymous, MAP_SHARED: zeros, kept across a fork
+    return np.frombuffer(buffer, dtype=float, count=int(np.prod(shape))).reshape(shape)
 
 
 def _start(function: Callable[[Any], Any]) -> None:

@@ -240,6 +240,38 @@ def test_a_corrected_problem_has_the_full_builds_scan_times_and_plan_arcs():
     assert np.array_equal(corrected.flight_time[unused], searched.flight_time[unused])
 
 
+def test_a_donated_problem_gives_its_flight_table_to_the_next_one_with_the_same_values():
+    """``problem(donor=)`` and ``corrected(donate=True)`` (how a thousand fields' plan keeps from allocating a new
+    400 MB table each time) give bitwise the problems that a new table gives, read-only, in the donor's memory; a
+    donor of another size is not reused."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.costs import refine
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=20, uavs=3), FieldSpec(), 5)
+    costs = FlightCosts(scenario)
+    first = costs.problem()
+    routes = (tuple(range(0, 7)), tuple(range(7, 15)), tuple(range(15, 20)))
+    own = {}
+    refine(costs, routes, "scanned", own)
+    fresh = costs.problem(overrides=own)
+    donated = costs.problem(overrides=own, donor=first)
+    assert np.shares_memory(donated.flight_time, first.flight_time) and not donated.flight_time.flags.writeable
+    assert np.array_equal(donated.flight_time, fresh.flight_time)
+    assert np.array_equal(donated.scan_time, fresh.scan_time)
+    copied = costs.corrected(fresh, own)
+    corrected = costs.corrected(donated, own, donate=True)
+    assert np.shares_memory(corrected.flight_time, donated.flight_time) and not corrected.flight_time.flags.writeable
+    assert not np.shares_memory(copied.flight_time, fresh.flight_time)
+    assert np.array_equal(corrected.flight_time, copied.flight_time)
+    assert np.array_equal(corrected.scan_time, copied.scan_time)
+    other = FlightCosts(field_scenario(InstanceSpec(regions=10, uavs=3), FieldSpec(), 5)).problem()
+    again = costs.problem(overrides=own, donor=other)
+    assert not np.shares_memory(again.flight_time, other.flight_time)
+    assert np.array_equal(again.flight_time, fresh.flight_time)
+
+
 def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     """``coarser`` makes the direction search cheaper one step at a time (one direction fewer refined, down to
     none, then only the eight candidates of lowest bound; then it says no, 0), each step with the ratio of its

@@ -103,3 +103,22 @@ def test_mission_workers_caps_the_pool_and_a_bad_value_is_one_line(monkeypatch):
             assert str(error).startswith(f"MISSION_WORKERS={bad!r}: expected a whole number")
         else:
             raise AssertionError(f"MISSION_WORKERS={bad!r} accepted")
+
+
+def test_what_a_worker_writes_into_a_shared_array_is_seen_by_the_process_that_made_it():
+    """``shared_array`` (how a UAV's 8 MB cost matrix comes back from a worker without being pickled): zeros at
+    first; in a fresh process, 40 tasks in forked workers each write their row, and the parent reads every row
+    back as written, though the tasks return nothing (an ordinary array would keep the parent's zeros: a fork's
+    writes are its own)."""
+    script = ("import os, json\n"
+              "from mission.stages.workers import cores, parallel_map, shared_array\n"
+              "table = shared_array((40, 3))\n"
+              "zeros = bool((table == 0).all())\n"
+              "def f(row):\n    table[row] = (row, os.getpid(), 1.5)\n"
+              "parallel_map(f, range(40), min_items=1, chunk=1)\n"
+              "print(json.dumps([os.getpid(), cores(), zeros, table.tolist()]))\n")
+    parent, count, zeros, table = _in_a_fresh_process(script)
+    assert zeros
+    assert [row[0] for row in table] == list(range(40)) and all(row[2] == 1.5 for row in table)
+    if count >= 2:
+        assert parent not in {row[1] for row in table}
