@@ -122,8 +122,10 @@ def estimates(scenario: Scenario, vehicle: Vehicle, rect: Rectangles) -> list[Pa
     # a crosshatch region flies a second pass across the first: about as long again (its exact pattern,
     # computed once a plan uses the pair, replaces the estimate)
     time = time * np.array([2.0 if getattr(r, "crosshatch", False) else 1.0 for r in scenario.regions])
-    return [Patterns(approach=approach[k], leave=leave[k], time=np.full(4, time[k]),
-                     first=np.tile(first[k], (4, 1)), last=np.tile(last[k], (4, 1)))
+    # each region's rows of these (one per corner) are its pattern's arrays
+    times = np.repeat(time[:, None], 4, axis=1)
+    firsts, lasts = np.repeat(first[:, None], 4, axis=1), np.repeat(last[:, None], 4, axis=1)
+    return [Patterns(approach=approach[k], leave=leave[k], time=times[k], first=firsts[k], last=lasts[k])
             for k in range(len(scenario.regions))]
 
 
