@@ -200,8 +200,11 @@ def _checked_scan_time(value, can_scan: np.ndarray) -> np.ndarray:
 
 def _checked_flight_time(value, n: int, m: int) -> np.ndarray:
     """``value`` as a float array after checking it is a valid ``[n, m + 1, m + 1]`` flight-time table."""
-    if isinstance(value, np.ndarray) and value.dtype == float and value.flags.owndata and not value.flags.writeable:
-        flight = value  # read-only already (another problem's, or handed over frozen): shared, not copied
+    if isinstance(value, np.ndarray) and value.dtype == float and not value.flags.writeable and (
+            value.flags.owndata or not isinstance(value.base, np.ndarray)):
+        # read-only already (another problem's, or handed over frozen), its memory its own or a buffer's that no
+        # other array exposes (shared memory the builder's worker processes wrote): shared, not copied
+        flight = value
     else:
         flight = np.array(value, dtype=float)
     if flight.shape != (n, m + 1, m + 1):

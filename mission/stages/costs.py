@@ -285,18 +285,20 @@ class FlightCosts:
         drops with this call, whose flight table is overwritten instead of a new one allocated (see
         :func:`_donated`)."""
         scan = np.full((self.n, self.m), np.inf)
-        self._build_matrices()
         flight = _donated(donor, (self.n, self.m + 1, self.m + 1))
-        if flight is None:
-            flight = np.empty((self.n, self.m + 1, self.m + 1))
+        if flight is None:  # the workers that build whole matrices write their UAVs' rows of it
+            flight = shared_array((self.n, self.m + 1, self.m + 1))
+        written = self._build_matrices(problem_rows=flight)
         for i in range(self.n):
             arcs, fastest = self._matrix(i)
             can = self.scan_speed[i] > 0
             scan[i, can] = fastest[can]
-            flight[i] = arcs
-            flight[i, :, 1:] -= fastest[None, :]
-        _override(flight, scan, overrides or {})
-        np.maximum(flight, 0.0, out=flight)  # a transit's two corner blends never exceed it; guards rounding
+            if i not in written:
+                _problem_rows(flight[i], arcs, fastest)
+        overrides = overrides or {}
+        _override(flight, scan, overrides)
+        i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
+        flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
@@ -329,10 +331,12 @@ class FlightCosts:
             self._build_matrices([uav])
         return self._matrices[uav]
 
-    def _build_matrices(self, uavs: Iterable[int] | None = None) -> None:
+    def _build_matrices(self, uavs: Iterable[int] | None = None, *, problem_rows: np.ndarray | None = None) -> set[int]:
         """Bring the matrices of ``uavs`` (default all) up to date: a few changed regions update their rows and
         columns here (on a copy, kept once done); a missing matrix, or one with a third of its regions changed or
-        more, is built whole, over the cores from :data:`POOL_REGIONS` regions on (the old one dropped first)."""
+        more, is built whole, over the cores from :data:`POOL_REGIONS` regions on (the old one dropped first).
+        ``problem_rows``: a :func:`~mission.stages.workers.shared_array` ``[n, m + 1, m + 1]`` in which the workers
+        write the problem's rows (:func:`_problem_rows`) of the matrices they build; returns the UAVs they wrote."""
         whole = []
         for i in range(self.n) if uavs is None else uavs:
             changed = self._changed.get(i)
@@ -348,20 +352,23 @@ class FlightCosts:
         if self.m >= POOL_REGIONS and len(whole) >= 2:
             # a matrix is a long task, handed out one at a time; the workers write it where this process reads it
             table = shared_array((len(whole), self.m + 1, self.m + 1))
-            fastest = parallel_map(functools.partial(self._arc_matrix_into, table), enumerate(whole),
+            fastest = parallel_map(functools.partial(self._arc_matrix_into, table, problem_rows), enumerate(whole),
                                    min_items=2, chunk=1)
-            matrices = list(zip(table, fastest))
+            matrices, written = list(zip(table, fastest)), set(whole) if problem_rows is not None else set()
         else:
-            matrices = [self._arc_matrix(i) for i in whole]
+            matrices, written = [self._arc_matrix(i) for i in whole], set()
         for i, matrix in zip(whole, matrices):
             self._matrices[i] = matrix
             self._changed.pop(i, None)
+        return written
 
-    def _arc_matrix_into(self, table: np.ndarray, task: tuple[int, int]) -> np.ndarray:
-        """One UAV's whole matrix written into ``table[row]`` for ``task`` ``(row, uav)``; returns its fastest
-        pattern times (a worker's task)."""
+    def _arc_matrix_into(self, table: np.ndarray, problem_rows: np.ndarray | None, task: tuple[int, int]) -> np.ndarray:
+        """One UAV's whole matrix written into ``table[row]`` for ``task`` ``(row, uav)``, and its problem's rows
+        into ``problem_rows[uav]`` (if given); returns its fastest pattern times (a worker's task)."""
         row, uav = task
         table[row], fastest = self._arc_matrix(uav)
+        if problem_rows is not None:
+            _problem_rows(problem_rows[uav], table[row], fastest)
         return fastest
 
     def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
@@ -406,6 +413,16 @@ class FlightCosts:
         return out
 
 
+def _problem_rows(out: np.ndarray, arcs: np.ndarray, fastest: np.ndarray) -> None:
+    """One UAV's flight times of the planner's problem into ``out`` ``[m + 1, m + 1]``: its ``arcs`` (pattern of
+    the target included) less the target's fastest pattern ``fastest`` ``[m]``, at least 0 (a transit's two corner
+    blends never exceed it; guards rounding), 0 from a node to itself."""
+    out[:, 0] = arcs[:, 0]
+    np.subtract(arcs[:, 1:], fastest[None, :], out=out[:, 1:])
+    np.maximum(out, 0.0, out=out)
+    np.fill_diagonal(out, 0.0)
+
+
 def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | None:
     """``problem``'s flight table made writable again, to be overwritten by the next problem's (a thousand fields'
     is 400 MB: a new one, written once, took 0.05-1.5 s on a virtual machine whose memory was fresh), or None if
@@ -414,7 +431,7 @@ def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | No
     if problem is None:
         return None
     flight = problem.flight_time
-    if flight.shape != shape or flight.dtype != float or not flight.flags.owndata:
+    if flight.shape != shape or flight.dtype != float or isinstance(flight.base, np.ndarray):
         return None
     flight.setflags(write=True)
     return flight

@@ -102,7 +102,7 @@ def shared_array(shape: tuple[int, ...]) -> np.ndarray:
     (a thousand fields' cost matrix is 8 MB)."""
     size = int(np.prod(shape)) * np.dtype(float).itemsize
     buffer = mmap.mmap(-1, max(size, 1))  # anonymous, MAP_SHARED: zeros, kept across a fork
-    return np.frombuffer(buffer, dtype=float, count=int(np.prod(shape))).reshape(shape)
+    return np.ndarray(shape, dtype=float, buffer=buffer)  # the mmap its base: no other array over it
 
 
 def _start(function: Callable[[Any], Any]) -> None:

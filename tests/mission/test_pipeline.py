@@ -218,9 +218,9 @@ def test_no_round_is_started_whose_costs_rebuild_cannot_fit_the_limit(monkeypatc
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)
     build, calibrated = FlightCosts._build_matrices, []
 
-    def slow(self, uavs=None):
+    def slow(self, uavs=None, **options):
         time.sleep(2.0)
-        build(self, uavs)
+        return build(self, uavs, **options)
 
     monkeypatch.setattr(FlightCosts, "_build_matrices", slow)
     monkeypatch.setattr(FlightCosts, "calibrate", lambda self: calibrated.append(1) or 0)

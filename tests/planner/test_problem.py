@@ -1,5 +1,7 @@
 """The immutable problem: validation in the constructor, read-only arrays, derived times."""
 
+import mmap
+
 import numpy as np
 import pytest
 from conftest import small_problem
@@ -72,8 +74,9 @@ def test_explicit_times_are_kept_copied_and_read_only():
 
 
 def test_a_frozen_flight_table_is_shared_and_a_writable_one_copied():
-    """A read-only flight-time table (another problem's, or one its builder froze) is taken without a copy (at a
-    thousand fields each copy is 400 MB); a writable one, or a read-only view of one, is copied; both checked."""
+    """A read-only flight-time table (another problem's, or one its builder froze, in its own memory or in a
+    buffer no other array exposes) is taken without a copy (at a thousand fields each copy is 400 MB); a writable
+    one, or a read-only view of one, is copied; both checked."""
     problem = small_problem(0, regions=3, uavs=2)
     _, flight = _explicit_times(problem)
     flight.setflags(write=False)
@@ -84,6 +87,14 @@ def test_a_frozen_flight_table_is_shared_and_a_writable_one_copied():
     view = writable.view()
     view.setflags(write=False)
     assert not np.shares_memory(problem.replace(flight_time=view).flight_time, writable)
+    buffer = mmap.mmap(-1, flight.nbytes)  # shared memory a builder's workers wrote, no other array over it
+    shared = np.ndarray(flight.shape, dtype=float, buffer=buffer)
+    shared[...] = flight
+    shared.setflags(write=False)
+    assert problem.replace(flight_time=shared).flight_time is shared
+    view = shared.view()
+    view.setflags(write=False)
+    assert not np.shares_memory(problem.replace(flight_time=view).flight_time, shared)
     bad = np.array(flight)
     bad[0, 1, 2] = np.nan
     bad.setflags(write=False)

@@ -189,9 +189,10 @@ def test_calibrate_scales_a_regions_estimates_by_how_far_its_exact_pattern_found
 
 
 def test_the_matrices_built_over_the_cores_are_the_ones_built_here(monkeypatch):
-    """From ``POOL_REGIONS`` regions on the UAVs' matrices are built in the worker pool: the problem is exactly the
-    one built in this process, and after a calibration (every region of the other UAVs changed: rebuilt whole, not
-    updated) the matrices are again the ones a fresh build on the same patterns gives."""
+    """From ``POOL_REGIONS`` regions on the UAVs' matrices are built in the worker pool, which writes the problem's
+    rows too: the problem is exactly the one built in this process, and after a calibration (every region of the
+    other UAVs changed: rebuilt whole, not updated) the matrices are again the ones a fresh build on the same
+    patterns gives."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
     from mission.stages import costs as costs_module
