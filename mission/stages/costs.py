@@ -38,7 +38,7 @@ from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
-from mission.stages.workers import MIN_ITEMS, cores, parallel_map, shared_array
+from mission.stages.workers import MIN_ITEMS, cores, parallel_map, shared_array, worker_pool
 from planner import Problem
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
@@ -162,19 +162,20 @@ class FlightCosts:
         todo = [pair for pair in dict.fromkeys(pairs) if not self.patterns[pair[0]][pair[1]].exact]
         size = max(1, len(todo) if deadline is None else max(MIN_ITEMS, -(-len(todo) // DEADLINE_BATCHES)))
         spent, done = 0.0, 0
-        for lo in range(0, len(todo), size):
-            # not those a coarser search's reserve probe made exact since (stored by coarser())
-            batch = [pair for pair in todo[lo:lo + size] if not self.patterns[pair[0]][pair[1]].exact]
-            started = time.perf_counter()
-            for (uav, region), patterns in zip(batch, parallel_map(self._exact, batch)):
-                self._store(uav, region, patterns)
-            spent, done = spent + time.perf_counter() - started, done + min(size, len(todo) - lo)
-            rest = len(todo) - done
-            if deadline is not None and rest:
-                pace = spent / done
-                while time.perf_counter() + pace * rest > deadline and (ratio := self.coarser()):
-                    spent *= ratio
-                    pace *= ratio
+        with worker_pool(self._exact_task, len(todo)) as map_items:
+            for lo in range(0, len(todo), size):
+                # not those a coarser search's reserve probe made exact since (stored by coarser())
+                batch = [pair for pair in todo[lo:lo + size] if not self.patterns[pair[0]][pair[1]].exact]
+                started = time.perf_counter()
+                for (uav, region), patterns in zip(batch, map_items([(pair, self.search) for pair in batch])):
+                    self._store(uav, region, patterns)
+                spent, done = spent + time.perf_counter() - started, done + min(size, len(todo) - lo)
+                rest = len(todo) - done
+                if deadline is not None and rest:
+                    pace = spent / done
+                    while time.perf_counter() + pace * rest > deadline and (ratio := self.coarser()):
+                        spent *= ratio
+                        pace *= ratio
 
     def coarser(self) -> float:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
@@ -264,6 +265,12 @@ class FlightCosts:
         angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
         return self.models[uav].exact_patterns(r, self.vehicles[uav], angle,
                                                search=self.search if search is None else search)
+
+    def _exact_task(self, task: tuple[tuple[int, int], DirectionSearch]) -> Patterns:
+        """:meth:`_exact` of ``task`` ``(pair, search)`` (a worker's task: the search goes with it, as the workers
+        of a plan's exact timing are forked once and the search may be made coarser between its batches)."""
+        pair, search = task
+        return self._exact(pair, search)
 
     def _store(self, uav: int, region: int, patterns: Patterns) -> None:
         """Keep ``patterns`` as ``uav``'s of ``region``; its matrix, if built, is to be updated there."""

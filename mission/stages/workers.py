@@ -10,12 +10,13 @@ MILP solver) are not, which is safe as long as the work forked runs numpy, scipy
 
 from __future__ import annotations
 
+import contextlib
 import mmap
 import multiprocessing
 import os
 import signal
 import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -74,26 +75,43 @@ def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: 
     :data:`MAX_CHUNK`; 1 for long tasks, whose last chunk would keep one worker busy alone). An exception in
     ``function`` is raised here, as it would be in the loop."""
     items = list(items)
+    with worker_pool(function, len(items), min_items=min_items) as map_items:
+        return map_items(items, chunk=chunk)
+
+
+@contextlib.contextmanager
+def worker_pool(function: Callable[[Any], Any], count: int, *,
+                min_items: int | None = None) -> Iterator[Callable[..., list]]:
+    """``map_items(items, chunk=None)``, :func:`parallel_map` of ``function`` for several batches of ``count``
+    items in all, over workers forked once for all of them (a fork of a planning process of a thousand fields costs
+    tens of ms; a plan's exact timing goes in batches, between which it chooses what the next computes); in this
+    process, in order, where :func:`parallel_map` of ``count`` items would run here."""
     min_items = MIN_ITEMS if min_items is None else min_items
-    workers = min(cores(), len(items))
-    if (len(items) < min_items or workers < 2 or threading.active_count() > 1
+    workers = min(cores(), count)
+    if (count < min_items or workers < 2 or threading.active_count() > 1
             or "fork" not in multiprocessing.get_all_start_methods()):
-        return [function(x) for x in items]
-    chunk = chunk or max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
+        yield lambda items, chunk=None: [function(x) for x in items]
+        return
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"), initializer=_start,
                              initargs=(function,)) as pool:
-        # the workers are forked as the first task goes out: a Ctrl-C then would land in the fork's own handlers,
-        # which print it and go on; held back, it is raised right after
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            results = pool.map(_call, items, chunksize=chunk)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
-        try:
-            return list(results)
-        except BaseException:  # an interrupt, a task's error: the queued tasks are dropped, the running ones end
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
+
+        def map_items(items: Iterable, chunk: int | None = None) -> list:
+            items = list(items)
+            chunk = chunk or max(1, min(MAX_CHUNK, len(items) // (4 * workers)))
+            # the workers are forked as the first task goes out: a Ctrl-C then would land in the fork's own
+            # handlers, which print it and go on; held back, it is raised right after
+            held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                results = pool.map(_call, items, chunksize=chunk)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            try:
+                return list(results)
+            except BaseException:  # an interrupt, a task's error: the queued tasks are dropped, the running ones end
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
+
+        yield map_items
 
 
 def shared_array(shape: tuple[int, ...]) -> np.ndarray:

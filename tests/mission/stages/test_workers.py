@@ -122,3 +122,22 @@ def test_what_a_worker_writes_into_a_shared_array_is_seen_by_the_process_that_ma
     assert [row[0] for row in table] == list(range(40)) and all(row[2] == 1.5 for row in table)
     if count >= 2:
         assert parent not in {row[1] for row in table}
+
+
+def test_a_worker_pool_maps_several_batches_on_the_workers_it_forked_once():
+    """``worker_pool`` (how a plan's exact timing goes in batches without forking a 1.5 GB process for each): in a
+    fresh process, three batches give the loop's results in order, all computed by the same workers (forked once:
+    with two cores or more, the same process ids in every batch, none of them this process's)."""
+    script = ("import os, json\n"
+              "from mission.stages.workers import cores, worker_pool\n"
+              "def f(x):\n    return x * x, os.getpid()\n"
+              "with worker_pool(f, 90) as map_items:\n"
+              "    out = [map_items(range(lo, lo + 30)) for lo in (0, 30, 60)]\n"
+              "print(json.dumps([os.getpid(), cores(), out]))\n")
+    parent, count, out = _in_a_fresh_process(script)
+    assert [value for batch in out for value, _ in batch] == [x * x for x in range(90)]
+    pids = [{pid for _, pid in batch} for batch in out]
+    if count >= 2:
+        assert parent not in set().union(*pids) and len(set().union(*pids)) <= count
+    else:
+        assert set().union(*pids) == {parent}
