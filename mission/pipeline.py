@@ -44,6 +44,10 @@ MIN_SEARCH_SHARE = 0.2
 #: the plan exactly can take longer than the limit at a thousand fields; a search of no time gives a construction,
 #: half a second of one at 1000 fields x 50 UAVs a plan 4.5 % longer than seven seconds do)
 LEAST_SEARCH_SHARE = 0.05
+#: with a time limit, a first plan's exact timing is expected to take this much longer than its sample says: over
+#: eight plans of a 1000-field, 50-UAV survey under a 10 s limit it took 0.97-1.24 times the sample's estimate (the
+#: sample is 24 fields; two cores shared with another machine's work run at speeds that vary as much)
+RESERVE_MARGIN = 1.2
 #: in a wind, with a time limit, the share of it the plan for calm air (a candidate too) gets
 CALM_SHARE = 0.3
 #: with a time limit, what is kept after a plan's exact timing per byte of the flight-time table, s: the corrected
@@ -330,7 +334,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         # search than this model's while its exact timing would leave the first search less than its share (each
         # step estimated from that sample), the one chosen timed on its own sample unless it is the cheapest
         coarsest = model.coarsest()
-        probe = model.exact_reserve(coarsest)
+        probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
         timing = probe * model.relative_time(model.search, coarsest)
         while timing > time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
             ratio = model.coarser()
@@ -340,7 +344,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         # the chosen search timed on its own sample, unless it lays its sweeps out as the cheapest does (they are
         # kept from the probe: a sample of them would time only the patterns)
         timing = probe * model.relative_time(model.search, coarsest) \
-            if model.search.directions == coarsest.directions else model.exact_reserve()
+            if model.search.directions == coarsest.directions else model.exact_reserve() * RESERVE_MARGIN
     searched, timed_total = 0.0, time.perf_counter() - probed
     # a plan's exact timing ends in time for what follows it: the corrected problem's check of the flight table, or
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took

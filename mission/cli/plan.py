@@ -205,7 +205,9 @@ def time_limit_note(result, limit: float | None) -> str | None:
         return None
     fields = len(result.scenario.regions)
     search = rounds.search
-    tried = f"tried only the {search.candidates} candidate directions of lowest bound and " if search.candidates else ""
+    tried = ("tried only the candidate direction of lowest bound and " if search.candidates == 1 else
+             f"tried only the {search.candidates} candidate directions of lowest bound and " if search.candidates
+             else "")
     orders = f", timing only {search.orders} flying orders of each field," if search.orders else ""
     coarse = (f"the sweep direction search {tried}refined {search.refine} of its best candidate directions "
               f"({FULL_SEARCH.refine} and every candidate without a limit){orders} to time {fields} fields' sweeps "

@@ -52,9 +52,11 @@ RESERVE_SAMPLE = 24
 #: time per field of a field's exact patterns (the direction search and the patterns' timing) with each search
 #: :meth:`FlightCosts.coarser` steps through, against the full one's (over 450 fields of a generated 1000-field survey:
 #: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms; two flying orders timed instead of all: 0.12 of the full search's time
-#: against 0.22): a coarser search's exact timing estimated before it is timed
+#: against 0.22; one candidate then, past a deadline, 0.8 of that): a coarser search's exact timing estimated before
+#: it is timed
 SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
-               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12}
+               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12,
+               DirectionSearch(0, 1, 2): 0.096}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
@@ -138,6 +140,19 @@ class FlightCosts:
                 out.append((uavs[min(can, key=lambda j: fastest[j, k])], k))
         return out
 
+    def _typical(self, regions: Iterable[int]) -> list[tuple[int, int]]:
+        """``(uav, region)`` for each of ``regions``: of the UAVs that can scan it, the one whose fastest estimated
+        pattern is the median (the lower one of an even count; the first on ties). A plan spreads the fields over
+        the fleet: over the 998 pairs of a 1000-field, 50-UAV plan, the exact patterns took 5.2 s to time, those of
+        the fastest UAV of each field 4.4 s (fewer lines)."""
+        out = []
+        for k in regions:
+            can = np.flatnonzero(self.scan_speed[:, k] > 0)
+            if len(can):
+                times = np.array([self.patterns[i][k].time.min() for i in can])
+                out.append((int(can[np.argsort(times, kind="stable")[(len(can) - 1) // 2]]), k))
+        return out
+
     def _shape_factor(self, pair: tuple[int, int]) -> float:
         """One region's shape factor for one UAV, by its model (a worker's task)."""
         uav, region = pair
@@ -173,17 +188,18 @@ class FlightCosts:
                 rest = len(todo) - done
                 if deadline is not None and rest:
                     pace = spent / done
-                    while time.perf_counter() + pace * rest > deadline and (ratio := self.coarser()):
+                    while time.perf_counter() + pace * rest > deadline and (
+                            ratio := self.coarser(past_deadline=True)):
                         spent *= ratio
                         pace *= ratio
 
-    def coarser(self) -> float:
-        """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`): how a
-        plan fits the exact timing of a thousand fields into its time limit (the sweeps 0.14, 0.53, 0.68, 1.27 and
-        2.51 % slower than the full search's from one step to the coarsest). Returns the expected ratio of its time
-        per field to the search's before (:data:`SEARCH_TIME`), 0 if it is the coarsest already; the pairs already
-        exact are kept."""
-        before, coarser = self.search, self.search.coarser()
+    def coarser(self, *, past_deadline: bool = False) -> float:
+        """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`, with
+        ``past_deadline`` one step further): how a plan fits the exact timing of a thousand fields into its time
+        limit (the sweeps 0.14, 0.53, 0.68, 1.27 and 2.51 % slower than the full search's from one step to the
+        coarsest). Returns the expected ratio of its time per field to the search's before (:data:`SEARCH_TIME`),
+        0 if it is the last already; the pairs already exact are kept."""
+        before, coarser = self.search, self.search.coarser(past_deadline=past_deadline)
         if coarser is None:
             return 0.0
         self.search = coarser
@@ -231,7 +247,7 @@ class FlightCosts:
     def exact_reserve(self, search: DirectionSearch | None = None) -> float:
         """Wall seconds a first plan's exact timing is expected to take: the exact patterns of every region that
         has none yet, for one UAV each, spread over the cores. Timed on a few of them, made exact now (each for
-        the UAV that scans it fastest on the estimates: likely the one a plan gives it), and scaled by the
+        a typical UAV of those that can scan it, :meth:`_typical`), and scaled by the
         regions' holes (a hole about doubles a region's direction search: the decomposition's cells) and passes.
         With a ``search`` other than this model's the sample is timed with it and kept aside, stored only if
         :meth:`coarser` comes to it (how a plan probes the cheapest search before it knows which it can afford)."""
@@ -244,7 +260,7 @@ class FlightCosts:
         sample = todo[::max(1, len(todo) // count)][:count]
         weight = {k: (1.0 + len(r.polygon.interiors)) * (2.0 if getattr(r, "crosshatch", False) else 1.0)
                   for k, r in ((k, self.scenario.regions[k]) for k in todo)}
-        chosen = self._fastest(range(self.n), sample)
+        chosen = self._typical(sample)
         started = time.perf_counter()
         probes = self._probes.setdefault(search, {}) if search != self.search else None
         for uav, k in chosen:  # here, in turn: the time of one pattern

@@ -17,6 +17,10 @@ COARSEST_CANDIDATES = CANDIDATE_STEPS[-1]
 #: the flying orders the cheapest search times per field: one and the same path backwards
 #: (:func:`mission.stages.patterns.order_and_reverse`)
 COARSEST_ORDERS = 2
+#: the candidates of the one step past the coarsest, which only an exact timing running past its deadline takes
+#: (:meth:`DirectionSearch.coarser` ``past_deadline``): over 450 fields of a generated 1000-field survey one
+#: candidate, two flying orders, timed a field in 0.8 of the coarsest's time, the sweeps 1.8 % slower again
+PAST_DEADLINE_CANDIDATES = 1
 
 
 @dataclass(frozen=True)
@@ -30,9 +34,10 @@ class DirectionSearch:
     candidates: int | None = None
     orders: int | None = None
 
-    def coarser(self) -> DirectionSearch | None:
+    def coarser(self, *, past_deadline: bool = False) -> DirectionSearch | None:
         """The next cheaper search: one direction fewer refined, then fewer candidates tried, as
-        :data:`CANDIDATE_STEPS` lists them, then :data:`COARSEST_ORDERS` flying orders timed; None from the last."""
+        :data:`CANDIDATE_STEPS` lists them, then :data:`COARSEST_ORDERS` flying orders timed; None from the last
+        (the coarsest; ``past_deadline``: from the one step further, :data:`PAST_DEADLINE_CANDIDATES`)."""
         if self.refine > 0:
             return DirectionSearch(self.refine - 1, self.candidates, self.orders)
         fewer = [c for c in CANDIDATE_STEPS if self.candidates is None or c < self.candidates]
@@ -40,6 +45,8 @@ class DirectionSearch:
             return DirectionSearch(0, fewer[0], self.orders)
         if self.orders is None or self.orders > COARSEST_ORDERS:
             return DirectionSearch(0, self.candidates, COARSEST_ORDERS)
+        if past_deadline and self.candidates > PAST_DEADLINE_CANDIDATES:
+            return DirectionSearch(0, PAST_DEADLINE_CANDIDATES, self.orders)
         return None
 
     @property

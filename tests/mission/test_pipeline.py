@@ -142,8 +142,9 @@ def test_a_time_limited_plan_accounts_for_its_costs_search_and_exact_timing():
 
 
 def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_exact_patterns():
-    """Before a time-limited first round, ``exact_reserve`` makes a few regions exact (each for the UAV that
-    scans it fastest on the estimates) and estimates the rest from them; with every region exact it is 0."""
+    """Before a time-limited first round, ``exact_reserve`` makes a few regions exact (each for the UAV whose
+    fastest estimate of it is the median among those that can scan it: a plan spreads the fields over the fleet)
+    and estimates the rest from them; with every region exact it is 0."""
     import numpy as np
 
     from bench.generated import field_scenario
@@ -160,7 +161,8 @@ def test_the_exact_reserve_times_a_sample_and_scales_it_to_the_fields_without_ex
     assert reserve > 0 and 1 <= len(exact) <= RESERVE_SAMPLE
     for i, k in exact:
         can = np.flatnonzero(costs.scan_speed[:, k] > 0)
-        assert i == can[np.argmin(estimate[can, k])]
+        faster, slower = (estimate[can, k] < estimate[i, k]).sum(), (estimate[can, k] > estimate[i, k]).sum()
+        assert faster <= (len(can) - 1) // 2 and slower <= len(can) // 2
     costs.make_exact_all((0, k) for k in range(costs.m))
     assert costs.exact_reserve() == 0.0
 

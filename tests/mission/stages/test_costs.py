@@ -322,6 +322,35 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     assert costs.patterns[0][0] is before
 
 
+def test_past_its_deadline_an_exact_timing_goes_one_step_past_the_coarsest_search():
+    """``coarser(past_deadline=True)`` (what a plan's exact timing running late takes, never a plan's choice before
+    it) goes one step past the coarsest search: one candidate direction, two flying orders, expected cheaper; the
+    pairs made exact after it have the direction ``best_sweeps`` finds with one candidate (here, on some fields,
+    not the coarsest's); from there no step is left."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.direction_search import COARSEST_ORDERS, PAST_DEADLINE_CANDIDATES, DirectionSearch
+    from mission.stages.missions import forget_sweeps
+    from mission.stages.sweeps import CoverageTime, best_sweeps
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=30, uavs=1), FieldSpec(), 4)
+    forget_sweeps()
+    costs = FlightCosts(scenario, exact_pairs=0)
+    costs.search = costs.coarsest()
+    assert costs.coarser() == 0.0
+    assert 0 < costs.coarser(past_deadline=True) < 1
+    assert costs.search == DirectionSearch(0, PAST_DEADLINE_CANDIDATES, COARSEST_ORDERS)
+    assert costs.coarser(past_deadline=True) == 0.0
+    uav, differ = scenario.uavs[0], 0
+    for k, region in enumerate(scenario.regions):
+        objective = CoverageTime(float(region.scan_speed[uav.id]))
+        one = best_sweeps(region.polygon, uav.scan_width, objective, refine=0, candidates=1).angle_deg
+        assert costs.make_exact(0, k).angle_deg == one
+        differ += one != best_sweeps(region.polygon, uav.scan_width, objective, refine=0, candidates=2).angle_deg
+    assert differ > 0
+
+
 def test_a_reserve_probe_of_the_cheapest_search_is_kept_aside_until_the_model_comes_to_it():
     """``exact_reserve(coarsest)`` times its sample with the cheapest direction search without making anything
     exact (a model that keeps the full search keeps its patterns, its own sample then made exact with it); once
@@ -556,25 +585,27 @@ def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatc
 
 def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
     """Under a deadline the pairs are made exact in batches: once the rest would end past it, the direction search
-    is made coarser for them (here down to the coarsest, the deadline being now), the first batch keeping the
-    search it was timed with; a deadline far off changes nothing, and every pair is exact either way."""
+    is made coarser for them (here down to the coarsest and the one step past it, the deadline being now), the
+    first batch keeping the search it was timed with; a deadline far off changes nothing, and every pair is exact
+    either way."""
     import time
 
     from mission.stages import costs as module
-    from mission.stages.direction_search import FULL_SEARCH
+    from mission.stages.direction_search import FULL_SEARCH, PAST_DEADLINE_CANDIDATES
     from mission.stages.missions import forget_sweeps
 
     costs = _field_costs(50, 7)
     pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
     assert len(pairs) >= 2 * module.MIN_ITEMS
     forget_sweeps()
+    last = _field_costs(50, 7).coarsest().coarser(past_deadline=True)
     costs.make_exact_all(pairs, deadline=time.perf_counter())
-    assert costs.search == costs.coarsest() != FULL_SEARCH
+    assert costs.search == last and last.candidates == PAST_DEADLINE_CANDIDATES
     assert all(costs.patterns[i][k].exact for i, k in pairs)
     first = max(module.MIN_ITEMS, -(-len(pairs) // module.DEADLINE_BATCHES))  # the first batch
     full = _field_costs(50, 7)
     coarse = _field_costs(50, 7)
-    coarse.search = coarse.coarsest()
+    coarse.search = last
     differ = 0
     for n, (i, k) in enumerate(pairs):
         forget_sweeps()
@@ -717,7 +748,7 @@ def test_the_deadline_batches_keep_the_reserve_probes_a_coarser_search_stores():
     first = [(i, k) for k in range(costs.m) for i in range(costs.n)
              if costs.scan_speed[i, k] > 0 and (i, k) not in probes][:module.MIN_ITEMS]
     costs.make_exact_all([*first, *probes], deadline=time.perf_counter())
-    assert costs.search == coarsest and probes
+    assert costs.search == coarsest.coarser(past_deadline=True) and probes  # through the coarsest, and past it
     assert all(costs.patterns[i][k] is patterns for (i, k), patterns in probes.items())
 
 
