@@ -4,6 +4,7 @@ given ones)."""
 from __future__ import annotations
 
 import dataclasses
+import mmap
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,7 +65,9 @@ class Problem:
         and the batteries; a UAV with a finite budget flies its route in sorties (:mod:`planner.sorties`) and
         finishes at its last landing. Needs ``objective="landed"``.
 
-    The given times are copied; only these arrays, never ``distance / max_speed``, are what planners optimise.
+    The given times are copied, except a flight-time table handed over read-only in memory of its own (or of an
+    mmap of its own), which is shared; only these arrays, never ``distance / max_speed``, are what planners
+    optimise.
     """
 
     positions: np.ndarray
@@ -201,9 +204,9 @@ def _checked_scan_time(value, can_scan: np.ndarray) -> np.ndarray:
 def _checked_flight_time(value, n: int, m: int) -> np.ndarray:
     """``value`` as a float array after checking it is a valid ``[n, m + 1, m + 1]`` flight-time table."""
     if isinstance(value, np.ndarray) and value.dtype == float and not value.flags.writeable and (
-            value.flags.owndata or not isinstance(value.base, np.ndarray)):
-        # read-only already (another problem's, or handed over frozen), its memory its own or a buffer's that no
-        # other array exposes (shared memory the builder's worker processes wrote): shared, not copied
+            value.flags.owndata or isinstance(value.base, mmap.mmap)):
+        # read-only already (another problem's, or handed over frozen), its memory its own or an mmap's of its own
+        # (the shared memory a builder's worker processes wrote): shared, not copied
         flight = value
     else:
         flight = np.array(value, dtype=float)

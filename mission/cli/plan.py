@@ -205,13 +205,17 @@ def time_limit_note(result, limit: float | None) -> str | None:
         return None
     fields = len(result.scenario.regions)
     search = rounds.search
-    tried = ("tried only the candidate direction of lowest bound and " if search.candidates == 1 else
-             f"tried only the {search.candidates} candidate directions of lowest bound and " if search.candidates
-             else "")
     orders = f", timing only {search.orders} flying orders of each field," if search.orders else ""
-    coarse = (f"the sweep direction search {tried}refined {search.refine} of its best candidate directions "
-              f"({FULL_SEARCH.refine} and every candidate without a limit){orders} to time {fields} fields' sweeps "
-              f"exactly in it") if search != FULL_SEARCH else ""
+    if search.candidates == 1:
+        how = (f"tried only the candidate direction of lowest bound (every candidate and {FULL_SEARCH.refine} of the "
+               f"best refined without a limit)")
+    else:
+        tried = f"tried only the {search.candidates} candidate directions of lowest bound and " \
+            if search.candidates else ""
+        how = (f"{tried}refined {search.refine} of its best candidate directions ({FULL_SEARCH.refine} and every "
+               f"candidate without a limit)")
+    coarse = f"the sweep direction search {how}{orders} to time {fields} fields' sweeps exactly in it" \
+        if search != FULL_SEARCH else ""
     if kept_limit(result.plan.runtime, limit):
         return f"note: --time-limit {limit:g} s: {coarse}" if coarse else None
     calm = " (with the plan for calm air)" if result.scenario.windy else ""

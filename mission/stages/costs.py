@@ -38,7 +38,7 @@ from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
-from mission.stages.workers import MIN_ITEMS, cores, parallel_map, shared_array, worker_pool
+from mission.stages.workers import MIN_ITEMS, cores, is_shared, parallel_map, shared_array, worker_pool
 from planner import Problem
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
@@ -60,7 +60,7 @@ SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
-#: end in time (each batch starts the worker pool again: tens of ms)
+#: end in time (on workers forked once for all of them; each batch's last tasks leave a worker idle)
 DEADLINE_BATCHES = 5
 
 
@@ -142,7 +142,7 @@ class FlightCosts:
 
     def _typical(self, regions: Iterable[int]) -> list[tuple[int, int]]:
         """``(uav, region)`` for each of ``regions``: of the UAVs that can scan it, the one whose fastest estimated
-        pattern is the median (the lower one of an even count; the first on ties). A plan spreads the fields over
+        pattern is the median (the lower one of an even count, ties in the UAVs' order). A plan spreads the fields over
         the fleet: over the 998 pairs of a 1000-field, 50-UAV plan, the exact patterns took 5.2 s to time, those of
         the fastest UAV of each field 4.4 s (fewer lines)."""
         out = []
@@ -306,12 +306,13 @@ class FlightCosts:
         """The planner's problem on these costs; ``overrides`` maps ``(uav, j, k)`` nodes to exact arc costs
         (pattern of ``k`` included) that replace the estimates. ``donor``: a problem of this scenario the caller
         drops with this call, whose flight table is overwritten instead of a new one allocated (see
-        :func:`_donated`)."""
+        :func:`_donated`); the workers that build whole matrices write their rows of a table in shared memory (as
+        this one makes it), here those of any other."""
         scan = np.full((self.n, self.m), np.inf)
         flight = _donated(donor, (self.n, self.m + 1, self.m + 1))
-        if flight is None:  # the workers that build whole matrices write their UAVs' rows of it
+        if flight is None:
             flight = shared_array((self.n, self.m + 1, self.m + 1))
-        written = self._build_matrices(problem_rows=flight)
+        written = self._build_matrices(problem_rows=flight if is_shared(flight) else None)
         for i in range(self.n):
             arcs, fastest = self._matrix(i)
             can = self.scan_speed[i] > 0
@@ -354,7 +355,8 @@ class FlightCosts:
             self._build_matrices([uav])
         return self._matrices[uav]
 
-    def _build_matrices(self, uavs: Iterable[int] | None = None, *, problem_rows: np.ndarray | None = None) -> set[int]:
+    def _build_matrices(self, uavs: Iterable[int] | None = None, *,
+                        problem_rows: np.ndarray | None = None) -> set[int]:
         """Bring the matrices of ``uavs`` (default all) up to date: a few changed regions update their rows and
         columns here (on a copy, kept once done); a missing matrix, or one with a third of its regions changed or
         more, is built whole, over the cores from :data:`POOL_REGIONS` regions on (the old one dropped first).
@@ -373,11 +375,12 @@ class FlightCosts:
                 self._matrices.pop(i, None)
                 whole.append(i)
         if self.m >= POOL_REGIONS and len(whole) >= 2:
-            # a matrix is a long task, handed out one at a time; the workers write it where this process reads it
-            table = shared_array((len(whole), self.m + 1, self.m + 1))
-            fastest = parallel_map(functools.partial(self._arc_matrix_into, table, problem_rows), enumerate(whole),
-                                   min_items=2, chunk=1)
-            matrices, written = list(zip(table, fastest)), set(whole) if problem_rows is not None else set()
+            # a matrix is a long task, handed out one at a time; the workers write it where this process reads it,
+            # each in its own memory (freed with it: a matrix kept over rounds holds no other's)
+            tables = [shared_array((self.m + 1, self.m + 1)) for _ in whole]
+            fastest = parallel_map(functools.partial(self._arc_matrix_into, tables, problem_rows),
+                                   enumerate(whole), min_items=2, chunk=1)
+            matrices, written = list(zip(tables, fastest)), set(whole) if problem_rows is not None else set()
         else:
             matrices, written = [self._arc_matrix(i) for i in whole], set()
         for i, matrix in zip(whole, matrices):
@@ -385,13 +388,14 @@ class FlightCosts:
             self._changed.pop(i, None)
         return written
 
-    def _arc_matrix_into(self, table: np.ndarray, problem_rows: np.ndarray | None, task: tuple[int, int]) -> np.ndarray:
-        """One UAV's whole matrix written into ``table[row]`` for ``task`` ``(row, uav)``, and its problem's rows
+    def _arc_matrix_into(self, tables: Sequence[np.ndarray], problem_rows: np.ndarray | None,
+                         task: tuple[int, int]) -> np.ndarray:
+        """One UAV's whole matrix written into ``tables[row]`` for ``task`` ``(row, uav)``, and its problem's rows
         into ``problem_rows[uav]`` (if given); returns its fastest pattern times (a worker's task)."""
         row, uav = task
-        table[row], fastest = self._arc_matrix(uav)
+        tables[row][...], fastest = self._arc_matrix(uav)
         if problem_rows is not None:
-            _problem_rows(problem_rows[uav], table[row], fastest)
+            _problem_rows(problem_rows[uav], tables[row], fastest)
         return fastest
 
     def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
@@ -454,9 +458,12 @@ def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | No
     if problem is None:
         return None
     flight = problem.flight_time
-    if flight.shape != shape or flight.dtype != float or isinstance(flight.base, np.ndarray):
+    if flight.shape != shape or flight.dtype != float or not (flight.flags.owndata or is_shared(flight)):
         return None
-    flight.setflags(write=True)
+    try:
+        flight.setflags(write=True)
+    except ValueError:  # memory that cannot be written (a read-only mapping)
+        return None
     return flight
 
 

@@ -115,12 +115,17 @@ def worker_pool(function: Callable[[Any], Any], count: int, *,
 
 
 def shared_array(shape: tuple[int, ...]) -> np.ndarray:
-    """A new float array of ``shape``, zeros, in memory the workers :func:`parallel_map` forks share with this
-    process: what a worker writes into it is seen here, so a task can hand back a large result without pickling it
-    (a thousand fields' cost matrix is 8 MB)."""
+    """A new float array of ``shape``, zeros, in memory shared with the workers that :func:`parallel_map` and
+    :func:`worker_pool` fork after it is made (not those forked before): what a worker writes into it is seen here,
+    so a task can hand back a large result without pickling it (a thousand fields' cost matrix is 8 MB)."""
     size = int(np.prod(shape)) * np.dtype(float).itemsize
     buffer = mmap.mmap(-1, max(size, 1))  # anonymous, MAP_SHARED: zeros, kept across a fork
     return np.ndarray(shape, dtype=float, buffer=buffer)  # the mmap its base: no other array over it
+
+
+def is_shared(array: np.ndarray) -> bool:
+    """Whether ``array`` is a :func:`shared_array` (or another array over an mmap of its own)."""
+    return isinstance(array.base, mmap.mmap)
 
 
 def _start(function: Callable[[Any], Any]) -> None:

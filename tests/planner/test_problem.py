@@ -74,9 +74,9 @@ def test_explicit_times_are_kept_copied_and_read_only():
 
 
 def test_a_frozen_flight_table_is_shared_and_a_writable_one_copied():
-    """A read-only flight-time table (another problem's, or one its builder froze, in its own memory or in a
-    buffer no other array exposes) is taken without a copy (at a thousand fields each copy is 400 MB); a writable
-    one, or a read-only view of one, is copied; both checked."""
+    """A read-only flight-time table (another problem's, or one its builder froze, in its own memory or in an mmap
+    of its own) is taken without a copy (at a thousand fields each copy is 400 MB); a writable one, or a read-only
+    view of one or of its buffer, is copied; both checked."""
     problem = small_problem(0, regions=3, uavs=2)
     _, flight = _explicit_times(problem)
     flight.setflags(write=False)
@@ -95,6 +95,9 @@ def test_a_frozen_flight_table_is_shared_and_a_writable_one_copied():
     view = shared.view()
     view.setflags(write=False)
     assert not np.shares_memory(problem.replace(flight_time=view).flight_time, shared)
+    over = np.asarray(memoryview(writable))  # another array's memory under a buffer: it could change
+    over.setflags(write=False)
+    assert not np.shares_memory(problem.replace(flight_time=over).flight_time, writable)
     bad = np.array(flight)
     bad[0, 1, 2] = np.nan
     bad.setflags(write=False)

@@ -106,7 +106,8 @@ def test_a_plan_whose_direction_search_was_coarsened_says_so_within_its_limit_or
                     "lowest bound and refined 0 of its best candidate directions (2 and every candidate without a "
                     "limit) to time 1000 fields' sweeps exactly in it")
     one = time_limit_note(result(59.0, DirectionSearch(0, 1, 2)), 60.0)
-    assert "search tried only the candidate direction of lowest bound and refined 0" in one
+    assert ("search tried only the candidate direction of lowest bound (every candidate and 2 of the best refined "
+            "without a limit), timing only 2 flying orders") in one
     assert "timing only 2 flying orders of each field" in one
     over = time_limit_note(result(70.0, DirectionSearch(1)), 60.0)
     assert over.startswith("note: --time-limit 60 s: planning took 70.0 s") and "search refined 1 of its best" in over

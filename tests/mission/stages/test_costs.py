@@ -7,6 +7,11 @@ mission the mission layer builds, for several airframe settings, one region and 
 
 import dataclasses
 import itertools
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -271,6 +276,87 @@ def test_a_donated_problem_gives_its_flight_table_to_the_next_one_with_the_same_
     again = costs.problem(overrides=own, donor=other)
     assert not np.shares_memory(again.flight_time, other.flight_time)
     assert np.array_equal(again.flight_time, fresh.flight_time)
+
+
+def _in_a_fresh_process(script: str):
+    """What ``script`` prints (JSON), run by a new interpreter with two workers allowed and one thread, as ``plan``
+    runs: there the worker pool forks (a test suite's worker has other threads, which keep the work in its
+    process, where memory that is not shared would pass unnoticed)."""
+    root = Path(__file__).resolve().parents[3]
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(root), "MISSION_WORKERS": "2"})
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.splitlines()[-1])
+
+
+def test_a_donated_problem_built_over_forked_workers_is_the_fresh_build():
+    """With the matrices built in forked workers (``POOL_REGIONS`` regions), a donor whose table is shared memory
+    (as ``problem`` makes it) and one whose table is this process's own (a copy ``corrected`` made), both holding
+    the values from before a calibration, give the problem a fresh build on the calibrated patterns gives (the
+    workers write their rows of the first, this process those of the second: a fork's writes to this process's own
+    memory would be lost); so does the build in this process alone."""
+    script = """
+import json
+import numpy as np
+from bench.generated import field_scenario
+from mission.inputs.generate import FieldSpec
+from mission.stages import costs as module
+from mission.stages.workers import is_shared
+from planner.instances import InstanceSpec
+
+scenario = field_scenario(InstanceSpec(regions=module.POOL_REGIONS, uavs=3), FieldSpec(), 3)
+costs = module.FlightCosts(scenario)
+first = costs.problem()
+own = costs.corrected(first, {})
+checks = [is_shared(first.flight_time), not is_shared(own.flight_time)]
+costs.make_exact_all((0, k) for k in range(0, costs.m, 2))
+costs.calibrate()
+calibrated = module.FlightCosts(scenario)
+calibrated.patterns = [list(row) for row in costs.patterns]
+expected = calibrated.problem().flight_time
+checks.append(not np.array_equal(expected, own.flight_time))  # the donors hold other values
+for donor in (first, own):
+    costs._matrices.clear()  # every matrix built whole, in the workers
+    again = costs.problem(donor=donor)
+    checks += [np.shares_memory(again.flight_time, donor.flight_time),
+               bool(np.array_equal(again.flight_time, expected))]
+module.POOL_REGIONS = 10 ** 9
+here = module.FlightCosts(scenario)
+here.patterns = [list(row) for row in costs.patterns]
+checks.append(bool(np.array_equal(here.problem().flight_time, expected)))
+print(json.dumps(checks))
+"""
+    assert _in_a_fresh_process(script) == [True] * 8
+
+
+def test_an_exact_timing_in_forked_batches_times_each_batch_with_its_search():
+    """Past its deadline, with the batches' workers forked once for all of them, the first batch's pairs have the
+    full search's patterns and the later batches' those of the search made coarser after it (each task carries
+    its search): the same patterns as computed one by one in this process."""
+    script = """
+import json, time
+import numpy as np
+from bench.generated import field_scenario
+from mission.inputs.generate import FieldSpec
+from mission.stages import costs as module
+from mission.stages.direction_search import FULL_SEARCH
+from planner.instances import InstanceSpec
+
+scenario = field_scenario(InstanceSpec(regions=50, uavs=2), FieldSpec(), 7)
+costs = module.FlightCosts(scenario, exact_pairs=0)
+pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
+last = costs.coarsest().coarser(past_deadline=True)
+costs.make_exact_all(pairs, deadline=time.perf_counter())
+first = max(module.MIN_ITEMS, -(-len(pairs) // module.DEADLINE_BATCHES))
+here = module.FlightCosts(scenario, exact_pairs=0)
+same = [costs.search == last]
+for n, pair in enumerate(pairs):
+    expected = here._exact(pair, FULL_SEARCH if n < first else last)
+    got = costs.patterns[pair[0]][pair[1]]
+    same.append(got.angle_deg == expected.angle_deg and bool(np.array_equal(got.time, expected.time)))
+print(json.dumps([all(same), len(same) > first + 1]))
+"""
+    assert _in_a_fresh_process(script) == [True, True]
 
 
 def test_a_coarser_direction_search_times_the_sweeps_it_finds():
@@ -598,7 +684,7 @@ def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
     pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
     assert len(pairs) >= 2 * module.MIN_ITEMS
     forget_sweeps()
-    last = _field_costs(50, 7).coarsest().coarser(past_deadline=True)
+    last = costs.coarsest().coarser(past_deadline=True)
     costs.make_exact_all(pairs, deadline=time.perf_counter())
     assert costs.search == last and last.candidates == PAST_DEADLINE_CANDIDATES
     assert all(costs.patterns[i][k].exact for i, k in pairs)
