@@ -335,16 +335,18 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         # step estimated from that sample), the one chosen timed on its own sample unless it is the cheapest
         coarsest = model.coarsest()
         probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
+        flying = model.flying_reserve(problem)  # the fixed wings' routes flown to time them, after their patterns
         timing = probe * model.relative_time(model.search, coarsest)
-        while timing > time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
+        while timing + flying > time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
             ratio = model.coarser()
             if not ratio:
                 break
             timing *= ratio
         # the chosen search timed on its own sample, unless it lays its sweeps out as the cheapest does (they are
         # kept from the probe: a sample of them would time only the patterns)
-        timing = probe * model.relative_time(model.search, coarsest) \
-            if model.search.directions == coarsest.directions else model.exact_reserve() * RESERVE_MARGIN
+        resampled = model.search.directions != coarsest.directions
+        timing = flying + (model.exact_reserve() * RESERVE_MARGIN if resampled else
+                           probe * model.relative_time(model.search, coarsest))
     searched, timed_total = 0.0, time.perf_counter() - probed
     # a plan's exact timing ends in time for what follows it: the corrected problem's check of the flight table, or
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took

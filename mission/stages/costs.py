@@ -37,9 +37,11 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+from mission.stages.missions import uav_mission
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
 from mission.stages.workers import MIN_ITEMS, cores, is_shared, parallel_map, shared_array, worker_pool
 from planner import Problem
+from sim.run import airframe_for, fly_mission
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
 #: direction search takes a fraction of a second per pair); beyond, pairs are estimated until a plan uses them
@@ -59,6 +61,15 @@ SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0
                DirectionSearch(0, 1, 2): 0.096}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
+#: the track sampling, s, of a fixed wing's route flown to time it (only its item times are read)
+ROUTE_SAMPLE_S = 60.0
+#: wall seconds the simulator takes per second of a fixed wing's flight (measured: 3.6 s for a route of 28,000 s,
+#: at 1000 fields, on two cores shared with nothing else; the model steps every 0.1 s)
+FLOWN_S_PER_S = 1.5e-4
+#: a plan's longest flight against the balanced load of its problem (the least scan time of every region shared
+#: by the UAVs): 2.2 for a 1000-field, 50-UAV survey with a fixed wing (28,000 s against 12,649 s), 2.1 and 2.0 for
+#: the shipped mixed fleets (1,541 s against 750, 1,698 against 844)
+PLAN_TO_LOAD = 2.0
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
 #: end in time (on workers forked once for all of them; each batch's last tasks leave a worker idle)
 DEADLINE_BATCHES = 5
@@ -425,7 +436,53 @@ class FlightCosts:
         patterns = [self.make_exact(uav, k) for k in route]
         speeds = [float(self.scan_speed[uav, k]) for k in route]
         steps, returns = self.models[uav].route_steps(vehicle, patterns, speeds)
-        return _route_timing(steps, returns, route, objective)
+        timing = _route_timing(steps, returns, route, objective)
+        return self._flown(uav, route, timing) if self.scenario.uavs[uav].fixed_wing else timing
+
+    def flying_time(self, routes: Sequence[Sequence[int]]) -> float:
+        """Wall seconds expected for flying the fixed wings' ``routes`` (one per UAV) in the simulator to time them
+        (:meth:`_flown`): each such route's flight as its matrix says it lasts (0 for a UAV without a matrix yet),
+        at :data:`FLOWN_S_PER_S`."""
+        total = 0.0
+        for i, route in enumerate(routes):
+            if len(route) and self.scenario.uavs[i].fixed_wing and i in self._matrices:
+                arcs, _ = self._matrices[i]
+                nodes = [0, *(k + 1 for k in route), 0]
+                total += float(arcs[nodes[:-1], nodes[1:]].sum())
+        return FLOWN_S_PER_S * total
+
+    def flying_reserve(self, problem: Problem) -> float:
+        """Wall seconds a first plan's fixed wings are expected to take to be flown in the simulator
+        (:meth:`_flown`), before any plan: each flying :data:`PLAN_TO_LOAD` times the balanced load (every region's
+        least scan time in ``problem``, shared by all UAVs), at :data:`FLOWN_S_PER_S`."""
+        wings = sum(1 for u in self.scenario.uavs if u.fixed_wing)
+        if not wings:
+            return 0.0
+        scan = np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan)
+        load = float(np.nansum(np.nanmin(scan, axis=0))) / self.n
+        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load
+
+    def _flown(self, uav: int, route: Sequence[int], timing: RouteTiming) -> RouteTiming:
+        """A fixed wing's or VTOL's ``timing`` (its patterns chosen on Dubins transits) with its arcs, finish and
+        landing as the simulator flies the mission of the route with those patterns: its passes are timed by the
+        simulator from their ideal entry poses, but the guidance joins each pass from its transit a few seconds
+        later than a Dubins path says (0.5-0.8 % of a shipped mixed fleet's flights), and the whole mission is
+        what the simulation of the plan flies."""
+        u = self.scenario.uavs[uav]
+        lines = {}
+        for k, w in zip(route, timing.patterns):
+            p = self.patterns[uav][k]
+            lines[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w])
+        mission = uav_mission(self.scenario, u, route, lines_for=lines)
+        flight = fly_mission(mission.items, mission, airframe_for(self.scenario, u), sample_dt=ROUTE_SAMPLE_S)
+        ends = [visit.leave_s for visit in flight.regions]
+        if [visit.region for visit in flight.regions] != [self.scenario.regions[k].id for k in route]:
+            raise RuntimeError(f"{u.id}: the simulated passes {[v.region for v in flight.regions]} are not the "
+                               f"route's regions")
+        nodes = [0, *(k + 1 for k in route)]
+        arcs = {(a, b): end - start for a, b, start, end in zip(nodes[:-1], nodes[1:], [0.0, *ends[:-1]], ends)}
+        arcs[(nodes[-1], 0)] = flight.landed_s - flight.finish_s
+        return RouteTiming(timing.patterns, arcs, flight.finish_s, flight.landed_s)
 
     def chosen_patterns(self, routes: Sequence[Sequence[int]],
                         objective: str) -> dict[str, tuple[float, np.ndarray, int]]:
@@ -497,9 +554,12 @@ def _route_timing(steps, returns, route: Sequence[int], objective: str) -> Route
 def refine(costs: FlightCosts, routes: Sequence[Sequence[int]], objective: str,
            overrides: dict[tuple[int, int, int], float], *, deadline: float | None = None) -> np.ndarray:
     """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes``; records in ``overrides`` the
-    exact cost of every arc they use (returns included). ``deadline``: as for :meth:`FlightCosts.make_exact_all`."""
+    exact cost of every arc they use (returns included). ``deadline``: as for :meth:`FlightCosts.make_exact_all`,
+    whose exact patterns end early enough for the fixed wings' routes to be flown after them
+    (:meth:`FlightCosts.flying_time`)."""
     finish = np.zeros(costs.n)
-    costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route), deadline=deadline)
+    costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route),
+                         deadline=None if deadline is None else deadline - costs.flying_time(routes))
     for i, route in enumerate(routes):
         timing = costs.route(i, route, objective)
         finish[i] = timing.landed if objective == "landed" else timing.scanned

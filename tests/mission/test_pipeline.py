@@ -204,6 +204,25 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
     assert coarse.document["sim"]["makespan_s"] == pytest.approx(coarse.plan.makespan, rel=1e-6)
 
 
+def test_a_time_limit_reserves_the_flights_of_the_fixed_wings_routes_before_the_first_search(monkeypatch):
+    """The time a first plan's fixed wings take to be flown in the simulator counts against the limit as the exact
+    timing does: with a flying reserve that never fits, a time-limited plan of the mixed fleet goes to the coarsest
+    direction search although its exact patterns' own reserve is nothing; with none it keeps the full search."""
+    from pathlib import Path
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages.costs import FlightCosts
+    from mission.stages.direction_search import FULL_SEARCH
+
+    scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "mixed-fleet.yaml")
+    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 0.0)
+    monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 0.0)
+    assert plan_mission(scenario, time_limit=30.0, simulate=False).rounds.search == FULL_SEARCH
+    monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 1e6)
+    coarse = plan_mission(scenario, time_limit=30.0, simulate=False).rounds.search
+    assert coarse == FlightCosts(scenario).coarsest()
+
+
 def test_no_round_is_started_whose_costs_rebuild_cannot_fit_the_limit(monkeypatch):
     """After a round, another is prepared (its estimates calibrated, its costs rebuilt) only if the rebuild, as
     long as the last build took, and its exact timing fit in what is left of the limit: with costs that take

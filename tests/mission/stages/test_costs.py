@@ -74,6 +74,63 @@ def test_exact_route_time_is_the_simulated_time(setting):
         assert predicted == pytest.approx(simulated, rel=1e-9), (setting, uav, route, objective)
 
 
+@pytest.mark.parametrize("name", ["mixed-fleet", "windy-fleet"])
+def test_a_wings_exact_route_time_is_the_simulated_time(name):
+    """For the fixed wing and the VTOL of a shipped mixed fleet (calm, and in a wind aloft), one region and three in
+    a row, both objectives: the cost model's time of a route is what the simulator flies for the very mission the
+    mission layer builds with the patterns the costs choose (their Dubins transits alone were 0.5-0.8 % short), and
+    its arcs add up to it."""
+    from mission.inputs.scenario_file import load_scenario
+    from sim.run import fly_mission
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / f"{name}.yaml")
+    costs = FlightCosts(scenario)
+    wings = [i for i, u in enumerate(scenario.uavs) if u.fixed_wing]
+    assert len(wings) == 2
+    for i, objective in itertools.product(wings, ("scanned", "landed")):
+        can = [k for k in range(costs.m) if costs.scan_speed[i, k] > 0]
+        for route in (can[:1], can[:3]):
+            timing = costs.route(i, route, objective)
+            lines = {scenario.regions[k].id: (costs.patterns[i][k].angle_deg, costs.patterns[i][k].lines[w])
+                     for k, w in zip(route, timing.patterns)}
+            u = scenario.uavs[i]
+            mission = uav_mission(scenario, u, route, lines_for=lines)
+            flight = fly_mission(mission.items, mission, airframe_for(scenario, u))
+            assert (timing.scanned, timing.landed) == (flight.finish_s, flight.landed_s), (u.id, route, objective)
+            assert sum(timing.arcs.values()) == pytest.approx(flight.landed_s, abs=1e-9)
+
+
+def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_exact_patterns_deadline():
+    """A fleet without fixed wings reserves nothing for flying routes; a mixed fleet reserves each wing's flight of
+    ``PLAN_TO_LOAD`` times the balanced load at ``FLOWN_S_PER_S``; ``refine`` hands its exact patterns a deadline
+    earlier by what flying its wing routes takes (their matrices' durations), and the same deadline where no
+    route is a wing's."""
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import costs as module
+
+    root = Path(__file__).resolve().parents[3] / "scenarios"
+    quads = FlightCosts(load_scenario(root / "orchards.yaml"))
+    assert not any(u.fixed_wing for u in quads.scenario.uavs) and quads.flying_reserve(quads.problem()) == 0.0
+    scenario = load_scenario(root / "mixed-fleet.yaml")
+    costs = FlightCosts(scenario)
+    problem = costs.problem()
+    load = np.nanmin(np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan), axis=0).sum() / costs.n
+    assert costs.flying_reserve(problem) == pytest.approx(module.FLOWN_S_PER_S * 2 * module.PLAN_TO_LOAD * load)
+    seen = []
+    costs.make_exact_all = lambda pairs, deadline=None: seen.append(deadline)
+    costs.route = lambda uav, route, objective: module.RouteTiming([], {}, 0.0, 0.0)
+    wing, quad = (next(i for i, u in enumerate(scenario.uavs) if u.fixed_wing == w) for w in (True, False))
+    routes = [()] * costs.n
+    routes[wing], routes[quad] = (0, 1), (2,)
+    arcs, _ = costs._matrices[wing]
+    module.refine(costs, routes, "scanned", {}, deadline=100.0)
+    flight = arcs[0, 1] + arcs[1, 2] + arcs[2, 0]
+    assert seen[-1] == pytest.approx(100.0 - module.FLOWN_S_PER_S * flight) and flight > 0
+    routes[wing] = ()
+    module.refine(costs, routes, "scanned", {}, deadline=100.0)
+    assert seen[-1] == 100.0
+
+
 def test_turnaround_runs_are_costed():
     """With a turnaround (extra run-in and run-out waypoints) the exact time still equals the simulated one,
     and it is longer than without, by more than the extra distance alone at scan speed would say is zero."""
