@@ -337,7 +337,9 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
         flying = model.flying_reserve(problem)  # the fixed wings' routes flown to time them, after their patterns
         timing = probe * model.relative_time(model.search, coarsest)
-        while timing + flying > time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
+        # (with no field left to time, a coarser search would change nothing)
+        while probe > 0 and timing + flying > \
+                time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
             ratio = model.coarser()
             if not ratio:
                 break

@@ -61,7 +61,8 @@ SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0
                DirectionSearch(0, 1, 2): 0.096}
 #: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
 POOL_EFFICIENCY = 0.75
-#: the track sampling, s, of a fixed wing's route flown to time it (only its item times are read)
+#: the track sampling, s, of a fixed wing's route flown to time it (only its item times are read: a sparse track
+#: is smaller to hand back from a worker; the model still steps every 0.1 s)
 ROUTE_SAMPLE_S = 60.0
 #: wall seconds the simulator takes per second of a fixed wing's flight (measured: 3.6 s for a route of 28,000 s,
 #: at 1000 fields, on two cores shared with nothing else; the model steps every 0.1 s)
@@ -69,7 +70,7 @@ FLOWN_S_PER_S = 1.5e-4
 #: a plan's longest flight against the balanced load of its problem (the least scan time of every region shared
 #: by the UAVs): 2.2 for a 1000-field, 50-UAV survey with a fixed wing (28,000 s against 12,649 s), 2.1 and 2.0 for
 #: the shipped mixed fleets (1,541 s against 750, 1,698 against 844)
-PLAN_TO_LOAD = 2.0
+PLAN_TO_LOAD = 2.2
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
 #: end in time (on workers forked once for all of them; each batch's last tasks leave a worker idle)
 DEADLINE_BATCHES = 5
@@ -420,14 +421,38 @@ class FlightCosts:
         return {} if self._near is None else {"near": self._near}
 
     # -- exact routes -----------------------------------------------------------------------------------
-    def route(self, uav: int, route: Sequence[int], objective: str = "scanned") -> RouteTiming:
+    def route(self, uav: int, route: Sequence[int], objective: str = "scanned", *, fly: bool = True) -> RouteTiming:
         """The exact timing of ``route`` (region indices) with the pattern of every region chosen (dynamic
-        programming over the patterns) for the shortest finish in the sense of ``objective``; computed once
-        per route."""
-        key = (uav, tuple(route), objective)
+        programming over the patterns) for the shortest finish in the sense of ``objective``; a fixed wing's or
+        VTOL's then flown (:meth:`_flown`), unless not ``fly`` (its Dubins sums: how a time limit too short for
+        the flights ends); computed once per route."""
+        flown = fly and self.scenario.uavs[uav].fixed_wing and len(route) > 0
+        key = (uav, tuple(route), objective, flown)
         if key not in self._routes:
-            self._routes[key] = self._time_route(uav, route, objective)
+            timing = self._time_route(uav, route, objective)
+            self._routes[key] = self._flown((uav, route, timing)) if flown else timing
         return self._routes[key]
+
+    def fly_routes(self, routes: Sequence[Sequence[int]], objective: str, *,
+                   deadline: float | None = None) -> list[bool]:
+        """Time the fixed wings' ``routes`` (one per UAV) by flying them (:meth:`route`), over the cores; with a
+        ``deadline`` (``time.perf_counter()`` s) only those whose flights, at :data:`FLOWN_S_PER_S` of their Dubins
+        durations, fit before it, in turn. Returns per UAV whether its route is flown (True for the others)."""
+        flying = [(i, tuple(route), self.route(i, route, objective, fly=False)) for i, route in enumerate(routes)
+                  if len(route) and self.scenario.uavs[i].fixed_wing
+                  and (i, tuple(route), objective, True) not in self._routes]
+        if deadline is not None:
+            spare = (deadline - time.perf_counter()) * max(1.0, POOL_EFFICIENCY * min(cores(), len(flying)))
+            fits = []
+            for task in flying:
+                spare -= FLOWN_S_PER_S * task[2].landed
+                if spare >= 0:
+                    fits.append(task)
+            flying = fits
+        for (i, route, _), timing in zip(flying, parallel_map(self._flown, flying, min_items=2, chunk=1)):
+            self._routes[(i, route, objective, True)] = timing
+        return [not (len(route) and self.scenario.uavs[i].fixed_wing) or (i, tuple(route), objective, True)
+                in self._routes for i, route in enumerate(routes)]
 
     def _time_route(self, uav: int, route: Sequence[int], objective: str) -> RouteTiming:
         vehicle = self.vehicles[uav]
@@ -436,38 +461,38 @@ class FlightCosts:
         patterns = [self.make_exact(uav, k) for k in route]
         speeds = [float(self.scan_speed[uav, k]) for k in route]
         steps, returns = self.models[uav].route_steps(vehicle, patterns, speeds)
-        timing = _route_timing(steps, returns, route, objective)
-        return self._flown(uav, route, timing) if self.scenario.uavs[uav].fixed_wing else timing
+        return _route_timing(steps, returns, route, objective)
 
     def flying_time(self, routes: Sequence[Sequence[int]]) -> float:
         """Wall seconds expected for flying the fixed wings' ``routes`` (one per UAV) in the simulator to time them
         (:meth:`_flown`): each such route's flight as its matrix says it lasts (0 for a UAV without a matrix yet),
-        at :data:`FLOWN_S_PER_S`."""
-        total = 0.0
+        at :data:`FLOWN_S_PER_S`, spread over the cores."""
+        total, count = 0.0, 0
         for i, route in enumerate(routes):
             if len(route) and self.scenario.uavs[i].fixed_wing and i in self._matrices:
                 arcs, _ = self._matrices[i]
                 nodes = [0, *(k + 1 for k in route), 0]
-                total += float(arcs[nodes[:-1], nodes[1:]].sum())
-        return FLOWN_S_PER_S * total
+                total, count = total + float(arcs[nodes[:-1], nodes[1:]].sum()), count + 1
+        return FLOWN_S_PER_S * total / max(1.0, POOL_EFFICIENCY * min(cores(), count))
 
     def flying_reserve(self, problem: Problem) -> float:
         """Wall seconds a first plan's fixed wings are expected to take to be flown in the simulator
         (:meth:`_flown`), before any plan: each flying :data:`PLAN_TO_LOAD` times the balanced load (every region's
-        least scan time in ``problem``, shared by all UAVs), at :data:`FLOWN_S_PER_S`."""
+        least scan time in ``problem``, shared by all UAVs), at :data:`FLOWN_S_PER_S`, spread over the cores."""
         wings = sum(1 for u in self.scenario.uavs if u.fixed_wing)
         if not wings:
             return 0.0
         scan = np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan)
         load = float(np.nansum(np.nanmin(scan, axis=0))) / self.n
-        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load
+        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load / max(1.0, POOL_EFFICIENCY * min(cores(), wings))
 
-    def _flown(self, uav: int, route: Sequence[int], timing: RouteTiming) -> RouteTiming:
-        """A fixed wing's or VTOL's ``timing`` (its patterns chosen on Dubins transits) with its arcs, finish and
-        landing as the simulator flies the mission of the route with those patterns: its passes are timed by the
-        simulator from their ideal entry poses, but the guidance joins each pass from its transit a few seconds
-        later than a Dubins path says (0.5-0.8 % of a shipped mixed fleet's flights), and the whole mission is
-        what the simulation of the plan flies."""
+    def _flown(self, task: tuple[int, Sequence[int], RouteTiming]) -> RouteTiming:
+        """For ``task`` ``(uav, route, timing)``, a fixed wing's or VTOL's ``timing`` (its patterns chosen on Dubins
+        transits) with its arcs, finish and landing as the simulator flies the mission of the route with those
+        patterns (a worker's task): its passes are timed by the simulator from their ideal entry poses, but the
+        guidance joins each pass from its transit a few seconds later than a Dubins path says (0.5-0.8 % of a
+        shipped mixed fleet's flights), and the whole mission is what the simulation of the plan flies."""
+        uav, route, timing = task
         u = self.scenario.uavs[uav]
         lines = {}
         for k, w in zip(route, timing.patterns):
@@ -556,12 +581,14 @@ def refine(costs: FlightCosts, routes: Sequence[Sequence[int]], objective: str,
     """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes``; records in ``overrides`` the
     exact cost of every arc they use (returns included). ``deadline``: as for :meth:`FlightCosts.make_exact_all`,
     whose exact patterns end early enough for the fixed wings' routes to be flown after them
-    (:meth:`FlightCosts.flying_time`)."""
+    (:meth:`FlightCosts.flying_time`), and the flights that would not end by it are left out (those routes keep
+    their Dubins sums, :meth:`FlightCosts.fly_routes`)."""
     finish = np.zeros(costs.n)
     costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route),
                          deadline=None if deadline is None else deadline - costs.flying_time(routes))
+    flown = costs.fly_routes(routes, objective, deadline=deadline)
     for i, route in enumerate(routes):
-        timing = costs.route(i, route, objective)
+        timing = costs.route(i, route, objective, fly=flown[i])
         finish[i] = timing.landed if objective == "landed" else timing.scanned
         for (j, k), value in timing.arcs.items():
             overrides[(i, j, k)] = value

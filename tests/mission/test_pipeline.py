@@ -206,16 +206,16 @@ def test_a_time_limit_without_room_for_the_full_direction_search_plans_with_a_co
 
 def test_a_time_limit_reserves_the_flights_of_the_fixed_wings_routes_before_the_first_search(monkeypatch):
     """The time a first plan's fixed wings take to be flown in the simulator counts against the limit as the exact
-    timing does: with a flying reserve that never fits, a time-limited plan of the mixed fleet goes to the coarsest
-    direction search although its exact patterns' own reserve is nothing; with none it keeps the full search."""
-    from pathlib import Path
-
-    from mission.inputs.scenario_file import load_scenario
+    timing does: with a flying reserve that never fits, a time-limited plan goes to the coarsest direction search
+    though its fields' exact timing alone would fit; with none it keeps the full search."""
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
     from mission.stages.costs import FlightCosts
     from mission.stages.direction_search import FULL_SEARCH
+    from planner.instances import InstanceSpec
 
-    scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "mixed-fleet.yaml")
-    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 0.0)
+    scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first
+    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 1e-6)
     monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 0.0)
     assert plan_mission(scenario, time_limit=30.0, simulate=False).rounds.search == FULL_SEARCH
     monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 1e6)

@@ -97,6 +97,9 @@ def test_a_wings_exact_route_time_is_the_simulated_time(name):
             mission = uav_mission(scenario, u, route, lines_for=lines)
             flight = fly_mission(mission.items, mission, airframe_for(scenario, u))
             assert (timing.scanned, timing.landed) == (flight.finish_s, flight.landed_s), (u.id, route, objective)
+            ends = np.cumsum([timing.arcs[a, b] for a, b in zip([0, *(k + 1 for k in route)],
+                                                                  [k + 1 for k in route])])
+            assert ends == pytest.approx([visit.leave_s for visit in flight.regions], abs=1e-9)
             assert sum(timing.arcs.values()) == pytest.approx(flight.landed_s, abs=1e-9)
 
 
@@ -115,10 +118,13 @@ def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_e
     costs = FlightCosts(scenario)
     problem = costs.problem()
     load = np.nanmin(np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan), axis=0).sum() / costs.n
-    assert costs.flying_reserve(problem) == pytest.approx(module.FLOWN_S_PER_S * 2 * module.PLAN_TO_LOAD * load)
+    spread = max(1.0, module.POOL_EFFICIENCY * min(module.cores(), 2))  # two wings flown over the cores
+    assert costs.flying_reserve(problem) == pytest.approx(module.FLOWN_S_PER_S * 2 * module.PLAN_TO_LOAD * load
+                                                          / spread)
     seen = []
     costs.make_exact_all = lambda pairs, deadline=None: seen.append(deadline)
-    costs.route = lambda uav, route, objective: module.RouteTiming([], {}, 0.0, 0.0)
+    costs.fly_routes = lambda routes, objective, deadline=None: [True] * len(routes)
+    costs.route = lambda uav, route, objective, fly=True: module.RouteTiming([], {}, 0.0, 0.0)
     wing, quad = (next(i for i, u in enumerate(scenario.uavs) if u.fixed_wing == w) for w in (True, False))
     routes = [()] * costs.n
     routes[wing], routes[quad] = (0, 1), (2,)
@@ -129,6 +135,35 @@ def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_e
     routes[wing] = ()
     module.refine(costs, routes, "scanned", {}, deadline=100.0)
     assert seen[-1] == 100.0
+
+
+def test_wing_routes_are_flown_over_the_cores_and_those_past_a_deadline_keep_their_dubins_sums():
+    """``fly_routes`` flies the wings' routes (the very timings ``route`` gives, computed once) and says which; past
+    its deadline it flies none, and ``refine`` then records their Dubins sums, the multirotors' routes exact either
+    way."""
+    import time
+
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import costs as module
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "mixed-fleet.yaml")
+    routes = [[k for k in range(len(scenario.regions)) if scenario.regions[k].scan_speed.get(u.id, 0) > 0][:2]
+              for u in scenario.uavs]
+    wings = [u.fixed_wing for u in scenario.uavs]
+    late = FlightCosts(scenario)
+    assert late.fly_routes(routes, "scanned", deadline=time.perf_counter() - 1.0) == [not w for w in wings]
+    overrides = {}
+    finish = module.refine(late, routes, "scanned", overrides, deadline=time.perf_counter() - 1.0)
+    costs = FlightCosts(scenario)
+    assert costs.fly_routes(routes, "scanned") == [True] * len(routes)
+    for i, route in enumerate(routes):
+        flown, dubins = costs.route(i, route), costs.route(i, route, fly=False)
+        assert finish[i] == dubins.scanned
+        assert all(overrides[(i, j, k)] == value for (j, k), value in dubins.arcs.items())
+        if wings[i]:
+            assert flown.scanned > dubins.scanned and flown.patterns == dubins.patterns
+        else:
+            assert flown == dubins
 
 
 def test_turnaround_runs_are_costed():

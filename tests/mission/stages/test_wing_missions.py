@@ -129,13 +129,14 @@ def test_the_camera_triggers_on_the_lines_only():
             assert not on
 
 
-def test_the_predicted_makespan_of_a_mixed_fleet_is_within_2_percent_of_the_simulated(planned):
-    """Fixed wing, VTOL and two multirotors: every UAV's predicted finish is within 2 % of the simulator's, and
-    every region is seen at least 99 % from the simulated tracks."""
+def test_the_predicted_makespan_of_a_mixed_fleet_is_the_simulated(planned):
+    """Fixed wing, VTOL and two multirotors: every UAV's predicted finish is the simulator's (to plan.json's
+    millisecond; the wings' Dubins sums alone were 0.5-0.8 % short), and every region is seen at least 99 % from the
+    simulated tracks."""
     predicted = {u.id: u.finish_s for u in planned.plan_file.uavs}
     for flight in planned.simulation.flights:
-        assert flight.finish_s == pytest.approx(predicted[flight.uav], rel=0.02)
-    assert planned.simulation.makespan_s == pytest.approx(planned.plan_file.makespan_s, rel=0.02)
+        assert flight.finish_s == pytest.approx(predicted[flight.uav], abs=1e-3)
+    assert planned.simulation.makespan_s == pytest.approx(planned.plan_file.makespan_s, abs=1e-3)
     assert min(planned.simulation.coverage.values()) >= 0.99
 
 
@@ -205,16 +206,16 @@ def windy(request):
     return plan_mission(dataclasses.replace(load_scenario(MIXED), wind=Wind.steady(speed, source)))
 
 
-def test_in_wind_every_wing_s_predicted_finish_is_within_2_percent_of_the_simulated(windy):
-    """In a 8-10 m/s wind the fixed wing's and the VTOL's predicted finish (Dubins transits timed at their
-    ground speeds, passes, take-off and landing flown in the wind) is within 2 % of the simulator's flying the
-    same missions in that wind, the makespan too, and every region is still seen at least 99 %."""
+def test_in_wind_every_wing_s_predicted_finish_is_the_simulated(windy):
+    """In a 8-10 m/s wind the fixed wing's and the VTOL's predicted finish (their routes flown in the wind) is the
+    simulator's flying the same missions in that wind (to plan.json's millisecond), the makespan too, and every
+    region is still seen at least 99 %."""
     predicted = {u.id: u.finish_s for u in windy.plan_file.uavs}
     wings = [f for f, m in zip(windy.simulation.flights, windy.missions) if m.uav.fixed_wing]
     assert len(wings) == 2
     for flight in wings:
-        assert flight.finish_s == pytest.approx(predicted[flight.uav], rel=0.02)
-    assert windy.simulation.makespan_s == pytest.approx(windy.plan_file.makespan_s, rel=0.02)
+        assert flight.finish_s == pytest.approx(predicted[flight.uav], abs=1e-3)
+    assert windy.simulation.makespan_s == pytest.approx(windy.plan_file.makespan_s, abs=1e-3)
     assert min(windy.simulation.coverage.values()) >= 0.99
 
 
