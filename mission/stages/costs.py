@@ -94,7 +94,8 @@ class FlightCosts:
     ``exact_pairs`` scanning (UAV, region) pairs are all timed exactly at once; more are estimated first.
     ``search``: how much of the sweep direction search runs for the pairs made exact
     (:class:`mission.stages.direction_search.DirectionSearch`; less after :meth:`coarser`). ``shaped``: the
-    estimates scaled by each region's shape (:meth:`_shape_estimates`), for plans that get few rounds.
+    multirotors' estimates scaled by each region's shape too (:meth:`_shape_estimates`; the fixed wings' always
+    are), for plans that get few rounds.
     """
 
     def __init__(self, scenario: Scenario, *, sweep_angle: float | Mapping[str, float] | None = None,
@@ -113,8 +114,9 @@ class FlightCosts:
         self.patterns: list[list[Patterns]] = [list(model.estimates(scenario, vehicle, self._rect))
                                                for model, vehicle in zip(self.models, self.vehicles)]
         pairs = np.argwhere(self.scan_speed > 0)
-        if shaped and len(pairs) > exact_pairs:
-            self._shape_estimates()
+        if len(pairs) > exact_pairs:  # a fixed wing's always, a multirotor's when ``shaped``
+            self._shape_estimates([model for model in dict.fromkeys(self.models)
+                                   if shaped or model is wing_costs])
         self._estimated = [list(row) for row in self.patterns]  # the estimates, kept to calibrate the others
         self._matrices: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._changed: dict[int, set[int]] = {}  # per UAV, regions made exact since its matrix was built
@@ -124,16 +126,18 @@ class FlightCosts:
         if len(pairs) <= exact_pairs:
             self.make_exact_all((int(i), int(k)) for i, k in pairs)
 
-    def _shape_estimates(self) -> None:
-        """Scale each model's estimates of each region by its shape (``shape_factor`` of
+    def _shape_estimates(self, models: Sequence) -> None:
+        """Scale the estimates of ``models`` (cost modules) of each region by its shape (``shape_factor`` of
         :mod:`mission.stages.multirotor_costs` and of :mod:`mission.stages.wing_costs`, one layout, for the UAV of
         that model that scans it fastest on the estimates): a field's cells and extra turns cost every UAV alike.
         Over 572 multirotor pairs of a generated 1000-field survey, exact / estimated time 1.16 +- 0.16 before, 0.93
-        +- 0.08 after; over 20 of its fields for a fixed wing 2.6 before, 1.10 +- 0.28 after. It makes a first
-        round's plan better (a time-limited plan may get one round or two); over four rounds without a limit the
-        estimates calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md, *1000
-        fields x 50 UAVs, end to end*)."""
-        for model in dict.fromkeys(self.models):
+        +- 0.08 after; over 20 of its fields for a fixed wing 2.6 before, 1.10 +- 0.28 after. A multirotor's make a
+        first round's plan better (a time-limited plan may get one round or two), but over four rounds without a
+        limit the estimates calibrated on exact patterns (:meth:`calibrate`) did better without it (REPRODUCTION.md,
+        *1000 fields x 50 UAVs, end to end*). A fixed wing's rectangles are too far off for the rounds to mend:
+        without a limit, two generated 100-field, 10-UAV fleets with a fixed wing and a VTOL flew 6.5 and 4.2 %
+        faster with theirs shaped."""
+        for model in models:
             group = [i for i in range(self.n) if self.models[i] is model]
             tasks = self._fastest(group, range(self.m))
             for (_, k), factor in zip(tasks, parallel_map(self._shape_factor, tasks, min_items=POOL_REGIONS)):

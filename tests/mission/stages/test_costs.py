@@ -590,6 +590,30 @@ def test_a_rectangles_shape_factor_is_one_and_a_notched_fields_more():
     assert model._shape_factor((0, 2)) == pytest.approx(along, rel=1e-12)
 
 
+def test_a_fixed_wings_estimates_are_shaped_without_a_limit_and_a_multirotors_only_when_asked():
+    """Beyond the pairs timed exactly at once, a fixed wing's and a VTOL's estimates are scaled by their shape
+    factors whether or not ``shaped`` is asked (their rectangles were 2.6 times short on notched fields, too far for
+    the rounds to mend), a multirotor's only when it is."""
+    from mission.inputs.scenario_file import load_scenario
+    from mission.stages import multirotor_costs, wing_costs
+    from mission.stages.costs import EXACT_PAIRS
+    from mission.stages.patterns import Rectangles
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "mixed-fleet.yaml")
+    scenario = dataclasses.replace(scenario, regions=scenario.regions * 4)
+    rect = Rectangles.of(scenario)
+    for shaped in (False, True):
+        costs = FlightCosts(scenario, shaped=shaped)
+        assert (costs.scan_speed > 0).sum() > EXACT_PAIRS
+        for i, (model, vehicle) in enumerate(zip(costs.models, costs.vehicles)):
+            raw = [p.time for p in model.estimates(scenario, vehicle, rect)]
+            same = [np.array_equal(p.time, r) for p, r in zip(costs.patterns[i], raw)]
+            if model is wing_costs or shaped:
+                assert not all(same), (i, shaped)
+            else:
+                assert model is multirotor_costs and all(same)
+
+
 def test_shaped_estimates_are_nearer_the_exact_times():
     """Asked for (``shaped``, as a time-limited plan does), beyond the pairs timed exactly at once, every
     multirotor's estimate of a region is scaled by one shape factor (computed for the UAV that scans it fastest):
@@ -858,7 +882,7 @@ def test_a_wings_shape_factor_is_one_on_a_rectangle_and_counts_a_combs_cells():
 
 
 def test_shaped_wing_estimates_are_nearer_the_exact_times():
-    """Asked for (``shaped``), a fixed wing's estimates are scaled by its own shape factor too: on generated
+    """A fixed wing's estimates are scaled by its own shape factor (asked for or not, ``shaped``): on generated
     notched fields its mean error against the exact patterns (of the log ratio) falls by more than half (0.59 to
     0.21 here: the rectangles' estimates are up to several times short), each model by its own factor."""
     from bench.generated import field_scenario_document
@@ -876,13 +900,15 @@ def test_shaped_wing_estimates_are_nearer_the_exact_times():
     raw = wing_costs.estimates(scenario, shaped.vehicles[0], Rectangles.of(scenario))
     errors = {"shaped": [], "plain": []}
     for k in np.flatnonzero(shaped.scan_speed[0] > 0):
-        assert np.allclose(plain.patterns[0][k].time, raw[k].time)
+        assert np.array_equal(plain.patterns[0][k].time, shaped.patterns[0][k].time)  # the wing's shaped either way
         fastest = plain.make_exact(0, k).time.min()
         errors["shaped"].append(abs(np.log(shaped.patterns[0][k].time.min() / fastest)))
         errors["plain"].append(abs(np.log(raw[k].time.min() / fastest)))
     assert len(errors["plain"]) >= 8 and np.mean(errors["shaped"]) < 0.5 * np.mean(errors["plain"])
     # one factor per model and region: the two multirotors' alike, the wing's its own
-    ratio = np.array([[shaped.patterns[i][k].time.min() / plain.patterns[i][k].time.min() for k in range(shaped.m)]
+    rect = Rectangles.of(scenario)
+    raws = [model.estimates(scenario, vehicle, rect) for model, vehicle in zip(shaped.models, shaped.vehicles)]
+    ratio = np.array([[shaped.patterns[i][k].time.min() / raws[i][k].time.min() for k in range(shaped.m)]
                       for i in range(3)])
     assert np.allclose(ratio[1], ratio[2], rtol=1e-12) and not np.allclose(ratio[0], ratio[1])
 
