@@ -37,7 +37,7 @@ import numpy as np
 from mission.model.scenario import Scenario
 from mission.stages import multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
-from mission.stages.missions import uav_mission
+from mission.stages.missions import angle_for, uav_mission
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
 from mission.stages.workers import MIN_ITEMS, cores, is_shared, parallel_map, shared_array, worker_pool
 from planner import Problem
@@ -173,8 +173,8 @@ class FlightCosts:
         """One region's shape factor for one UAV, by its model (a worker's task)."""
         uav, region = pair
         r = self.scenario.regions[region]
-        angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
-        return self.models[uav].shape_factor(r, self.scenario.uavs[uav], self._rect, region, angle)
+        return self.models[uav].shape_factor(r, self.scenario.uavs[uav], self._rect, region,
+                                             angle_for(self.sweep_angle, r.id))
 
     # -- exact patterns ---------------------------------------------------------------------------------
     def make_exact(self, uav: int, region: int) -> Patterns:
@@ -286,7 +286,7 @@ class FlightCosts:
                 probes[(uav, k)] = self._exact((uav, k), search)
         each = (time.perf_counter() - started) / sum(weight[k] for k in sample)
         rest = len(todo) - len(sample)
-        speedup = max(1.0, POOL_EFFICIENCY * share) if rest >= MIN_ITEMS else 1.0
+        speedup = _pool_speedup(rest) if rest >= MIN_ITEMS else 1.0
         return each * (sum(weight.values()) - sum(weight[k] for k in sample)) / speedup
 
     def _exact(self, pair: tuple[int, int], search: DirectionSearch | None = None) -> Patterns:
@@ -294,8 +294,7 @@ class FlightCosts:
         or ``search``."""
         uav, region = pair
         r = self.scenario.regions[region]
-        angle = self.sweep_angle.get(r.id) if isinstance(self.sweep_angle, Mapping) else self.sweep_angle
-        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle,
+        return self.models[uav].exact_patterns(r, self.vehicles[uav], angle_for(self.sweep_angle, r.id),
                                                search=self.search if search is None else search)
 
     def _exact_task(self, task: tuple[tuple[int, int], DirectionSearch]) -> Patterns:
@@ -335,10 +334,7 @@ class FlightCosts:
             scan[i, can] = fastest[can]
             if i not in written:
                 _problem_rows(flight[i], arcs, fastest)
-        overrides = overrides or {}
-        _override(flight, scan, overrides)
-        i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
-        flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
+        _override(flight, scan, overrides or {})
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
@@ -359,8 +355,6 @@ class FlightCosts:
         if flight is None:
             flight = problem.flight_time.copy()
         _override(flight, scan, overrides)
-        i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
-        flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
         flight.setflags(write=False)
         return problem.replace(scan_time=scan, flight_time=flight)
 
@@ -430,7 +424,7 @@ class FlightCosts:
         programming over the patterns) for the shortest finish in the sense of ``objective``; a fixed wing's or
         VTOL's then flown (:meth:`_flown`), unless not ``fly`` (its Dubins sums: how a time limit too short for
         the flights ends); computed once per route."""
-        flown = fly and self.scenario.uavs[uav].fixed_wing and len(route) > 0
+        flown = fly and self._flies(uav, route)
         key = (uav, tuple(route), objective, flown)
         if key not in self._routes:
             timing = self._time_route(uav, route, objective)
@@ -443,10 +437,9 @@ class FlightCosts:
         ``deadline`` (``time.perf_counter()`` s) only those whose flights, at :data:`FLOWN_S_PER_S` of their Dubins
         durations, fit before it, in turn. Returns per UAV whether its route is flown (True for the others)."""
         flying = [(i, tuple(route), self.route(i, route, objective, fly=False)) for i, route in enumerate(routes)
-                  if len(route) and self.scenario.uavs[i].fixed_wing
-                  and (i, tuple(route), objective, True) not in self._routes]
+                  if self._flies(i, route) and (i, tuple(route), objective, True) not in self._routes]
         if deadline is not None:
-            spare = (deadline - time.perf_counter()) * max(1.0, POOL_EFFICIENCY * min(cores(), len(flying)))
+            spare = (deadline - time.perf_counter()) * _pool_speedup(len(flying))
             fits = []
             for task in flying:
                 spare -= FLOWN_S_PER_S * task[2].landed
@@ -455,8 +448,12 @@ class FlightCosts:
             flying = fits
         for (i, route, _), timing in zip(flying, parallel_map(self._flown, flying, min_items=2, chunk=1)):
             self._routes[(i, route, objective, True)] = timing
-        return [not (len(route) and self.scenario.uavs[i].fixed_wing) or (i, tuple(route), objective, True)
-                in self._routes for i, route in enumerate(routes)]
+        return [not self._flies(i, route) or (i, tuple(route), objective, True) in self._routes
+                for i, route in enumerate(routes)]
+
+    def _flies(self, uav: int, route: Sequence[int]) -> bool:
+        """Whether ``uav``'s ``route`` is timed by flying it (:meth:`_flown`): a fixed wing's or VTOL's, not empty."""
+        return self.scenario.uavs[uav].fixed_wing and len(route) > 0
 
     def _time_route(self, uav: int, route: Sequence[int], objective: str) -> RouteTiming:
         vehicle = self.vehicles[uav]
@@ -473,11 +470,11 @@ class FlightCosts:
         at :data:`FLOWN_S_PER_S`, spread over the cores."""
         total, count = 0.0, 0
         for i, route in enumerate(routes):
-            if len(route) and self.scenario.uavs[i].fixed_wing and i in self._matrices:
+            if self._flies(i, route) and i in self._matrices:
                 arcs, _ = self._matrices[i]
                 nodes = [0, *(k + 1 for k in route), 0]
                 total, count = total + float(arcs[nodes[:-1], nodes[1:]].sum()), count + 1
-        return FLOWN_S_PER_S * total / max(1.0, POOL_EFFICIENCY * min(cores(), count))
+        return FLOWN_S_PER_S * total / _pool_speedup(count)
 
     def flying_reserve(self, problem: Problem) -> float:
         """Wall seconds a first plan's fixed wings are expected to take to be flown in the simulator
@@ -488,7 +485,7 @@ class FlightCosts:
             return 0.0
         scan = np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan)
         load = float(np.nansum(np.nanmin(scan, axis=0))) / self.n
-        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load / max(1.0, POOL_EFFICIENCY * min(cores(), wings))
+        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load / _pool_speedup(wings)
 
     def _flown(self, task: tuple[int, Sequence[int], RouteTiming]) -> RouteTiming:
         """For ``task`` ``(uav, route, timing)``, a fixed wing's or VTOL's ``timing`` (its patterns chosen on Dubins
@@ -526,6 +523,11 @@ class FlightCosts:
         return out
 
 
+def _pool_speedup(tasks: int) -> float:
+    """How many times faster than one by one ``tasks`` long tasks end over the cores (:data:`POOL_EFFICIENCY`)."""
+    return max(1.0, POOL_EFFICIENCY * min(cores(), tasks))
+
+
 def _problem_rows(out: np.ndarray, arcs: np.ndarray, fastest: np.ndarray) -> None:
     """One UAV's flight times of the planner's problem into ``out`` ``[m + 1, m + 1]``: its ``arcs`` (pattern of
     the target included) less the target's fastest pattern ``fastest`` ``[m]``, at least 0 (a transit's two corner
@@ -555,9 +557,11 @@ def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | No
 
 def _override(flight: np.ndarray, scan: np.ndarray, overrides: Mapping[tuple[int, int, int], float]) -> None:
     """Set ``overrides`` (``(uav, j, k)`` nodes to exact arc costs, the pattern of ``k`` included) in ``flight``
-    ``[n, m + 1, m + 1]``, less the target's scan time ``scan`` ``[n, m]``."""
+    ``[n, m + 1, m + 1]``, less the target's scan time ``scan`` ``[n, m]``, at least 0 (as :func:`_problem_rows`)."""
     for (i, j, k), value in overrides.items():
         flight[i, j, k] = value - scan[i, k - 1] if k else value
+    i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
+    flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
 
 
 def _route_timing(steps, returns, route: Sequence[int], objective: str) -> RouteTiming:

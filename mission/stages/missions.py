@@ -238,7 +238,7 @@ def uav_mission(scenario: Scenario, uav: UAV, route, *, sweep_angle: float | Map
             angle, lines = lines_for[region.id]
         else:
             following = scenario.regions[route[s + 1]].center if s + 1 < len(route) else home
-            sweeps = region_pass_sweeps(region, uav, sweep_angle=_angle_for(sweep_angle, region.id),
+            sweeps = region_pass_sweeps(region, uav, sweep_angle=angle_for(sweep_angle, region.id),
                                         wind=airframe.wind)
             second = crosshatch_sweeps(region, uav, sweeps)
             angle = float(sweeps.angle_deg)
@@ -296,7 +296,7 @@ def wing_passes(regions: Sequence[Region], uav: UAV, here, *, sweep_angle=None, 
         if lines_for is not None and region.id in lines_for:
             angle, lines = lines_for[region.id]
         else:
-            angle, orders = wing_pass_patterns(region, uav, sweep_angle=_angle_for(sweep_angle, region.id), wind=wind)
+            angle, orders = wing_pass_patterns(region, uav, sweep_angle=angle_for(sweep_angle, region.id), wind=wind)
             lines = min(orders, key=lambda o: float(np.linalg.norm(o[0, 0] - here)))
         passes.append(_region_pass(region, uav, angle, lines))
         here = lines[-1, 1]
@@ -446,7 +446,9 @@ def _directions(lines: np.ndarray) -> np.ndarray:
     return np.divide(d, length, out=np.zeros_like(d), where=length > 0)
 
 
-def _angle_for(sweep_angle, region: str) -> float | None:
+def angle_for(sweep_angle: float | Mapping[str, float] | None, region: str) -> float | None:
+    """The sweep direction, degrees, that ``sweep_angle`` (one for all, per region id, or None) fixes for
+    ``region`` (None: none fixed)."""
     if isinstance(sweep_angle, Mapping):
         return sweep_angle.get(region)
     return sweep_angle

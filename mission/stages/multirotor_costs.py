@@ -136,8 +136,7 @@ def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int, sweep_angle
     the region's own direction, if either fixes one), so that its cells, the turns they add and lines of uneven
     length count; 1 where either time is not positive."""
     width, speed = float(uav.scan_width), float(region.scan_speed[uav.id])
-    angle = sweep_angle if sweep_angle is not None else region.sweep_angle
-    angle = angle if angle is not None else math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    angle = rect.layout_angle(k, sweep_angle, region.sweep_angle)
     objective = CoverageTime(speed)
     own = objective(region_sweeps(region.polygon, width, sweep_direction(angle)))
     lines = rect.line_layout(width)[0][k]

@@ -180,6 +180,11 @@ class Rectangles:
                    v=side_b / np.maximum(short_len, 1e-9)[:, None], long_len=long_len, short_len=short_len,
                    chord=np.minimum(area / np.maximum(short_len, 1e-9), long_len))
 
+    def layout_angle(self, k: int, *fixed: float | None) -> float:
+        """The direction, degrees, one layout of region ``k`` is swept in: the first of ``fixed`` that is not None,
+        else its rectangle's long side."""
+        return next((a for a in fixed if a is not None), math.degrees(math.atan2(self.u[k, 1], self.u[k, 0])))
+
     def line_layout(self, width: float) -> tuple[np.ndarray, np.ndarray]:
         """``[m]`` line counts and spacings (m, 0 for one line) of sweeps ``width`` m apart at most across each
         rectangle, the outer lines ``width / 2`` inside, as :func:`mission.stages.sweeps.sweep_lines` lays them."""

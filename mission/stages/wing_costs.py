@@ -165,8 +165,7 @@ def shape_factor(region: Region, uav: UAV, rect: Rectangles, k: int, sweep_angle
     width, speed = float(uav.scan_width), max(float(region.scan_speed[uav.id]), wing.min_speed)
     radius = wing.radius(speed)
     objective = WingCoverageTime(speed, radius, wing.run_in(speed))
-    angle = sweep_angle if sweep_angle is not None else region.sweep_angle
-    angle = angle if angle is not None else math.degrees(math.atan2(rect.u[k, 1], rect.u[k, 0]))
+    angle = rect.layout_angle(k, sweep_angle, region.sweep_angle)
     sweeps = region_sweeps(region.polygon, width, sweep_direction(angle))
     centres = [cell.reshape(-1, 2).mean(axis=0) for cell in sweeps.cells if len(cell)]
     between = sum(2 * math.pi * radius + float(np.linalg.norm(b - a)) for a, b in zip(centres[:-1], centres[1:]))
