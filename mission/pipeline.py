@@ -318,7 +318,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     exact timing would leave the first search less than :data:`MIN_SEARCH_SHARE` of ``shares_of`` s (the whole
     limit, of which ``time_limit`` is what the caller left); the first search gets :data:`LEAST_SEARCH_SHARE` of it
     even when the costs and the timing take the whole limit."""
-    from mission.stages.costs import refine
+    from mission.stages.route_timing import refine
 
     started = time.perf_counter()
     overrides: dict[tuple[int, int, int], float] = {}

@@ -20,8 +20,9 @@ flies depends on where the UAV comes from and goes next. Costs therefore come in
 A problem's ``flight_time[i, j, k]`` is the time of UAV ``i`` from the end of region ``j``'s last line (node 0:
 the take-off command) to the start of region ``k``'s first line, corner blends included, minus nothing else;
 ``scan_time[i, k]`` is the fastest pattern of ``k``; ``flight_time[i, k, 0]`` is the return and landing. Where
-the planner pairs patterns that cannot both fly, :func:`refine` corrects the arcs it used to their exact value,
-so re-planning on the corrected problem converges on a plan whose predicted times are its flown times.
+the planner pairs patterns that cannot both fly, :func:`mission.stages.route_timing.refine` corrects the arcs it
+used to their exact value, so re-planning on the corrected problem converges on a plan whose predicted times are
+its flown times.
 """
 
 from __future__ import annotations
@@ -30,18 +31,25 @@ import dataclasses
 import functools
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from mission.model.scenario import Scenario
-from mission.stages import multirotor_costs, wing_costs
+from mission.stages import flight_table, multirotor_costs, wing_costs
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
-from mission.stages.missions import angle_for, uav_mission
+from mission.stages.missions import angle_for
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
-from mission.stages.workers import MIN_ITEMS, cores, is_shared, parallel_map, shared_array, worker_pool
+from mission.stages.route_timing import FLOWN_S_PER_S, PLAN_TO_LOAD, RouteTiming, flown_timing, route_timing
+from mission.stages.workers import (
+    MIN_ITEMS,
+    cores,
+    is_shared,
+    parallel_map,
+    pool_speedup,
+    shared_array,
+    worker_pool,
+)
 from planner import Problem
-from sim.run import airframe_for, fly_mission
 
 #: up to this many (UAV, region) pairs that can scan, every pair is timed exactly from the start (the sweep
 #: direction search takes a fraction of a second per pair); beyond, pairs are estimated until a plan uses them
@@ -59,32 +67,9 @@ RESERVE_SAMPLE = 24
 SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
                DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12,
                DirectionSearch(0, 1, 2): 0.096}
-#: the worker pool's speed-up per core on the exact patterns (measured 0.78 on two cores: 300 fields, 20 UAVs)
-POOL_EFFICIENCY = 0.75
-#: the track sampling, s, of a fixed wing's route flown to time it (only its item times are read: a sparse track
-#: is smaller to hand back from a worker; the model still steps every 0.1 s)
-ROUTE_SAMPLE_S = 60.0
-#: wall seconds the simulator takes per second of a fixed wing's flight (measured: 3.6 s for a route of 28,000 s,
-#: at 1000 fields, on two cores shared with nothing else; the model steps every 0.1 s)
-FLOWN_S_PER_S = 1.5e-4
-#: a plan's longest flight against the balanced load of its problem (the least scan time of every region shared
-#: by the UAVs): 2.2 for a 1000-field, 50-UAV survey with a fixed wing (28,000 s against 12,649 s), 2.1 and 2.0 for
-#: the shipped mixed fleets (1,541 s against 750, 1,698 against 844)
-PLAN_TO_LOAD = 2.2
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
 #: end in time (on workers forked once for all of them; each batch's last tasks leave a worker idle)
 DEADLINE_BATCHES = 5
-
-
-@dataclass
-class RouteTiming:
-    """A route flown with the best pattern per region: the chosen pattern indices, the arcs' exact costs
-    ``{(j, k): s}`` (nodes, 0 = base; ``(k, 0)`` is the return), and the finish (scanned) and landed times, s."""
-
-    patterns: list[int]
-    arcs: dict[tuple[int, int], float]
-    scanned: float
-    landed: float
 
 
 class FlightCosts:
@@ -286,7 +271,7 @@ class FlightCosts:
                 probes[(uav, k)] = self._exact((uav, k), search)
         each = (time.perf_counter() - started) / sum(weight[k] for k in sample)
         rest = len(todo) - len(sample)
-        speedup = _pool_speedup(rest) if rest >= MIN_ITEMS else 1.0
+        speedup = pool_speedup(rest) if rest >= MIN_ITEMS else 1.0
         return each * (sum(weight.values()) - sum(weight[k] for k in sample)) / speedup
 
     def _exact(self, pair: tuple[int, int], search: DirectionSearch | None = None) -> Patterns:
@@ -320,11 +305,11 @@ class FlightCosts:
                 donor: Problem | None = None) -> Problem:
         """The planner's problem on these costs; ``overrides`` maps ``(uav, j, k)`` nodes to exact arc costs
         (pattern of ``k`` included) that replace the estimates. ``donor``: a problem of this scenario the caller
-        drops with this call, whose flight table is overwritten instead of a new one allocated (see
-        :func:`_donated`); the workers that build whole matrices write their rows of a table in shared memory (as
-        this one makes it), here those of any other."""
+        drops with this call, whose flight table is overwritten instead of a new one allocated
+        (:func:`~mission.stages.flight_table.donated`); the workers that build whole matrices write their rows of a
+        table in shared memory (as this one makes it), here those of any other."""
         scan = np.full((self.n, self.m), np.inf)
-        flight = _donated(donor, (self.n, self.m + 1, self.m + 1))
+        flight = flight_table.donated(donor, (self.n, self.m + 1, self.m + 1))
         if flight is None:
             flight = shared_array((self.n, self.m + 1, self.m + 1))
         written = self._build_matrices(problem_rows=flight if is_shared(flight) else None)
@@ -333,8 +318,8 @@ class FlightCosts:
             can = self.scan_speed[i] > 0
             scan[i, can] = fastest[can]
             if i not in written:
-                _problem_rows(flight[i], arcs, fastest)
-        _override(flight, scan, overrides or {})
+                flight_table.problem_rows(flight[i], arcs, fastest)
+        flight_table.override(flight, scan, overrides or {})
         nodes = np.arange(self.m + 1)
         flight[:, nodes, nodes] = 0.0
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
@@ -346,15 +331,15 @@ class FlightCosts:
         ``overrides``, as :meth:`problem` would set them, the other transits as they were: the arcs a plan flies
         exact without bringing every matrix up to date (at a thousand fields that takes seconds). ``donate``: the
         caller drops ``problem`` with this call, and its flight table is corrected in place instead of copied
-        (:func:`_donated`)."""
+        (:func:`~mission.stages.flight_table.donated`)."""
         scan = problem.scan_time.copy()
         for i, k in np.argwhere(self.scan_speed > 0):
             if self.patterns[i][k].exact:
                 scan[i, k] = self.patterns[i][k].time.min()
-        flight = _donated(problem, problem.flight_time.shape) if donate else None
+        flight = flight_table.donated(problem, problem.flight_time.shape) if donate else None
         if flight is None:
             flight = problem.flight_time.copy()
-        _override(flight, scan, overrides)
+        flight_table.override(flight, scan, overrides)
         flight.setflags(write=False)
         return problem.replace(scan_time=scan, flight_time=flight)
 
@@ -371,7 +356,8 @@ class FlightCosts:
         columns here (on a copy, kept once done); a missing matrix, or one with a third of its regions changed or
         more, is built whole, over the cores from :data:`POOL_REGIONS` regions on (the old one dropped first).
         ``problem_rows``: a :func:`~mission.stages.workers.shared_array` ``[n, m + 1, m + 1]`` in which the workers
-        write the problem's rows (:func:`_problem_rows`) of the matrices they build; returns the UAVs they wrote."""
+        write the problem's rows (:func:`~mission.stages.flight_table.problem_rows`) of the matrices they build;
+        returns the UAVs they wrote."""
         whole = []
         for i in range(self.n) if uavs is None else uavs:
             changed = self._changed.get(i)
@@ -405,7 +391,7 @@ class FlightCosts:
         row, uav = task
         tables[row][...], fastest = self._arc_matrix(uav)
         if problem_rows is not None:
-            _problem_rows(problem_rows[uav], tables[row], fastest)
+            flight_table.problem_rows(problem_rows[uav], tables[row], fastest)
         return fastest
 
     def _arc_matrix(self, uav: int) -> tuple[np.ndarray, np.ndarray]:
@@ -439,7 +425,7 @@ class FlightCosts:
         flying = [(i, tuple(route), self.route(i, route, objective, fly=False)) for i, route in enumerate(routes)
                   if self._flies(i, route) and (i, tuple(route), objective, True) not in self._routes]
         if deadline is not None:
-            spare = (deadline - time.perf_counter()) * _pool_speedup(len(flying))
+            spare = (deadline - time.perf_counter()) * pool_speedup(len(flying))
             fits = []
             for task in flying:
                 spare -= FLOWN_S_PER_S * task[2].landed
@@ -462,7 +448,7 @@ class FlightCosts:
         patterns = [self.make_exact(uav, k) for k in route]
         speeds = [float(self.scan_speed[uav, k]) for k in route]
         steps, returns = self.models[uav].route_steps(vehicle, patterns, speeds)
-        return _route_timing(steps, returns, route, objective)
+        return route_timing(steps, returns, route, objective)
 
     def flying_time(self, routes: Sequence[Sequence[int]]) -> float:
         """Wall seconds expected for flying the fixed wings' ``routes`` (one per UAV) in the simulator to time them
@@ -474,7 +460,7 @@ class FlightCosts:
                 arcs, _ = self._matrices[i]
                 nodes = [0, *(k + 1 for k in route), 0]
                 total, count = total + float(arcs[nodes[:-1], nodes[1:]].sum()), count + 1
-        return FLOWN_S_PER_S * total / _pool_speedup(count)
+        return FLOWN_S_PER_S * total / pool_speedup(count)
 
     def flying_reserve(self, problem: Problem) -> float:
         """Wall seconds a first plan's fixed wings are expected to take to be flown in the simulator
@@ -485,30 +471,17 @@ class FlightCosts:
             return 0.0
         scan = np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan)
         load = float(np.nansum(np.nanmin(scan, axis=0))) / self.n
-        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load / _pool_speedup(wings)
+        return FLOWN_S_PER_S * wings * PLAN_TO_LOAD * load / pool_speedup(wings)
 
     def _flown(self, task: tuple[int, Sequence[int], RouteTiming]) -> RouteTiming:
-        """For ``task`` ``(uav, route, timing)``, a fixed wing's or VTOL's ``timing`` (its patterns chosen on Dubins
-        transits) with its arcs, finish and landing as the simulator flies the mission of the route with those
-        patterns (a worker's task): its passes are timed by the simulator from their ideal entry poses, but the
-        guidance joins each pass from its transit a few seconds later than a Dubins path says (0.5-0.8 % of a
-        shipped mixed fleet's flights), and the whole mission is what the simulation of the plan flies."""
+        """:func:`~mission.stages.route_timing.flown_timing` of ``task`` ``(uav, route, timing)`` with the lines of
+        the patterns ``timing`` chose (a worker's task)."""
         uav, route, timing = task
-        u = self.scenario.uavs[uav]
         lines = {}
         for k, w in zip(route, timing.patterns):
             p = self.patterns[uav][k]
             lines[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w])
-        mission = uav_mission(self.scenario, u, route, lines_for=lines)
-        flight = fly_mission(mission.items, mission, airframe_for(self.scenario, u), sample_dt=ROUTE_SAMPLE_S)
-        ends = [visit.leave_s for visit in flight.regions]
-        if [visit.region for visit in flight.regions] != [self.scenario.regions[k].id for k in route]:
-            raise RuntimeError(f"{u.id}: the simulated passes {[v.region for v in flight.regions]} are not the "
-                               f"route's regions")
-        nodes = [0, *(k + 1 for k in route)]
-        arcs = {(a, b): end - start for a, b, start, end in zip(nodes[:-1], nodes[1:], [0.0, *ends[:-1]], ends)}
-        arcs[(nodes[-1], 0)] = flight.landed_s - flight.finish_s
-        return RouteTiming(timing.patterns, arcs, flight.finish_s, flight.landed_s)
+        return flown_timing(self.scenario, self.scenario.uavs[uav], route, lines, timing)
 
     def chosen_patterns(self, routes: Sequence[Sequence[int]],
                         objective: str) -> dict[str, tuple[float, np.ndarray, int]]:
@@ -521,83 +494,3 @@ class FlightCosts:
                 p = self.patterns[i][k]
                 out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], p.index_of(w))
         return out
-
-
-def _pool_speedup(tasks: int) -> float:
-    """How many times faster than one by one ``tasks`` long tasks end over the cores (:data:`POOL_EFFICIENCY`)."""
-    return max(1.0, POOL_EFFICIENCY * min(cores(), tasks))
-
-
-def _problem_rows(out: np.ndarray, arcs: np.ndarray, fastest: np.ndarray) -> None:
-    """One UAV's flight times of the planner's problem into ``out`` ``[m + 1, m + 1]``: its ``arcs`` (pattern of
-    the target included) less the target's fastest pattern ``fastest`` ``[m]``, at least 0 (a transit's two corner
-    blends never exceed it; guards rounding), 0 from a node to itself."""
-    out[:, 0] = arcs[:, 0]
-    np.subtract(arcs[:, 1:], fastest[None, :], out=out[:, 1:])
-    np.maximum(out, 0.0, out=out)
-    np.fill_diagonal(out, 0.0)
-
-
-def _donated(problem: Problem | None, shape: tuple[int, ...]) -> np.ndarray | None:
-    """``problem``'s flight table made writable again, to be overwritten by the next problem's (a thousand fields'
-    is 400 MB: a new one, written once, took 0.05-1.5 s on a virtual machine whose memory was fresh), or None if
-    there is no such table to reuse. The caller gives ``problem`` up: it must not be read again, as its table
-    changes under it."""
-    if problem is None:
-        return None
-    flight = problem.flight_time
-    if flight.shape != shape or flight.dtype != float or not (flight.flags.owndata or is_shared(flight)):
-        return None
-    try:
-        flight.setflags(write=True)
-    except ValueError:  # memory that cannot be written (a read-only mapping)
-        return None
-    return flight
-
-
-def _override(flight: np.ndarray, scan: np.ndarray, overrides: Mapping[tuple[int, int, int], float]) -> None:
-    """Set ``overrides`` (``(uav, j, k)`` nodes to exact arc costs, the pattern of ``k`` included) in ``flight``
-    ``[n, m + 1, m + 1]``, less the target's scan time ``scan`` ``[n, m]``, at least 0 (as :func:`_problem_rows`)."""
-    for (i, j, k), value in overrides.items():
-        flight[i, j, k] = value - scan[i, k - 1] if k else value
-    i, j, k = np.array(list(overrides), dtype=int).reshape(-1, 3).T
-    flight[i, j, k] = np.maximum(flight[i, j, k], 0.0)
-
-
-def _route_timing(steps, returns, route: Sequence[int], objective: str) -> RouteTiming:
-    """The best pattern per region of a route by dynamic programming over ``steps`` (``route_steps`` of the
-    UAV's model)."""
-    cost, back = steps[0][0], []
-    for step in steps[1:]:
-        total = cost[:, None] + step
-        back.append(total.argmin(axis=0))
-        cost = total.min(axis=0)
-    chosen = [int(np.argmin(cost + returns if objective == "landed" else cost))]
-    for pointers in reversed(back):
-        chosen.append(int(pointers[chosen[-1]]))
-    chosen.reverse()
-    nodes = [0, *(k + 1 for k in route)]
-    arcs = {(nodes[s], nodes[s + 1]): float(step[chosen[s - 1] if s else 0, chosen[s]])
-            for s, step in enumerate(steps)}
-    scanned = sum(arcs.values())
-    arcs[(nodes[-1], 0)] = float(returns[chosen[-1]])
-    return RouteTiming(chosen, arcs, scanned, scanned + arcs[(nodes[-1], 0)])
-
-
-def refine(costs: FlightCosts, routes: Sequence[Sequence[int]], objective: str,
-           overrides: dict[tuple[int, int, int], float], *, deadline: float | None = None) -> np.ndarray:
-    """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes``; records in ``overrides`` the
-    exact cost of every arc they use (returns included). ``deadline``: as for :meth:`FlightCosts.make_exact_all`,
-    whose exact patterns end early enough for the fixed wings' routes to be flown after them
-    (:meth:`FlightCosts.flying_time`), and the flights that would not end by it are left out (those routes keep
-    their Dubins sums, :meth:`FlightCosts.fly_routes`)."""
-    finish = np.zeros(costs.n)
-    costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route),
-                         deadline=None if deadline is None else deadline - costs.flying_time(routes))
-    flown = costs.fly_routes(routes, objective, deadline=deadline)
-    for i, route in enumerate(routes):
-        timing = costs.route(i, route, objective, fly=flown[i])
-        finish[i] = timing.landed if objective == "landed" else timing.scanned
-        for (j, k), value in timing.arcs.items():
-            overrides[(i, j, k)] = value
-    return finish

@@ -31,6 +31,8 @@ MIN_ITEMS = 16
 WORKERS_ENV = "MISSION_WORKERS"
 #: items per task handed to a worker at once, at most (small: an interrupt waits for at most one task)
 MAX_CHUNK = 8
+#: the pool's speed-up per core on long tasks (measured 0.78 on two cores: the exact patterns of 300 fields, 20 UAVs)
+POOL_EFFICIENCY = 0.75
 
 _function: Callable[[Any], Any] | None = None
 
@@ -65,6 +67,12 @@ def _cpus() -> int:
     except (OSError, ValueError):  # no cgroup v2 quota to read: the pinned cores
         pass
     return count
+
+
+def pool_speedup(tasks: int) -> float:
+    """How many times faster than one by one :func:`parallel_map` is expected to end ``tasks`` long tasks, over
+    at most as many workers as there are tasks (:data:`POOL_EFFICIENCY`)."""
+    return max(1.0, POOL_EFFICIENCY * min(cores(), tasks))
 
 
 def parallel_map(function: Callable[[Any], Any], items: Iterable, *, min_items: int | None = None,

@@ -109,7 +109,7 @@ def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_e
     earlier by what flying its wing routes takes (their matrices' durations), and the same deadline where no
     route is a wing's."""
     from mission.inputs.scenario_file import load_scenario
-    from mission.stages import costs as module
+    from mission.stages import route_timing, workers
 
     root = Path(__file__).resolve().parents[3] / "scenarios"
     quads = FlightCosts(load_scenario(root / "orchards.yaml"))
@@ -118,22 +118,22 @@ def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_e
     costs = FlightCosts(scenario)
     problem = costs.problem()
     load = np.nanmin(np.where(np.isfinite(problem.scan_time), problem.scan_time, np.nan), axis=0).sum() / costs.n
-    spread = max(1.0, module.POOL_EFFICIENCY * min(module.cores(), 2))  # two wings flown over the cores
-    assert costs.flying_reserve(problem) == pytest.approx(module.FLOWN_S_PER_S * 2 * module.PLAN_TO_LOAD * load
-                                                          / spread)
+    spread = max(1.0, workers.POOL_EFFICIENCY * min(workers.cores(), 2))  # two wings flown over the cores
+    expected = route_timing.FLOWN_S_PER_S * 2 * route_timing.PLAN_TO_LOAD * load / spread
+    assert costs.flying_reserve(problem) == pytest.approx(expected)
     seen = []
     costs.make_exact_all = lambda pairs, deadline=None: seen.append(deadline)
     costs.fly_routes = lambda routes, objective, deadline=None: [True] * len(routes)
-    costs.route = lambda uav, route, objective, fly=True: module.RouteTiming([], {}, 0.0, 0.0)
+    costs.route = lambda uav, route, objective, fly=True: route_timing.RouteTiming([], {}, 0.0, 0.0)
     wing, quad = (next(i for i, u in enumerate(scenario.uavs) if u.fixed_wing == w) for w in (True, False))
     routes = [()] * costs.n
     routes[wing], routes[quad] = (0, 1), (2,)
     arcs, _ = costs._matrices[wing]
-    module.refine(costs, routes, "scanned", {}, deadline=100.0)
+    route_timing.refine(costs, routes, "scanned", {}, deadline=100.0)
     flight = arcs[0, 1] + arcs[1, 2] + arcs[2, 0]
-    assert seen[-1] == pytest.approx(100.0 - module.FLOWN_S_PER_S * flight) and flight > 0
+    assert seen[-1] == pytest.approx(100.0 - route_timing.FLOWN_S_PER_S * flight) and flight > 0
     routes[wing] = ()
-    module.refine(costs, routes, "scanned", {}, deadline=100.0)
+    route_timing.refine(costs, routes, "scanned", {}, deadline=100.0)
     assert seen[-1] == 100.0
 
 
@@ -144,7 +144,7 @@ def test_wing_routes_are_flown_over_the_cores_and_those_past_a_deadline_keep_the
     import time
 
     from mission.inputs.scenario_file import load_scenario
-    from mission.stages import costs as module
+    from mission.stages.route_timing import refine
 
     scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "mixed-fleet.yaml")
     routes = [[k for k in range(len(scenario.regions)) if scenario.regions[k].scan_speed.get(u.id, 0) > 0][:2]
@@ -153,7 +153,7 @@ def test_wing_routes_are_flown_over_the_cores_and_those_past_a_deadline_keep_the
     late = FlightCosts(scenario)
     assert late.fly_routes(routes, "scanned", deadline=time.perf_counter() - 1.0) == [not w for w in wings]
     overrides = {}
-    finish = module.refine(late, routes, "scanned", overrides, deadline=time.perf_counter() - 1.0)
+    finish = refine(late, routes, "scanned", overrides, deadline=time.perf_counter() - 1.0)
     costs = FlightCosts(scenario)
     assert costs.fly_routes(routes, "scanned") == [True] * len(routes)
     for i, route in enumerate(routes):
@@ -317,7 +317,7 @@ def test_a_corrected_problem_has_the_full_builds_scan_times_and_plan_arcs():
     same; the arcs no route uses keep the values of the problem it corrects."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
-    from mission.stages.costs import refine
+    from mission.stages.route_timing import refine
     from planner import finish_times
     from planner.instances import InstanceSpec
 
@@ -344,7 +344,7 @@ def test_a_donated_problem_gives_its_flight_table_to_the_next_one_with_the_same_
     donor of another size is not reused."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
-    from mission.stages.costs import refine
+    from mission.stages.route_timing import refine
     from planner.instances import InstanceSpec
 
     scenario = field_scenario(InstanceSpec(regions=20, uavs=3), FieldSpec(), 5)
