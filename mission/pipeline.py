@@ -25,7 +25,7 @@ from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.missions import UAVMission, build_missions
-from mission.stages.workers import parallel_map
+from mission.stages.workers import cores, parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
 from sim.run import SimResult, simulate_missions
 
@@ -163,6 +163,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
         raise MissionError(f"objective: expected one of {', '.join(OBJECTIVES)}, got {objective!r}")
     history = None
     lines_for = patterns = None
+    params = _with_workers(planner, time_limit, params)
     if costs == "paper":
         problem = scenario.problem().replace(objective=objective)
         problem = _within_reach(scenario, problem)
@@ -305,6 +306,16 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
                            f"{horizontal:g} / {vertical:g} m), and holding one back up to {MAX_DELAY_S:g} s does "
                            "not keep them apart: give them altitudes at least that far apart; the plan is not written")
     return closest_approach(simulated.flights, scenario.base, horizontal, vertical, delays), delays
+
+
+def _with_workers(planner: str, time_limit: float | None, params: Mapping | Any | None) -> Mapping | Any | None:
+    """``params`` with ``best``'s ``workers`` at this machine's cores (:func:`cores`) when it plans under a time
+    limit and the caller set none: one search per core, as the cost stages use them."""
+    if planner != "best" or time_limit is None or not (params is None or isinstance(params, Mapping)):
+        return params
+    if params is not None and "workers" in params:
+        return params
+    return {**(params or {}), "workers": cores()}
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,

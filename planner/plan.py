@@ -39,6 +39,9 @@ class Solution:
             raise ValueError(f"status must be one of {STATUSES}, got {self.status!r}")
         object.__setattr__(self, "extras", MappingProxyType(dict(self.extras)))
 
+    def __reduce__(self):  # pickled as its fields (a mapping proxy is not picklable), e.g. from a forked search
+        return Solution, (self.routes, self.objective, self.status, dict(self.extras))
+
 
 @dataclass(frozen=True)
 class Plan:

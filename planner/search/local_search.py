@@ -38,6 +38,9 @@ local search:
   far closer to mTSPLib's best-knowns than the iterated local search, and level with it or slightly behind on
   the paper's model: by default it runs only on instances with nothing to scan (:data:`ROUTING_POPULATION`).
 
+- **Portfolio** (``workers=K``, time limit only): ``K`` independent searches at once, this process's on the run's
+  generator and the others forked on generators spawned from it (:mod:`planner.portfolio`), the best plan kept.
+
 Scan times are infinite where ``V_ij = 0``, so no move ever gives a region to a UAV that cannot scan it.
 
 Every time is read from the problem's ``flight_time`` and ``scan_time`` (per UAV, neither symmetric nor
@@ -89,6 +92,7 @@ from planner.evaluate import finish_times
 from planner.exact import MAX_REGIONS, flyable_sets, optimal_plan
 from planner.params import build_params, check_range
 from planner.plan import Solution
+from planner.portfolio import MAX_WORKERS, run_searches
 from planner.problem import Problem
 from planner.registry import register
 from planner.sdf import short_distance_first
@@ -113,6 +117,8 @@ EXACT_MAX = MAX_REGIONS
 BOUND_UP_TO = 300
 #: fewest regions for which ``LocalSearchParams.population`` applies (below, the iterated local search runs)
 POPULATION_FROM = 20
+#: a forked search of ``workers`` may report this share of the time limit (+ 0.1 s) after the deadline
+PORTFOLIO_GRACE = 0.02
 #: ``population`` and ``polish`` by default on an instance with nothing to scan (every finite scan time 0: pure
 #: routing, as mTSPLib), where paired runs put the population far ahead (mTSPLib's mean gap to the best-knowns at
 #: 60 s: -0.04 % against +0.27 %; at 20 s 0.08 % against 0.54 %); elsewhere both default to off
@@ -171,6 +177,10 @@ class LocalSearchParams:
     polish: int = -1
     """The population polishes each child after its descent by perturbations until this many in a row fail to
     improve it (0: none; -1: :data:`ROUTING_POLISH` on an instance with nothing to scan, else none)."""
+    workers: int = 1
+    """With a time limit: run this many independent searches at once, this process's and the others' in forked
+    processes (:mod:`planner.portfolio`, random generators spawned from the run's), and keep the best plan; 1: this
+    process's only (also where it cannot fork)."""
 
     def __post_init__(self):
         check_range("iterations", self.iterations, 0, MAX_ITERATIONS)
@@ -190,6 +200,7 @@ class LocalSearchParams:
         check_range("recombine_share", self.recombine_share, 0, 1, low_open=True)
         check_range("population", self.population, -1, 1000)
         check_range("polish", self.polish, -1, MAX_ITERATIONS)
+        check_range("workers", self.workers, 1, MAX_WORKERS)
         if self.crossover not in CROSSOVERS:
             raise ParamError("crossover", f"must be one of {', '.join(CROSSOVERS)}, got {self.crossover!r}")
 
@@ -279,15 +290,43 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
          params: LocalSearchParams | dict | None = None) -> Solution:
     """APPA's plan improved by iterated local search on the makespan (see the module docstring)."""
     params = build_params(LocalSearchParams, params)
-    budget = time_limit
-    cap = params.iterations or (params.default_iterations if budget is None else 0)
-    deadline = Deadline(budget)
-    proved = _proved(problem, params, budget)
+    deadline = Deadline(time_limit)
+    proved = _proved(problem, params, time_limit)
     if proved is not None:
         log.info("best: solved by the subset dynamic programme, makespan %.1f s", proved.objective)
         return Solution(routes=proved.routes, objective=proved.objective, status="optimal",
                         extras={"best": {"method": "exact", "iterations": 0, "moves": 0, "restarts": 0}})
     bound = reach_lower_bound(problem) if problem.num_regions <= BOUND_UP_TO else 0.0
+    if time_limit is None or params.workers == 1:
+        return _improve(problem, rng, deadline, params, bound)
+    found = run_searches(lambda r: _improve(problem, r, deadline, params, bound), rng, params.workers, deadline,
+                         grace=PORTFOLIO_GRACE * time_limit + 0.1)
+    return _best_of(found)
+
+
+def _best_of(found: list[Solution | None]) -> Solution:
+    """The plan of lowest makespan among the portfolio's (this process's first, None for a late fork; ties to the
+    first), its extras telling how many searches ran, which won and what each found, and the anytime curve of the
+    best plan any of them held at each moment."""
+    done = [(k, s) for k, s in enumerate(found) if s is not None]
+    winner, chosen = min(done, key=lambda item: (item[1].objective, item[0]))
+    points = sorted(point for _, s in done for point in s.extras["best"]["anytime"])
+    curve, low = [], math.inf
+    for t, value in points:
+        if value < low:
+            curve.append([t, value])
+            low = value
+    info = {**chosen.extras["best"], "anytime": curve, "workers": len(found), "winner": winner,
+            "worker_makespans_s": [None if s is None else round(s.objective, 3) for s in found]}
+    return Solution(routes=chosen.routes, objective=chosen.objective, status=chosen.status, extras={"best": info})
+
+
+def _improve(problem: Problem, rng: np.random.Generator, deadline: Deadline, params: LocalSearchParams,
+             bound: float) -> Solution:
+    """APPA's plan improved by the iterated local search (or the population) until ``deadline`` (whose seconds
+    are the budget) or the iteration cap; a plan that meets ``bound`` s is optimal."""
+    budget = deadline.seconds
+    cap = params.iterations or (params.default_iterations if budget is None else 0)
     start = appa(problem, rng=rng, time_limit=None if budget is None else params.appa_share * budget, params=None)
     state = RouteState(problem, start.routes)
     start_makespan = float(state.finish.max())

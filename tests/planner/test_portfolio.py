@@ -1,0 +1,135 @@
+"""Independent searches at once (planner.portfolio) and ``best``'s ``workers``: one search here, the others forked."""
+
+import json
+import os
+import pickle
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner import solve
+from planner.instances import InstanceSpec, random_instance
+from planner.plan import Solution
+from planner.portfolio import can_fork, run_searches
+from planner.stop import Deadline
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _in_a_fresh_process(script: str):
+    """What ``script`` prints last (JSON), run by a new interpreter: one thread, as ``plan`` runs (a test suite's
+    worker may have others, which keep every search in its process)."""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.splitlines()[-1]), run.stderr
+
+
+_DRAWS = ("import json, os, time\n"
+          "import numpy as np\n"
+          "from planner.portfolio import run_searches\n"
+          "from planner.stop import Deadline\n"
+          "def search(rng):\n"
+          "    return os.getpid(), float(rng.random())\n")
+
+
+def test_the_searches_run_in_forks_with_spawned_generators_and_this_ones_draws_unchanged():
+    """Three searches: the first runs in this process on the run's generator, drawing what it would draw alone;
+    the other two in two other processes, each on its own generator spawned from the run's, as ``spawn`` gives."""
+    script = _DRAWS + ("rng = np.random.default_rng(7)\n"
+                       "out = run_searches(search, rng, 3, Deadline(30), grace=1.0)\n"
+                       "spawned = [float(r.random()) for r in np.random.default_rng(7).spawn(2)]\n"
+                       "print(json.dumps([os.getpid(), out, float(np.random.default_rng(7).random()), spawned]))\n")
+    (parent, out, alone, spawned), _ = _in_a_fresh_process(script)
+    pids = [pid for pid, _ in out]
+    assert pids[0] == parent and len(set(pids)) == 3
+    assert [draw for _, draw in out] == [alone, *spawned]
+
+
+def test_a_fork_late_past_the_deadline_and_its_grace_gives_none_and_is_not_waited_for():
+    """A fork whose search outlasts the deadline by more than the grace is dropped (None) and killed: the call
+    returns soon after the deadline, not when that search would end."""
+    script = _DRAWS + ("def slow(rng):\n"
+                       "    if os.getpid() != parent:\n"
+                       "        time.sleep(60)\n"
+                       "    return search(rng)\n"
+                       "parent = os.getpid()\n"
+                       "start = time.perf_counter()\n"
+                       "out = run_searches(slow, np.random.default_rng(0), 2, Deadline(0.5), grace=0.5)\n"
+                       "print(json.dumps([out[1], time.perf_counter() - start]))\n")
+    (late, seconds), _ = _in_a_fresh_process(script)
+    assert late is None
+    assert seconds < 5
+
+
+def test_a_forks_exception_is_raised_here_with_its_traceback():
+    """A search that fails in a fork is a bug as it would be here: a RuntimeError naming the fork's exception."""
+    script = _DRAWS + ("parent = os.getpid()\n"
+                       "def broken(rng):\n"
+                       "    if os.getpid() != parent:\n"
+                       "        raise ZeroDivisionError('in the fork')\n"
+                       "    return 1\n"
+                       "try:\n"
+                       "    run_searches(broken, np.random.default_rng(0), 2, Deadline(30), grace=1.0)\n"
+                       "except RuntimeError as exc:\n"
+                       "    print(json.dumps(str(exc)))\n")
+    message, _ = _in_a_fresh_process(script)
+    assert "forked search failed" in message and "ZeroDivisionError: in the fork" in message
+
+
+def test_with_another_thread_running_only_this_process_searches():
+    """While another Python thread runs (as in ``fly``), forking is unsafe: one search, here, on the run's
+    generator."""
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait)
+    thread.start()
+    try:
+        assert not can_fork()
+        out = run_searches(lambda rng: (os.getpid(), float(rng.random())), np.random.default_rng(3), 4,
+                           Deadline(30), grace=1.0)
+    finally:
+        stop.set()
+        thread.join()
+    assert out == [(os.getpid(), float(np.random.default_rng(3).random()))]
+
+
+def test_a_solution_pickles_with_its_extras():
+    """A forked search sends its Solution back pickled: routes, objective, status and extras survive (a mapping
+    proxy alone is not picklable)."""
+    solution = Solution(routes=((0, 2), (1,)), objective=12.5, status="optimal", extras={"best": {"moves": 3}})
+    back = pickle.loads(pickle.dumps(solution))
+    assert back == solution and dict(back.extras) == {"best": {"moves": 3}}
+
+
+def test_best_with_two_workers_keeps_the_better_of_two_searches_the_first_the_single_search():
+    """In a fresh process, ``best`` with ``workers=2`` (a time limit, a cap of 20 perturbations) returns the
+    lower of its two searches' makespans; the first search is the one ``workers=1`` runs (the same makespan), the
+    second another; the merged anytime curve only falls and ends at the plan's makespan."""
+    script = ("import json\n"
+              "import numpy as np\n"
+              "from planner import solve\n"
+              "from planner.instances import InstanceSpec, random_instance\n"
+              "problem = random_instance(InstanceSpec(regions=30, uavs=4), np.random.default_rng(5)).problem()\n"
+              "args = dict(seed=1, time_limit=1e5)\n"
+              "one = solve(problem, 'best', params={'iterations': 20}, **args)\n"
+              "two = solve(problem, 'best', params={'iterations': 20, 'workers': 2}, **args)\n"
+              "print(json.dumps([one.makespan, two.makespan, dict(two.extras['best'])]))\n")
+    (one, two, info), _ = _in_a_fresh_process(script)
+    assert info["workers"] == 2 and len(info["worker_makespans_s"]) == 2
+    assert info["worker_makespans_s"][0] == pytest.approx(one, abs=1e-3)
+    assert two == pytest.approx(min(info["worker_makespans_s"]), abs=1e-3)
+    assert info["winner"] == int(np.argmin(info["worker_makespans_s"]))
+    values = [value for _, value in info["anytime"]]
+    assert values == sorted(values, reverse=True) and values[-1] == pytest.approx(two, abs=1e-3)
+
+
+def test_best_without_a_time_limit_runs_one_search_whatever_its_workers():
+    """Without a clock the run stays deterministic: ``workers`` changes nothing, the plan is ``workers=1``'s."""
+    problem = random_instance(InstanceSpec(regions=25, uavs=3), np.random.default_rng(2)).problem()
+    one = solve(problem, "best", seed=4, params={"default_iterations": 15})
+    four = solve(problem, "best", seed=4, params={"default_iterations": 15, "workers": 4})
+    assert four.routes == one.routes and "workers" not in four.extras["best"]
