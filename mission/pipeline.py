@@ -27,6 +27,7 @@ from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
 from mission.stages.missions import UAVMission, build_missions
 from mission.stages.workers import cores, parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
+from planner.portfolio import MAX_WORKERS
 from sim.run import SimResult, simulate_missions
 
 #: cost models: ``flight`` times what the vehicles fly (:mod:`mission.stages.costs`), ``paper`` is Eq. 1-2
@@ -315,7 +316,7 @@ def _with_workers(planner: str, time_limit: float | None, params: Mapping | Any 
         return params
     if params is not None and "workers" in params:
         return params
-    return {**(params or {}), "workers": cores()}
+    return {**(params or {}), "workers": min(cores(), MAX_WORKERS)}
 
 
 def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, time_limit: float | None, params,

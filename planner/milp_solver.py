@@ -29,6 +29,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from planner.portfolio import die_with_parent
+
 if TYPE_CHECKING:  # PuLP (and HiGHS) are imported only when a model is solved
     import pulp
 
@@ -197,7 +199,7 @@ def _run_group(args: list[str], out, folder: Path, deadline: float | None, margi
     ``margin`` s before, SIGKILL at it. True if it exited before the SIGKILL. The group is killed whenever
     this returns or raises."""
     process = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, cwd=folder,
-                               start_new_session=True, preexec_fn=_die_with_parent)
+                               start_new_session=True, preexec_fn=die_with_parent)
     _RUNNING.add(process.pid)
     try:
         if deadline is None:
@@ -231,17 +233,6 @@ def _kill_running() -> None:
     """Kill every CBC process group still running (interpreter exit)."""
     for pgid in list(_RUNNING):
         _signal_group(pgid, signal.SIGKILL)
-
-
-def _die_with_parent() -> None:  # pragma: no cover (runs in the child)
-    """In the child before exec: on Linux ask for SIGKILL when the parent dies (``PR_SET_PDEATHSIG``)."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
 
 
 @contextmanager

@@ -9,9 +9,11 @@ interrupt is this process's to handle: the forks ignore it and are killed when i
 
 from __future__ import annotations
 
+import gc
 import logging
 import multiprocessing
 import signal
+import sys
 import threading
 import traceback
 from collections.abc import Callable
@@ -19,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.stop import Deadline
+from planner.stop import Deadline, clock
 
 log = logging.getLogger(__name__)
 
@@ -28,65 +30,104 @@ MAX_WORKERS = 64
 
 
 def can_fork() -> bool:
-    """Whether searches may run in forked processes here (``fork`` exists and this process runs one thread)."""
-    return threading.active_count() == 1 and "fork" in multiprocessing.get_all_start_methods()
+    """Whether searches may run in forked processes here: ``fork`` exists, this process runs one thread and is
+    not itself a daemonic worker (which may not start processes)."""
+    return (threading.active_count() == 1 and "fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
 
 
 def run_searches(search: Callable[[np.random.Generator], Any], rng: np.random.Generator, workers: int,
-                 deadline: Deadline, grace: float) -> list:
+                 deadline: Deadline, grace: float, *, enough: Callable[[Any], bool] | None = None) -> list:
     """``[search(rng), search(r_1), ..., search(r_k)]``: ``search`` with ``rng`` here and with the ``k = workers -
     1`` generators spawned from it (which leaves ``rng``'s own draws unchanged) in forked processes.
 
-    A fork's result that has not arrived ``grace`` s after ``deadline`` is None (the fork is killed); one fork's
-    exception is raised here as a ``RuntimeError`` with its traceback (a bug, as it would be here). With
-    :func:`can_fork` false the list holds only this process's result."""
+    A fork's result that has not arrived ``grace`` s after ``deadline`` is None, and so is one whose fork died
+    without it or ran out of memory; once this process's result is ``enough`` (say, proved optimal) none is waited
+    for. Every fork is killed before this returns. One fork's exception is raised here as a ``RuntimeError`` with its
+    traceback (a bug, as it would be here). With :func:`can_fork` false, or where the system refuses a fork, fewer
+    results come back (only this process's, at the least)."""
     if workers < 2 or not can_fork():
         return [search(rng)]
     context = multiprocessing.get_context("fork")
     forks = []
-    # a Ctrl-C before a fork ignores it would raise there: held back while forking, the forks start ignoring it
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        for child_rng in rng.spawn(workers - 1):
-            receive, send = context.Pipe(duplex=False)
-            process = context.Process(target=_forked, args=(search, child_rng, send), daemon=True)
-            process.start()
-            send.close()
-            forks.append((process, receive))
-    except BaseException:
-        _kill(forks)
-        raise
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
-    try:
+        # a Ctrl-C or SIGTERM before a fork set its own handlers would run the parent's there: held back while
+        # forking (and raised here right after, with the forks started already killed by the finally below)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        gc.freeze()  # the objects so far stay out of the forks' collections, which would copy every page they touch
+        try:
+            for child_rng in rng.spawn(workers - 1):
+                receive, send = context.Pipe(duplex=False)
+                process = context.Process(target=_forked, args=(search, child_rng, send), daemon=True)
+                try:
+                    process.start()
+                except OSError as exc:  # no more processes or memory for one: the searches started go on
+                    log.warning("a search was not forked (%s): %d of %d run", exc, len(forks) + 1, workers)
+                    receive.close()
+                    send.close()
+                    break
+                send.close()
+                forks.append((process, receive))
+        finally:
+            gc.unfreeze()
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
         results = [search(rng)]
+        if enough is not None and enough(results[0]):
+            return results + [None] * len(forks)
+        until = clock() + max(0.0, deadline.remaining() or 0.0) + grace  # one cut-off for every fork
         for process, receive in forks:
-            wait = max(0.0, (deadline.remaining() or 0.0) + grace)
-            try:
-                outcome = receive.recv() if receive.poll(wait) else ("late", None)
-            except EOFError:  # it ended without a word: killed from outside (out of memory)
-                log.warning("a forked search ended without its result (exit code %s)", process.exitcode)
-                outcome = ("lost", None)
-            if outcome[0] == "error":
-                raise RuntimeError(f"a forked search failed:\n{outcome[1]}")
-            results.append(outcome[1])
+            results.append(_received(process, receive, max(0.0, until - clock())))
         return results
     finally:
         _kill(forks)
 
 
+def _received(process, receive, wait: float):
+    """A fork's result, or None if it is not there within ``wait`` s, or the fork died or ran out of memory."""
+    try:
+        if not receive.poll(wait):
+            return None
+        outcome, value = receive.recv()
+    except EOFError:  # it ended without a word: killed from outside (out of memory)
+        log.warning("a forked search ended without its result (exit code %s)", process.exitcode)
+        return None
+    if outcome == "memory":
+        log.warning("a forked search ran out of memory")
+        return None
+    if outcome == "error":
+        raise RuntimeError(f"a forked search failed:\n{value}")
+    return value
+
+
 def _forked(search: Callable[[np.random.Generator], Any], rng: np.random.Generator, send) -> None:
-    """A fork's work: ``search(rng)``, its result (or its exception's traceback) sent back."""
+    """A fork's work: ``search(rng)``, its result (or its exception's traceback) sent back. It dies with the
+    parent, ignores a Ctrl-C (the parent's to handle) and ends at once on SIGTERM."""
+    die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # ignored now, no longer held back
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})  # no longer held back
     try:
         outcome = ("done", search(rng))
-    except BaseException:  # noqa: BLE001  (sent to the parent, which raises it)
+    except MemoryError:
+        outcome = ("memory", None)
+    except Exception:  # noqa: BLE001  (sent to the parent, which raises it)
         outcome = ("error", traceback.format_exc())
     try:
         send.send(outcome)
     except (BrokenPipeError, OSError):  # the parent stopped waiting
         pass
+
+
+def die_with_parent() -> None:  # pragma: no cover (runs in a child)
+    """In a child process: on Linux ask for SIGKILL when the parent dies (``PR_SET_PDEATHSIG``), so that no
+    search (or solver) outlives the process that wanted it."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
 
 
 def _kill(forks: list) -> None:

@@ -300,7 +300,7 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
     if time_limit is None or params.workers == 1:
         return _improve(problem, rng, deadline, params, bound)
     found = run_searches(lambda r: _improve(problem, r, deadline, params, bound), rng, params.workers, deadline,
-                         grace=PORTFOLIO_GRACE * time_limit + 0.1)
+                         grace=PORTFOLIO_GRACE * time_limit + 0.1, enough=lambda s: s.status == "optimal")
     return _best_of(found)
 
 

@@ -292,12 +292,12 @@ def test_a_time_limited_plan_shapes_its_first_estimates_and_an_unlimited_one_doe
 
 @pytest.mark.parametrize("planner, time_limit, params, workers", [
     ("best", 1.0, None, 3), ("best", 1.0, {"workers": 1}, 1), ("best", 1.0, {"patience": 5}, 3),
-    ("best", None, None, None), ("appa", 1.0, None, None)])
+    ("best", None, None, None), ("appa", 1.0, None, None), ("best", 1.0, None, 64)])
 def test_best_under_a_time_limit_runs_one_search_per_core_unless_told(monkeypatch, planner, time_limit, params,
                                                                       workers):
-    """``plan --time-limit`` gives ``best`` one search per core (``workers``, here 3 cores), keeping the user's
-    other parameters and a ``workers`` the user set; without a limit (deterministic, one search) or for another
-    planner the parameters are passed as given."""
+    """``plan --time-limit`` gives ``best`` one search per core (``workers``, here 3 cores; on 500 cores at most
+    the 64 it takes), keeping the user's other parameters and a ``workers`` the user set; without a limit
+    (deterministic, one search) or for another planner the parameters are passed as given."""
     import mission.pipeline as pipeline
 
     seen = []
@@ -307,7 +307,7 @@ def test_best_under_a_time_limit_runs_one_search_per_core_unless_told(monkeypatc
         seen.append(kwargs["params"])
         return real(problem, method, **kwargs)
 
-    monkeypatch.setattr(pipeline, "cores", lambda: 3)
+    monkeypatch.setattr(pipeline, "cores", lambda: 3 if workers != 64 else 500)  # 64: at most MAX_WORKERS
     monkeypatch.setattr(pipeline, "solve", spy)
     plan_mission(farm(), planner=planner, costs="paper", time_limit=time_limit, params=params, simulate=False)
     given = seen[0]

@@ -50,20 +50,102 @@ def test_the_searches_run_in_forks_with_spawned_generators_and_this_ones_draws_u
     assert [draw for _, draw in out] == [alone, *spawned]
 
 
-def test_a_fork_late_past_the_deadline_and_its_grace_gives_none_and_is_not_waited_for():
-    """A fork whose search outlasts the deadline by more than the grace is dropped (None) and killed: the call
-    returns soon after the deadline, not when that search would end."""
-    script = _DRAWS + ("def slow(rng):\n"
+def test_forks_late_past_the_deadline_and_its_grace_give_none_and_are_waited_for_once_not_each():
+    """Three forks whose searches outlast the deadline are dropped (None) and killed: the call returns within the
+    deadline plus one grace (not a grace per fork), and no fork is left running."""
+    script = _DRAWS + ("import multiprocessing\n"
+                       "def slow(rng):\n"
                        "    if os.getpid() != parent:\n"
                        "        time.sleep(60)\n"
                        "    return search(rng)\n"
                        "parent = os.getpid()\n"
                        "start = time.perf_counter()\n"
-                       "out = run_searches(slow, np.random.default_rng(0), 2, Deadline(0.5), grace=0.5)\n"
-                       "print(json.dumps([out[1], time.perf_counter() - start]))\n")
-    (late, seconds), _ = _in_a_fresh_process(script)
-    assert late is None
-    assert seconds < 5
+                       "out = run_searches(slow, np.random.default_rng(0), 4, Deadline(0.5), grace=0.5)\n"
+                       "print(json.dumps([out[1:], time.perf_counter() - start, "
+                       "len(multiprocessing.active_children())]))\n")
+    (late, seconds, alive), _ = _in_a_fresh_process(script)
+    assert late == [None, None, None]
+    assert seconds < 0.5 + 0.5 + 0.4
+    assert alive == 0
+
+
+def test_once_this_processs_result_is_enough_no_fork_is_waited_for():
+    """This process's search proving its plan (``enough``) returns at once: a fork still searching is not waited
+    for (None) and is killed."""
+    script = _DRAWS + ("import multiprocessing\n"
+                       "parent = os.getpid()\n"
+                       "def slow(rng):\n"
+                       "    if os.getpid() != parent:\n"
+                       "        time.sleep(60)\n"
+                       "    return 'proved'\n"
+                       "start = time.perf_counter()\n"
+                       "out = run_searches(slow, np.random.default_rng(0), 2, Deadline(30), grace=1.0,\n"
+                       "                   enough=lambda r: r == 'proved')\n"
+                       "print(json.dumps([out, time.perf_counter() - start, len(multiprocessing.active_children())]))\n")
+    (out, seconds, alive), _ = _in_a_fresh_process(script)
+    assert out == ["proved", None] and seconds < 5 and alive == 0
+
+
+def test_a_fork_that_dies_or_runs_out_of_memory_gives_none_with_a_warning():
+    """A fork killed without sending its result (here it exits at once) and one whose search raises MemoryError give
+    None, each with a warning; this process's result stands."""
+    script = _DRAWS + ("import logging\n"
+                       "logging.basicConfig(level=logging.WARNING)\n"
+                       "parent = os.getpid()\n"
+                       "def failing(rng):\n"
+                       "    if os.getpid() != parent:\n"
+                       "        if failing.kind == 'exit':\n"
+                       "            os._exit(3)\n"
+                       "        raise MemoryError\n"
+                       "    return 'here'\n"
+                       "failing.kind = 'exit'\n"
+                       "first = run_searches(failing, np.random.default_rng(0), 2, Deadline(30), grace=1.0)\n"
+                       "failing.kind = 'memory'\n"
+                       "second = run_searches(failing, np.random.default_rng(0), 2, Deadline(30), grace=1.0)\n"
+                       "print(json.dumps([first, second]))\n")
+    (first, second), stderr = _in_a_fresh_process(script)
+    assert first == ["here", None] and second == ["here", None]
+    assert "ended without its result" in stderr and "ran out of memory" in stderr
+
+
+def test_a_fork_the_system_refuses_leaves_the_searches_already_started():
+    """Where the system refuses the second of three forks (no more processes), the first fork's search and this
+    process's go on: two results, and a warning says so."""
+    script = _DRAWS + ("import logging, multiprocessing.context as context\n"
+                       "logging.basicConfig(level=logging.WARNING)\n"
+                       "real, calls = context.ForkProcess.start, []\n"
+                       "def start(self):\n"
+                       "    calls.append(1)\n"
+                       "    if len(calls) == 2:\n"
+                       "        raise BlockingIOError(11, 'Resource temporarily unavailable')\n"
+                       "    return real(self)\n"
+                       "context.ForkProcess.start = start\n"
+                       "out = run_searches(search, np.random.default_rng(0), 3, Deadline(30), grace=1.0)\n"
+                       "print(json.dumps([os.getpid(), out]))\n")
+    (parent, out), stderr = _in_a_fresh_process(script)
+    assert len(out) == 2 and out[0][0] == parent and out[1][0] != parent
+    assert "2 of 3 run" in stderr
+
+
+def test_the_portfolio_keeps_the_lowest_makespan_and_merges_the_anytime_curves():
+    """Of three searches (one late: None) the plan of lowest makespan is kept, ties to the first; the curve is the
+    best any of them held at each moment (their points in time order, kept where they lower it); the extras name
+    the searches, the winner and each one's makespan."""
+    from planner.search.local_search import _best_of
+
+    def found(makespan, curve):
+        return Solution(routes=((0,),), objective=makespan, status="feasible",
+                        extras={"best": {"iterations": 5, "anytime": curve}})
+
+    a = found(90.0, [[0.1, 120.0], [0.5, 100.0], [1.5, 90.0]])
+    b = found(85.0, [[0.2, 110.0], [0.7, 95.0], [1.9, 85.0]])
+    merged = _best_of([a, None, b])
+    assert merged.objective == 85.0 and merged.extras["best"]["winner"] == 2
+    assert merged.extras["best"]["anytime"] == [[0.1, 120.0], [0.2, 110.0], [0.5, 100.0], [0.7, 95.0], [1.5, 90.0],
+                                                [1.9, 85.0]]
+    assert merged.extras["best"]["workers"] == 3
+    assert merged.extras["best"]["worker_makespans_s"] == [90.0, None, 85.0]
+    assert _best_of([found(85.0, [[0.3, 85.0]]), b]).extras["best"]["winner"] == 0
 
 
 def test_a_forks_exception_is_raised_here_with_its_traceback():
