@@ -24,6 +24,7 @@ from mission.model.choices import COST_MODELS, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+from mission.stages.memory import check_tables
 from mission.stages.missions import UAVMission, build_missions
 from mission.stages.workers import cores, parallel_map
 from planner import Plan, Problem, finish_times, makespan, solve
@@ -165,8 +166,15 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     history = None
     lines_for = patterns = None
     params = _with_workers(planner, time_limit, params)
+    n, m = len(scenario.uavs), len(scenario.regions)
     if costs == "paper":
-        problem = scenario.problem().replace(objective=objective)
+        check_tables(n, m, 1, "the paper's costs")
+    else:
+        # the problem's table and the UAVs' arc matrices, per cost model (in a wind the calm plan's too); with
+        # sorties a round's problem is built while the last one is held
+        check_tables(n, m, (2 if scenario.windy else 1) * 2 + (1 if scenario.sorties else 0), "the flight-time costs")
+    if costs == "paper":
+        problem = scenario.problem(objective=objective)
         problem = _within_reach(scenario, problem)
         plan = solve(problem, planner, seed=seed, time_limit=time_limit, params=params)
     else:

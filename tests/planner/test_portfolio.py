@@ -81,7 +81,8 @@ def test_once_this_processs_result_is_enough_no_fork_is_waited_for():
                        "start = time.perf_counter()\n"
                        "out = run_searches(slow, np.random.default_rng(0), 2, Deadline(30), grace=1.0,\n"
                        "                   enough=lambda r: r == 'proved')\n"
-                       "print(json.dumps([out, time.perf_counter() - start, len(multiprocessing.active_children())]))\n")
+                       "alive = len(multiprocessing.active_children())\n"
+                       "print(json.dumps([out, time.perf_counter() - start, alive]))\n")
     (out, seconds, alive), _ = _in_a_fresh_process(script)
     assert out == ["proved", None] and seconds < 5 and alive == 0
 
