@@ -166,13 +166,14 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     history = None
     lines_for = patterns = None
     params = _with_workers(planner, time_limit, params)
-    n, m = len(scenario.uavs), len(scenario.regions)
     if costs == "paper":
-        check_tables(n, m, 1, "the paper's costs")
+        check_tables(scenario, 1, "the paper's costs")
     else:
-        # the problem's table and the UAVs' arc matrices, per cost model (in a wind the calm plan's too); with
-        # sorties a round's problem is built while the last one is held
-        check_tables(n, m, (2 if scenario.windy else 1) * 2 + (1 if scenario.sorties else 0), "the flight-time costs")
+        # the problem's table and the UAVs' arc matrices (in a wind the calm plan's model is dropped before this
+        # one's are built); with sorties a round's problem is built while the last one is held, and in a wind this
+        # model's matrices are built (for the sorties' reach) before the calm plan's
+        check_tables(scenario, 2 + int(scenario.sorties) + int(scenario.sorties and scenario.windy),
+                     "the flight-time costs")
     if costs == "paper":
         problem = scenario.problem(objective=objective)
         problem = _within_reach(scenario, problem)
@@ -194,6 +195,7 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
                 max(CALM_SHARE * time_limit - (time.perf_counter() - started), MIN_CALM_S)
             _, calm, _ = _plan_on_flight_costs(calm_model, planner, objective, seed=seed, time_limit=share,
                                                params=params, rounds=rounds, shares_of=share or 0.0)
+            del calm_model  # its arc matrices (a table's worth) freed before this model's are built
         # what is left of the limit (the costs' build, and in a wind the calm plan, included)
         built = time.perf_counter() - started
         left = None if time_limit is None else max(time_limit - built, 0.0)

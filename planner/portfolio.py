@@ -12,6 +12,7 @@ from __future__ import annotations
 import gc
 import logging
 import multiprocessing
+import os
 import signal
 import sys
 import threading
@@ -54,11 +55,16 @@ def run_searches(search: Callable[[np.random.Generator], Any], rng: np.random.Ge
         # a Ctrl-C or SIGTERM before a fork set its own handlers would run the parent's there: held back while
         # forking (and raised here right after, with the forks started already killed by the finally below)
         held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        frozen = gc.get_freeze_count() > 0  # the caller's own freeze is left as it was
         gc.freeze()  # the objects so far stay out of the forks' collections, which would copy every page they touch
         try:
             for child_rng in rng.spawn(workers - 1):
-                receive, send = context.Pipe(duplex=False)
-                process = context.Process(target=_forked, args=(search, child_rng, send), daemon=True)
+                try:
+                    receive, send = context.Pipe(duplex=False)
+                except OSError as exc:  # no file descriptors left: the searches started go on
+                    log.warning("a search was not forked (%s): %d of %d run", exc, len(forks) + 1, workers)
+                    break
+                process = context.Process(target=_forked, args=(search, child_rng, send, os.getpid()), daemon=True)
                 try:
                     process.start()
                 except OSError as exc:  # no more processes or memory for one: the searches started go on
@@ -69,7 +75,8 @@ def run_searches(search: Callable[[np.random.Generator], Any], rng: np.random.Ge
                 send.close()
                 forks.append((process, receive))
         finally:
-            gc.unfreeze()
+            if not frozen:
+                gc.unfreeze()
             signal.pthread_sigmask(signal.SIG_SETMASK, held)
         results = [search(rng)]
         if enough is not None and enough(results[0]):
@@ -99,10 +106,13 @@ def _received(process, receive, wait: float):
     return value
 
 
-def _forked(search: Callable[[np.random.Generator], Any], rng: np.random.Generator, send) -> None:
+def _forked(search: Callable[[np.random.Generator], Any], rng: np.random.Generator, send, parent: int) -> None:
     """A fork's work: ``search(rng)``, its result (or its exception's traceback) sent back. It dies with the
-    parent, ignores a Ctrl-C (the parent's to handle) and ends at once on SIGTERM."""
+    parent (``parent``, its pid; gone already if it died before this fork asked), ignores a Ctrl-C (the parent's to
+    handle) and ends at once on SIGTERM."""
     die_with_parent()
+    if os.getppid() != parent:
+        os._exit(0)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})  # no longer held back
@@ -114,8 +124,10 @@ def _forked(search: Callable[[np.random.Generator], Any], rng: np.random.Generat
         outcome = ("error", traceback.format_exc())
     try:
         send.send(outcome)
-    except (BrokenPipeError, OSError):  # the parent stopped waiting
+    except OSError:  # the parent stopped waiting (a broken pipe)
         pass
+    except Exception:  # noqa: BLE001  (a result that cannot be pickled: a bug, sent as one)
+        send.send(("error", traceback.format_exc()))
 
 
 def die_with_parent() -> None:  # pragma: no cover (runs in a child)

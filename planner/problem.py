@@ -122,12 +122,12 @@ class Problem:
             if np.isfinite(budget).any() and self.objective != "landed":
                 raise ValueError("an endurance needs objective 'landed' (sorties end at their landing)")
         if self.distance is None:
-            distance = np.linalg.norm(positions[:, None, :] - positions[None, :, :], axis=-1)
+            distance = _euclidean(positions)
         else:
             distance = np.array(self.distance, dtype=float)
             if distance.shape != (m + 1, m + 1) or np.any(distance < 0) or not np.all(np.isfinite(distance)):
                 raise ValueError(f"distance must be a finite non-negative ({m + 1}, {m + 1}) array")
-        distance = _frozen(distance)
+        distance = _owned_frozen(distance)  # built or copied here: no one else holds it
         set_("_euclidean", self.distance is None)
         uav_ids = tuple(self.uav_ids) or tuple(f"U{i + 1}" for i in range(n))
         region_ids = tuple(self.region_ids) or tuple(f"R{j + 1}" for j in range(m))
@@ -185,6 +185,19 @@ class Problem:
             if derived and name not in changes:
                 changes[name] = None
         return dataclasses.replace(self, **changes)
+
+
+def _euclidean(positions: np.ndarray) -> np.ndarray:
+    """``[k, k]`` distances between ``positions`` ``[k, 2]``, bitwise ``np.linalg.norm`` of their differences, in two
+    ``[k, k]`` arrays (the norm's ``[k, k, 2]`` temporaries take six: 1.2 GB at 5000 regions)."""
+    x, y = positions[:, 0], positions[:, 1]
+    distance = np.subtract(x[:, None], x[None, :])
+    np.multiply(distance, distance, out=distance)
+    dy = np.subtract(y[:, None], y[None, :])
+    np.multiply(dy, dy, out=dy)
+    np.add(distance, dy, out=distance)
+    del dy
+    return np.sqrt(distance, out=distance)
 
 
 def _checked_scan_time(value, can_scan: np.ndarray) -> np.ndarray:

@@ -286,5 +286,6 @@ def within_reach(problem):
     far = out_of_reach(problem)
     if not far.any():
         return problem
+    # the flight table handed over (shared, read-only) instead of derived again by Eq. 2 while this one is held
     return problem.replace(scan_speed=np.where(far, 0.0, problem.scan_speed),
-                           scan_time=np.where(far, np.inf, problem.scan_time))
+                           scan_time=np.where(far, np.inf, problem.scan_time), flight_time=problem.flight_time)

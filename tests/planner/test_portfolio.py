@@ -5,6 +5,7 @@ import os
 import pickle
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
@@ -65,7 +66,7 @@ def test_forks_late_past_the_deadline_and_its_grace_give_none_and_are_waited_for
                        "len(multiprocessing.active_children())]))\n")
     (late, seconds, alive), _ = _in_a_fresh_process(script)
     assert late == [None, None, None]
-    assert seconds < 0.5 + 0.5 + 0.4
+    assert seconds < 0.5 + 0.5 + 0.8  # a grace per late fork: 0.5 + 3 x 0.5 = 2 s
     assert alive == 0
 
 
@@ -216,3 +217,54 @@ def test_best_without_a_time_limit_runs_one_search_whatever_its_workers():
     one = solve(problem, "best", seed=4, params={"default_iterations": 15})
     four = solve(problem, "best", seed=4, params={"default_iterations": 15, "workers": 4})
     assert four.routes == one.routes and "workers" not in four.extras["best"]
+
+
+def test_a_forks_result_that_cannot_be_sent_back_is_a_bug_raised_here():
+    """A search whose result cannot be pickled fails in its fork as a bug would: a RuntimeError here naming the
+    pickling error, not a silently lost search."""
+    script = _DRAWS + ("parent = os.getpid()\n"
+                       "def unsendable(rng):\n"
+                       "    return (lambda: 1) if os.getpid() != parent else 1\n"
+                       "try:\n"
+                       "    run_searches(unsendable, np.random.default_rng(0), 2, Deadline(30), grace=1.0)\n"
+                       "except RuntimeError as exc:\n"
+                       "    print(json.dumps(str(exc)))\n")
+    message, _ = _in_a_fresh_process(script)
+    assert "forked search failed" in message and "pickle" in message.lower()
+
+
+def test_the_forks_die_with_the_planning_process():
+    """A planning process killed outright (as by the OOM killer) while its forks search leaves none of them
+    running: each is killed with it (``PR_SET_PDEATHSIG``), long before its 60 s search would end."""
+    import time
+
+    script = _DRAWS + ("import multiprocessing, sys\n"
+                       "parent = os.getpid()\n"
+                       "def slow(rng):\n"
+                       "    if os.getpid() == parent:\n"
+                       "        time.sleep(0.5)\n"
+                       "        print(json.dumps([p.pid for p in multiprocessing.active_children()]), flush=True)\n"
+                       "        os._exit(0)\n"
+                       "    time.sleep(60)\n"
+                       "run_searches(slow, np.random.default_rng(0), 3, Deadline(60), grace=1.0)\n")
+    # the forks inherit the output: read from a file once the planning process ends, not from a pipe they hold
+    with tempfile.TemporaryFile("w+") as out:
+        process = subprocess.Popen([sys.executable, "-c", script], stdout=out, stderr=subprocess.DEVNULL,
+                                   env={**os.environ, "PYTHONPATH": str(ROOT)})
+        assert process.wait(timeout=60) == 0
+        out.seek(0)
+        forks = json.loads(out.read().splitlines()[-1])
+    assert len(forks) == 2
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_running(pid) for pid in forks):
+        time.sleep(0.1)
+    assert not any(_running(pid) for pid in forks)
+
+
+def _running(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "State:\tZ" not in state
