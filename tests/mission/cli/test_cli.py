@@ -5,6 +5,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -379,3 +380,41 @@ def test_a_bad_mission_workers_is_refused_before_any_work(tmp_path, monkeypatch,
     assert capsys.readouterr().err.strip() == ("error: MISSION_WORKERS='lots': expected a whole number of worker "
                                                "processes, at least 1 (1: none, all work in this process)")
     assert not (tmp_path / "o").exists()
+
+
+def test_plan_with_a_time_limit_runs_a_search_per_core_and_its_plan_flies_as_predicted(tmp_path):
+    """``plan --time-limit`` run as a user runs it (one thread, two workers allowed) on a generated 30-field survey:
+    ``best`` runs two searches (``plan.json``'s ``best.workers`` 2, a makespan for each, the plan the lower one),
+    the plan keeps its limit, flies in the simulator as predicted, and no fork outlives the command."""
+    env = {**os.environ, "MISSION_WORKERS": "2"}
+    scenario = tmp_path / "fields.yaml"
+    subprocess.run([sys.executable, "-m", "mission", "generate", "--regions", "30", "--uavs", "4", "--seed", "7",
+                    "--out", str(scenario)], cwd=ROOT, env=env, check=True, capture_output=True)
+    out = tmp_path / "out"
+    with open(tmp_path / "stdout.txt", "w") as stdout:  # a file, not a pipe: a fork left running would hold a pipe
+        done = subprocess.run([sys.executable, "-m", "mission", "plan", str(scenario), "--out", str(out),
+                               "--time-limit", "3", "--no-recording", "--no-pictures"], cwd=ROOT, env=env,
+                              stdout=stdout, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    document = json.loads((out / "plan.json").read_text())
+
+    def found(node):
+        if isinstance(node, dict):
+            if "worker_makespans_s" in node:
+                return node
+            return next((f for f in map(found, node.values()) if f), None)
+        return None
+
+    info = found(document)
+    assert info is not None and info["workers"] == 2 and len(info["worker_makespans_s"]) == 2
+    assert document["runtime_s"] <= 1.05 * 3 + 0.5
+    assert document["sim"]["makespan_s"] == pytest.approx(document["makespan_s"], rel=1e-3)
+    assert not [p for p in Path("/proc").glob("[0-9]*") if str(scenario).encode() in _cmdline(p)]
+
+
+def _cmdline(process: Path) -> bytes:
+    """A process's command line (empty once it has gone)."""
+    try:
+        return (process / "cmdline").read_bytes()
+    except OSError:
+        return b""
