@@ -299,9 +299,15 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
     bound = reach_lower_bound(problem) if problem.num_regions <= BOUND_UP_TO else 0.0
     if time_limit is None or params.workers == 1:
         return _improve(problem, rng, deadline, params, bound)
-    found = run_searches(lambda r: _improve(problem, r, deadline, params, bound), rng, params.workers, deadline,
-                         grace=PORTFOLIO_GRACE * time_limit + 0.1, enough=lambda s: s.status == "optimal")
-    return _best_of(found)
+    # the forks' searches report nothing of their own: the portfolio's summary below says what each found
+    found = run_searches(lambda r: _improve(problem, r, deadline, params, bound, report=r is rng), rng,
+                         params.workers, deadline, grace=PORTFOLIO_GRACE * time_limit + 0.1,
+                         enough=lambda s: s.status == "optimal")
+    chosen = _best_of(found)
+    info = chosen.extras["best"]
+    log.info("best: %d searches (0 in this process), search %d's plan kept, makespans %s s", info["workers"],
+             info["winner"], ", ".join("-" if v is None else f"{v:.1f}" for v in info["worker_makespans_s"]))
+    return chosen
 
 
 def _best_of(found: list[Solution | None]) -> Solution:
@@ -322,9 +328,9 @@ def _best_of(found: list[Solution | None]) -> Solution:
 
 
 def _improve(problem: Problem, rng: np.random.Generator, deadline: Deadline, params: LocalSearchParams,
-             bound: float) -> Solution:
+             bound: float, *, report: bool = True) -> Solution:
     """APPA's plan improved by the iterated local search (or the population) until ``deadline`` (whose seconds
-    are the budget) or the iteration cap; a plan that meets ``bound`` s is optimal."""
+    are the budget) or the iteration cap; a plan that meets ``bound`` s is optimal. ``report``: log its summary."""
     budget = deadline.seconds
     cap = params.iterations or (params.default_iterations if budget is None else 0)
     start = appa(problem, rng=rng, time_limit=None if budget is None else params.appa_share * budget, params=None)
@@ -426,8 +432,9 @@ def _improve(problem: Problem, rng: np.random.Generator, deadline: Deadline, par
         state.finish = current_finish.copy()
         state.refresh()
     makespan = float(best_finish.max())
-    log.info("best: %d iterations, %d moves, %d restarts, makespan %.1f s (APPA %.1f s, bound %.1f s)", iteration,
-             moves, restarts, makespan, start_makespan, bound)
+    if report:
+        log.info("best: %d iterations, %d moves, %d restarts, makespan %.1f s (APPA %.1f s, bound %.1f s)", iteration,
+                 moves, restarts, makespan, start_makespan, bound)
     return Solution(routes=tuple(tuple(int(k) for k in r) for r in best_routes), objective=makespan,
                     status="optimal" if at_bound() else "feasible",
                     extras={"best": {"method": "population" if evolved else "local search",
