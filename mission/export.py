@@ -321,28 +321,19 @@ def replay_plan(plan: PlanFile | Mapping, scenario: Scenario, *,
     (:meth:`mission.formats.plan_file.PlanFile.check_scenario`): UAVs or regions differ, a region is not flown
     exactly once, or a UAV is given a region it cannot scan (``V_ij = 0``).
     """
-    from mission.stages.missions import build_missions
-    from planner import Plan, normalise_routes
-    from planner.evaluate import finish_times
+    from mission.stages.missions import route_missions
 
     plan = as_plan_file(plan, source=source)
+    # every order is the scenario's regions, each once, flown by a UAV that can scan it: the routes need no
+    # cost table (at 5000 regions a paper table alone is several GB)
     plan.check_scenario(scenario, source=source)
     region_index = {r.id: k for k, r in enumerate(scenario.regions)}
     routes = tuple(tuple(region_index[r] for r in e.order) for e in plan.uavs)
-    problem = scenario.problem()
-    try:
-        routes = normalise_routes(problem, routes)
-    except ValueError as exc:
-        raise PlanFileError(source, "uavs.order", str(exc)) from None
     try:
         angles = {r.id: float(r.sweep_angle_deg) for r in plan.regions or () if r.sweep_angle_deg is not None}
     except (TypeError, ValueError):
         raise PlanFileError(source, "regions", "expected a list of {id, sweep_angle_deg} (degrees)") from None
-    finish = finish_times(problem, routes)
-    planned = Plan(routes=routes, finish_times=finish, makespan=float(finish.max()),
-                   planner=str(plan.planner if plan.planner is not None else ""),
-                   seed=int(plan.seed if plan.seed is not None else 0), runtime=0.0)
-    missions = build_missions(scenario, planned, sweep_angle=angles,
+    missions = route_missions(scenario, routes, sweep_angle=angles,
                               lines_for=_recorded_patterns(plan, scenario, routes, angles, source))
     if not scenario.sorties:
         return missions

@@ -123,19 +123,26 @@ class UAVMission:
 
 def build_missions(scenario: Scenario, plan: Plan, *, sweep_angle: float | Mapping[str, float] | None = None,
                    lines_for: Mapping[str, tuple[float, np.ndarray]] | None = None) -> tuple[UAVMission, ...]:
-    """One :class:`UAVMission` per UAV, in scenario order, flying ``plan``'s routes.
+    """One :class:`UAVMission` per UAV, in scenario order, flying ``plan``'s routes (:func:`route_missions`)."""
+    return route_missions(scenario, plan.routes, sweep_angle=sweep_angle, lines_for=lines_for)
+
+
+def route_missions(scenario: Scenario, routes: Sequence[Sequence[int]], *,
+                   sweep_angle: float | Mapping[str, float] | None = None,
+                   lines_for: Mapping[str, tuple[float, np.ndarray]] | None = None) -> tuple[UAVMission, ...]:
+    """One :class:`UAVMission` per UAV, in scenario order, flying ``routes`` (per UAV, region indices in
+    visiting order).
 
     ``sweep_angle`` (degrees counter-clockwise from east) fixes every region's sweep direction, or, as a
     mapping of region id to degrees, those of the regions it names (how ``export`` replays a saved plan);
-    otherwise a
-    region's own ``sweep_angle`` is used if the scenario gives one, else the direction that covers it fastest
-    for its UAV (:class:`mission.stages.sweeps.CoverageTime` at ``V_ij``). ``lines_for`` gives regions whose
-    pattern was chosen with the route (see :func:`uav_mission`).
+    otherwise a region's own ``sweep_angle`` is used if the scenario gives one, else the direction that covers
+    it fastest for its UAV (:class:`mission.stages.sweeps.CoverageTime` at ``V_ij``). ``lines_for`` gives regions
+    whose pattern was chosen with the route (see :func:`uav_mission`).
     """
-    if len(plan.routes) != len(scenario.uavs):
-        raise ValueError(f"plan has {len(plan.routes)} routes for {len(scenario.uavs)} UAVs")
+    if len(routes) != len(scenario.uavs):
+        raise ValueError(f"plan has {len(routes)} routes for {len(scenario.uavs)} UAVs")
     return tuple(uav_mission(scenario, uav, route, sweep_angle=sweep_angle, lines_for=lines_for)
-                 for uav, route in zip(scenario.uavs, plan.routes))
+                 for uav, route in zip(scenario.uavs, routes))
 
 
 def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = None,

@@ -183,6 +183,27 @@ def test_plan_writes_mission_files_and_export_rewrites_them_identically(tmp_path
     assert "sweep angle" in printed and "turns" in printed
 
 
+def test_export_rebuilds_a_plan_without_building_a_cost_table(tmp_path, monkeypatch):
+    """`export DIR` and `simulate DIR` replay plan.json's orders as they are: they build no problem (whose paper
+    table is n x (m + 1)^2 times, several GB at 5000 regions), and export writes the bytes `plan` wrote."""
+    from mission.model.scenario import Scenario
+
+    out = tmp_path / "farm"
+    assert main(["plan", "--no-pictures", "--no-recording", str(FARM), "--out", str(out), "--planner",
+                 "appa"]) == 0
+    written = {p.name: p.read_bytes() for p in out.glob("*.waypoints")}
+    for name in written:
+        (out / name).unlink()
+
+    def no_table(self, *args, **kwargs):
+        raise AssertionError("replaying a plan built a cost table")
+
+    monkeypatch.setattr(Scenario, "problem", no_table)
+    assert main(["export", str(out)]) == 0
+    assert written and {name: (out / name).read_bytes() for name in written} == written
+    assert main(["simulate", str(out), "--no-pictures"]) == 0
+
+
 def test_plan_without_origin_says_so_in_one_line(tmp_path, capsys):
     """Without an origin plan writes plan.json only and prints one line naming the missing origin."""
     out = tmp_path / "no-origin"
