@@ -39,7 +39,7 @@ def run(args) -> int:
     from planner import PLANNERS, solve
     from planner.instances import InstanceSpec, random_instance
 
-    sizes = parse_sizes(args.sizes)
+    sizes = parse_sizes(args.sizes, tables=None if args.plan else max(args.instances, 1))
     try:
         limits = [float(t) for t in args.time_limits.split(",") if t.strip()]
     except ValueError:

@@ -172,13 +172,22 @@ def add_arguments(parser) -> None:
                              "--param ortools.metaheuristic=TABU_SEARCH")
 
 
-def parse_sizes(text: str) -> list[tuple[int, int]]:
+def parse_sizes(text: str, tables: int | None = 1) -> list[tuple[int, int]]:
+    """``--sizes`` REGIONSxUAVS items as ``(regions, uavs)``; an instance that would hold ``tables`` cost tables
+    of its size at once (None: not checked here) that cannot fit in memory is refused before any is built
+    (:func:`mission.stages.memory.tables_too_big`)."""
+    from mission.stages.memory import tables_too_big
+
     sizes = []
     for item in text.split(","):
         regions, sep, uavs = item.strip().lower().partition("x")
         if not sep or not regions.isdigit() or not uavs.isdigit():
-            raise MissionError(f"--sizes: expected REGIONSxUAVS items like 20x4, got {item!r}")
+            raise OptionError("--sizes", f"expected REGIONSxUAVS items like 20x4, got {item!r}")
         sizes.append((int(regions), int(uavs)))
+    for m, n in sizes if tables is not None else ():
+        why = tables_too_big(n, m, tables, "the instances' costs")
+        if why is not None:
+            raise OptionError("--sizes", f"{why}: bench smaller sizes")
     return sizes
 
 
@@ -263,7 +272,7 @@ def run(args) -> int:
     from planner.exact import MAX_REGIONS
     from planner.instances import InstanceSpec, random_instance
 
-    sizes = parse_sizes(args.sizes)
+    sizes = parse_sizes(args.sizes, tables=2)  # the instance's table and OR-Tools' integer matrices
     budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
     if not budgets or min(budgets) <= 0:
         raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")

@@ -45,13 +45,14 @@ def run(args) -> int:
     from planner import solve
     from planner.instances import InstanceSpec, random_instance
 
+    sizes = parse_sizes(args.sizes)
     if not args.time_limit > 0:
         raise OptionError("--time-limit", f"expected positive seconds, got {args.time_limit:g}")
     print(f"scale: best with --time-limit {args.time_limit:g} s, one instance per size, grid seed {args.seed}")
     print(f"{'size':>8} {'build s':>7} {'best s':>7} {'appa':>9} {'best':>9} {'best/appa':>9} {'best/bound':>10} "
           f"{'@10%':>6} {'@50%':>6} {'iters':>6} {'moves':>6} {'peak MB':>8}")
     curves = {}
-    for m, n in parse_sizes(args.sizes):
+    for m, n in sizes:
         started = time.perf_counter()
         spec = InstanceSpec(regions=m, uavs=n)
         problem = random_instance(spec, np.random.default_rng([args.seed, m, n, 0])).problem()

@@ -56,15 +56,23 @@ def check_tables(scenario, tables: int, what: str) -> None:
     """Refuse (:class:`ScenarioError` naming the scenario's file and its ``regions``) a plan of ``scenario`` holding
     ``tables`` tables of times (``what`` they are, for the message) where they and the arrays beside them
     (:func:`needed_bytes`) would take more than :data:`TABLES_SHARE` of :func:`available_bytes`."""
-    n, m = len(scenario.uavs), len(scenario.regions)
+    why = tables_too_big(len(scenario.uavs), len(scenario.regions), tables, what)
+    if why is not None:
+        where = str(scenario.source) if scenario.source is not None else scenario.name
+        raise ScenarioError(where, "regions", f"{why}: plan fewer regions or UAVs at a time; nothing was planned")
+
+
+def tables_too_big(uavs: int, regions: int, tables: int, what: str) -> str | None:
+    """Why ``tables`` tables of ``uavs x (regions + 1)^2`` times (``what`` they are) and the arrays beside them
+    do not fit in :data:`TABLES_SHARE` of :func:`available_bytes`, or None where they do."""
+    n, m = uavs, regions
     needed = needed_bytes(n, m, tables)
     available, bound = available_bytes()
-    if needed > TABLES_SHARE * available:
-        where = str(scenario.source) if scenario.source is not None else scenario.name
-        raise ScenarioError(where, "regions", f"{m} regions x {n} UAVs: {what} need about {_size(needed)} ({tables} "
-                            f"table{'s' if tables > 1 else ''} of {n} x {m + 1} x {m + 1} times), more than the "
-                            f"{TABLES_SHARE:.0%} a plan may use of the {_size(max(available, 0))} left under {bound}: "
-                            "plan fewer regions or UAVs at a time; nothing was planned")
+    if needed <= TABLES_SHARE * available:
+        return None
+    return (f"{m} regions x {n} UAVs: {what} need about {_size(needed)} ({tables} table{'s' if tables > 1 else ''} "
+            f"of {n} x {m + 1} x {m + 1} times), more than the {TABLES_SHARE:.0%} a plan may use of the "
+            f"{_size(max(available, 0))} left under {bound}")
 
 
 def _size(count: float) -> str:

@@ -200,3 +200,22 @@ def test_ortools_limit_gives_ortools_its_own_budget(capsys, monkeypatch, fake_cl
     rows = [line.split() for line in out.splitlines() if line.split()[:1] == ["5x2"]]
     assert [row[1] for row in rows] == ["0.1", "0.2"] and rows[0][11] == rows[1][11]  # the one run's seconds
     assert "OR-Tools' at 7 s" in out
+
+
+@pytest.mark.parametrize("experiment", ["peers", "scale", "limits"])
+def test_a_size_whose_tables_cannot_fit_is_refused_in_one_line_before_any_instance(capsys, monkeypatch, experiment):
+    """``--sizes`` with an instance whose cost tables would not fit in memory (5000 x 100: 20 GB a table, here
+    against 8 GB left) exits 2 with one line naming the size and the memory, before any instance is drawn or
+    planned (without the check the draw raises MemoryError or is killed)."""
+    from mission.stages import memory
+    from planner import instances
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("an instance was drawn before the sizes were checked")
+
+    monkeypatch.setattr(memory, "available_bytes", lambda: (8e9, "the machine's available memory"))
+    monkeypatch.setattr(instances, "random_instance", no_work)
+    assert main(["bench", experiment, "--sizes", "20x4,5000x100"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1
+    assert captured.err.startswith("error: --sizes: 5000 regions x 100 UAVs: ") and "8.0 GB left" in captured.err
