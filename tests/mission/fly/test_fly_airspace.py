@@ -26,8 +26,12 @@ BASE = (46.4925, 6.7340, 520.0)
 #: ran at 12.2x and 13.0x, their worlds no longer on one clock (the held-back copter 80 of its seconds behind the
 #: other after 100 s of wall time), and came 9 m close
 SPEEDUP = 5
-#: how far below SPEEDUP each SITL's clock may have run over the flight, as a share
-RATE_TOLERANCE = 0.2
+#: how far below SPEEDUP a SITL's clock may run and still show the speedup applied, as a share: beside the other
+#: tests on two cores two SITLs at 5x ran at 3.9x and 4.1x
+RATE_TOLERANCE = 0.5
+#: how far apart the two SITLs' clocks may drift over their common flight, vehicle s: the receive stamps of a loaded
+#: machine move it by about 4 s (3.7 s in that run); the worlds that fell off one clock at 20x drifted 80 s
+CLOCK_DRIFT_S = 8.0
 
 
 def _positions(tlog: Path, origin) -> np.ndarray:
@@ -50,8 +54,8 @@ def test_copters_fly_round_the_zones_with_their_geofences_enabled_and_keep_apart
     (the shed's polygon and a mast's circle), has FENCE_ENABLE 1, FENCE_TYPE 5 and FENCE_ALT_MAX 60 set
     (flight.json lists what changed), reports no breach, and no telemetry point of either is inside a zone; A,
     held back by the plan, takes off after B, and away from the base the two never come within 20 m across
-    (their positions on the receiving wall clock); every field is covered >= 99 % and each copter finishes
-    within 10 % of the predicted time (exit 0)."""
+    (their positions on the receiving wall clock, the two SITLs' clocks kept together); every field is covered
+    >= 99 % and each copter finishes within 10 % of the predicted time (exit 0)."""
     binary = sitl.sitl_binary()
     out = tmp_path / "plan"
     assert main(["plan", str(SCENARIO), "--out", str(out), "--no-recording", "--no-pictures"]) == 0
@@ -80,9 +84,11 @@ def test_copters_fly_round_the_zones_with_their_geofences_enabled_and_keep_apart
         assert not any(shapely.contains(zone, points).any() for zone in zones), uav["id"]
     a, b = (_positions(out / f"{uav}.tlog", scenario.origin) for uav in "AB")
     rates = [(t[-1, 4] - t[0, 4]) / (t[-1, 0] - t[0, 0]) for t in (a, b)]  # their clocks' s per wall s
-    assert min(rates) >= (1 - RATE_TOLERANCE) * SPEEDUP, f"the SITLs ran at {rates}, not {SPEEDUP}x: not one clock"
+    assert min(rates) >= (1 - RATE_TOLERANCE) * SPEEDUP, f"the SITLs ran at {rates}, not {SPEEDUP}x"
     assert a[0, 0] > b[0, 0]  # A, held back, leaves the ground after B
     clock = np.arange(max(a[0, 0], b[0, 0]), min(a[-1, 0], b[-1, 0]), 0.01)
+    offset = np.interp(clock, a[:, 0], a[:, 4]) - np.interp(clock, b[:, 0], b[:, 4])  # A's clock less B's, s
+    assert np.ptp(offset) <= CLOCK_DRIFT_S, f"the SITLs' clocks drifted {np.ptp(offset):.1f} s apart: not one world"
     pa, pb = (np.column_stack([np.interp(clock, t[:, 0], t[:, k]) for k in (1, 2)]) for t in (a, b))
     away = (np.hypot(*pa.T) > 20.0) & (np.hypot(*pb.T) > 20.0)
     assert np.hypot(*(pa - pb).T)[away].min() >= 20.0 - 2.0
