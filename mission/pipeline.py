@@ -20,7 +20,7 @@ from mission.errors import MissionError
 from mission.formats.plan_airspace import PlanAirspace
 from mission.formats.plan_file import PlanFile
 from mission.formats.plan_terrain import PlanTerrain
-from mission.model.choices import COST_MODELS, OBJECTIVES
+from mission.model.choices import COST_MODELS, LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
@@ -317,6 +317,13 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
                            f"{horizontal:g} / {vertical:g} m), and holding one back up to {MAX_DELAY_S:g} s does "
                            "not keep them apart: give them altitudes at least that far apart; the plan is not written")
     return closest_approach(simulated.flights, scenario.base, horizontal, vertical, delays), delays
+
+
+def default_time_limit(scenario: Scenario, planner: str) -> float | None:
+    """The time limit, wall s, that ``plan`` gives ``planner`` on ``scenario`` when the user gives none:
+    :data:`LARGE_SURVEY_LIMIT_S` for ``best`` on :data:`LARGE_SURVEY_FIELDS` fields or more, else None (no clock:
+    a seed reproduces its plan)."""
+    return LARGE_SURVEY_LIMIT_S if planner == "best" and len(scenario.regions) >= LARGE_SURVEY_FIELDS else None
 
 
 def _with_workers(planner: str, time_limit: float | None, params: Mapping | Any | None) -> Mapping | Any | None:

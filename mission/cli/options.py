@@ -54,6 +54,13 @@ def non_negative(text: str) -> float:
     return value
 
 
+def time_limit(text: str) -> float:
+    """``--time-limit``: seconds >= 0, or ``none`` (``math.inf``): no clock even where ``plan`` would set one."""
+    if text.strip().lower() == "none":
+        return math.inf
+    return non_negative(text)
+
+
 def positive(text: str) -> float:
     value = finite(text)
     if value <= 0:

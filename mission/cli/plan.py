@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 from pathlib import Path
 
@@ -16,13 +17,13 @@ from mission.cli.options import (
     coverage_status,
     folder,
     key_value,
-    non_negative,
     seed,
     sweep_angle,
+    time_limit,
     uninterrupted,
 )
 from mission.errors import OptionError
-from mission.model.choices import COST_MODELS, FIRMWARE, OBJECTIVES
+from mission.model.choices import COST_MODELS, FIRMWARE, LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S, OBJECTIVES
 from mission.model.limits import safe_component
 from planner import DEFAULT_PLANNER, PLANNERS
 from sim import COVERAGE_MIN
@@ -38,10 +39,12 @@ def add_plan_parser(verbs) -> None:
                         "paper's ant colony system; exact: proved optimum up to 14 regions)")
     p.add_argument("--seed", type=seed, default=None,
                    help="random seed of the planners that draw random numbers (appa, ga, best, milp's warm start); "
-                        "the same seed gives the same plan (default 0)")
-    p.add_argument("--time-limit", type=non_negative, default=None, metavar="S",
-                   help="wall-clock limit for planning, seconds, flight-time costs included (default: none; best "
-                        "then runs a fixed number of perturbations, so a seed reproduces its plan)")
+                        "without a time limit the same seed gives the same plan (default 0)")
+    p.add_argument("--time-limit", type=time_limit, default=None, metavar="S",
+                   help="wall-clock limit for planning, seconds, flight-time costs included, or none (default: "
+                        f"none, where best runs a fixed number of perturbations, so a seed reproduces its plan; "
+                        f"{LARGE_SURVEY_LIMIT_S:g} s for best on {LARGE_SURVEY_FIELDS} fields or more, where that "
+                        f"search takes minutes: none keeps it)")
     p.add_argument("--param", type=key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="planner parameter, repeatable, e.g. --param ants=20 --param generations=500")
     p.add_argument("--costs", choices=COST_MODELS, default="flight",
@@ -91,7 +94,8 @@ def run_plan(args) -> int:
         if args.planner != "milp":
             raise OptionError("--solver", f"only --planner milp uses a solver (got --planner {args.planner})")
         params["solver"] = args.solver
-    check_planner(args.planner, params, seed=args.seed, time_limit=args.time_limit, costs=args.costs)
+    asked = None if args.time_limit is None or math.isinf(args.time_limit) else args.time_limit
+    check_planner(args.planner, params, seed=args.seed, time_limit=asked, costs=args.costs)
     scenario = load_scenario(args.scenario)
     check_planner(args.planner, params, scenario)
     if scenario.sorties and args.objective not in (None, "landed"):
@@ -113,7 +117,7 @@ def run_plan(args) -> int:
         from mission.cli.report import airspace_table, plan_table, sim_table, terrain_table, wind_table
         from mission.formats.plan_file import DEFAULT_MISSION_FILES, MissionFilesRecord
         from mission.inputs.wind import deprecation_note
-        from mission.pipeline import plan_mission
+        from mission.pipeline import default_time_limit, plan_mission
         from mission.plan_folder import check_plan_folder, write_plan_folder
         from mission.stages.workers import cores
         if args.recording:
@@ -123,8 +127,9 @@ def run_plan(args) -> int:
 
     check_plan_folder(out, scenario)
     cores()  # a bad MISSION_WORKERS is refused before any work
+    limit = default_time_limit(scenario, args.planner) if args.time_limit is None else asked
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
-                          seed=args.seed if args.seed is not None else 0, time_limit=args.time_limit,
+                          seed=args.seed if args.seed is not None else 0, time_limit=limit,
                           params=params or None, sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
     simulated = result.simulation
     firmware = args.firmware or DEFAULT_MISSION_FILES.firmware
@@ -135,7 +140,10 @@ def run_plan(args) -> int:
                               pictures=args.pictures)
     written, pictures = files.mission_files, files.pictures
     print(plan_table(result.plan_file))
-    over = time_limit_note(result, args.time_limit)
+    if args.time_limit is None and limit is not None:
+        print(f"note: {len(scenario.regions)} fields: planned under a default --time-limit of {limit:g} s "
+              f"(--time-limit none: the search without a clock, which a seed reproduces, and minutes at this size)")
+    over = time_limit_note(result, limit)
     if over:
         print(over)
     print()

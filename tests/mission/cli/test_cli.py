@@ -418,3 +418,56 @@ def _cmdline(process: Path) -> bytes:
         return (process / "cmdline").read_bytes()
     except OSError:
         return b""
+
+
+def _anytime(document) -> list | None:
+    """``best.anytime`` of a plan.json, wherever the plan's extras put it (None: the search kept no clock)."""
+    if isinstance(document, dict):
+        if "anytime" in document:
+            return document["anytime"]
+        return next((a for a in map(_anytime, document.values()) if a is not None), None)
+    return None
+
+
+def test_a_large_survey_without_a_time_limit_plans_under_the_default_one(tmp_path, monkeypatch, capsys):
+    """``plan`` without ``--time-limit`` on a survey of ``LARGE_SURVEY_FIELDS`` fields or more (lowered here to the
+    size of a generated 30-field survey, the limit to 2 s) plans under the default limit: it says so, ``best`` keeps
+    a clock (plan.json's anytime curve) and the limit holds; ``--time-limit none`` keeps the search without a clock,
+    whose plan is the one ``plan`` makes of a survey below the threshold."""
+    import mission.pipeline
+
+    survey = tmp_path / "fields.yaml"
+    assert main(["generate", "--regions", "30", "--uavs", "4", "--seed", "7", "--out", str(survey)]) == 0
+    below = plan(tmp_path / "below", survey, "--no-recording")[1]
+    fields = 30
+    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_FIELDS", fields)
+    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_LIMIT_S", 2.0)
+    capsys.readouterr()
+    code, out = plan(tmp_path / "default", survey, "--no-recording")
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert f"note: {fields} fields: planned under a default --time-limit of 2 s" in printed
+    document = json.loads((out / "plan.json").read_text())
+    assert _anytime(document) and document["runtime_s"] <= 1.05 * 2 + 0.5
+    code, out = plan(tmp_path / "none", survey, "--no-recording", "--time-limit", "none")
+    assert code == 0 and "default --time-limit" not in capsys.readouterr().out
+    unlimited = json.loads((out / "plan.json").read_text())
+    assert _anytime(unlimited) is None
+    assert [u["order"] for u in unlimited["uavs"]] == \
+        [u["order"] for u in json.loads((below / "plan.json").read_text())["uavs"]]
+
+
+def test_the_default_time_limit_starts_at_the_large_survey_size_and_only_for_best(tmp_path):
+    """A generated survey of ``LARGE_SURVEY_FIELDS`` fields gets the default limit from ``best``; one field fewer,
+    or another planner, gets none (no clock)."""
+    from mission.model.choices import LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S
+    from mission.pipeline import default_time_limit
+
+    limits = {}
+    for count in (LARGE_SURVEY_FIELDS - 1, LARGE_SURVEY_FIELDS):
+        path = tmp_path / f"s{count}.yaml"
+        assert main(["generate", "--regions", str(count), "--uavs", "2", "--seed", "1", "--out", str(path)]) == 0
+        scenario = load_scenario(path)
+        limits[count] = default_time_limit(scenario, "best")
+        assert default_time_limit(scenario, "appa") is None
+    assert limits == {LARGE_SURVEY_FIELDS - 1: None, LARGE_SURVEY_FIELDS: LARGE_SURVEY_LIMIT_S}

@@ -156,3 +156,18 @@ def test_bench_help_lists_each_experiment_once(capsys):
 def test_every_seed_option_refuses_a_negative_seed(capsys, argv):
     """The benchmarks' and the generator's seeds are checked as the planner's are."""
     assert "--seed" in _refused(capsys, argv)
+
+
+def test_time_limit_takes_seconds_or_none():
+    """``--time-limit`` reads seconds >= 0, or ``none`` in any case (no clock, ``math.inf``), and refuses a
+    negative or non-finite number."""
+    import argparse
+    import math
+
+    from mission.cli.options import time_limit
+
+    assert time_limit("2.5") == 2.5 and time_limit("0") == 0.0
+    assert time_limit("none") == time_limit(" None ") == math.inf
+    for text in ("-1", "inf", "nan", "soon"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            time_limit(text)
