@@ -106,13 +106,21 @@ def hand_out_before_takeoff(scenario: Scenario, missions, endpoints: Mapping,
               file=out)
 
 
+def plan_again(scenario: Scenario, options, objective: str | None = None):
+    """``scenario`` planned by the library pipeline with ``options.planner`` and ``options.seed`` (a
+    :class:`mission.pipeline.MissionResult`), a large survey under the default time limit ``plan`` gives it
+    (:func:`mission.pipeline.default_time_limit`): the fleet waits while it is planned."""
+    from mission.pipeline import default_time_limit, plan_mission
+
+    return plan_mission(scenario, planner=options.planner, seed=options.seed, objective=objective,
+                        time_limit=default_time_limit(scenario, options.planner))
+
+
 def _replan_before_takeoff(scenario, ready, gone, orphans, options, origin, takeovers, out) -> None:
     """Plan the whole survey again on the vehicles that passed their checks (the project pipeline)."""
-    from mission.pipeline import plan_mission
-
     sub = sub_scenario(scenario, [v.id for v in ready], scenario.regions)
     lost = [r.id for r in scenario.regions if r.id not in {s.id for s in sub.regions}]
-    result = plan_mission(sub, planner=options.planner, seed=options.seed, objective=options.objective)
+    result = plan_again(sub, options, options.objective)
     by_id = {m.uav.id: m for m in result.missions}
     flights = {f.uav: f for f in result.simulation.flights}
     predicted = {u.id: u.finish_s for u in result.plan_file.uavs}

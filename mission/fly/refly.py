@@ -53,10 +53,11 @@ def refly_scenario(scenario, regions: list[dict]) -> dict:
 
 def write_refly(folder: Path, scenario, result, options, *, pictures: bool = True) -> list[Path]:
     """Write ``folder/refly.yaml`` and its plan into ``folder`` (plan.json, mission files, the pictures if
-    ``pictures``; no recording), planned by ``options.planner`` with ``options.seed``; the files written."""
+    ``pictures``; no recording), planned by ``options.planner`` with ``options.seed`` (under ``plan``'s default
+    time limit for a large survey); the files written."""
+    from mission.fly.recovery import plan_again
     from mission.formats.output import staged_directory
     from mission.inputs.scenario_file import document_yaml, load_scenario
-    from mission.pipeline import plan_mission
     from mission.plan_folder import write_plan_folder
 
     regions = gap_regions(scenario, result.tracks, result.document["under_covered"])
@@ -68,6 +69,6 @@ def write_refly(folder: Path, scenario, result, options, *, pictures: bool = Tru
                                          f"mission fly {folder}`\n"
                                          + document_yaml(refly_scenario(scenario, regions)), encoding="utf-8")
     gaps = load_scenario(path)
-    planned = plan_mission(gaps, planner=options.planner, seed=options.seed)
+    planned = plan_again(gaps, options)
     written = write_plan_folder(folder, planned, recording=False, pictures=pictures)
     return [path, written.plan]

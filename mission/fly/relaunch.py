@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from mission.errors import MissionError
 from mission.fly import link as ml
 from mission.fly import swap
-from mission.fly.recovery import sub_scenario
+from mission.fly.recovery import plan_again, sub_scenario
 from mission.fly.report import operator_yes
 from mission.fly.telemetry import silence
 from mission.fly.vehicle import Phase, Vehicle, simulated_end
@@ -49,7 +49,6 @@ def relaunch(run, vehicles: Sequence[Vehicle]) -> None:
     with a battery left) and start each one given some on its way: its sorties loaded, the first uploaded, its
     battery swap under way. Work none of them can scan waits for another; a planning error (a field beyond
     their batteries) leaves it waiting too, said, and those vehicles are not tried again."""
-    from mission.pipeline import plan_mission
 
     takeovers, out, options = run.takeovers, run.out, run.options
     apart = run.scenario.airspace is not None  # kept apart: one at a time, nobody else up
@@ -68,7 +67,7 @@ def relaunch(run, vehicles: Sequence[Vehicle]) -> None:
         return
     objective = "landed" if sub.sorties else options.objective  # sorties are planned to their last landing
     try:
-        result = plan_mission(sub, planner=options.planner, seed=options.seed, objective=objective)
+        result = plan_again(sub, options, objective)
     except MissionError as exc:
         takeovers.declined.update(v.id for v in free)
         print(f"RECOVERY: {', '.join(v.id for v in free)} not re-launched for {', '.join(sorted(scannable))}: "

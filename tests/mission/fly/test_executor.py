@@ -101,6 +101,33 @@ def test_vehicle_refusing_to_arm_is_out_before_take_off_quoting_the_autopilot(pl
     assert result.document["complete"], result.coverage
 
 
+def test_a_large_survey_is_planned_again_before_take_off_under_plans_default_limit(planned, monkeypatch):
+    """The re-plan before take-off, when a vehicle is out, gives a survey of ``LARGE_SURVEY_FIELDS`` fields or more
+    (lowered here to one, the limit to 2 s) the default time limit ``plan`` gives it, and its regions are still
+    taken by the others."""
+    import mission.pipeline
+
+    limits = []
+    plan_mission = mission.pipeline.plan_mission
+
+    def spy(*args, **kwargs):
+        limits.append(kwargs.get("time_limit"))
+        return plan_mission(*args, **kwargs)
+
+    monkeypatch.setattr(mission.pipeline, "plan_mission", spy)
+    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_FIELDS", 1)
+    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_LIMIT_S", 2.0)
+    _, _, missions = planned
+    victim, _ = victim_of(missions)
+    text = "PreArm: Compass not calibrated"
+    fakes = fleet(missions, victim, refuse_arm=text)
+    fakes[victim.uav.id].boot_text = text  # its pre-flight checks fail: out before anything is armed
+    result, said = fly_fakes(planned, fakes, preflight_timeout_s=20.0, planner="best")
+    assert limits == [2.0] and "re-planned before take-off on" in said, said
+    taken = sorted(region for r in result.document["recovered"] for region in r["regions"])
+    assert taken == sorted(p.region for p in victim.passes), said
+
+
 def test_vehicle_with_failing_prearm_checks_is_refused_quoting_its_message(planned):
     """A vehicle whose pre-arm checks never pass (no SYS_STATUS pre-arm bit, a PreArm text) is refused in the
     pre-flight checks, before anything is uploaded or armed, with the autopilot's message in the reason."""
