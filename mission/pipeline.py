@@ -319,11 +319,13 @@ def _check_separation(scenario: Scenario, simulated: SimResult):
     return closest_approach(simulated.flights, scenario.base, horizontal, vertical, delays), delays
 
 
-def default_time_limit(scenario: Scenario, planner: str) -> float | None:
-    """The time limit, wall s, that ``plan`` gives ``planner`` on ``scenario`` when the user gives none:
-    :data:`LARGE_SURVEY_LIMIT_S` for ``best`` on :data:`LARGE_SURVEY_FIELDS` fields or more, else None (no clock:
-    a seed reproduces its plan)."""
-    return LARGE_SURVEY_LIMIT_S if planner == "best" and len(scenario.regions) >= LARGE_SURVEY_FIELDS else None
+def default_time_limit(scenario: Scenario, planner: str, costs: str = "flight") -> float | None:
+    """The time limit, wall s, that ``plan`` gives ``planner`` on ``scenario`` with ``costs`` when the user gives
+    none: :data:`LARGE_SURVEY_LIMIT_S` for ``best`` with the flight-time costs on :data:`LARGE_SURVEY_FIELDS` fields
+    or more, else None (no clock: a seed reproduces its plan). On the paper's costs, which have no rounds to
+    correct, the search without a clock is about as fast (41 s at 1000 x 50, 11 s at 500 x 10)."""
+    large = len(scenario.regions) >= LARGE_SURVEY_FIELDS
+    return LARGE_SURVEY_LIMIT_S if planner == "best" and costs == "flight" and large else None
 
 
 def _with_workers(planner: str, time_limit: float | None, params: Mapping | Any | None) -> Mapping | Any | None:

@@ -43,8 +43,8 @@ def add_plan_parser(verbs) -> None:
     p.add_argument("--time-limit", type=time_limit, default=None, metavar="S",
                    help="wall-clock limit for planning, seconds, flight-time costs included, or none (default: "
                         f"none, where best runs a fixed number of perturbations, so a seed reproduces its plan; "
-                        f"{LARGE_SURVEY_LIMIT_S:g} s for best on {LARGE_SURVEY_FIELDS} fields or more, where that "
-                        f"search takes minutes: none keeps it)")
+                        f"{LARGE_SURVEY_LIMIT_S:g} s for best with --costs flight on {LARGE_SURVEY_FIELDS} fields or "
+                        f"more, where that search takes minutes: none keeps it)")
     p.add_argument("--param", type=key_value, action="append", default=[], metavar="KEY=VALUE",
                    help="planner parameter, repeatable, e.g. --param ants=20 --param generations=500")
     p.add_argument("--costs", choices=COST_MODELS, default="flight",
@@ -127,7 +127,7 @@ def run_plan(args) -> int:
 
     check_plan_folder(out, scenario)
     cores()  # a bad MISSION_WORKERS is refused before any work
-    limit = default_time_limit(scenario, args.planner) if args.time_limit is None else asked
+    limit = default_time_limit(scenario, args.planner, args.costs) if args.time_limit is None else asked
     result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
                           seed=args.seed if args.seed is not None else 0, time_limit=limit,
                           params=params or None, sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)

@@ -458,8 +458,8 @@ def test_a_large_survey_without_a_time_limit_plans_under_the_default_one(tmp_pat
 
 
 def test_the_default_time_limit_starts_at_the_large_survey_size_and_only_for_best(tmp_path):
-    """A generated survey of ``LARGE_SURVEY_FIELDS`` fields gets the default limit from ``best``; one field fewer,
-    or another planner, gets none (no clock)."""
+    """A generated survey of ``LARGE_SURVEY_FIELDS`` fields gets the default limit from ``best`` with the flight-time
+    costs; one field fewer, another planner, or the paper's costs, gets none (no clock)."""
     from mission.model.choices import LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S
     from mission.pipeline import default_time_limit
 
@@ -469,5 +469,5 @@ def test_the_default_time_limit_starts_at_the_large_survey_size_and_only_for_bes
         assert main(["generate", "--regions", str(count), "--uavs", "2", "--seed", "1", "--out", str(path)]) == 0
         scenario = load_scenario(path)
         limits[count] = default_time_limit(scenario, "best")
-        assert default_time_limit(scenario, "appa") is None
+        assert default_time_limit(scenario, "appa") is None and default_time_limit(scenario, "best", "paper") is None
     assert limits == {LARGE_SURVEY_FIELDS - 1: None, LARGE_SURVEY_FIELDS: LARGE_SURVEY_LIMIT_S}
