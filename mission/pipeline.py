@@ -360,6 +360,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     rebuild = built  # what the next round's costs are expected to take: the last build's time
     timing = 0.0
+    # the candidate's routes are timed exactly after the rounds: with a limit, kept from them at the cheapest search
+    scannable = candidate is not None and candidate.success and \
+        _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes)
+    reserve = 0.0
     if time_limit is not None:
         # the cheapest direction search timed first (a sample of it costs a quarter of the full one's); a coarser
         # search than this model's while its exact timing would leave the first search less than its share (each
@@ -368,8 +372,9 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
         flying = model.flying_reserve(problem)  # the fixed wings' routes flown to time them, after their patterns
         timing = probe * model.relative_time(model.search, coarsest)
+        reserve = probe + flying if scannable else 0.0
         # (with no field left to time, a coarser search would change nothing)
-        while probe > 0 and timing + flying > \
+        while probe > 0 and timing + flying + reserve > \
                 time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
             ratio = model.coarser()
             if not ratio:
@@ -385,13 +390,14 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took
     deadline = None if time_limit is None else started + time_limit - (
         built if problem.sorties else AFTER_TIMING_S_PER_BYTE * problem.flight_time.nbytes)
+    timed_by = None if deadline is None else deadline - reserve  # a round's, before the candidate's
     best = None
     predicted, flown, seen = [], [], set()
     r, last = 0, False
     while True:
         limit = None
         if time_limit is not None:
-            left = max(time_limit - (time.perf_counter() - started) - timing, 0.0)
+            left = max(time_limit - (time.perf_counter() - started) - timing - reserve, 0.0)
             if r and left <= 0:  # a plan found in no time would only cost its own exact timing
                 break
             if r == 0:  # the first search has a share even when what no search skips takes the whole limit
@@ -409,7 +415,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
-        exact = float(refine(model, plan.routes, objective, own, deadline=deadline).max())
+        exact = float(refine(model, plan.routes, objective, own, deadline=timed_by).max())
         timing = time.perf_counter() - timed
         timed_total += timing
         if problem.sorties:
@@ -427,7 +433,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         if last or (time_limit is not None and time.perf_counter() - started >= time_limit):
             break
         # what a next round would have to search in, after its costs' build and its exact timing
-        left = time_limit - (time.perf_counter() - started) - timing - rebuild if time_limit is not None else 0.0
+        left = time_limit - (time.perf_counter() - started) - timing - rebuild - reserve \
+            if time_limit is not None else 0.0
         if done:
             # with a time limit, what is left of it goes to one more plan on the corrected costs
             if left <= REPLAN_SHARE * (time_limit or 0.0):
@@ -441,8 +448,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         rebuild = time.perf_counter() - rebuilding
         built += rebuild
     # which UAV can scan what changes with the costs only through the sorties' reach
-    if candidate is not None and candidate.success and \
-            _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
+    if scannable:
         own = {}
         timed = time.perf_counter()
         exact = float(refine(model, candidate.routes, objective, own, deadline=deadline).max())

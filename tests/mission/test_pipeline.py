@@ -273,6 +273,41 @@ def test_when_the_costs_and_the_timing_take_the_whole_limit_the_first_search_get
     assert pipeline.LEAST_SEARCH_SHARE < pipeline.MIN_SEARCH_SHARE
 
 
+def test_in_a_wind_the_calm_candidates_exact_timing_is_kept_from_the_rounds(monkeypatch):
+    """In a wind the plan made for calm air is timed exactly after the plan-and-correct rounds; under a time limit
+    its timing at the cheapest direction search and its fixed wings' flights are kept from them: every round's exact
+    timing must end that reserve before the candidate's. (Timed last with nothing kept for it, it once ended 5.6 s
+    past a 40 s limit at 600 fields.)"""
+    import dataclasses
+
+    import mission.pipeline as pipeline
+    import mission.stages.route_timing as route_timing
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.model.wind import Wind
+    from mission.stages.costs import FlightCosts
+    from planner.instances import InstanceSpec
+
+    scenario = dataclasses.replace(field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9),
+                                   wind=Wind.steady(6.0, 250.0))
+    monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 0.5)
+    monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 0.25)
+    deadlines, refine = [], route_timing.refine
+
+    def recording(model, routes, objective, own, *, deadline=None):
+        deadlines.append(deadline)
+        return refine(model, routes, objective, own, deadline=deadline)
+
+    monkeypatch.setattr(route_timing, "refine", recording)
+    plan_mission(scenario, time_limit=20.0, simulate=False)
+    reserve = 0.5 * pipeline.RESERVE_MARGIN + 0.25
+    assert len(deadlines) >= 3  # the calm plan's round(s), the wind's, the calm plan in the wind
+    assert deadlines[-2] == pytest.approx(deadlines[-1] - reserve)
+    deadlines.clear()
+    plan_mission(scenario, simulate=False)
+    assert deadlines and all(d is None for d in deadlines)
+
+
 def test_a_time_limited_plan_shapes_its_first_estimates_and_an_unlimited_one_does_not(monkeypatch):
     """Under a time limit (few rounds) the flight costs are built with the shaped estimates, without one (rounds
     that calibrate the estimates on exact patterns) with the rectangles' (``FlightCosts(shaped=...)``)."""
