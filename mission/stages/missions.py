@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import numpy as np
 import shapely
@@ -44,6 +44,7 @@ from mission.stages.wing_missions import (
     wing_patterns,
     wing_route_items,
 )
+from mission.stages.workers import parallel_map
 from planner import Plan
 from sim import profile
 from sim.airframe import Airframe
@@ -52,6 +53,9 @@ from sim.run import airframe_for
 
 #: share of a region's area its entry and exit corners may leave unseen before its end lines are run out
 END_LOSS_MAX = 0.005
+#: from this many regions whose sweep direction is still to search, the UAVs' missions are built over the cores
+#: (a region's full direction search takes about 27 ms: 1000 fields in 28 s on one core)
+PARALLEL_SEARCHES = 64
 
 
 @dataclass(frozen=True)
@@ -141,8 +145,25 @@ def route_missions(scenario: Scenario, routes: Sequence[Sequence[int]], *,
     """
     if len(routes) != len(scenario.uavs):
         raise ValueError(f"plan has {len(routes)} routes for {len(scenario.uavs)} UAVs")
-    return tuple(uav_mission(scenario, uav, route, sweep_angle=sweep_angle, lines_for=lines_for)
-                 for uav, route in zip(scenario.uavs, routes))
+    work = list(zip(scenario.uavs, routes))
+    searches = sum(1 for _, route in work for j in route if _searched(scenario.regions[j], sweep_angle, lines_for))
+    build = partial(_uav_mission_task, scenario, sweep_angle, lines_for)
+    if searches >= PARALLEL_SEARCHES:  # the same missions as one by one
+        return tuple(parallel_map(build, work, min_items=2, chunk=1))
+    return tuple(build(task) for task in work)
+
+
+def _searched(region: Region, sweep_angle: float | Mapping[str, float] | None,
+              lines_for: Mapping[str, tuple[float, np.ndarray]] | None) -> bool:
+    """Whether a mission flying ``region`` searches its sweep direction (no lines chosen, no direction fixed)."""
+    chosen = lines_for is not None and region.id in lines_for
+    return not chosen and angle_for(sweep_angle, region.id) is None and region.sweep_angle is None
+
+
+def _uav_mission_task(scenario: Scenario, sweep_angle, lines_for, task: tuple[UAV, Sequence[int]]) -> UAVMission:
+    """:func:`uav_mission` of ``task`` ``(uav, route)`` (a worker's task)."""
+    uav, route = task
+    return uav_mission(scenario, uav, route, sweep_angle=sweep_angle, lines_for=lines_for)
 
 
 def region_pass_sweeps(region: Region, uav: UAV, *, sweep_angle: float | None = None,

@@ -184,6 +184,37 @@ def test_a_regions_fastest_sweeps_are_searched_once_and_kept_read_only(monkeypat
     assert len(searches) == 3
 
 
+def test_missions_whose_directions_are_still_to_search_are_built_over_the_cores_as_one_by_one(monkeypatch):
+    """From ``PARALLEL_SEARCHES`` regions whose sweep direction is still to search (lowered here to one), the UAVs'
+    missions are built in forked workers (no search runs in this process where there are two cores) and are the
+    missions built one by one: the same items, passes, lines and distances."""
+    import mission.stages.missions as missions
+    from bench.generated import field_scenario
+    from mission.inputs.generate import FieldSpec
+    from mission.stages.sweeps import best_sweeps
+    from mission.stages.workers import cores
+    from planner import solve
+    from planner.instances import InstanceSpec
+
+    scenario = field_scenario(InstanceSpec(regions=12, uavs=3), FieldSpec(), 4)
+    plan = solve(scenario.problem(), "sdf")
+    missions.forget_sweeps()
+    alone = build_missions(scenario, plan)
+    searches = []
+    monkeypatch.setattr(missions, "best_sweeps", lambda *args, **kw: searches.append(args) or best_sweeps(*args, **kw))
+    monkeypatch.setattr(missions, "PARALLEL_SEARCHES", 1)
+    missions.forget_sweeps()
+    together = build_missions(scenario, plan)
+    assert (searches == []) == (cores() >= 2)
+    assert len(together) == len(alone) == len(scenario.uavs)
+    for a, b in zip(alone, together):
+        assert a.uav == b.uav and a.items == b.items
+        assert (a.flight_distance_m, a.scan_distance_m) == (b.flight_distance_m, b.scan_distance_m)
+        assert [(p.region, p.angle_deg) for p in a.passes] == [(p.region, p.angle_deg) for p in b.passes]
+        assert all(np.array_equal(p.lines, q.lines) for p, q in zip(a.passes, b.passes))
+    assert sum(len(m.passes) for m in together) == len(scenario.regions)
+
+
 @pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_shipped_scenarios_missions_cover_their_regions(path):
     """Every shipped scenario's missions cover each region >= 99.5 % with sweep points within W/2 of it."""
