@@ -42,6 +42,13 @@ def check_plan_folder(folder: Path, scenario: Scenario) -> None:
         check_file_stems(scenario)
 
 
+def picture_mapper(function, items) -> list:
+    """:func:`~mission.stages.workers.parallel_map` of the pictures (a few long tasks: one worker each)."""
+    from mission.stages.workers import parallel_map
+
+    return parallel_map(function, items, min_items=2, chunk=1)
+
+
 def write_plan_folder(folder: Path, result: MissionResult, *, firmware: str = "px4", dji: bool = False,
                       recording: bool = True, pictures: bool = True) -> Written:
     """Write ``result`` into ``folder`` (checked first with :func:`check_plan_folder`); nothing of ``folder``
@@ -58,17 +65,17 @@ def write_plan_folder(folder: Path, result: MissionResult, *, firmware: str = "p
             frame = planned_terrain_frame(result.plan_file)
             files = write_files(staging, mission_files(scenario, result.missions, firmware=firmware, dji=dji,
                                                        terrain_frame=frame))
+        if pictures:  # before the recording, whose library leaves threads running (no fork after them)
+            from viz.pictures import predicted_phases, write_pictures
+
+            drawn = write_pictures(staging, scenario, result.plan_file, result.missions, result.simulation,
+                                   predicted_phases(result.problem, result.plan.routes), mapper=picture_mapper)
         if recording:
             from viz.recording import write_recording
 
             write_recording(staging / RECORDING_NAME, scenario, result.plan_file, result.missions,
                             result.simulation)
             rrd = folder / RECORDING_NAME
-        if pictures:
-            from viz.pictures import predicted_phases, write_pictures
-
-            drawn = write_pictures(staging, scenario, result.plan_file, result.missions, result.simulation,
-                                   predicted_phases(result.problem, result.plan.routes))
         result.plan_file.write(staging / PLAN_JSON)
     return Written(plan=folder / PLAN_JSON, mission_files=tuple(folder / p.name for p in files),
                    pictures=tuple(folder / p.name for p in drawn), recording=rrd)

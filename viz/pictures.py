@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -413,14 +413,23 @@ def save(fig: Figure, path: Path) -> Path:
 
 
 def write_pictures(folder: str | Path, scenario: Scenario, plan: PlanFile | Mapping, missions: Sequence,
-                   sim_result=None, predicted: Mapping[str, Sequence[Phase]] | None = None) -> list[Path]:
+                   sim_result=None, predicted: Mapping[str, Sequence[Phase]] | None = None, *,
+                   mapper: Callable[[Callable, Sequence], list] | None = None) -> list[Path]:
     """Write ``overview.png``, ``overview.svg`` and ``timeline.png`` of ``plan`` (a :class:`PlanFile`, or its
     ``plan.json`` document) into ``folder``; returns their paths.
 
-    ``predicted`` (per UAV, :func:`predicted_phases`) draws the planner's model on the timeline.
+    ``predicted`` (per UAV, :func:`predicted_phases`) draws the planner's model on the timeline. ``mapper(function,
+    items)`` (default: a loop) gives ``[function(x) for x in items]``: the overview and the timeline are drawn by
+    it (e.g. in two processes: at a thousand fields each takes several seconds).
     """
     folder, plan = Path(folder), as_plan_file(plan)
-    overview = overview_figure(scenario, plan, missions, sim_result)
-    paths = [save(overview, folder / OVERVIEW_PNG), save(overview, folder / OVERVIEW_SVG)]
-    paths.append(save(timeline_figure(scenario, plan, sim_result, predicted), folder / TIMELINE_PNG))
-    return paths
+
+    def draw(picture: str) -> list[Path]:
+        if picture == "overview":
+            overview = overview_figure(scenario, plan, missions, sim_result)
+            return [save(overview, folder / OVERVIEW_PNG), save(overview, folder / OVERVIEW_SVG)]
+        return [save(timeline_figure(scenario, plan, sim_result, predicted), folder / TIMELINE_PNG)]
+
+    pictures = ("overview", "timeline")
+    drawn = mapper(draw, pictures) if mapper is not None else [draw(p) for p in pictures]
+    return [path for paths in drawn for path in paths]

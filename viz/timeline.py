@@ -111,9 +111,14 @@ def state_label(state: str, region: str) -> str:
 
 def state_changes(track) -> tuple[np.ndarray, list[str]]:
     """Times (s) at which the track's state label changes, and the new labels; the first sample opens one."""
-    labels = [state_label(str(s), str(r)) for s, r in zip(track.state, track.region)]
-    keep = [0] + [i for i in range(1, len(labels)) if labels[i] != labels[i - 1]]
-    return np.asarray(track.t, dtype=float)[keep], [labels[i] for i in keep]
+    state, region = np.asarray(track.state), np.asarray(track.region)
+    if len(state) == 0:
+        return np.zeros(0), []
+    # a label changes only where the state or the region does (two states may share one: turn, turning)
+    runs = np.r_[0, np.flatnonzero((state[1:] != state[:-1]) | (region[1:] != region[:-1])) + 1]
+    labels = [state_label(str(state[i]), str(region[i])) for i in runs]
+    keep = [0] + [k for k in range(1, len(runs)) if labels[k] != labels[k - 1]]
+    return np.asarray(track.t, dtype=float)[runs[keep]], [labels[k] for k in keep]
 
 
 def scanned_area(track, region_area: Mapping[str, float], coverage: Mapping[str, float]) -> np.ndarray:
@@ -245,16 +250,23 @@ def ground_labels(flights) -> tuple[np.ndarray, list[str]]:
             t, labels = np.r_[t, max(float(flight.landed_s), float(flight.track.t[-1]))], [*labels, "landed"]
         timelines.append((flight.uav, t, labels))
     times = np.unique(np.concatenate([t for _, t, _ in timelines] or [np.zeros(1)]))
+    # [times, UAVs]: the label each UAV on the ground has then (an index into ``words``), -1 in the air; the text
+    # changes exactly where a row does
+    words: dict[str, int] = {}
+    codes = np.full((len(times), len(timelines)), -1, dtype=np.int64)
+    for column, (_, t, labels) in enumerate(timelines):
+        ids = np.array([words.setdefault(label, len(words)) if on_ground(label) else -1 for label in labels] or [-1])
+        at = np.searchsorted(t, times, side="right") - 1
+        codes[:, column] = np.where(at >= 0, ids[np.maximum(at, 0)], -1)
+    keep = np.r_[0, np.flatnonzero(np.any(codes[1:] != codes[:-1], axis=1)) + 1]
+    names = list(words)
     texts = []
-    for now in times:
+    for row in codes[keep]:
         grounded: dict[str, list[str]] = {}
-        for uav, t, labels in timelines:
-            at = int(np.searchsorted(t, now, side="right")) - 1
-            if at >= 0 and on_ground(labels[at]):
-                grounded.setdefault(labels[at], []).append(uav)
+        for column in np.flatnonzero(row >= 0):
+            grounded.setdefault(names[row[column]], []).append(timelines[column][0])
         texts.append(" · ".join(["base", *(f"{state}: {', '.join(uavs)}" for state, uavs in grounded.items())]))
-    keep = [0] + [k for k in range(1, len(texts)) if texts[k] != texts[k - 1]]
-    return times[keep], [texts[k] for k in keep]
+    return times[keep], texts
 
 
 def log_ground_labels(rec: rr.RecordingStream, flights) -> None:

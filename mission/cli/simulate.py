@@ -91,6 +91,7 @@ def run_simulate(args) -> int:
         from mission.export import check_mission_files, replay_plan
         from mission.formats.output import no_file, staged_directory
         from mission.formats.plan_wind import wind_words
+        from mission.plan_folder import picture_mapper
         from mission.stages.workers import cores, parallel_map
         from sim.run import simulate_missions
         from viz.recording import write_recording
@@ -117,14 +118,14 @@ def run_simulate(args) -> int:
     recording = path.with_name(RECORDING_NAME)
     written = [path]
     with staged_directory(args.directory, replaces=no_file, inputs=scenario.files) as staging:
-        if recording.exists():
-            write_recording(staging / RECORDING_NAME, flown, plan, missions, simulated)
-            written.append(recording)
-        if args.pictures:
+        if args.pictures:  # before the recording, whose library leaves threads running (no fork after them)
             with uninterrupted():
                 from viz.pictures import write_pictures
             written += [path.with_name(p.name) for p in write_pictures(staging, flown, plan, missions,
-                                                                       simulated)]
+                                                                       simulated, mapper=picture_mapper)]
+        if recording.exists():
+            write_recording(staging / RECORDING_NAME, flown, plan, missions, simulated)
+            written.append(recording)
         plan.write(staging / path.name)
     print(sim_table(plan))
     if plan.wind is not None:

@@ -113,6 +113,31 @@ def test_predicted_phases_add_up_to_the_planners_finish_times(orchards):
         assert all(a.end_s == pytest.approx(b.start_s) for a, b in zip(phases, phases[1:]))
 
 
+def test_pictures_drawn_in_two_processes_are_those_drawn_in_turn(farm, tmp_path, monkeypatch):
+    """``plan``'s picture mapper draws the overview and the timeline in forked workers (no picture is drawn in this
+    process where there are two cores), and the files are byte for byte those drawn one after the other."""
+    from mission.plan_folder import picture_mapper
+    from mission.stages.workers import cores
+
+    scenario, result = farm
+    args = (scenario, result.document, result.missions, result.simulation,
+            predicted_phases(result.problem, result.plan.routes))
+    (tmp_path / "turn").mkdir()
+    (tmp_path / "forked").mkdir()
+    in_turn = write_pictures(tmp_path / "turn", *args)
+    drawn, overview = [], pictures.overview_figure
+
+    def counting(*a, **kw):
+        drawn.append(1)
+        return overview(*a, **kw)
+
+    monkeypatch.setattr(pictures, "overview_figure", counting)
+    forked = write_pictures(tmp_path / "forked", *args, mapper=picture_mapper)
+    assert [p.name for p in forked] == [p.name for p in in_turn] == list(PICTURE_NAMES)
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(in_turn, forked))
+    assert (drawn == []) == (cores() >= 2)
+
+
 def test_pictures_decode_at_their_size_and_repeat_byte_for_byte(farm, tmp_path):
     """The PNGs decode at figure size x pictures.DPI (the timeline grows with the fleet), the SVG is an SVG without a
     date, and writing again gives the same bytes."""

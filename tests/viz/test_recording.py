@@ -430,6 +430,40 @@ def test_labels_on_the_ground_are_shown_once_at_the_base(orchards):
     assert ground_labels(sim.flights)[1] == texts
 
 
+def test_the_bases_label_at_every_sample_names_the_uavs_then_on_the_ground():
+    """On a survey flown in sorties (UAVs landing to swap batteries mid-survey), the base's label in force at every
+    sample time of every track is the one built from each UAV's own state at that moment (its label, or
+    ``landed`` after its last landing), and no label repeats the one before it."""
+    from mission.pipeline import plan_mission
+    from viz.timeline import state_label
+
+    scenario = load_scenario(SCENARIOS / "wetland-sorties.yaml")
+    flights = plan_mission(scenario).simulation.flights
+    times, texts = ground_labels(flights)
+    assert all(a != b for a, b in zip(texts, texts[1:])) and np.all(np.diff(times) > 0)
+
+    def text_at(now: float) -> str:
+        grounded: dict[str, list[str]] = {}
+        for flight in flights:
+            t = np.asarray(flight.track.t, dtype=float)
+            i = int(np.searchsorted(t, now, side="right")) - 1
+            if np.isfinite(flight.landed_s) and now >= max(flight.landed_s, t[-1]):
+                label = "landed"
+            elif i >= 0:
+                label = state_label(str(flight.track.state[i]), str(flight.track.region[i]))
+            else:
+                continue
+            if on_ground(label):
+                grounded.setdefault(label, []).append(flight.uav)
+        return " · ".join(["base", *(f"{state}: {', '.join(uavs)}" for state, uavs in grounded.items())])
+
+    samples = np.unique(np.concatenate([np.asarray(f.track.t, dtype=float) for f in flights]))
+    in_force = np.searchsorted(times, samples, side="right") - 1
+    assert in_force.min() == 0
+    assert any("battery swap" in text or "on the ground" in text for text in texts), texts
+    assert [texts[k] for k in in_force] == [text_at(now) for now in samples]
+
+
 def test_every_plotted_series_contrasts_with_both_themes(orchards):
     """Every speed and coverage series colour (the fleet's included) has a WCAG contrast ratio of at least
     MIN_CONTRAST against the viewer's light and dark plot backgrounds."""
