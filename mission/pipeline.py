@@ -361,8 +361,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     rebuild = built  # what the next round's costs are expected to take: the last build's time
     timing = 0.0
     # the candidate's routes are timed exactly after the rounds: with a limit, kept from them at the cheapest search
-    scannable = candidate is not None and candidate.success and \
-        _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes)
+    timed_last = candidate is not None and candidate.success and _scannable(problem, candidate.routes)
     reserve = 0.0
     if time_limit is not None:
         # the cheapest direction search timed first (a sample of it costs a quarter of the full one's); a coarser
@@ -372,7 +371,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
         flying = model.flying_reserve(problem)  # the fixed wings' routes flown to time them, after their patterns
         timing = probe * model.relative_time(model.search, coarsest)
-        reserve = probe + flying if scannable else 0.0
+        reserve = probe + flying if timed_last else 0.0
         # (with no field left to time, a coarser search would change nothing)
         while probe > 0 and timing + flying + reserve > \
                 time_limit - (time.perf_counter() - started) - MIN_SEARCH_SHARE * shares_of:
@@ -448,7 +447,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         rebuild = time.perf_counter() - rebuilding
         built += rebuild
     # which UAV can scan what changes with the costs only through the sorties' reach
-    if scannable:
+    if candidate is not None and candidate.success and \
+            _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
         exact = float(refine(model, candidate.routes, objective, own, deadline=deadline).max())
