@@ -101,22 +101,12 @@ def test_vehicle_refusing_to_arm_is_out_before_take_off_quoting_the_autopilot(pl
     assert result.document["complete"], result.coverage
 
 
-def test_a_large_survey_is_planned_again_before_take_off_under_plans_default_limit(planned, monkeypatch):
+def test_a_large_survey_is_planned_again_before_take_off_under_plans_default_limit(planned, plan_limits):
     """The re-plan before take-off, when a vehicle is out, gives a survey of ``LARGE_SURVEY_FIELDS`` fields or more
     (lowered here to one, the limit to 2 s) the default time limit ``plan`` gives it, and its regions are still
     taken by the others."""
-    import mission.pipeline
-
-    limits = []
-    plan_mission = mission.pipeline.plan_mission
-
-    def spy(*args, **kwargs):
-        limits.append(kwargs.get("time_limit"))
-        return plan_mission(*args, **kwargs)
-
-    monkeypatch.setattr(mission.pipeline, "plan_mission", spy)
-    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_FIELDS", 1)
-    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_LIMIT_S", 2.0)
+    limits, large = plan_limits
+    large(1, 2.0)
     _, _, missions = planned
     victim, _ = victim_of(missions)
     text = "PreArm: Compass not calibrated"

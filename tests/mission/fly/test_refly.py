@@ -50,27 +50,17 @@ def test_a_refly_plan_of_battery_uavs_keeps_their_endurance_reserve_camera_and_s
     assert all(s["flight_s"] <= budgets[u["id"]] + 1e-6 for u in flying for s in u["sorties"])
 
 
-def test_a_large_refly_plan_gets_the_default_time_limit_plan_gives_it(tmp_path, monkeypatch):
+def test_a_large_refly_plan_gets_the_default_time_limit_plan_gives_it(tmp_path, plan_limits):
     """The gaps of a survey of ``LARGE_SURVEY_FIELDS`` fields or more (lowered here to one) are planned under the
     default limit ``plan`` gives it (the search without a clock takes minutes there); below it, with none."""
-    import mission.pipeline
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         flown = parse_scenario(BATTERY_FLEET, tmp_path / "batteries.yaml")
-    limits = []
-    plan_mission = mission.pipeline.plan_mission
-
-    def spy(*args, **kwargs):
-        limits.append(kwargs.get("time_limit"))
-        return plan_mission(*args, **kwargs)
-
-    monkeypatch.setattr(mission.pipeline, "plan_mission", spy)
+    limits, large = plan_limits
     result = SimpleNamespace(tracks={}, document={"under_covered": ["F"]})
     options = SimpleNamespace(planner="best", seed=0)
     write_refly(tmp_path / "small", flown, result, options, pictures=False)
-    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_FIELDS", 1)
-    monkeypatch.setattr(mission.pipeline, "LARGE_SURVEY_LIMIT_S", 3.0)
+    large(1, 3.0)
     write_refly(tmp_path / "large", flown, result, options, pictures=False)
     assert limits == [None, 3.0]
     assert json.loads((tmp_path / "large" / "plan.json").read_text())["runtime_s"] <= 1.05 * 3.0 + 0.5
