@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import shapely
 
 from mission.errors import MissionError
 from mission.formats.plan_airspace import PlanAirspace
@@ -24,6 +23,7 @@ from mission.model.choices import COST_MODELS, LARGE_SURVEY_FIELDS, LARGE_SURVEY
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+from mission.stages.flight_checks import check_separation, check_terrain, check_zones
 from mission.stages.memory import check_tables
 from mission.stages.missions import UAVMission, build_missions
 from mission.stages.workers import cores, parallel_map
@@ -221,9 +221,9 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
     approach = None
     if simulate:
         simulated = simulate_missions(scenario, missions, mapper=parallel_map)
-        _check_zones(scenario, simulated)
+        check_zones(scenario, simulated)
         if scenario.airspace is not None:
-            approach, delays = _check_separation(scenario, simulated)
+            approach, delays = check_separation(scenario, simulated)
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.wind is not None:  # what the wind costs or saves: the same missions flown in calm air
@@ -240,8 +240,8 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
 
 
 def terrain_block(scenario: Scenario, heights, simulated: SimResult | None, *, terrain_frame: bool) -> PlanTerrain:
-    """``plan.json``'s ``terrain`` block: the planned ``heights`` (:func:`check_terrain`) with the lowest point of
-    each simulated flight (None: not simulated)."""
+    """``plan.json``'s ``terrain`` block: the planned ``heights`` (:func:`~mission.stages.flight_checks.check_terrain`)
+    with the lowest point of each simulated flight (None: not simulated)."""
     if simulated is not None:
         from mission.stages.heights import flown_lowest
 
@@ -249,74 +249,6 @@ def terrain_block(scenario: Scenario, heights, simulated: SimResult | None, *, t
         heights = [flown_lowest(h, flights[h.uav].track, scenario.terrain) if h.uav in flights else h
                    for h in heights]
     return PlanTerrain.of(scenario.terrain, heights, terrain_frame=terrain_frame)
-
-
-def check_terrain(scenario: Scenario, missions) -> list:
-    """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
-    without ``follow``, any leg) closer to the ground than ``terrain.clearance``, or a sweep below the UAV's
-    altitude above the ground by more than the tolerance."""
-    from mission.stages.heights import LANDING_CLEARANCE_M, lowest_legs, planned_heights
-    from mission.stages.terrain import SCAN_KINDS
-
-    terrain = scenario.terrain
-    heights = []
-    for m in missions:
-        if not m.items:
-            continue
-        legs = lowest_legs(m.items, m.home, terrain)
-        for leg in legs:
-            scan = leg.kind in SCAN_KINDS
-            if scan and terrain.follow:  # the band is [altitude, altitude + tolerance]: half a metre for the ground
-                least, what = m.uav.altitude - 0.5, f"its altitude {m.uav.altitude:g} m"  # between two samples
-            elif leg.kind == "landing":
-                least, what = LANDING_CLEARANCE_M, f"the landing approach's {LANDING_CLEARANCE_M:g} m"
-            else:
-                least, what = terrain.clearance, f"terrain.clearance {terrain.clearance:g} m"
-            if leg.height_m < least - 0.01:
-                name = "sweep" if scan else leg.kind if leg.kind in ("landing", "return") else "transit"
-                hint = "" if terrain.follow or m.uav.fixed_wing else " or give terrain.follow: true"
-                raise MissionError(f"{m.uav.id}'s {name} leg to item {leg.index + 1} passes {leg.height_m:.1f} m "
-                                   f"above the ground at ({leg.at[0]:.0f}, {leg.at[1]:.0f}), under {what}: raise "
-                                   f"its altitude{hint}; the plan is not written")
-        heights.append(planned_heights(m.uav.id, legs))
-    return heights
-
-
-def _check_zones(scenario: Scenario, simulated: SimResult) -> None:
-    """Refuse a plan whose simulated flight enters a no-fly zone (its margin may be grazed where a corner is
-    blended, the zone itself never) or leaves the fence."""
-    fence = scenario.airspace.fence if scenario.airspace is not None else None
-    for flight in simulated.flights if fence is not None else ():
-        t = flight.track
-        outside = ~shapely.contains_xy(fence, t.x, t.y) & (t.z > 1.0)
-        if outside.any():
-            k = int(np.argmax(outside))
-            raise MissionError(f"the simulated flight of {flight.uav} leaves airspace.fence at {t.t[k]:.0f} s "
-                               f"({t.x[k]:.0f}, {t.y[k]:.0f}): the plan is not written")
-    for c in clearances(scenario, simulated.flights):
-        if c.distance_m < 0:
-            raise MissionError(f"the simulated flight of {c.uav} enters no_fly zone {c.zone} by {-c.distance_m:.1f} m "
-                               f"at {c.t_s:.0f} s ({c.at[0]:.0f}, {c.at[1]:.0f}): the plan is not written")
-
-
-def _check_separation(scenario: Scenario, simulated: SimResult):
-    """The closest approach of the simulated flights and the take-off delays that keep them apart
-    (:mod:`mission.stages.separation`: none when they are apart already); refuse a plan in which two UAVs break
-    ``airspace.separation`` and holding one back does not help."""
-    from mission.stages.separation import MAX_DELAY_S, closest_approach, start_delays
-
-    horizontal, vertical = scenario.airspace.separation
-    approach = closest_approach(simulated.flights, scenario.base, horizontal, vertical)
-    if approach is None or not approach.conflict:
-        return approach, {}
-    delays = start_delays(simulated.flights, scenario.base, horizontal, vertical)
-    if delays is None:
-        a, b = approach.uavs
-        raise MissionError(f"{a} and {b} come {approach.horizontal_m:.0f} m apart across and "
-                           f"{approach.vertical_m:.0f} m in height at {approach.t_s:.0f} s (airspace.separation "
-                           f"{horizontal:g} / {vertical:g} m), and holding one back up to {MAX_DELAY_S:g} s does "
-                           "not keep them apart: give them altitudes at least that far apart; the plan is not written")
-    return closest_approach(simulated.flights, scenario.base, horizontal, vertical, delays), delays
 
 
 def default_time_limit(scenario: Scenario, planner: str, costs: str = "flight") -> float | None:

@@ -111,7 +111,8 @@ def run_simulate(args) -> int:
         plan = dataclasses.replace(plan, wind=None)
     if scenario.terrain is not None:  # the heights above the ground of this flight
         from mission.export import planned_terrain_frame
-        from mission.pipeline import check_terrain, terrain_block
+        from mission.pipeline import terrain_block
+        from mission.stages.flight_checks import check_terrain
 
         plan = dataclasses.replace(plan, terrain=terrain_block(flown, check_terrain(scenario, missions), simulated,
                                                                terrain_frame=planned_terrain_frame(plan, source=path)))
