@@ -305,7 +305,7 @@ def best(problem: Problem, *, rng: np.random.Generator, time_limit: float | None
                          enough=lambda s: s.status == "optimal")
     chosen = _best_of(found)
     info = chosen.extras["best"]
-    log.info("best: %d searches (0 in this process), search %d's plan kept, makespans %s s", info["workers"],
+    log.info("best: %d searches (search 0 in this process), search %d's plan kept, makespans %s s", info["workers"],
              info["winner"], ", ".join("-" if v is None else f"{v:.1f}" for v in info["worker_makespans_s"]))
     return chosen
 
