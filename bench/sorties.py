@@ -85,7 +85,7 @@ def run_one(seed: int, spec, fields, planner: str, time_limit: float) -> dict:
     started = time.perf_counter()
     ours = plan_mission(scenario, planner=planner, time_limit=time_limit)
     plain = plan_mission(plain_scenario, planner=planner, time_limit=time_limit, objective="landed", simulate=False)
-    after = simulate_missions(scenario, cut_after(scenario, plain))
+    after = simulate_missions(scenario, cut_after(scenario, plain), coverage=False)
     problem = ours.problem
     bound = lower_bound(problem.area, problem.scan_time, problem.flight_time, problem.endurance)
     ours_s, after_s = ours.simulation.landed_makespan_s, after.landed_makespan_s

@@ -227,7 +227,8 @@ def plan_mission(scenario: Scenario, *, planner: str = "best", costs: str = "fli
             plan_file = plan_file.with_start_delays(delays)
         plan_file = plan_file.with_sim(simulated, objective=objective)
     if scenario.wind is not None:  # what the wind costs or saves: the same missions flown in calm air
-        calm = simulate_missions(scenario.in_calm_air(), missions, mapper=parallel_map) if simulate else None
+        calm = simulate_missions(scenario.in_calm_air(), missions, mapper=parallel_map, coverage=False) \
+            if simulate else None
         plan_file = plan_file.with_wind(scenario, simulated, calm)
     if heights is not None:
         plan_file = dataclasses.replace(plan_file, terrain=terrain_block(scenario, heights, simulated,

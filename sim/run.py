@@ -98,9 +98,11 @@ def airframe_for(scenario, uav) -> Airframe:
 
 
 def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE_DT,
-                      mapper: Callable[[Callable, Sequence], list] | None = None) -> SimResult:
+                      mapper: Callable[[Callable, Sequence], list] | None = None, coverage: bool = True) -> SimResult:
     """Fly every :class:`mission.stages.missions.UAVMission` of ``scenario`` and check the regions' coverage;
-    ``mapper(function, items)`` (default: a loop) gives ``[function(x) for x in items]``, e.g. over processes."""
+    ``mapper(function, items)`` (default: a loop) gives ``[function(x) for x in items]``, e.g. over processes.
+    Without ``coverage`` the flights only (the result's ``coverage`` empty): how the same missions are timed
+    again in calm air, where the camera's footprints and their union are most of the work."""
     airframes = {m.uav.id: airframe_for(scenario, m.uav) for m in missions}
 
     def one(mission) -> tuple[Flight, np.ndarray]:
@@ -110,14 +112,14 @@ def simulate_missions(scenario, missions: Sequence, *, sample_dt: float = SAMPLE
             flight = fly_sorties(mission, airframe, sample_dt=sample_dt)
         else:
             flight = fly_mission(mission.items, mission, airframe, sample_dt=sample_dt)
-        return flight, footprints(flight.track, swath(scenario, mission.uav, flight.track))
+        return flight, footprints(flight.track, swath(scenario, mission.uav, flight.track)) if coverage else []
 
     flown = list(mapper(one, missions)) if mapper is not None else [one(m) for m in missions]
     flights = [flight for flight, _ in flown]
-    coverage = region_coverage([s for _, seen in flown for s in seen], {r.id: r.polygon for r in scenario.regions},
-                               mapper=mapper)
+    seen = region_coverage([s for _, seen in flown for s in seen], {r.id: r.polygon for r in scenario.regions},
+                           mapper=mapper) if coverage else {}
     makespan = max((f.finish_s for f in flights), default=0.0)
-    return SimResult(flights=tuple(flights), coverage=coverage, makespan_s=float(makespan), airframes=airframes)
+    return SimResult(flights=tuple(flights), coverage=seen, makespan_s=float(makespan), airframes=airframes)
 
 
 def swath(scenario, uav, track):

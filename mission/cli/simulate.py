@@ -105,7 +105,8 @@ def run_simulate(args) -> int:
     simulated = simulate_missions(flown, missions, mapper=parallel_map)
     plan = plan.with_sim(simulated, objective=plan.objective or "scanned")
     if flown.wind is not None:  # the same missions in calm air: what the wind costs or saves
-        calm = simulated if flown.wind.calm else simulate_missions(flown.in_calm_air(), missions, mapper=parallel_map)
+        calm = simulated if flown.wind.calm else simulate_missions(flown.in_calm_air(), missions,
+                                                                   mapper=parallel_map, coverage=False)
         plan = plan.with_wind(flown, simulated, calm, source="--wind" if wind is not None else None)
     else:
         plan = dataclasses.replace(plan, wind=None)

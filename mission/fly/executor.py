@@ -189,7 +189,8 @@ def _vehicles(run: _Run, missions: Sequence[UAVMission]) -> list[Vehicle]:
     if vehicles:
         from sim.run import simulate_missions
 
-        flights = {f.uav: f for f in simulate_missions(run.scenario, [v.mission for v in vehicles]).flights}
+        flights = {f.uav: f for f in simulate_missions(run.scenario, [v.mission for v in vehicles],
+                                                          coverage=False).flights}
         predicted = {u["id"]: u.get("finish_s") for u in run.document.get("uavs", [])}
         for v in vehicles:
             v.sim_flight = flights.get(v.id)

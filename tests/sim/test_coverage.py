@@ -119,6 +119,19 @@ def test_simulation_is_deterministic():
     assert np.array_equal(a.flights[0].track.x, b.flights[0].track.x)
 
 
+def test_flights_without_coverage_are_the_flights_with_it():
+    """``coverage=False`` (how the same missions are timed again in calm air) flies the very same flights and
+    checks no coverage: the times a wind report compares are those a full simulation gives."""
+    sc = scenario(L_SHAPE)
+    missions = build_missions(sc, solve(sc.problem(), "appa", seed=0))
+    full, flights_only = simulate_missions(sc, missions), simulate_missions(sc, missions, coverage=False)
+    assert full.coverage and flights_only.coverage == {}
+    assert flights_only.makespan_s == full.makespan_s
+    for a, b in zip(full.flights, flights_only.flights):
+        assert (a.finish_s, a.landed_s, a.regions) == (b.finish_s, b.landed_s, b.regions)
+        assert np.array_equal(a.track.x, b.track.x) and np.array_equal(a.track.t, b.track.t)
+
+
 def test_exported_waypoints_fly_like_the_plan(tmp_path):
     """A mission written to a .waypoints file and read back (lat/lon round trip) flies to the same times."""
     from mission.formats.wpl import read_wpl, write_wpl
