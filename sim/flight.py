@@ -107,7 +107,9 @@ class _Legs:
 
     def __init__(self, airframe: Airframe, max_speed: float, home: tuple[float, float]):
         self.airframe, self.max_speed = airframe, max_speed
-        self.calm = not np.asarray(airframe.wind, float).any()  # no wind caps a leg (ground_speed_cap: inf)
+        wind = np.asarray(airframe.wind, float)
+        self.calm = not wind.any()  # no wind caps a leg (ground_speed_cap: inf)
+        self._wind = (float(wind[0]), float(wind[1]), float(wind @ wind))  # east, north, squared: a leg's cap
         self.home = np.array([home[0], home[1], 0.0])
         self.here = self.home.copy()
         self.origin, self.target, self.speed, self.accel, self.jerk_time = [], [], [], [], []
@@ -175,7 +177,7 @@ class _Legs:
         """Highest ground speed along ``horizontal`` with airspeed <= max_speed in the wind, m/s."""
         if self.calm:
             return math.inf
-        cap = float(ground_speed_cap(horizontal, self.airframe.wind, self.max_speed))
+        cap = _ground_speed_cap(float(horizontal[0]), float(horizontal[1]), *self._wind, self.max_speed)
         if not cap > 0:
             wind = tuple(float(v) for v in self.airframe.wind)
             raise ValueError(f"wind {wind} m/s is too strong for a UAV of max_speed {self.max_speed:g} m/s")
@@ -207,6 +209,19 @@ def ground_speed_cap(horizontal, wind, max_speed: float) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         cap = along + np.sqrt(max_speed ** 2 - across2)
     return np.where(norm > 0, np.where(across2 < max_speed ** 2, cap, np.nan), np.inf)
+
+
+def _ground_speed_cap(x: float, y: float, east: float, north: float, squared: float, max_speed: float) -> float:
+    """:func:`ground_speed_cap` of one direction ``(x, y)`` in the wind ``(east, north)`` (``squared``: its speed
+    squared, as ``wind @ wind`` gives it), in floats: the same value to the last bit, without numpy's overhead on
+    a single vector (the simulator caps every leg it flies)."""
+    norm = math.sqrt(x * x + y * y)
+    if norm == 0 or (east == 0 and north == 0):
+        return math.inf
+    along = x / norm * east + y / norm * north
+    across2 = squared - along ** 2  # ** as numpy's scalars square (libm's pow), not along * along
+    limit = max_speed ** 2
+    return along + math.sqrt(limit - across2) if across2 < limit else math.nan
 
 
 def fly(items: Sequence[MissionItem], airframe: Airframe | None = None, *, max_speed: float,

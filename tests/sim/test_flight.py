@@ -138,6 +138,19 @@ def test_headwind_slows_a_leg_flown_at_top_speed():
         assert leg_time(flight, items, 0, 2) == pytest.approx(expected, rel=1e-9)
 
 
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-5e3, 5e3), st.floats(-5e3, 5e3), st.floats(-9.0, 9.0), st.floats(-9.0, 9.0), st.floats(3.0, 25.0))
+def test_the_wind_cap_of_one_leg_is_ground_speed_caps_to_the_last_bit(x, y, east, north, top):
+    """The simulator caps each leg with float arithmetic, not numpy's: it gives ground_speed_cap's value exactly
+    (the costs are built on the simulator's times, which must not move by a bit), NaN where it does (no way)."""
+    from sim.flight import _ground_speed_cap, ground_speed_cap
+
+    wind = np.array([east, north])
+    expected = float(ground_speed_cap(np.array([x, y]), wind, top))
+    got = _ground_speed_cap(x, y, east, north, float(wind @ wind), top)
+    assert got == expected or (math.isnan(got) and math.isnan(expected))
+
+
 def test_wind_stronger_than_the_uav_is_an_error():
     """A wind the UAV cannot fly against is rejected, not simulated."""
     with pytest.raises(ValueError, match="wind"):
