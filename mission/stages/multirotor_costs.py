@@ -152,10 +152,11 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
     whose patterns have changed since), only their rows and columns are recomputed, in ``arcs``: the values a full
     build gives.
 
-    ``near`` (:func:`mission.stages.patterns.near_pairs`, ``[m, m]``; None: every pair) with a UAV in calm air,
-    over flat ground and clear of zones: the arcs between regions not near each other are estimated, the transit
-    from the fastest pattern's end to the fastest pattern's start, a leg long enough to cruise in closed form
-    (:func:`sim.profile.cruising_legs`; those too short are timed as the near ones). It errs mostly long, by at
+    ``near`` (:func:`mission.stages.patterns.near_pairs`, ``[m, m]``; None: every pair) with a UAV over flat
+    ground and clear of zones: the arcs between regions not near each other are estimated, the transit from the
+    fastest pattern's end to the fastest pattern's start, a leg long enough to cruise in closed form
+    (:func:`sim.profile.cruising_legs`, in a wind at the ground speed its heading allows; those too short are
+    timed as the near ones). It errs mostly long, by at
     most the two fields' sizes (long) and the spread of the target's pattern times (short: the nearest pattern
     ends may belong to a slower pattern), on arcs a good plan seldom flies (each is timed exactly once a plan
     does); a thousand fields' matrix builds in a third of the time."""
@@ -222,17 +223,17 @@ def arc_matrix(vehicle: Vehicle, patterns: Sequence[Patterns], scan_speed: np.nd
                 - junction_blend(cb, d, lost, arriving[..., 2], arriving[..., 3]) + arriving[..., 4])
 
     costs = between
-    if near is not None and _flat_calm_clear(vehicle):
+    if near is not None and _flat_clear(vehicle):
         costs = _far_estimates(vehicle, between, near, approach, leave, time, first, last, speed)
     # between regions: the rows of ks, then (after a change) the columns of ks
     fill_arcs(arcs, ks, costs, _BLOCK_PAIRS, columns=changed is not None)
     return arcs, fastest
 
 
-def _flat_calm_clear(vehicle: Vehicle) -> bool:
-    """Whether ``vehicle``'s transits are straight legs at one speed (no wind, terrain or zones): what the far
-    estimate of :func:`arc_matrix` assumes."""
-    return vehicle.terrain is None and vehicle.obstacles is None and not np.any(vehicle.airframe.wind)
+def _flat_clear(vehicle: Vehicle) -> bool:
+    """Whether ``vehicle``'s transits are straight legs (no terrain or zones): what the far estimate of
+    :func:`arc_matrix` assumes."""
+    return vehicle.terrain is None and vehicle.obstacles is None
 
 
 def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave, time, first, last, speed):
@@ -243,15 +244,27 @@ def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave,
     quickest = np.argmin(time, axis=1)  # the fastest pattern of each region (the first on ties)
     out_at, in_at = leave[at, quickest], approach[at, quickest]
     out_leg, in_leg, in_time = last[at, quickest], first[at, quickest], time[at, quickest]
-    first_speed = np.where(np.isfinite(speed) & (speed != top), speed, np.nan)  # as _legs plans a calm transit
-    shortest, offset = profile.cruising_legs(np.full(len(time), top), a.accel, a.jerk_times()[0],
+    first_speed = np.where(np.isfinite(speed) & (speed != top), speed, np.nan)  # as _legs plans a transit
+    jerk = a.jerk_times()[0]
+    shortest, offset = profile.cruising_legs(np.full(len(time), top), a.accel, jerk,
                                              first_speed=first_speed, switch=a.speed_change_lag)
     lost_per_m = 1.0 / top - 1.0 / np.fmax(top, first_speed)
     cb = a.corner_blend
+    windy = bool(np.any(a.wind))
 
     def costs(js: np.ndarray, targets: np.ndarray) -> np.ndarray:
         dx, dy = in_at[targets, 0] - out_at[js, 0], in_at[targets, 1] - out_at[js, 1]
         length = np.sqrt(dx * dx + dy * dy)
+        if windy:  # each leg at the ground speed its heading allows, both limits capped as _legs caps them
+            cap = ground_speed_cap(np.stack(np.broadcast_arrays(dx, dy), axis=-1), a.wind, top)
+            limit = np.minimum(top, cap)
+            first = np.where(np.isfinite(first_speed[js]), np.minimum(first_speed[js], cap), np.nan)
+            least, extra = profile.cruising_legs(limit, a.accel, jerk, first_speed=first, switch=a.speed_change_lag)
+            d = length / limit + extra
+            lost = d - length / np.fmax(limit, first)
+            out = (d - junction_blend(cb, out_leg[js, 0], out_leg[js, 1], d, lost)
+                   - junction_blend(cb, in_leg[targets, 0], in_leg[targets, 1], d, lost) + in_time[targets])
+            return in_full(out, js, targets, near[js, targets] | ~(length >= least) | ~(cap > 0), between)
         d = length / top + offset[js]
         lost = offset[js] + length * lost_per_m[js]
         # junction_blend is the same either way round: each field's own leg first, its terms reduced per row or column

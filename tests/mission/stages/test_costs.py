@@ -681,16 +681,18 @@ def test_near_pairs_hold_each_regions_nearest_both_ways():
     assert near_pairs(centres, count=40).all()
 
 
-def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones_exact():
+@pytest.mark.parametrize("sim", [None, {"wind": [4.0, -3.0]}])
+def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones_exact(sim):
     """With ``near`` pairs a multirotor's matrix keeps the full build's value on every near pair (the base row and
     the returns too); every other arc is the leg model's own time of the transit from the fastest pattern's end to
-    the fastest pattern's start, both corner blends and that pattern (recomputed here with ``_legs``), and errs
-    long by no more than the fields' size allows."""
+    the fastest pattern's start, both corner blends and that pattern (recomputed here with ``_legs``; in a wind at
+    the ground speed of its heading), and errs long by no more than the fields' size allows at the slowest ground
+    speed."""
     from mission.stages import multirotor_costs as mc
     from mission.stages.patterns import near_pairs
     from sim.flight import junction_blend
 
-    costs = _field_costs(60, 2)
+    costs = _field_costs(60, 2, sim)
     i = 0
     costs.make_exact_all([(i, k) for k in range(0, costs.m, 2) if costs.scan_speed[i, k] > 0])
     vehicle, patterns, speed = costs.vehicles[i], costs.patterns[i], costs.scan_speed[i]
@@ -715,8 +717,11 @@ def test_far_arcs_are_the_closed_form_between_the_fastest_patterns_and_near_ones
     times = np.array([p.time.max() - p.time.min() for p in patterns])
     j, k = np.nonzero(~near)
     error = estimated[j + 1, k + 1] - exact[j + 1, k + 1]
-    assert np.any(error != 0) and np.all(error <= (out[j] + into[k]) / vehicle.uav.max_speed + 1.0)
-    assert np.all(error >= -times[k] - 1.0)
+    wind = float(np.linalg.norm(vehicle.airframe.wind))
+    assert np.any(error != 0) and np.all(error <= (out[j] + into[k]) / (vehicle.uav.max_speed - wind) + 1.0)
+    # in a wind the fastest patterns' ends may also lie on a faster heading than the nearest ends: short by up to
+    # 2 % of the arc more (1.2 % here)
+    assert np.all(error >= -times[k] - 1.0 - (0.02 * exact[j + 1, k + 1] if wind else 0.0))
 
 
 def test_far_estimates_update_as_a_full_build_does():
@@ -739,11 +744,10 @@ def test_far_estimates_update_as_a_full_build_does():
     assert not np.array_equal(full, exact)  # far arcs estimated, in the update as in the build
 
 
-@pytest.mark.parametrize("sim", [{"wind": [4.0, -3.0]}, {"accel": 0.2}])
-def test_far_arcs_are_timed_exactly_in_a_wind_and_where_a_leg_cannot_cruise(sim):
-    """In a wind (a transit's speed depends on its heading) every arc is timed from the nearest pattern ends, near
-    pairs or not; with an acceleration so low that legs between neighbouring fields never reach their speed, those
-    far pairs are timed exactly too (the closed form holds only for legs that cruise), the others estimated."""
+@pytest.mark.parametrize("sim", [{"accel": 0.2}, {"accel": 0.2, "wind": [4.0, -3.0]}])
+def test_far_arcs_are_timed_exactly_where_a_leg_cannot_cruise(sim):
+    """With an acceleration so low that legs between neighbouring fields never reach their speed, those far pairs
+    are timed exactly (the closed form holds only for legs that cruise), the others estimated; in a wind too."""
     from mission.stages import multirotor_costs as mc
     from mission.stages.patterns import near_pairs
 
@@ -754,17 +758,14 @@ def test_far_arcs_are_timed_exactly_in_a_wind_and_where_a_leg_cannot_cruise(sim)
     estimated, _ = mc.arc_matrix(vehicle, patterns, speed, near=near)
     exact, _ = mc.arc_matrix(vehicle, patterns, speed)
     same = estimated == exact
-    if "wind" in sim:
-        assert same.all()
-    else:
-        a = vehicle.airframe
-        shortest = vehicle.uav.max_speed ** 2 / a.accel
-        assert 0 < same[1:, 1:].mean() < 1 and shortest > 1000
-        # where the fastest patterns are further apart than a cruising leg needs, the arc is estimated
-        quickest = [int(np.argmin(p.time)) for p in patterns]
-        gaps = np.array([[np.linalg.norm(patterns[k].approach[quickest[k]] - patterns[j].leave[quickest[j]])
-                          for k in range(costs.m)] for j in range(costs.m)])
-        assert same[1:, 1:][gaps < 0.9 * shortest].all()
+    a = vehicle.airframe
+    shortest = (vehicle.uav.max_speed - float(np.linalg.norm(a.wind))) ** 2 / a.accel  # a leg at its slowest
+    assert 0 < same[1:, 1:].mean() < 1 and shortest > 500
+    # where the fastest patterns are nearer than the shortest leg that cruises, the arc is timed exactly
+    quickest = [int(np.argmin(p.time)) for p in patterns]
+    gaps = np.array([[np.linalg.norm(patterns[k].approach[quickest[k]] - patterns[j].leave[quickest[j]])
+                      for k in range(costs.m)] for j in range(costs.m)])
+    assert same[1:, 1:][gaps < 0.9 * shortest].all()
 
 
 def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatch):
