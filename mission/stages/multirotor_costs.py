@@ -66,11 +66,12 @@ def exact_patterns(region: Region, vehicle: Vehicle, sweep_angle: float | None, 
     fastest that ``search`` finds) flown in every order :func:`pattern_lines` gives (or the fewer ``search.orders``
     asks for: :func:`time_patterns`), timed by the leg model. In a
     wind the direction the search finds for it and the calm-air one are both timed, and the faster kept (the
-    search's objective is an estimate)."""
+    search's objective is an estimate), except at the cheapest steps (``search.orders`` set), where the calm one
+    would add half the field's time for a few hundredths of a per cent."""
     wind = vehicle.airframe.wind
     found = time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, sweep_angle=sweep_angle,
                                                               wind=wind, search=search), orders=search.orders)
-    if sweep_angle is None and any(wind):
+    if sweep_angle is None and any(wind) and search.orders is None:
         calm = region_pass_sweeps(region, vehicle.uav, search=search)
         if calm.angle_deg != found.angle_deg:
             other = time_patterns(region, vehicle, calm, orders=search.orders)

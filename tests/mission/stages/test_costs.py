@@ -666,6 +666,33 @@ def _estimated_and_full(model, vehicle, patterns, speed, near):
     return estimated, full, far
 
 
+def test_in_a_wind_exact_patterns_keep_the_calm_direction_if_faster_except_at_the_cheapest_search():
+    """In a wind a field's exact patterns are the faster of the wind search's direction and the calm-air one's at the
+    full search (the calm one is taken on some fields of this survey); at the cheapest step (two flying orders) only
+    the wind search's are timed, even on the fields where the calm direction would have been faster."""
+    from mission.stages import multirotor_costs as mc
+    from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+    from mission.stages.missions import region_pass_sweeps
+
+    costs = _field_costs(60, 0, {"wind": [4.0, -3.0]})
+    vehicle = costs.vehicles[0]
+    cheapest = DirectionSearch(0, 2, 2)
+    calm_faster = {}
+    for search in (FULL_SEARCH, cheapest):
+        calm_faster[search] = 0
+        for region in costs.scenario.regions:
+            own = mc.time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, wind=vehicle.airframe.wind,
+                                                                       search=search), orders=search.orders)
+            calm = mc.time_patterns(region, vehicle, region_pass_sweeps(region, vehicle.uav, search=search),
+                                    orders=search.orders)
+            kept = mc.exact_patterns(region, vehicle, None, search=search)
+            faster = calm.time.min() < own.time.min() - 1e-9
+            calm_faster[search] += faster
+            expected = calm if faster and search is FULL_SEARCH else own
+            assert np.array_equal(kept.time, expected.time) and np.array_equal(kept.approach, expected.approach)
+    assert calm_faster[FULL_SEARCH] > 10 and calm_faster[cheapest] > 0
+
+
 def test_near_pairs_hold_each_regions_nearest_both_ways():
     """``near_pairs`` marks, for every region, the ``count`` regions whose centres are nearest (itself included),
     and the pair both ways; with ``count`` at least the regions, every pair."""
