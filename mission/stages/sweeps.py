@@ -306,7 +306,8 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
     An objective with a ``lower_bound(polygon, width, angles)`` (:meth:`CoverageTime.lower_bound`) has its
     candidates tried in the order of their bounds, and one whose bound exceeds the ``max(refine, 1)``-th best
     time found is not laid out: it could not be among the best, so the result is the same. ``candidates`` (None:
-    all) tries only that many of the angles, those of lowest bound (the first ones without a bound): coarser.
+    all) tries only that many of the angles, those of lowest bound (the first ones without a bound): coarser. One
+    angle left and none refined: its sweeps, without timing them.
     """
     angles = np.asarray(candidate_angles(polygon) if angles is None else angles, float)
     bound, best_of = getattr(objective, "lower_bound", None), max(refine, 1)
@@ -314,6 +315,8 @@ def best_sweeps(polygon: Polygon, width: float, objective: CoverageTime,
     if candidates is not None and len(angles) > candidates:
         keep = np.arange(candidates) if lows is None else np.sort(np.argsort(lows, kind="stable")[:candidates])
         angles, lows = angles[keep], None if lows is None else lows[keep]
+    if refine == 0 and len(angles) == 1:  # nothing to rank: the one direction's sweeps, its objective unneeded
+        return region_sweeps(polygon, width, sweep_direction(angles[0]))
     tried: dict[float, tuple[float, Sweeps]] = {}
     rank: dict[float, int] = {}  # ties: the candidates in their order, then the refinement's directions in turn
     for k, a in enumerate(angles):

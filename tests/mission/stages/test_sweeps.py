@@ -1,6 +1,7 @@
 """Sweep lines: inside the polygon (within half a swath), spaced at most one swath, covering >= 99.5 %; the
 fastest direction and the flying order."""
 
+import dataclasses
 import itertools
 import math
 
@@ -20,6 +21,7 @@ from mission.stages.sweeps import (
     footprints,
     region_sweeps,
     serpentine,
+    sweep_direction,
 )
 
 ANGLES = (0.0, 27.0, 90.0, 143.0)
@@ -234,6 +236,36 @@ def test_a_search_of_few_candidates_tries_those_of_lowest_bound():
         coarse = best_sweeps(polygon, width, objective, refine=0, candidates=5)
         assert coarse.angle_deg == best_sweeps(polygon, width, objective, angles[few], refine=0).angle_deg
         assert objective(coarse) >= objective(best_sweeps(polygon, width, objective, refine=0)) - 1e-9
+
+
+def test_one_candidate_unrefined_is_the_sweeps_of_the_direction_of_lowest_bound_never_timed():
+    """``candidates=1, refine=0`` (the step past the coarsest search) gives the sweeps of the direction of lowest
+    bound, laid out as ``region_sweeps`` lays them out, without timing them (the objective, which counts its calls,
+    is never called)."""
+
+    @dataclasses.dataclass(frozen=True)
+    class BoundOnly:
+        inner: CoverageTime
+        calls: list
+
+        def lower_bound(self, polygon, width, angles):
+            return self.inner.lower_bound(polygon, width, angles)
+
+        def __call__(self, sweeps):
+            self.calls.append(sweeps)
+            return self.inner(sweeps)
+
+    for polygon, width, _ in random_fields(12):
+        objective = CoverageTime(7.0)
+        angles = candidate_angles(polygon)
+        lowest = angles[np.argmin(objective.lower_bound(polygon, width, np.array([sweep_direction(a)
+                                                                                   for a in angles])))]
+        counted = BoundOnly(objective, [])
+        one = best_sweeps(polygon, width, counted, refine=0, candidates=1)
+        laid = region_sweeps(polygon, width, sweep_direction(lowest))
+        assert one.angle_deg == sweep_direction(lowest) and len(one.cells) == len(laid.cells)
+        assert all(np.array_equal(a, b) for a, b in zip(one.cells, laid.cells))
+        assert counted.calls == []
 
 
 def test_random_fields_are_covered_within_half_a_swath():
