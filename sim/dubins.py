@@ -155,13 +155,17 @@ def pair_times(starts, ends, radius: float, speed: float, wind) -> np.ndarray:
 
     a = starts[..., 2] - math.atan2(north, east)
     seconds = np.zeros(best.shape)
+    at_a = np.array(across(a))  # each segment's start is the last one's end: its integral is computed once
     for k in range(3):
         turn, length = turns[..., k], flown[..., k]
         b = a + turn * length / radius
-        arc = radius * turn * (across(b) - across(a))
+        turning = np.asarray(turn != 0.0)
+        at_b = at_a.copy()  # a straight segment ends at the angle it starts at (b == a)
+        at_b[turning] = across(np.asarray(b)[turning])
+        arc = radius * turn * (at_b - at_a)
         straight = length * (np.sqrt(speed * speed - w * w * np.sin(a) ** 2) - w * np.cos(a))
-        seconds += np.where(turn != 0.0, arc, straight)
-        a = b
+        seconds += np.where(turning, arc, straight)
+        a, at_a = b, at_b
     return seconds / slack
 
 
