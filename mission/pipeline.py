@@ -76,6 +76,9 @@ class CostRounds:
     #: the sweep direction search of the last pairs made exact (coarser than the full one to fit a time limit:
     #: :meth:`mission.stages.costs.FlightCosts.coarser`)
     search: DirectionSearch = FULL_SEARCH
+    #: in a wind, whether the plan for calm air was left out for want of time: its exact timing in the wind would
+    #: have ended past the time limit (not in plan.json: it depends on the machine's speed)
+    calm_untimed: bool = False
 
     def document(self) -> dict:
         doc = {"rounds": len(self.predicted), "chosen_round": self.chosen + 1,
@@ -292,7 +295,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     probed = time.perf_counter()
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     rebuild = built  # what the next round's costs are expected to take: the last build's time
-    timing = 0.0
+    timing = pace = 0.0  # pace: wall s the last exact timing took per pair it timed
     # the candidate's routes are timed exactly after the rounds: with a limit, kept from them at the cheapest search
     timed_last = candidate is not None and candidate.success and _scannable(problem, candidate.routes)
     reserve = 0.0
@@ -347,8 +350,10 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             break
         own: dict[tuple[int, int, int], float] = {}
         timed = time.perf_counter()
+        untimed_pairs = _untimed_pairs(model, plan.routes)
         exact = float(refine(model, plan.routes, objective, own, deadline=timed_by).max())
         timing = time.perf_counter() - timed
+        pace = timing / untimed_pairs if untimed_pairs else 0.0  # wall s a pair of this fleet's, at this search
         timed_total += timing
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), plan.routes)
@@ -380,18 +385,26 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         rebuild = time.perf_counter() - rebuilding
         built += rebuild
     # which UAV can scan what changes with the costs only through the sorties' reach
+    untimed = False
     if candidate is not None and candidate.success and \
             _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
-        exact = float(refine(model, candidate.routes, objective, own, deadline=deadline).max())
+        # only a plan timed whole can be kept: one whose timing at the last round's pace, or past the deadline even at
+        # the coarsest search, would end past the deadline is left out
+        expected = pace * _untimed_pairs(model, candidate.routes)
+        finish = None if deadline is not None and expected > 0 and timed + expected > deadline else \
+            refine(model, candidate.routes, objective, own, deadline=deadline, give_up=True)
         timed_total += time.perf_counter() - timed
-        if problem.sorties:
-            exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)
-        predicted.append(candidate.makespan)  # a round of its own in plan.json's cost_rounds (its calm prediction)
-        flown.append(exact)
-        if exact < best[2] - 1e-9:
-            best = (candidate, own, exact, len(flown) - 1, False)
+        untimed = finish is None
+        if not untimed:
+            exact = float(finish.max())
+            if problem.sorties:
+                exact = makespan(_problem(model, objective, {**overrides, **own}), candidate.routes)
+            predicted.append(candidate.makespan)  # a round of its own in plan.json's cost_rounds (its calm prediction)
+            flown.append(exact)
+            if exact < best[2] - 1e-9:
+                best = (candidate, own, exact, len(flown) - 1, False)
     plan, own, exact, chosen, converged = best
     # the last search's costs with every exact arc, the kept plan's own last (with sorties, whose cuts read every
     # return, the matrices brought up to date)
@@ -402,7 +415,12 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     plan = dataclasses.replace(plan, finish_times=finish, makespan=float(finish.max()), status=status,
                                runtime=time.perf_counter() - started)
     return problem, plan, CostRounds(tuple(predicted), tuple(flown), chosen, costs_s=built, search_s=searched,
-                                     timing_s=timed_total, search=model.search)
+                                     timing_s=timed_total, search=model.search, calm_untimed=untimed)
+
+
+def _untimed_pairs(model, routes) -> int:
+    """How many of ``routes``' (UAV, region) pairs have no exact patterns yet in ``model``."""
+    return sum(1 for i, route in enumerate(routes) for k in route if not model.patterns[i][k].exact)
 
 
 def _scannable(problem: Problem, routes) -> bool:

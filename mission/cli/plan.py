@@ -224,6 +224,9 @@ def time_limit_note(result, limit: float | None) -> str | None:
                f"candidate without a limit)")
     coarse = f"the sweep direction search {how}{orders} to time {fields} fields' sweeps exactly in it" \
         if search != FULL_SEARCH else ""
+    if rounds.calm_untimed:
+        untimed = "the plan for calm air was left out: its exact timing in the wind would have ended past the limit"
+        coarse = f"{coarse}; {untimed}" if coarse else untimed
     if kept_limit(result.plan.runtime, limit):
         return f"note: --time-limit {limit:g} s: {coarse}" if coarse else None
     calm = " (with the plan for calm air)" if result.scenario.windy else ""

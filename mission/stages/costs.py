@@ -168,13 +168,16 @@ class FlightCosts:
             self._store(uav, region, self._exact((uav, region)))
         return self.patterns[uav][region]
 
-    def make_exact_all(self, pairs: Iterable[tuple[int, int]], *, deadline: float | None = None) -> None:
+    def make_exact_all(self, pairs: Iterable[tuple[int, int]], *, deadline: float | None = None,
+                       give_up: bool = False) -> bool:
         """The exact patterns of every ``(uav, region)`` pair not yet exact, computed over this machine's cores
         when there are many (:func:`mission.stages.workers.parallel_map`; the same patterns as one by one).
 
         With a ``deadline`` (``time.perf_counter()`` s) many pairs go in :data:`DEADLINE_BATCHES` batches, and after
         each the direction search is made coarser (:meth:`coarser`) while the rest, at the pace measured so far,
-        would end past it: the exact timing of a plan keeps its time limit when its estimate was short."""
+        would end past it: the exact timing of a plan keeps its time limit when its estimate was short. With
+        ``give_up``, the rest is left undone once even the coarsest search would end past it (what is not needed
+        whole: a candidate plan). Returns whether every pair is exact."""
         todo = [pair for pair in dict.fromkeys(pairs) if not self.patterns[pair[0]][pair[1]].exact]
         size = max(1, len(todo) if deadline is None else max(MIN_ITEMS, -(-len(todo) // DEADLINE_BATCHES)))
         spent, done = 0.0, 0
@@ -193,6 +196,9 @@ class FlightCosts:
                             ratio := self.coarser(past_deadline=True)):
                         spent *= ratio
                         pace *= ratio
+                    if give_up and time.perf_counter() + pace * rest > deadline:
+                        return False
+        return True
 
     def coarser(self, *, past_deadline: bool = False) -> float:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`, with
@@ -487,10 +493,11 @@ class FlightCosts:
                         objective: str) -> dict[str, tuple[float, np.ndarray, int]]:
         """Per region id, ``(sweep angle deg, lines [k, 2, 2] in flying order, pattern index)`` of the pattern
         each route flies (the index into the orders its model gives, e.g.
-        :func:`mission.stages.multirotor_costs.pattern_lines`)."""
+        :func:`mission.stages.multirotor_costs.pattern_lines`): those its exact timing chose (a fixed wing's
+        route flown keeps them, so it is not flown for them)."""
         out = {}
         for i, route in enumerate(routes):
-            for k, w in zip(route, self.route(i, route, objective).patterns):
+            for k, w in zip(route, self.route(i, route, objective, fly=False).patterns):
                 p = self.patterns[i][k]
                 out[self.scenario.regions[k].id] = (p.angle_deg, p.lines[w], p.index_of(w))
         return out

@@ -76,15 +76,20 @@ def flown_timing(scenario: Scenario, uav: UAV, route: Sequence[int], lines: Mapp
 
 
 def refine(costs, routes: Sequence[Sequence[int]], objective: str,
-           overrides: dict[tuple[int, int, int], float], *, deadline: float | None = None) -> np.ndarray:
+           overrides: dict[tuple[int, int, int], float], *, deadline: float | None = None,
+           give_up: bool = False) -> np.ndarray | None:
     """Exact finish times ``[n]`` (in the sense of ``objective``) of ``routes`` by ``costs``
     (:class:`mission.stages.costs.FlightCosts`); records in ``overrides`` the exact cost of every arc they use
     (returns included). ``deadline``: as for ``costs.make_exact_all``, whose exact patterns end early enough for the
     fixed wings' routes to be flown after them (``costs.flying_time``), and the flights that would not end by it
-    are left out (those routes keep their Dubins sums, ``costs.fly_routes``)."""
+    are left out (those routes keep their Dubins sums, ``costs.fly_routes``). With ``give_up``: None (``overrides``
+    untouched) once the exact patterns would end past it even at the coarsest search."""
     finish = np.zeros(costs.n)
-    costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route),
-                         deadline=None if deadline is None else deadline - costs.flying_time(routes))
+    done = costs.make_exact_all(((i, k) for i, route in enumerate(routes) for k in route),
+                                deadline=None if deadline is None else deadline - costs.flying_time(routes),
+                                give_up=give_up)
+    if not done:
+        return None
     flown = costs.fly_routes(routes, objective, deadline=deadline)
     for i, route in enumerate(routes):
         timing = costs.route(i, route, objective, fly=flown[i])

@@ -294,9 +294,9 @@ def test_in_a_wind_the_calm_candidates_exact_timing_is_kept_from_the_rounds(monk
     monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 0.25)
     deadlines, refine = [], route_timing.refine
 
-    def recording(model, routes, objective, own, *, deadline=None):
+    def recording(model, routes, objective, own, *, deadline=None, give_up=False):
         deadlines.append(deadline)
-        return refine(model, routes, objective, own, deadline=deadline)
+        return refine(model, routes, objective, own, deadline=deadline, give_up=give_up)
 
     monkeypatch.setattr(route_timing, "refine", recording)
     plan_mission(scenario, time_limit=20.0, simulate=False)

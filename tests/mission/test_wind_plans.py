@@ -54,3 +54,35 @@ def test_the_chosen_round_in_the_wind_is_the_plan_kept_and_the_calm_candidate_is
     assert record["rounds"] == len(record["flown_s"]) == len(record["predicted_s"])
     assert record["predicted_s"][-1] == pytest.approx(calm.plan.makespan, abs=1e-3)
     assert record["flown_s"][record["chosen_round"] - 1] == pytest.approx(document["makespan_s"], rel=1e-6)
+
+
+def test_a_calm_candidate_whose_timing_cannot_end_in_the_time_limit_is_left_out_and_said(monkeypatch):
+    """Under a time limit, the plan for calm air is timed in the wind only if, at the pace of the last round's exact
+    timing, it would end by the deadline: made to look far too slow (every route's pairs counted untimed), it is
+    left out untimed, cost_rounds has no round for it and the note says so; without a limit the same plan is timed
+    and its round is the last one. (The limit is short enough that every plan of it is past its deadline then.)"""
+    from mission import pipeline
+    from mission.cli.plan import time_limit_note
+    from mission.stages import route_timing
+    from mission.stages.missions import forget_sweeps
+
+    refine, candidates = route_timing.refine, []
+
+    def spy(*args, give_up=False, **kwargs):
+        candidates.append(give_up)  # only the candidate's timing may give up
+        return refine(*args, give_up=give_up, **kwargs)
+
+    monkeypatch.setattr(route_timing, "refine", spy)
+    scenario = dataclasses.replace(load("orchards.yaml"), wind=Wind.steady(8.0, 250.0))
+    monkeypatch.setattr(pipeline, "_untimed_pairs", lambda model, routes: 10 ** 9)
+    forget_sweeps()  # the fields' direction searches alone take longer than the limit
+    tight = plan_mission(scenario, simulate=False, time_limit=0.3)
+    assert tight.rounds.calm_untimed and candidates.count(True) == 0
+    record = tight.document["cost_rounds"]
+    assert len(record["predicted_s"]) == record["rounds"] == len(record["flown_s"])
+    assert "the plan for calm air was left out" in time_limit_note(tight, 0.3)
+    candidates.clear()
+    free = plan_mission(scenario, simulate=False)
+    assert not free.rounds.calm_untimed and candidates.count(True) == 1
+    calm = plan_mission(dataclasses.replace(scenario, wind=None), simulate=False)
+    assert free.rounds.predicted[-1] == pytest.approx(calm.plan.makespan, abs=1e-3)

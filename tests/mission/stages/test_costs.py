@@ -122,7 +122,7 @@ def test_flying_the_wings_routes_is_reserved_before_a_plan_and_kept_out_of_the_e
     expected = route_timing.FLOWN_S_PER_S * 2 * route_timing.PLAN_TO_LOAD * load / spread
     assert costs.flying_reserve(problem) == pytest.approx(expected)
     seen = []
-    costs.make_exact_all = lambda pairs, deadline=None: seen.append(deadline)
+    costs.make_exact_all = lambda pairs, deadline=None, give_up=False: seen.append(deadline) or True
     costs.fly_routes = lambda routes, objective, deadline=None: [True] * len(routes)
     costs.route = lambda uav, route, objective, fly=True: route_timing.RouteTiming([], {}, 0.0, 0.0)
     wing, quad = (next(i for i, u in enumerate(scenario.uavs) if u.fixed_wing == w) for w in (True, False))
@@ -164,6 +164,28 @@ def test_wing_routes_are_flown_over_the_cores_and_those_past_a_deadline_keep_the
             assert flown.scanned > dubins.scanned and flown.patterns == dubins.patterns
         else:
             assert flown == dubins
+
+
+def test_the_chosen_patterns_of_a_wings_route_are_those_its_flight_keeps_without_flying_it(monkeypatch):
+    """``chosen_patterns`` gives, for a mixed fleet's routes, the patterns each route's exact timing chose, those
+    the flown route keeps too, and flies no route to find them (the plan's missions fly them afterwards)."""
+    from mission.inputs.scenario_file import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "mixed-fleet.yaml")
+    routes = [[k for k in range(len(scenario.regions)) if scenario.regions[k].scan_speed.get(u.id, 0) > 0][:2]
+              for u in scenario.uavs]
+    flown = FlightCosts(scenario)
+    expected = {}
+    for i, route in enumerate(routes):
+        for k, w in zip(route, flown.route(i, route, "scanned", fly=True).patterns):
+            p = flown.patterns[i][k]
+            expected[scenario.regions[k].id] = (p.angle_deg, p.lines[w], p.index_of(w))
+    costs = FlightCosts(scenario)
+    monkeypatch.setattr(FlightCosts, "_flown", lambda self, task: pytest.fail("a route was flown"))
+    chosen = costs.chosen_patterns(routes, "scanned")
+    assert chosen.keys() == expected.keys() and any(u.fixed_wing for u in scenario.uavs)
+    for rid, (angle, lines, index) in chosen.items():
+        assert angle == expected[rid][0] and index == expected[rid][2] and np.array_equal(lines, expected[rid][1])
 
 
 def test_turnaround_runs_are_costed():
@@ -846,6 +868,25 @@ def test_an_exact_timing_past_its_deadline_goes_on_with_a_coarser_search():
     later = _field_costs(50, 7)
     later.make_exact_all(pairs[:40], deadline=time.perf_counter() + 3600)
     assert later.search == FULL_SEARCH
+
+
+def test_an_exact_timing_that_may_give_up_stops_after_a_batch_past_its_deadline():
+    """With ``give_up`` a timing whose rest would end past its deadline even at the coarsest search stops after
+    its first batch and says so (False), the rest not made exact; with the deadline far off it times every pair
+    and returns True."""
+    import time
+
+    from mission.stages import costs as module
+
+    costs = _field_costs(50, 7)
+    pairs = [(i, k) for k in range(costs.m) for i in range(costs.n) if costs.scan_speed[i, k] > 0][::2]
+    first = max(module.MIN_ITEMS, -(-len(pairs) // module.DEADLINE_BATCHES))
+    assert len(pairs) > first
+    assert costs.make_exact_all(pairs, deadline=time.perf_counter(), give_up=True) is False
+    assert [costs.patterns[i][k].exact for i, k in pairs] == [n < first for n in range(len(pairs))]
+    later = _field_costs(50, 7)
+    assert later.make_exact_all(pairs, deadline=time.perf_counter() + 3600, give_up=True) is True
+    assert all(later.patterns[i][k].exact for i, k in pairs)
 
 
 def test_a_wings_far_arcs_are_the_dubins_transit_between_its_fastest_patterns():
