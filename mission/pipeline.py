@@ -295,7 +295,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     probed = time.perf_counter()
     built = probed - started  # the UAVs' cost matrices, unless the caller's checks built them already
     rebuild = built  # what the next round's costs are expected to take: the last build's time
-    timing = pace = 0.0  # pace: wall s the last exact timing took per pair it timed
+    timing = 0.0
+    paced_s, paced_pairs = 0.0, 0  # the rounds' exact timing, wall s, and the pairs it made exact
     # the candidate's routes are timed exactly after the rounds: with a limit, kept from them at the cheapest search
     timed_last = candidate is not None and candidate.success and _scannable(problem, candidate.routes)
     reserve = 0.0
@@ -353,7 +354,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         untimed_pairs = _untimed_pairs(model, plan.routes)
         exact = float(refine(model, plan.routes, objective, own, deadline=timed_by).max())
         timing = time.perf_counter() - timed
-        pace = timing / untimed_pairs if untimed_pairs else 0.0  # wall s a pair of this fleet's, at this search
+        paced_s, paced_pairs = paced_s + timing, paced_pairs + untimed_pairs
         timed_total += timing
         if problem.sorties:
             exact = makespan(_problem(model, objective, {**overrides, **own}), plan.routes)
@@ -390,9 +391,9 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
-        # only a plan timed whole can be kept: one whose timing at the last round's pace, or past the deadline even at
-        # the coarsest search, would end past the deadline is left out
-        expected = pace * _untimed_pairs(model, candidate.routes)
+        # only a plan timed whole can be kept: one whose timing at the rounds' pace per pair, or past the deadline even
+        # at the coarsest search, would end past the deadline is left out
+        expected = paced_s / max(paced_pairs, 1) * _untimed_pairs(model, candidate.routes)
         finish = None if deadline is not None and expected > 0 and timed + expected > deadline else \
             refine(model, candidate.routes, objective, own, deadline=deadline, give_up=True)
         timed_total += time.perf_counter() - timed

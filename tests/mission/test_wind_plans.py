@@ -57,10 +57,11 @@ def test_the_chosen_round_in_the_wind_is_the_plan_kept_and_the_calm_candidate_is
 
 
 def test_a_calm_candidate_whose_timing_cannot_end_in_the_time_limit_is_left_out_and_said(monkeypatch):
-    """Under a time limit, the plan for calm air is timed in the wind only if, at the pace of the last round's exact
-    timing, it would end by the deadline: made to look far too slow (every route's pairs counted untimed), it is
-    left out untimed, cost_rounds has no round for it and the note says so; without a limit the same plan is timed
-    and its round is the last one. (The limit is short enough that every plan of it is past its deadline then.)"""
+    """Under a time limit, the plan for calm air is timed in the wind only if, at the rounds' pace per field of
+    their exact timing, it would end by the deadline: made to look far too slow (every route's pairs counted
+    untimed), it is left out untimed, cost_rounds has no round for it and the note says so; without a limit the
+    same plan is timed and its round is the last one. (The limit is short enough that every plan of it is past its
+    deadline then.)"""
     from mission import pipeline
     from mission.cli.plan import time_limit_note
     from mission.stages import route_timing
