@@ -285,6 +285,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
     exact timing would leave the first search less than :data:`MIN_SEARCH_SHARE` of ``shares_of`` s (the whole
     limit, of which ``time_limit`` is what the caller left); the first search gets :data:`LEAST_SEARCH_SHARE` of it
     even when the costs and the timing take the whole limit."""
+    from mission.stages.costs import DEADLINE_BATCHES
     from mission.stages.route_timing import refine
 
     started = time.perf_counter()
@@ -391,9 +392,12 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
             _scannable(_problem(model, objective) if problem.sorties else problem, candidate.routes):
         own = {}
         timed = time.perf_counter()
-        # only a plan timed whole can be kept: one whose timing at the rounds' pace per pair, or past the deadline even
-        # at the coarsest search, would end past the deadline is left out
-        expected = paced_s / max(paced_pairs, 1) * _untimed_pairs(model, candidate.routes)
+        # only a plan timed whole can be kept: one whose timing at the rounds' pace per pair (its first batch at this
+        # search, the rest at the cheapest it may come to), or past the deadline even at the coarsest search, would
+        # end past the deadline is left out
+        cheapest = model.coarsest().coarser(past_deadline=True) or model.coarsest()
+        share = 1.0 / DEADLINE_BATCHES + (1.0 - 1.0 / DEADLINE_BATCHES) * model.relative_time(cheapest, model.search)
+        expected = paced_s / max(paced_pairs, 1) * _untimed_pairs(model, candidate.routes) * share
         finish = None if deadline is not None and expected > 0 and timed + expected > deadline else \
             refine(model, candidate.routes, objective, own, deadline=deadline, give_up=True)
         timed_total += time.perf_counter() - timed
