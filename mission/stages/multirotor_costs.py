@@ -263,15 +263,15 @@ def _far_estimates(vehicle: Vehicle, between, near: np.ndarray, approach, leave,
             least, extra = profile.cruising_legs(limit, a.accel, jerk, first_speed=first, switch=a.speed_change_lag)
             d = length / limit + extra
             lost = d - length / np.fmax(limit, first)
-            out = (d - junction_blend(cb, out_leg[js, 0], out_leg[js, 1], d, lost)
-                   - junction_blend(cb, in_leg[targets, 0], in_leg[targets, 1], d, lost) + in_time[targets])
-            return in_full(out, js, targets, near[js, targets] | ~(length >= least) | ~(cap > 0), between)
-        d = length / top + offset[js]
-        lost = offset[js] + length * lost_per_m[js]
+            timed = ~(length >= least) | ~(cap > 0)  # too short to cruise, or against a wind it cannot fly
+        else:
+            d = length / top + offset[js]
+            lost = offset[js] + length * lost_per_m[js]
+            timed = ~(length >= shortest[js])
         # junction_blend is the same either way round: each field's own leg first, its terms reduced per row or column
         out = (d - junction_blend(cb, out_leg[js, 0], out_leg[js, 1], d, lost)
                - junction_blend(cb, in_leg[targets, 0], in_leg[targets, 1], d, lost) + in_time[targets])
-        return in_full(out, js, targets, near[js, targets] | ~(length >= shortest[js]), between)
+        return in_full(out, js, targets, near[js, targets] | timed, between)
 
     return costs
 
