@@ -22,7 +22,7 @@ from mission.formats.plan_terrain import PlanTerrain
 from mission.model.choices import COST_MODELS, LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S, OBJECTIVES
 from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
-from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch, relative_time
 from mission.stages.flight_checks import check_separation, check_terrain, check_zones
 from mission.stages.memory import check_tables
 from mission.stages.missions import UAVMission, build_missions
@@ -308,7 +308,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         coarsest = model.coarsest()
         probe = model.exact_reserve(coarsest) * RESERVE_MARGIN
         flying = model.flying_reserve(problem)  # the fixed wings' routes flown to time them, after their patterns
-        timing = probe * model.relative_time(model.search, coarsest)
+        timing = probe * relative_time(model.search, coarsest)
         reserve = probe + flying if timed_last else 0.0
         # (with no field left to time, a coarser search would change nothing)
         while probe > 0 and timing + flying + reserve > \
@@ -321,7 +321,7 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         # kept from the probe: a sample of them would time only the patterns)
         resampled = model.search.directions != coarsest.directions
         timing = flying + (model.exact_reserve() * RESERVE_MARGIN if resampled else
-                           probe * model.relative_time(model.search, coarsest))
+                           probe * relative_time(model.search, coarsest))
     searched, timed_total = 0.0, time.perf_counter() - probed
     # a plan's exact timing ends in time for what follows it: the corrected problem's check of the flight table, or
     # with sorties (whose cuts read every return) the problem rebuilt, as long as its build took
@@ -395,8 +395,8 @@ def _plan_on_flight_costs(model, planner: str, objective: str, *, seed: int, tim
         # only a plan timed whole can be kept: one whose timing at the rounds' pace per pair (its first batch at this
         # search, the rest at the cheapest it may come to), or past the deadline even at the coarsest search, would
         # end past the deadline is left out
-        cheapest = model.coarsest().coarser(past_deadline=True) or model.coarsest()
-        share = 1.0 / DEADLINE_BATCHES + (1.0 - 1.0 / DEADLINE_BATCHES) * model.relative_time(cheapest, model.search)
+        cheapest = model.search.coarsest(past_deadline=True)
+        share = 1.0 / DEADLINE_BATCHES + (1.0 - 1.0 / DEADLINE_BATCHES) * relative_time(cheapest, model.search)
         expected = paced_s / max(paced_pairs, 1) * _untimed_pairs(model, candidate.routes) * share
         finish = None if deadline is not None and expected > 0 and timed + expected > deadline else \
             refine(model, candidate.routes, objective, own, deadline=deadline, give_up=True)

@@ -36,7 +36,7 @@ import numpy as np
 
 from mission.model.scenario import Scenario
 from mission.stages import flight_table, multirotor_costs, wing_costs
-from mission.stages.direction_search import FULL_SEARCH, DirectionSearch
+from mission.stages.direction_search import FULL_SEARCH, DirectionSearch, relative_time
 from mission.stages.missions import angle_for
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
 from mission.stages.route_timing import FLOWN_S_PER_S, PLAN_TO_LOAD, RouteTiming, flown_timing, route_timing
@@ -59,14 +59,6 @@ POOL_REGIONS = 100
 #: regions made exact at most to estimate the exact timing of a first plan (:meth:`FlightCosts.exact_reserve`; one
 #: per 40 regions: a field's direction search takes 6-70 ms by its shape, so eight of a thousand were 40 % off)
 RESERVE_SAMPLE = 24
-#: time per field of a field's exact patterns (the direction search and the patterns' timing) with each search
-#: :meth:`FlightCosts.coarser` steps through, against the full one's (over 450 fields of a generated 1000-field survey:
-#: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms; two flying orders timed instead of all: 0.12 of the full search's time
-#: against 0.22; one candidate then, past a deadline, 0.8 of that): a coarser search's exact timing estimated before
-#: it is timed
-SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
-               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12,
-               DirectionSearch(0, 1, 2): 0.096}
 #: batches a plan's exact timing under a deadline goes in, the search made coarser between them if it would not
 #: end in time (on workers forked once for all of them; each batch's last tasks leave a worker idle)
 DEADLINE_BATCHES = 5
@@ -204,7 +196,8 @@ class FlightCosts:
         """A cheaper direction search for the pairs made exact from now on (:meth:`DirectionSearch.coarser`, with
         ``past_deadline`` one step further): how a plan fits the exact timing of a thousand fields into its time
         limit (the sweeps 0.14, 0.53, 0.68, 1.27 and 2.51 % slower than the full search's from one step to the
-        coarsest). Returns the expected ratio of its time per field to the search's before (:data:`SEARCH_TIME`),
+        coarsest). Returns the expected ratio of its time per field to the search's before
+        (:data:`~mission.stages.direction_search.SEARCH_TIME`),
         0 if it is the last already; the pairs already exact are kept."""
         before, coarser = self.search, self.search.coarser(past_deadline=past_deadline)
         if coarser is None:
@@ -213,19 +206,11 @@ class FlightCosts:
         for (uav, region), patterns in self._probes.pop(coarser, {}).items():
             if not self.patterns[uav][region].exact:
                 self._store(uav, region, patterns)
-        return self.relative_time(coarser, before)
+        return relative_time(coarser, before)
 
     def coarsest(self) -> DirectionSearch:
         """The cheapest direction search :meth:`coarser` comes to from this one."""
-        search = self.search
-        while (coarser := search.coarser()) is not None:
-            search = coarser
-        return search
-
-    @staticmethod
-    def relative_time(search: DirectionSearch, to: DirectionSearch) -> float:
-        """The expected ratio of ``search``'s time per field to ``to``'s (:data:`SEARCH_TIME`)."""
-        return SEARCH_TIME.get(search, 1.0) / SEARCH_TIME.get(to, 1.0)
+        return self.search.coarsest()
 
     def calibrate(self) -> int:
         """Scale each estimated pattern time by how far the estimates of its region were off where it is exact:

@@ -49,6 +49,13 @@ class DirectionSearch:
             return DirectionSearch(0, PAST_DEADLINE_CANDIDATES, self.orders)
         return None
 
+    def coarsest(self, *, past_deadline: bool = False) -> DirectionSearch:
+        """The cheapest search :meth:`coarser` comes to from this one (``past_deadline``: the one step further)."""
+        search = self
+        while (coarser := search.coarser(past_deadline=past_deadline)) is not None:
+            search = coarser
+        return search
+
     @property
     def directions(self) -> DirectionSearch:
         """This search without its cap on the flying orders: what lays out the sweeps."""
@@ -57,3 +64,16 @@ class DirectionSearch:
 
 #: the search a plan without a time limit runs
 FULL_SEARCH = DirectionSearch()
+#: time per field of a field's exact patterns (the direction search and the patterns' timing) with each search
+#: :meth:`DirectionSearch.coarser` steps through, against the full one's (over 450 fields of a generated 1000-field
+#: survey: 56.5, 42.0, 30.1, 20.0, 15.0 and 12.2 ms; two flying orders timed instead of all: 0.12 of the full search's
+#: time against 0.22; one candidate then, past a deadline, 0.8 of that): a coarser search's exact timing estimated
+#: before it is timed
+SEARCH_TIME = {FULL_SEARCH: 1.0, DirectionSearch(1): 0.74, DirectionSearch(0): 0.53, DirectionSearch(0, 8): 0.35,
+               DirectionSearch(0, 4): 0.27, DirectionSearch(0, 2): 0.22, DirectionSearch(0, 2, 2): 0.12,
+               DirectionSearch(0, 1, 2): 0.096}
+
+
+def relative_time(search: DirectionSearch, to: DirectionSearch) -> float:
+    """The expected ratio of ``search``'s time per field to ``to``'s (:data:`SEARCH_TIME`)."""
+    return SEARCH_TIME.get(search, 1.0) / SEARCH_TIME.get(to, 1.0)

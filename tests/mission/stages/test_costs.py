@@ -481,8 +481,13 @@ def test_a_coarser_direction_search_times_the_sweeps_it_finds():
     coarsest search finds other directions than the full one (what a time limit trades)."""
     from bench.generated import field_scenario
     from mission.inputs.generate import FieldSpec
-    from mission.stages.costs import SEARCH_TIME
-    from mission.stages.direction_search import COARSEST_CANDIDATES, COARSEST_ORDERS, FULL_SEARCH, DirectionSearch
+    from mission.stages.direction_search import (
+        COARSEST_CANDIDATES,
+        COARSEST_ORDERS,
+        FULL_SEARCH,
+        SEARCH_TIME,
+        DirectionSearch,
+    )
     from mission.stages.missions import forget_sweeps
     from mission.stages.sweeps import CoverageTime, best_sweeps
     from planner.instances import InstanceSpec
