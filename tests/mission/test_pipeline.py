@@ -217,9 +217,10 @@ def test_a_time_limit_reserves_the_flights_of_the_fixed_wings_routes_before_the_
     scenario = field_scenario(InstanceSpec(regions=24, uavs=3), FieldSpec(), 9)  # 72 pairs: estimated first
     monkeypatch.setattr(FlightCosts, "exact_reserve", lambda self, search=None: 1e-6)
     monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 0.0)
-    assert plan_mission(scenario, time_limit=30.0, simulate=False).rounds.search == FULL_SEARCH
+    # APPA (done at once, not anytime): the search is chosen before the first plan, whatever the planner
+    assert plan_mission(scenario, planner="appa", time_limit=30.0, simulate=False).rounds.search == FULL_SEARCH
     monkeypatch.setattr(FlightCosts, "flying_reserve", lambda self, problem: 1e6)
-    coarse = plan_mission(scenario, time_limit=30.0, simulate=False).rounds.search
+    coarse = plan_mission(scenario, planner="appa", time_limit=30.0, simulate=False).rounds.search
     assert coarse == FlightCosts(scenario).coarsest()
 
 
@@ -299,12 +300,12 @@ def test_in_a_wind_the_calm_candidates_exact_timing_is_kept_from_the_rounds(monk
         return refine(model, routes, objective, own, deadline=deadline, give_up=give_up)
 
     monkeypatch.setattr(route_timing, "refine", recording)
-    plan_mission(scenario, time_limit=20.0, simulate=False)
+    plan_mission(scenario, planner="appa", time_limit=20.0, simulate=False)  # APPA: done at once, not anytime
     reserve = 0.5 * pipeline.RESERVE_MARGIN + 0.25
     assert len(deadlines) >= 3  # the calm plan's round(s), the wind's, the calm plan in the wind
     assert deadlines[-2] == pytest.approx(deadlines[-1] - reserve)
     deadlines.clear()
-    plan_mission(scenario, simulate=False)
+    plan_mission(scenario, planner="appa", simulate=False)
     assert deadlines and all(d is None for d in deadlines)
 
 

@@ -836,7 +836,8 @@ def test_a_thousand_fields_plan_on_far_estimates_and_fly_as_predicted(monkeypatc
     monkeypatch.setattr(module, "FAR_FROM", 50)
     monkeypatch.setattr(patterns, "NEAR_REGIONS", 8)
     assert FlightCosts(scenario, exact_pairs=0)._near is not None
-    result = plan_mission(scenario, time_limit=None, rounds=3)
+    # APPA: quick, and any plan's arcs are timed alike
+    result = plan_mission(scenario, planner="appa", time_limit=None, rounds=3)
     assert result.document["sim"]["makespan_s"] == pytest.approx(result.plan.makespan, rel=1e-6)
 
 
