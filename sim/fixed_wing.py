@@ -42,6 +42,12 @@ DT = 0.1
 ALTITUDE_TAU = 1.0
 #: a flight longer than this, s, is refused (a waypoint the guidance never reaches)
 MAX_FLIGHT_S = 48 * 3600.0
+
+
+class FlightTooLong(ValueError):
+    """A flight that goes on past :data:`MAX_FLIGHT_S` of simulated time (it is stopped there)."""
+
+
 #: leg kinds (MissionItem.kind) of a fixed wing -> state of the track while flying them
 WING_STATE_OF_KIND = {"takeoff": "takeoff", "transit": "transit", "sweep": "scanning", "turn": "turning",
                       "wing_turn": "turning", "return": "returning", "land": "landing", "": "transit"}
@@ -74,6 +80,9 @@ class _Aircraft:
     def record(self, vertical: float = 0.0, ground: float | None = None) -> None:
         """Sample the state; the speed is the 3-D ground speed (``ground``: the horizontal one, default the
         airspeed, as in calm air)."""
+        if self.t > MAX_FLIGHT_S:  # every step is sampled: this bounds the work and the memory of any flight
+            raise FlightTooLong(f"the flight goes on past {MAX_FLIGHT_S / 3600:g} h (a waypoint it cannot reach, or "
+                                f"a mission longer than any the simulator flies)")
         state = self.state
         if state == "scanning" and abs(math.tan(self.bank)) >= _LEVEL:
             state = "turning"
@@ -115,8 +124,6 @@ class _Aircraft:
         self.z = max(self.z + climb * dt, 0.0)
         self.t += dt
         self.record(climb, ground)
-        if self.t > MAX_FLIGHT_S:
-            raise ValueError(f"the aircraft did not reach its waypoint in {MAX_FLIGHT_S / 3600:g} h of flight")
 
     def _climb(self, target_z: float) -> float:
         """Vertical speed towards ``target_z``: closing the gap in :data:`ALTITUDE_TAU` seconds (one step if the

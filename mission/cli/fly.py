@@ -117,7 +117,7 @@ def run_fly(args) -> int:
         from mission.export import check_mission_files, file_stem, replay_plan
         from mission.fly.executor import Options, fly
         from mission.formats.flight_file import write_flight_json
-        from mission.formats.output import no_file, record_live, staged_directory
+        from mission.formats.output import no_file, record_live, refuse_foreign, staged_directory
 
     if args.spawn:
         from viz.viewer import require_display
@@ -156,6 +156,10 @@ def run_fly(args) -> int:
     # the recording and the telemetry logs are written as they come, into DIR itself: never over a user's file,
     # and listed in the manifest before they are written into, so that an interrupted flight can be flown again
     live = [FLIGHT_RRD, *(f"{file_stem(uav)}.tlog" for uav in endpoints)]
+    # what it writes after the flight is refused now if it would replace a user's file: never after flying
+    refuse_foreign(args.directory, [FLIGHT_JSON])
+    if args.refly:
+        refuse_foreign(args.directory / "refly", ["plan.json"])
     record_live(args.directory, live)
     recorder = _recorder(args, scenario, plan, missions)
     try:

@@ -214,15 +214,23 @@ def _simulate_waypoints(args, wind: tuple[float, float] | None = None) -> int:
 def _fly_wing_file(args, items, given: dict, top: float):
     """``items`` (local m from the file's home) flown by the fixed-wing model with the ``--sim`` keys of
     :class:`sim.wing.Wing`, standing at ``--heading`` (default: towards the first waypoint)."""
-    from sim.fixed_wing import fly_wing
+    from mission.inputs.reader import Reader
+    from mission.inputs.uavs import parse_wing_sim
+    from sim.fixed_wing import FlightTooLong, fly_wing
     from sim.items import Command
     from sim.wing import WING_FIELDS, Wing
 
     unknown = sorted(set(given) - set(WING_FIELDS) - {"max_speed"})
     if unknown:
         raise OptionError(f"--sim {unknown[0]}", f"not a fixed-wing parameter (one of {', '.join(WING_FIELDS)})")
+    values = parse_wing_sim(Reader("--sim"), {k: v for k, v in given.items() if k != "max_speed"}, "")
+    least = values.get("min_speed", Wing.min_speed)
+    if least > top:
+        source = "--speed" if args.speed is not None else f"{args.waypoints}: its fastest DO_CHANGE_SPEED (or 10 m/s)"
+        raise MissionError(f"{source}: the top speed {top:g} m/s is below the fixed wing's min_speed {least:g} m/s "
+                           f"(give --speed, or --sim min_speed=...)")
     try:
-        wing = Wing(**{"max_speed": top, **{k: v for k, v in given.items() if k != "max_speed"}})
+        wing = Wing(**{"max_speed": top, **values})
     except (TypeError, ValueError) as exc:
         raise OptionError("--sim", str(exc)) from None
     if args.heading is not None:
@@ -230,4 +238,7 @@ def _fly_wing_file(args, items, given: dict, top: float):
     else:
         first = next((i for i in items if i.command == Command.NAV_WAYPOINT and math.hypot(i.x, i.y) > 1.0), None)
         heading = math.atan2(first.y, first.x) if first is not None else math.pi / 2
-    return fly_wing(items, wing, speed=top, home=(0.0, 0.0), heading=heading)
+    try:
+        return fly_wing(items, wing, speed=top, home=(0.0, 0.0), heading=heading)
+    except FlightTooLong as exc:
+        raise MissionError(f"{args.waypoints}: {exc}") from None

@@ -175,6 +175,9 @@ def connect(endpoint: Endpoint, *, timeout_s: float = 10.0, source_system: int =
         conn = mavutil.mavlink_connection(endpoint.device, **kwargs)
     except OSError as exc:
         raise LinkError(f"{endpoint.url}: cannot connect ({exc.strerror or exc})") from None
+    except ImportError as exc:  # pyserial, a dependency, missing from this environment
+        raise LinkError(f"{endpoint.url}: cannot connect: a serial link needs {exc.name or 'pyserial'} "
+                        f"(pip install pyserial)") from None
     if isinstance(conn, mavutil.mavtcp):
         # pymavlink prints a line on every read once the peer has closed the socket; note it instead
         def closed():

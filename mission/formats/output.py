@@ -198,8 +198,7 @@ def record_live(target: Path, names: Iterable[str]) -> None:
             os.close(os.open(target / name, os.O_WRONLY | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666))
             info = os.lstat(target / name)
             records[name] = {"live": True, "ino": info.st_ino, "dev": info.st_dev}
-        entries = {n: r if r is not None else _record(target / n) for n, r in records.items()
-                   if (target / n).is_file()}
+        entries = {n: r for n, r in records.items() if r is not None and (target / n).is_file()}
         fd, temporary = tempfile.mkstemp(prefix=_STAGE_PREFIX, suffix=".partial", dir=target)
         os.close(fd)
         path = Path(temporary)
@@ -264,9 +263,9 @@ def _commit(staging: Path, target: Path, replaces: Callable[[str], bool], inputs
             written[name] = _record(path)
     except OSError as exc:
         raise OutputError(target / name, f"cannot be written ({exc.strerror or exc})") from None
-    kept = {n: r if r is not None else _record(target / n) for n, r in records.items()
-            if n not in stale and n not in changed and n not in names and (target / n).is_file()
-            and (r is None or _matches(target / n, r))}
+    # (a name listed without its identity is not given one: the manifest forgets it, the file stays)
+    kept = {n: r for n, r in records.items() if r is not None and n not in stale and n not in changed
+            and n not in names and (target / n).is_file() and _matches(target / n, r)}
     live = {n: _record(target / n) for n in adopted if _plain_name(n) and (target / n).is_file()
             and _still_ours(target / n, records, n)}
     try:
@@ -311,7 +310,7 @@ def _read_document(folder: Path) -> dict | None:
 
 def _records(folder: Path) -> dict[str, dict | None]:
     """The files the manifest lists, each with its recorded identity (None: a manifest of an earlier version,
-    which recorded none)."""
+    which recorded none: trusted for nothing)."""
     document = _read_document(folder)
     if document is None:
         return {}
@@ -325,12 +324,11 @@ def _records(folder: Path) -> dict[str, dict | None]:
 
 
 def _still_ours(path: Path, records: dict[str, dict | None], name: str) -> bool:
-    """Whether ``path`` is as the tool wrote it (an earlier version's manifest, with no identity, is trusted for
-    a file it lists, which is replaced but never removed)."""
-    if name not in records:
-        return False
-    record = records[name]
-    return path.is_file() if record is None else _matches(path, record)
+    """Whether ``path`` is as the tool wrote it: listed with its identity, and still as recorded (a name listed
+    without one, by an earlier version's manifest or a hand-edited one, tells nothing of who wrote the file now
+    there: it is neither replaced nor removed)."""
+    record = records.get(name)
+    return record is not None and _matches(path, record)
 
 
 def _record(path: Path) -> dict:

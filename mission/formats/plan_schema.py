@@ -11,7 +11,7 @@ import jsonschema
 
 from mission.errors import PlanFileError
 from mission.formats.plan_wind import SOURCES as WIND_SOURCES
-from mission.inputs.files import read_text
+from mission.inputs.files import NotANumber, json_document, read_text
 from mission.model.choices import COST_MODELS, FIRMWARE, OBJECTIVES
 from mission.model.limits import MAX_COORDINATE, MAX_ID_LENGTH, MAX_SWEEP_ANGLE, short
 from sim.wing import AIRFRAMES
@@ -151,16 +151,13 @@ PLAN_SCHEMA = {
 _VALIDATOR = jsonschema.Draft202012Validator(PLAN_SCHEMA)
 
 
-class _NotANumber(str):
-    """What ``NaN`` and ``Infinity`` parse to, so the schema refuses them as "not a number" naming the field."""
-
-
 def read_plan_json(path: Path) -> dict:
     """The document of a saved ``plan.json``, checked against :data:`PLAN_SCHEMA`, with no non-finite number
-    (``NaN``, ``Infinity``) anywhere in it. The checks against its scenario are :meth:`PlanFile.check_scenario`."""
+    (``NaN``, ``Infinity``, ``1e400``, nor a whole number of more than :data:`~mission.inputs.files.MAX_DIGITS`
+    digits) anywhere in it. The checks against its scenario are :meth:`PlanFile.check_scenario`."""
     text = read_text(path)
     try:
-        document = json.loads(text, parse_constant=_NotANumber)
+        document = json_document(text)
     except json.JSONDecodeError as exc:
         raise PlanFileError(path, f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     except RecursionError:
@@ -170,8 +167,7 @@ def read_plan_json(path: Path) -> dict:
     where = _non_finite(document, ())
     if where is not None:
         parts, value = where
-        raise PlanFileError(path, _field(parts) or "plan", f"expected a finite number, got a non-finite number "
-                                                           f"({value})")
+        raise PlanFileError(path, _field(parts) or "plan", f"expected a finite number, got {value}")
     error = jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(document))
     if error is not None:
         parts = list(error.absolute_path)
@@ -182,11 +178,12 @@ def read_plan_json(path: Path) -> dict:
 
 
 def _non_finite(value, parts: tuple) -> tuple[tuple, str] | None:
-    """The path to the first non-finite number (parsed as :class:`_NotANumber`) in ``value``, and its text."""
+    """The path to the first number no float holds (read as :class:`~mission.inputs.files.NotANumber`) in
+    ``value``, and how it is described."""
     stack = [(value, parts)]
     while stack:
         value, parts = stack.pop()
-        if isinstance(value, _NotANumber):
+        if isinstance(value, NotANumber):
             return parts, str(value)
         if isinstance(value, dict):
             stack.extend((item, (*parts, key)) for key, item in reversed(list(value.items())))
@@ -208,7 +205,7 @@ def _field(parts) -> str:
 
 def _message(error) -> str:
     value = error.instance
-    got = ("a non-finite number" if isinstance(value, _NotANumber)
+    got = (str(value) if isinstance(value, NotANumber)
            else "nothing" if value is None else type(value).__name__)
     if error.validator == "type":
         kinds = error.validator_value if isinstance(error.validator_value, list) else [error.validator_value]

@@ -12,6 +12,7 @@ every field: each refusal is one line ``FILE: line N: column C (field): ...`` na
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +28,13 @@ FRAME_GLOBAL_RELATIVE_ALT = 3
 #: ``MAV_FRAME_GLOBAL_TERRAIN_ALT``: altitude above the ground under the waypoint (ArduPilot's terrain database)
 FRAME_GLOBAL_TERRAIN_ALT = 10
 _POSITIONLESS = {Command.DO_CHANGE_SPEED, Command.DO_SET_CAM_TRIGG_DIST, Command.NAV_RETURN_TO_LAUNCH}
+#: MAV_FRAME's global frames, those an item with a position may be in (the common message set's MAV_FRAME):
+#: altitude above mean sea level (GLOBAL 0, GLOBAL_INT 5), above home (GLOBAL_RELATIVE_ALT 3 and 6), above the
+#: ground (GLOBAL_TERRAIN_ALT 10 and 11); an item without one may be in MAV_FRAME_MISSION (2), "not a coordinate
+#: frame", too
+_ABSOLUTE_FRAMES = frozenset({FRAME_GLOBAL, 5})
+_POSITION_FRAMES = _ABSOLUTE_FRAMES | {FRAME_GLOBAL_RELATIVE_ALT, 6, FRAME_GLOBAL_TERRAIN_ALT, 11}
+_FRAME_MISSION = 2
 HEADER = "QGC WPL 110"
 #: the 12 fields of a row, in the file's order
 COLUMNS = ("seq", "current", "frame", "command", "param1", "param2", "param3", "param4", "latitude", "longitude",
@@ -136,7 +144,11 @@ def read_wpl(path: str | Path) -> WaypointFile:
     """
     path = Path(path)
     text = read_text(path)  # a regular UTF-8 file of bounded size
-    lines = text.removeprefix("\ufeff").splitlines()
+    # lines end as in Python's universal newlines (pymavlink's reading: "\n", "\r\n" or "\r"), not also at
+    # str.splitlines()'s form feeds and separators: a message's line number is the one an editor shows
+    lines = re.split(r"\r\n|\r|\n", text.removeprefix("\ufeff"))
+    if lines and lines[-1] == "":
+        lines.pop()
     first = lines[0].strip() if lines else ""
     if first != HEADER:
         raise ScenarioError(str(path), "line 1", f"expected {HEADER!r} (a QGC WPL 110 file), got {short(first)}")
@@ -206,13 +218,19 @@ def _row(path: Path, number: int, fields: list[str]) -> WaypointRow:
 
 def _height(row: WaypointRow, home: Origin) -> float:
     """The row's altitude above home, m."""
-    return float(row.alt - home.alt if row.frame == FRAME_GLOBAL else row.alt)
+    return float(row.alt - home.alt if row.frame in _ABSOLUTE_FRAMES else row.alt)
 
 
 def _check_item(path: Path, row: WaypointRow, home: Origin) -> tuple[float | None, float | None]:
     """Refuse a mission item out of range (see :func:`read_wpl`); its local position around ``home``, or None
     for an item without one."""
     number = row.line
+    if row.frame not in _POSITION_FRAMES and (row.command not in _POSITIONLESS or row.frame != _FRAME_MISSION):
+        raise ScenarioError(str(path), _where(number, 2), f"frame {row.frame}: expected a global frame, 0 (altitude "
+                                                          f"above sea level), 3 (above home) or 10 (above the "
+                                                          f"ground), or their _INT twins 5, 6 and 11"
+                                                          + (", or 2 (MAV_FRAME_MISSION)"
+                                                             if row.command in _POSITIONLESS else ""))
     if row.command not in _POSITIONLESS:
         height = _height(row, home)
         if not -MAX_ALTITUDE <= height <= MAX_ALTITUDE:

@@ -3,6 +3,8 @@ and YAML that refuses alias bombs. Every error is a :class:`~mission.errors.Scen
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import stat
 from pathlib import Path
@@ -11,6 +13,34 @@ import yaml
 
 from mission.errors import ScenarioError
 from mission.model.limits import MAX_INPUT_BYTES, MAX_YAML_NODES
+
+#: digits of the longest whole number a file may give (a float's range ends at 309; Python refuses to read
+#: more than 4300)
+MAX_DIGITS = 309
+
+
+class NotANumber(str):
+    """What a JSON number no float holds reads as (``NaN``, ``Infinity``, ``1e400``, a whole number of more than
+    :data:`MAX_DIGITS` digits): how it is described, so a check refuses it naming the field."""
+
+
+def json_document(text: str):
+    """``json.loads`` of ``text`` with its numbers checked: those no float holds are :class:`NotANumber`
+    (``json.JSONDecodeError`` and ``RecursionError`` as ``json.loads`` raises them)."""
+    return json.loads(text, parse_constant=lambda name: NotANumber(f"a non-finite number ({name})"),
+                      parse_float=_finite_float, parse_int=_bounded_int)
+
+
+def _finite_float(text: str) -> float | NotANumber:
+    value = float(text)
+    if math.isfinite(value):
+        return value
+    return NotANumber(f"a number out of range ({text if len(text) <= 24 else text[:21] + '...'})")
+
+
+def _bounded_int(text: str) -> int | NotANumber:
+    digits = len(text.lstrip("-"))
+    return int(text) if digits <= MAX_DIGITS else NotANumber(f"a whole number of {digits} digits")
 
 
 def read_text(path: str | Path) -> str:
@@ -61,13 +91,24 @@ def _check_kind(where: str, info: os.stat_result) -> None:
 
 class _BoundedLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """PyYAML's safe loader (libyaml's when installed: ten times faster) refusing documents that expand past
-    :data:`MAX_YAML_NODES` or refer to themselves."""
+    :data:`MAX_YAML_NODES` or refer to themselves, and whole numbers of more than :data:`MAX_DIGITS` digits."""
 
     def get_single_node(self):
         node = super().get_single_node()
         if node is not None:
             _expanded_size(node, {}, set())
         return node
+
+
+def _bounded_yaml_int(loader, node):
+    digits = sum(c.isdigit() for c in node.value)
+    if digits > MAX_DIGITS:
+        raise yaml.constructor.ConstructorError(None, None, f"a whole number of {digits} digits (at most "
+                                                f"{MAX_DIGITS})", node.start_mark)
+    return loader.construct_yaml_int(node)
+
+
+_BoundedLoader.add_constructor("tag:yaml.org,2002:int", _bounded_yaml_int)
 
 
 def _expanded_size(node, sizes: dict, open_nodes: set) -> int:

@@ -25,7 +25,7 @@ import numpy as np
 import pyproj
 
 from mission.errors import ScenarioError
-from mission.inputs.files import read_text
+from mission.inputs.files import json_document, read_text
 from mission.inputs.reader import Reader, parse_polygon, parse_speeds, with_holes
 from mission.model.geodesy import MAX_RANGE_M, Origin
 from mission.model.limits import MAX_REGIONS, MAX_VERTICES, short
@@ -44,7 +44,7 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
     reader = Reader(path)
     text = read_text(path)
     try:
-        document = json.loads(text)
+        document = json_document(text)
     except RecursionError:
         raise ScenarioError(str(path), "", "malformed JSON: nested too deeply") from None
     except json.JSONDecodeError as exc:

@@ -14,6 +14,7 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from mission.errors import ScenarioError
+from mission.inputs.files import NotANumber
 from mission.model.limits import (
     MAX_ALTITUDE,
     MAX_AREA,
@@ -97,8 +98,9 @@ class Reader:
 
 
 def kind(value) -> str:
-    """How a wrong value is named in a message: ``nothing`` for None, else its type's name."""
-    return "nothing" if value is None else type(value).__name__
+    """How a wrong value is named in a message: ``nothing`` for None, a JSON number no float holds as it is
+    described (:class:`~mission.inputs.files.NotANumber`), else its type's name."""
+    return "nothing" if value is None else str(value) if isinstance(value, NotANumber) else type(value).__name__
 
 
 def parse_sim(reader: Reader, value, where: str) -> dict[str, object]:

@@ -13,6 +13,7 @@ from mission.model.limits import (
     MAX_SIM_VALUE,
     MAX_SPEED,
     MAX_UAVS,
+    MIN_ACCEL,
     MIN_SCAN_WIDTH,
     MIN_SPEED,
     short,
@@ -35,6 +36,22 @@ UAV_REQUIRED = ("altitude", "id", "max_speed", "scan_width")
 MAX_BATTERIES = 1000
 #: largest turn radius a fixed wing may turn with at its max_speed, m
 MAX_TURN_RADIUS = 2000.0
+#: the fixed-wing model's ``sim:`` values given a range of their own, ``(least, most)``: below the least rates,
+#: bank and pitch, and above the most periods, one climb, speed-up or turn takes days of flight, every step of it
+#: sampled (:mod:`sim.fixed_wing`); the guidance's as ArduPlane bounds them (NAVL1_PERIOD 1-60 s); every other
+#: value in ``[0, MAX_SIM_VALUE]``, and ``Wing``'s own checks after
+WING_SIM_RANGE = {
+    "roll_limit": (5.0, 75.0), "roll_tau": (0.01, 10.0), "l1_period": (1.0, 60.0), "l1_damping": (0.1, 2.0),
+    "wp_radius": (1.0, MAX_LENGTH), "takeoff_pitch": (1.0, 45.0), "glide_slope": (0.5, 45.0),
+    **dict.fromkeys(("takeoff_climb", "takeoff_speed", "hover_climb", "hover_descent", "hover_land_speed"),
+                    (MIN_SPEED, MAX_SPEED)),
+    **dict.fromkeys(("speed_accel", "takeoff_accel", "landing_decel", "transition_accel", "transition_decel"),
+                    (MIN_ACCEL, MAX_SIM_VALUE)),
+    "hover_land_alt": (0.0, MAX_ALTITUDE),
+    # a scenario gives these as the UAV's own keys (``--sim`` as these): the same ranges
+    **dict.fromkeys(("min_speed", "climb_rate", "sink_rate"), (MIN_SPEED, MAX_SPEED)),
+    "max_bank": (1.0, 75.0), "turn_radius": (1.0, MAX_TURN_RADIUS),
+}
 
 
 def parse_uavs(reader: Reader, value, survey: Mapping | None = None) -> tuple[UAV, ...]:
@@ -173,8 +190,15 @@ def _parse_uav_sim(reader: Reader, item: Mapping, where: str) -> dict:
     if item.get("airframe", "multirotor") == "multirotor":
         return parse_sim(reader, item["sim"], f"{where}.sim")
     own = set(WING_FIELDS) - {"min_speed", "max_speed", "max_bank", "turn_radius", "climb_rate", "sink_rate"}
-    values = reader.mapping(item["sim"], f"{where}.sim", own)
-    return {key: reader.number(raw, f"{where}.sim.{key}", minimum=0.0, maximum=MAX_SIM_VALUE)
+    return parse_wing_sim(reader, reader.mapping(item["sim"], f"{where}.sim", own), f"{where}.sim")
+
+
+def parse_wing_sim(reader: Reader, values: Mapping, where: str) -> dict[str, float]:
+    """Fixed-wing model values ``{field: value}`` of :class:`sim.wing.Wing`, each within :data:`WING_SIM_RANGE`
+    (``[0, MAX_SIM_VALUE]`` if it has none); ``where`` prefixes the fields' names (``""``: none, as for ``--sim``)."""
+    return {key: reader.number(raw, f"{where}.{key}" if where else key,
+                               minimum=WING_SIM_RANGE.get(key, (0.0, MAX_SIM_VALUE))[0],
+                               maximum=WING_SIM_RANGE.get(key, (0.0, MAX_SIM_VALUE))[1])
             for key, raw in values.items()}
 
 

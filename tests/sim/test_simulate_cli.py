@@ -88,12 +88,36 @@ def test_simulate_waypoints_prints_every_item_time(capsys):
     (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--sim", "accel=-1"], "--sim: accel: "),
     (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--sim", "acel=1"], "unknown field"),
     (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--sim", "wind=1"], "--sim: wind"),
+    # a fixed wing's or VTOL's model values in the ranges a scenario's sim: has (disarm_delay=1e9 once grew past
+    # 2.8 GB to a MemoryError)
+    (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--airframe", "vtol", "--speed", "20",
+      "--sim", "disarm_delay=1e9"], "--sim: disarm_delay: must be <= 10000"),
+    (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--airframe", "vtol", "--speed", "20",
+      "--sim", "hover_climb=1e-9"], "--sim: hover_climb: must be >= 0.1"),
+    (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--airframe", "fixed_wing", "--speed", "20",
+      "--sim", "roll_limit=0.001"], "--sim: roll_limit: must be >= 5"),
+    # the top speed (the file's fastest DO_CHANGE_SPEED, 12 m/s) below a fixed wing's min_speed: named as such
+    (["simulate", "--waypoints", str(CALIBRATION / "medium.waypoints"), "--airframe", "fixed_wing", "--sim",
+      "min_speed=14"], "the top speed 12 m/s is below the fixed wing's min_speed 14 m/s"),
 ])
 def test_simulate_bad_input_is_one_line_exit_2(argv, message, capsys):
     """Missing or unreadable input: one error line naming it, exit status 2."""
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+def test_a_fixed_wing_file_flown_past_the_simulators_longest_flight_is_one_line(monkeypatch, capsys):
+    """A fixed-wing flight that goes on past :data:`sim.fixed_wing.MAX_FLIGHT_S` (48 h; lowered here to a minute, a
+    file of 40 legs of 145 km took 18.7 s to get there) ends in one line naming the file, exit 2: once a
+    ValueError traceback, as if a bug."""
+    import sim.fixed_wing as fixed_wing
+
+    monkeypatch.setattr(fixed_wing, "MAX_FLIGHT_S", 60.0)
+    path = CALIBRATION / "medium.waypoints"
+    assert main(["simulate", "--waypoints", str(path), "--airframe", "fixed_wing", "--speed", "20"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {path}: the flight goes on past "), err
 
 
 def test_bad_sim_parameter_in_scenario_is_exit_2(tmp_path, capsys):

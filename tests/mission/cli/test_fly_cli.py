@@ -75,3 +75,27 @@ def test_swap_margin_reaches_the_executor(tmp_path, capsys, monkeypatch):
         except SystemExit:
             pass
     assert seen == [executor.Options().swap_margin_s, 45.0]
+
+
+def test_fly_refuses_a_users_flight_json_before_any_vehicle_is_contacted(tmp_path, capsys, monkeypatch):
+    """A user's own ``flight.json`` (or ``refly/plan.json`` with ``--refly``) in DIR, the names ``fly`` writes
+    after the flight: exit 2 in one line naming it, before any link is opened or log created (once, ``fly`` flew
+    the vehicles and refused only then), and the user's file is as it was."""
+    import mission.fly.executor as executor
+
+    flown = []
+    monkeypatch.setattr(executor, "fly", lambda *a, **k: flown.append(1))
+    out = tmp_path / "out"
+    assert main(["plan", str(SCENARIO), "--out", str(out), "--no-pictures", "--no-recording"]) == 0
+    capsys.readouterr()
+    (out / "refly").mkdir()
+    for name, extra in (("flight.json", []), ("refly/plan.json", ["--refly"])):
+        before = sorted(p.name for p in out.iterdir())
+        (out / name).write_text("mine\n")
+        assert main(["fly", str(out), "--vehicle", "A=tcp:127.0.0.1:9", "--yes", *extra]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and name.split("/")[-1] in err[0] and "not written by this tool" in err[0], err
+        assert (out / name).read_text() == "mine\n" and not flown
+        assert not list(out.glob("*.tlog")) and not (out / "flight.rrd").exists()
+        (out / name).unlink()
+        assert sorted(p.name for p in out.iterdir()) == before

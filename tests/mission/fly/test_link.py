@@ -141,6 +141,13 @@ def test_bad_urls_are_refused(url, reason):
         ml.parse_endpoint(url)
 
 
+def test_a_serial_vehicle_that_is_not_plugged_in_is_a_link_error():
+    """A serial URL (a telemetry radio, as the README gives it) whose device is missing is a LinkError naming the
+    URL: pyserial is installed with the tool (without it, once, a ModuleNotFoundError traceback)."""
+    with pytest.raises(ml.LinkError, match=r"/dev/ttyUSB-none,57600: cannot connect \(could not open port"):
+        ml.connect(ml.parse_endpoint("/dev/ttyUSB-none,57600"), timeout_s=0.1)
+
+
 def test_a_tcp_vehicle_that_closes_its_connection_is_noted_quietly(capsys):
     """A vehicle on TCP that sends its heartbeat and then closes the socket: ``connect`` succeeds, reads after the
     close return nothing without pymavlink's 'EOF on TCP socket' line on every read, and the connection says the

@@ -360,16 +360,24 @@ def test_a_copied_output_folder_is_still_the_tools(tmp_path):
     assert main(["simulate", str(tmp_path / "copy")]) == 0
 
 
-def test_a_manifest_of_an_earlier_version_replaces_but_never_removes(tmp_path):
-    """A manifest without identities (written before they were recorded): its files are still replaced by a
-    re-plan, but none is removed as stale, since it cannot be told whether the tool wrote it."""
+def test_a_manifest_without_identities_neither_replaces_nor_removes_a_file(tmp_path, capsys):
+    """A manifest listing names without their identities (an earlier version's, or one whose ``written`` was
+    edited away) cannot tell a user's file from the tool's: a re-plan is refused in one line naming the first file
+    it would replace (once it overwrote a user's own ``.waypoints`` without a word), and nothing in the folder
+    changes; with the folder emptied of them the plan is written again."""
     out = tmp_path / "out"
     assert plan(out) == 0
-    (out / "Old.waypoints").write_text("QGC WPL 110\n")
-    names = read_manifest(out) + ["Old.waypoints"]
+    names = read_manifest(out)
     (out / MANIFEST_NAME).write_text(json.dumps({"tool": "uav-survey", "files": names}))
-    with warnings.catch_warnings():
-        warnings.simplefilter("always")
-        assert plan(out, FARM, "--costs", "paper") == 0
-    assert (out / "Old.waypoints").exists()
+    mine = next(out / n for n in names if n.endswith(".waypoints"))
+    mine.write_text("QGC WPL 110\nmy own mission\n")
+    before = snapshot(out)
+    capsys.readouterr()
+    assert plan(out, FARM, "--costs", "paper") == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "exists and was not written by this tool" in err[0], err
+    assert snapshot(out) == before
+    for name in names:
+        (out / name).unlink()
+    assert plan(out, FARM, "--costs", "paper") == 0
     assert "plan.json" in read_manifest(out)

@@ -126,14 +126,20 @@ def test_a_missing_field_is_named(farm_plan, tmp_path):
     ("seed", -2, "seed: -2 out of range (must be >= 0)"),
     ("runtime_s", "NaN", "runtime_s: expected a finite number, got a non-finite number (NaN)"),
     ("note", [1, "-Infinity"], "note[1]: expected a finite number, got a non-finite number (-Infinity)"),
+    ("makespan_s", "1e400", "makespan_s: expected a finite number, got a number out of range (1e400)"),
+    ("seed", "9" * 5000, "seed: expected a finite number, got a whole number of 5000 digits"),
 ])
 def test_negative_and_non_finite_numbers_are_refused_naming_the_field(farm_plan, tmp_path, field, value, words):
-    """A negative time or seed, and a NaN or Infinity anywhere (even in a field the format does not name), are
-    refused on read, naming the file and the field."""
+    """A negative time or seed, and a NaN or Infinity anywhere (even in a field the format does not name), a
+    number beyond a float's range (``1e400``, which Python reads as inf) and a whole number longer than any float
+    (Python refuses to read one of over 4300 digits: a ValueError) are refused on read, naming the file and the
+    field."""
     _, path = farm_plan
     text = json.dumps({**json.loads(path.read_text()), field: value})
     broken = tmp_path / "plan.json"
-    broken.write_text(text.replace('"NaN"', "NaN").replace('"-Infinity"', "-Infinity"))
+    for literal in ("NaN", "-Infinity", "1e400", "9" * 5000):
+        text = text.replace(f'"{literal}"', literal)
+    broken.write_text(text)
     with pytest.raises(PlanFileError) as error:
         PlanFile.read(broken)
     assert str(error.value) == f"{broken}: {words}"

@@ -60,6 +60,12 @@ BAD_FIELDS = [
     (3, 4, "16.5", "line 6: column 4 (command): expected a whole number, got '16.5'"),
     (3, 3, "300", "line 6: column 3 (frame): 300 out of range [0, 255]"),
     (3, 1, "-1", "line 6: column 1 (seq): -1 out of range [0, 65535]"),
+    (3, 3, "1", "line 6: column 3 (frame): frame 1: expected a global frame, 0 (altitude above sea level), 3 (above "
+                "home) or 10 (above the ground), or their _INT twins 5, 6 and 11"),
+    (3, 3, "99", "line 6: column 3 (frame): frame 99: expected a global frame"),
+    (3, 3, "2", "line 6: column 3 (frame): frame 2: expected a global frame"),
+    (2, 3, "4", "line 5: column 3 (frame): frame 4: expected a global frame, 0 (altitude above sea level), 3 (above "
+                "home) or 10 (above the ground), or their _INT twins 5, 6 and 11, or 2 (MAV_FRAME_MISSION)"),
     (3, 9, "-38.5", "line 6: columns 9-10 (latitude, longitude): 348.1 km from home (the first row), beyond 200 km"),
 ]
 
@@ -92,6 +98,35 @@ def test_a_file_that_is_not_a_mission_names_the_line(tmp_path, capsys, text, wor
     assert main(["simulate", "--waypoints", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {path}: {words}"), err
+
+
+def test_the_global_frames_and_the_mission_frame_of_a_command_are_read_as_mavlink_defines_them(tmp_path):
+    """A waypoint in MAV_FRAME_GLOBAL_RELATIVE_ALT_INT (6) is at its altitude above home as in frame 3, one in
+    MAV_FRAME_GLOBAL_INT (5) above sea level as in frame 0 (common.xml's MAV_FRAME); a DO_CHANGE_SPEED may be in
+    MAV_FRAME_MISSION (2), the frame QGroundControl gives commands without a position."""
+    relative = read_wpl(MEDIUM).items[2]
+    assert read_wpl(edited(tmp_path, 3, 3, "6")).items[2].z == relative.z == 50.0
+    home_alt = read_wpl(MEDIUM).home.alt
+    assert read_wpl(edited(tmp_path, 3, 3, "5")).items[2].z == pytest.approx(50.0 - home_alt)
+    assert read_wpl(edited(tmp_path, 2, 3, "2")).items[1].params == read_wpl(MEDIUM).items[1].params
+
+
+def test_a_line_number_is_the_editors_whatever_a_comment_holds(tmp_path, capsys):
+    """A comment holding a form feed, a vertical tab or a line separator (which ``str.splitlines`` would split
+    at) is one line: a bad field further down is named on its own line; "\r\n" and "\r" end lines as pymavlink's
+    universal newlines do."""
+    for comment in ("# note\x0cmore", "#\x0b", "# \u2028 x"):
+        lines = edited(tmp_path, 3, 10, "abc").read_text().splitlines()  # row 3 on line 6
+        lines.insert(2, comment)  # row 3 now on line 7
+        path = tmp_path / "comment.waypoints"
+        path.write_text("\n".join(lines) + "\n")
+        assert main(["simulate", "--waypoints", str(path)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"error: {path}: line 7: column 10 (longitude)"), (comment, err)
+    for newline in ("\r\n", "\r"):
+        path = tmp_path / "newlines.waypoints"
+        path.write_bytes(MEDIUM.read_text().replace("\n", newline).encode())
+        assert read_wpl(path).rows == read_wpl(MEDIUM).rows
 
 
 def test_speeds_that_change_nothing_are_read(tmp_path):

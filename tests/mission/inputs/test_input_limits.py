@@ -55,6 +55,9 @@ SCENARIO_CASES = [
     ("altitude-1e300", scenario(uavs=[{**UAV, "altitude": 1e300}]), [], 2, ["uavs[0].altitude", "<= 5000"]),
     ("altitude-1e300-yaml11", "uavs: [{id: A, max_speed: 15, altitude: 1e300, scan_width: 20}]\n"
      "regions: [{id: R1, center: [100, 0], area: 10000, drag: {A: 0.8}}]\n", [], 2, ["uavs[0].altitude", "<= 5000"]),
+    ("altitude-5000-digits", "uavs: [{id: A, max_speed: 15, altitude: " + "9" * 5000 + ", scan_width: 20}]\n"
+     "regions: [{id: R1, center: [100, 0], area: 10000, drag: {A: 0.8}}]\n", [], 2,
+     ["input.yaml", "line 1", "a whole number of 5000 digits"]),
     ("max-speed-1e308", scenario(uavs=[{**UAV, "max_speed": 1e308}]), [], 2, ["uavs[0].max_speed", "<= 100"]),
     ("scan-width-1e-300", scenario(uavs=[{**UAV, "scan_width": 1e-300}]), [], 2, ["uavs[0].scan_width", ">= 0.1"]),
     ("coordinates-1e15", scenario(regions=[{**REGION, "center": [1e15, 0]}]), [], 2,
@@ -118,6 +121,23 @@ def test_the_regions_geojson_is_read_only_if_a_regular_file(tmp_path, capsys):
     path.write_text(scenario(origin={"lat": 46.0, "lon": 6.0}, regions_geojson="/dev/zero"))
     assert main(["plan", "--no-pictures", str(path), "--out", str(tmp_path / "o")]) == 2
     _one_error_line(capsys.readouterr().err, ["/dev/zero", "not a regular file"])
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("number, words", [("9" * 5000, "a whole number of 5000 digits"),
+                                           ("1e400", "a number out of range (1e400)")], ids=["5000-digits", "1e400"])
+def test_a_geojson_number_no_float_holds_is_refused_naming_the_coordinate(number, words, tmp_path, capsys):
+    """A GeoJSON coordinate of 5000 digits (which Python refuses to read: a ValueError, once a traceback) or beyond
+    a float's range (read as inf): one line naming the file and the coordinate, nothing written."""
+    ring = [[6.0 + lon / 1e5, 46.0 + lat / 1e5] for lon, lat in polygon(8)]
+    text = json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"id": "F", "drag": {"A": 0.8}},
+         "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}}]})
+    (tmp_path / "f.geojson").write_text(text.replace(repr(ring[2][1]), number, 1))
+    path = tmp_path / "s.yaml"
+    path.write_text(scenario(origin={"lat": 46.0, "lon": 6.0}, regions_geojson="f.geojson"))
+    assert main(["plan", "--no-pictures", str(path), "--out", str(tmp_path / "o")]) == 2
+    _one_error_line(capsys.readouterr().err, ["f.geojson", "coordinates[0][2][1]", words])
     assert not (tmp_path / "o").exists()
 
 

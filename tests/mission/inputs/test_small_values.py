@@ -47,3 +47,28 @@ def test_speeds_below_the_floor_are_refused_but_zero_still_means_cannot_scan(kwa
                                "regions": [{"id": "R", "center": [0, 0], "area": 100.0,
                                             "scan_speed": {"U": 0.0, "V": MIN_SPEED}}]}, "ok.yaml")
     assert dict(scenario.regions[0].scan_speed) == {"V": MIN_SPEED}
+
+
+def _wing_scenario(sim):
+    return parse_scenario({"uavs": [{"id": "W", "airframe": "vtol", "max_speed": 22.0, "min_speed": 14.0,
+                                     "altitude": 100.0, "scan_width": 90.0, "sim": sim}],
+                           "regions": [{"id": "R", "center": [500.0, 500.0], "area": 40_000.0,
+                                        "scan_speed": {"W": 18.0}}]}, "wing.yaml")
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("hover_climb", 1e-6, "must be >= 0.1"), ("hover_land_speed", 1e-9, "must be >= 0.1"),
+    ("takeoff_accel", 1e-9, "must be >= 0.1"), ("transition_decel", 1e-9, "must be >= 0.1"),
+    ("takeoff_pitch", 1e-9, "must be >= 1"), ("roll_limit", 1e-3, "must be >= 5"),
+    ("l1_period", 1e4, "must be <= 60"), ("roll_tau", 1e4, "must be <= 10"),
+    ("disarm_delay", 1e9, "must be <= 10000"),
+])
+def test_a_wings_sim_values_that_mean_days_of_flight_are_refused_naming_the_field(key, value, words):
+    """A fixed wing's or VTOL's ``sim:`` rate, bank or pitch too small, or period or delay too long, for its step
+    model to end in bounded time and memory (``hover_climb: 1e-6`` once grew to 3.7 GB and a MemoryError) is one
+    error naming ``uavs[0].sim.KEY``; the shipped SITL values stay accepted."""
+    with pytest.raises(ScenarioError, match=re.escape(f"wing.yaml: uavs[0].sim.{key}: {words}")):
+        _wing_scenario({key: value})
+    sitl = {"l1_period": 14, "wp_radius": 90, "roll_limit": 65, "eas2tas": 1.056, "turn_efficiency": 0.7,
+            "takeoff_climb": 9.5, "takeoff_speed": 25.7, "takeoff_accel": 5}
+    assert _wing_scenario(sitl).uavs[0].wing.roll_limit == 65
