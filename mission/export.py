@@ -373,6 +373,8 @@ def _recorded_patterns(plan: PlanFile, scenario: Scenario, routes, angles: dict,
             sweeps = clipped(region_sweeps(region.polygon, owner[rid].scan_width, sweep_direction(angles[rid])),
                              region.keep_out, region.polygon)
             orders = pattern_lines(sweeps, crosshatch_sweeps(region, owner[rid], sweeps))
+        if isinstance(index, float) and index.is_integer():  # a whole number, as the schema's integer takes 1.0
+            index = int(index)
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(orders):
             raise PlanFileError(source, f"regions: {str(rid)[:40]!r}: pattern",
                                 f"expected 0..{len(orders) - 1}, got {str(index)[:20]}")

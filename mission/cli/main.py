@@ -37,13 +37,22 @@ EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser (and its verbs', which take its class) refusing a bad option as every other refusal is:
+    one line, ``error: PROG: MESSAGE (see PROG --help)``, exit status 2 (argparse prints its usage first)."""
+
+    def error(self, message: str):
+        _error(f"{self.prog}: {message} (see {self.prog} --help)")
+        sys.exit(2)
+
+
 @lru_cache(maxsize=1)
 def build_parser() -> argparse.ArgumentParser:
     """The command line's parser, built once per process (about 20 ms: every verb and benchmark; a refly plan
     and callers of :func:`main` in one process parse with it again). Parsing leaves it unchanged."""
-    parser = argparse.ArgumentParser(prog="python -m mission",
-                                     description="Plan, simulate, record, export and benchmark surveys of "
-                                                 "separated fields by fleets of heterogeneous UAVs.")
+    parser = _Parser(prog="python -m mission",
+                     description="Plan, simulate, record, export and benchmark surveys of separated fields by fleets "
+                                 "of heterogeneous UAVs.")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="log more (-v info, -vv debug)")
     verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
     add_plan_parser(verbs)

@@ -408,6 +408,8 @@ BAD_PLANS = [
     ("region-in-no-order", _drop_a_region_from_its_order, "uavs", "in no UAV's order"),
     ("region-listed-twice", lambda d: d["regions"].append(dict(d["regions"][0])), "regions[3].id", "listed twice"),
     ("region-row-missing", lambda d: d["regions"].pop(), "regions", "is missing"),
+    ("pattern-beyond-the-schema", _set(["regions", 0, "pattern"], 99), "regions[0].pattern", "out of range"),
+    ("pattern-beyond-the-regions", _set(["regions", 0, "pattern"], 9), "pattern", "expected 0.."),
 ]
 
 
@@ -431,6 +433,21 @@ def test_a_plan_json_that_does_not_fit_its_schema_or_scenario_is_refused(farm_fo
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{folder / 'plan.json'}: " in err[0] and f"{field}" in err[0] and words in err[0], err
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_a_pattern_written_as_a_whole_float_exports_as_the_whole_number(farm_folder, tmp_path, capsys):
+    """``"pattern": 1.0`` is the pattern 1, as plan.json's schema (an integer, which takes 1.0) reads it: export
+    rewrites the very files (it was refused with "expected 0..3, got 1.0")."""
+    folder = tmp_path / "farm"
+    shutil.copytree(farm_folder, folder)
+    document = json.loads((folder / "plan.json").read_text())
+    assert all(isinstance(row["pattern"], int) for row in document["regions"])
+    files = {p.name: p.read_bytes() for p in folder.iterdir() if p.suffix == ".waypoints"}
+    for row in document["regions"]:
+        row["pattern"] = float(row["pattern"])
+    (folder / "plan.json").write_text(json.dumps(document))
+    assert main(["export", str(folder)]) == 0
+    assert {p.name: p.read_bytes() for p in folder.iterdir() if p.suffix == ".waypoints"} == files
 
 
 SORTIES = SCENARIOS.parent / "tests" / "data" / "sorties" / "two-uavs.yaml"

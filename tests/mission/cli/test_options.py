@@ -17,8 +17,25 @@ def _refused(capsys, argv) -> str:
         status = exc.code
     assert status == 2
     err = capsys.readouterr().err.strip()
-    assert err and "Traceback" not in err
-    return err.splitlines()[-1]
+    assert len(err.splitlines()) == 1 and err.startswith("error: ") and "Traceback" not in err, err
+    return err
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["simulate", "--waypoints", "x.waypoints", "--speed", "nan"], "simulate: argument --speed: must be a finite"),
+    (["view", "out", "--port", "99999"], "view: argument --port: must lie in [1, 65535]"),
+    (["export", "out", "--firmware", "inav"], "export: argument --firmware: invalid choice: 'inav'"),
+    (["simulate", "--waypoints", "x.waypoints", "--sim", "accel"], "argument --sim: expected KEY=VALUE"),
+    (["plan"], "plan: the following arguments are required: scenario"),
+    (["bench", "peers", "--instances", "many"], "bench peers: argument --instances"),
+])
+def test_an_option_the_parser_refuses_is_one_line_naming_the_verb_and_its_help(capsys, argv, words):
+    """What argparse itself refuses (a value its type refuses, a choice it lacks, a missing argument), in a verb
+    or a benchmark, is one line like every other refusal (argparse printed its usage first, over several):
+    ``error: python -m mission VERB: ...`` with where to find the options, exit 2."""
+    line = _refused(capsys, argv)
+    assert words in line and line.endswith(f"(see python -m mission {' '.join(argv[:2 if argv[0] == 'bench' else 1])}"
+                                           " --help)"), line
 
 
 @pytest.mark.parametrize("option", [["--firmware", "ardupilot"], ["--firmware", "px4"], ["--dji"]])
