@@ -12,9 +12,13 @@ at (0, 0).
 
 from __future__ import annotations
 
+import contextlib
 import io
+import logging
 import math
+import os
 import re
+import stat
 import struct
 import zipfile
 import zlib
@@ -29,6 +33,9 @@ from mission.model.terrain import Grid
 MAX_SAMPLES = 50_000_000
 #: SRTM's void value, and the GDAL_NODATA the writer gives voids
 VOID = -32768
+#: the heights an elevation model's samples may have, m AMSL (the Dead Sea's shore at -430 m, Everest at 8849 m): a
+#: sample beyond them is a void its file does not mark (-9999 without a GDAL_NODATA tag), never ground to fly over
+MIN_ELEVATION, MAX_ELEVATION = -500.0, 9000.0
 #: SRTM3 (3 arc-second) and SRTM1 (1 arc-second) tiles: samples a side
 HGT_SIZES = (1201, 3601)
 #: the TIFF tags of GeoTIFF (OGC 19-008r4) and GDAL's no-data tag
@@ -67,6 +74,13 @@ def read_dem(path: Path) -> Grid:
     """
     path = Path(path)
     name = path.name.lower()
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        raise DemError(path, f"cannot be read ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(info.st_mode):  # a FIFO is never opened, so nothing blocks
+        raise DemError(path, "is a folder, not a file" if stat.S_ISDIR(info.st_mode) else
+                       "not a regular file (a device, FIFO or socket is not read)")
     if name.endswith(".hgt.zip"):
         grid = _read_hgt_zip(path)
     elif name.endswith(".hgt"):
@@ -76,8 +90,15 @@ def read_dem(path: Path) -> Grid:
         grid = _read_geotiff(path)
     else:
         raise DemError(path, "unknown elevation model format (expected .hgt, .hgt.zip, .tif or .tiff)")
-    if not np.isfinite(grid.heights).any():
+    finite = np.isfinite(grid.heights)
+    if not finite.any():
         raise DemError(path, "every sample is void")
+    wild = finite & ((grid.heights < MIN_ELEVATION) | (grid.heights > MAX_ELEVATION))
+    if wild.any():
+        row, col = (int(v) for v in np.argwhere(wild)[0])
+        raise DemError(path, f"a height of {grid.heights[row, col]:g} m at row {row}, column {col}, outside "
+                             f"[{MIN_ELEVATION:g}, {MAX_ELEVATION:g}] m AMSL: a void the file does not mark? "
+                             f"({int(wild.sum())} such samples; give the file its GDAL_NODATA)")
     return grid
 
 
@@ -156,7 +177,7 @@ def _read_geotiff(path: Path) -> Grid:
     import tifffile
 
     try:
-        with tifffile.TiffFile(path) as tif:
+        with _quiet_tifffile(), tifffile.TiffFile(path) as tif:
             if not tif.pages:
                 raise DemError(path, "not a GeoTIFF: no image")
             page = tif.pages.first if hasattr(tif.pages, "first") else tif.pages[0]
@@ -191,6 +212,19 @@ def _read_geotiff(path: Path) -> Grid:
         heights[_is_nodata(data, nodata)] = np.nan
     heights[~np.isfinite(heights)] = np.nan
     return Grid(heights=heights, crs=crs, x0=x0, y0=y0, dx=dx, dy=dy)
+
+
+@contextlib.contextmanager
+def _quiet_tifffile():
+    """tifffile's own warnings (a GDAL_NODATA it cannot parse, one out of its type's range) kept off stderr: what
+    matters of them is checked here, and refused in one line naming the file."""
+    logger = logging.getLogger("tifffile")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 def _geokeys(path: Path, directory) -> tuple[str, int]:

@@ -26,6 +26,9 @@ DEFAULT_CLEARANCE = 30.0
 LIFT_PAD_M = 1.0
 #: metres per degree of latitude (WGS-84 mean), to state a geographic grid's spacing in metres
 _M_PER_DEG = 111_320.0
+#: the finest step, m, a leg over the ground is sampled at (a LiDAR model's half-metre pixels; a model finer still is
+#: sampled no finer: its heights within half a metre of each other)
+MIN_SPACING_M = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,11 +165,13 @@ class Terrain:
 
     @cached_property
     def spacing_m(self) -> float:
-        """The model's sample spacing, m (the finer of its two directions, at the origin's latitude)."""
+        """The model's sample spacing, m (the finer of its two directions, at the origin's latitude), at least
+        :data:`MIN_SPACING_M`: the step its legs are sampled at (a finer one would only multiply the samples of a
+        transit)."""
         dx, dy = abs(self.grid.dx), abs(self.grid.dy)
         if self.grid.geographic:
             dx, dy = dx * _M_PER_DEG * math.cos(math.radians(self.origin.lat)), dy * _M_PER_DEG
-        return float(min(dx, dy))
+        return max(float(min(dx, dy)), MIN_SPACING_M)
 
     def along(self, a, b, step: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The ground under the straight leg ``a -> b`` (local m): ``(s [k] m from a, heights [k] m AMSL)``,

@@ -12,6 +12,9 @@ from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from sim.run import SimResult
 
+#: how far outside the fence, m, a simulated position still counts as on it
+FENCE_TOLERANCE_M = 0.01
+
 
 def check_terrain(scenario: Scenario, missions) -> list:
     """Every flying UAV's :class:`mission.stages.terrain.Heights` as planned; refuse a plan with a transit (or,
@@ -48,9 +51,11 @@ def check_zones(scenario: Scenario, simulated: SimResult) -> None:
     """Refuse a plan whose simulated flight enters a no-fly zone (its margin may be grazed where a corner is
     blended, the zone itself never) or leaves the fence."""
     fence = scenario.airspace.fence if scenario.airspace is not None else None
+    # a sweep the fence cuts ends on it: on the fence (to a centimetre of rounding) is inside
+    inside = shapely.buffer(fence, FENCE_TOLERANCE_M) if fence is not None else None
     for flight in simulated.flights if fence is not None else ():
         t = flight.track
-        outside = ~shapely.contains_xy(fence, t.x, t.y) & (t.z > 1.0)
+        outside = ~shapely.contains_xy(inside, t.x, t.y) & (t.z > 1.0)
         if outside.any():
             k = int(np.argmax(outside))
             raise MissionError(f"the simulated flight of {flight.uav} leaves airspace.fence at {t.t[k]:.0f} s "

@@ -21,6 +21,7 @@ What the GeoTIFF reading relies on (and what the tests below check by hand):
 """
 
 import io
+import os
 import zipfile
 
 import numpy as np
@@ -78,7 +79,7 @@ def test_hgt_tile_is_read_at_its_named_corner_with_its_size_giving_the_step(tmp_
     """A 1201 (SRTM3) and a 3601 (SRTM1) tile N47E010: big-endian int16 rows north to south, the first sample at
     (10 E, 48 N), one sample every 1/(n-1) degree, heights as written."""
     rows, cols = np.mgrid[0:n, 0:n]
-    heights = (rows * 5 + cols * 3).astype(np.int16)
+    heights = (rows + cols).astype(np.int16)  # distinct along rows and columns, in the heights ground has
     path = tmp_path / "N47E010.hgt"
     path.write_bytes(hgt_bytes(heights))
     grid = read_dem(path)
@@ -133,7 +134,7 @@ def test_hgt_zip_reads_the_tile_it_holds(tmp_path):
     """A ``.hgt.zip`` holding one deflated ``N47E010.hgt`` reads as the same grid as the bare tile; its corner
     comes from the tile's name inside."""
     rows, cols = np.mgrid[0:1201, 0:1201]
-    heights = (500 + rows - cols).astype(np.int16)
+    heights = (1500 + rows - cols).astype(np.int16)
     heights[3, 4] = -32768
     bare = tmp_path / "N47E010.hgt"
     bare.write_bytes(hgt_bytes(heights))
@@ -336,6 +337,15 @@ REFUSALS = {
                        "a broken GeoKeyDirectoryTag"),
     "heights.png": (lambda p: p.write_bytes(b"\x89PNG"), "unknown elevation model format"),
     "missing.tif": (lambda p: None, "cannot be read"),
+    # a void the file does not mark (-9999 without GDAL_NODATA), a spike: no ground is that low or high (a pit of
+    # -9999 m once gave a terrain-following plan waypoints 200 m underground, exit 0)
+    "pit.tif": (lambda p: geotiff(p, np.array([[850, 851], [-9999, 852]], np.int16), UTM_KEYS),
+                "a height of -9999 m at row 1, column 0, outside [-500, 9000] m AMSL"),
+    "spike.tif": (lambda p: geotiff(p, np.array([[850, 1e9], [849, 852]], np.float32), UTM_KEYS),
+                  "a height of 1e+09 m at row 0, column 1"),
+    "fifo.tif": (lambda p: os.mkfifo(p), "not a regular file"),
+    "N46E010.hgt": (lambda p: os.mkfifo(p), "not a regular file"),
+    "folder.tif": (lambda p: p.mkdir(), "is a folder"),
 }
 
 
@@ -353,6 +363,30 @@ def test_every_broken_file_is_refused_in_one_line_naming_it(tmp_path, name):
     text = str(caught.value)
     assert isinstance(caught.value, ValueError)
     assert text.startswith(f"{name}: ") and message in text and "\n" not in text, text
+
+
+def test_a_geotiff_whose_nodata_tifffile_cannot_parse_is_one_line_and_no_warning(tmp_path, caplog):
+    """A GDAL_NODATA that is not a number: the DemError says so, and tifffile's own warning about it is not
+    logged (it was a second line on stderr, before the error)."""
+    import logging
+
+    path = geotiff(tmp_path / "bad.tif", np.zeros((4, 4)), UTM_KEYS, nodata="abc")
+    with caplog.at_level(logging.WARNING), pytest.raises(DemError, match="a GDAL_NODATA that is not a number"):
+        read_dem(path)
+    assert not [r for r in caplog.records if r.name.startswith("tifffile")], caplog.records
+
+
+def test_a_model_finer_than_half_a_metre_is_sampled_every_half_metre(tmp_path):
+    """A grid of 5 mm by 1 m pixels (a 24-million-sample model once took over a minute to plan, every leg sampled
+    every 2.3 mm): its legs are sampled at ``MIN_SPACING_M``, as a half-metre model's are."""
+    from mission.model.terrain import MIN_SPACING_M
+
+    path = geotiff(tmp_path / "fine.tif", np.full((3, 400), 500.0), UTM_KEYS, scale=(0.005, 1.0, 0.0))
+    grid = read_dem(path)
+    terrain = Terrain(grid=grid, origin=Origin(lat=46.9, lon=9.0, alt=500.0))
+    assert terrain.spacing_m == MIN_SPACING_M
+    s, _ = terrain.along((0.0, 0.0), (1.0, 0.0))
+    assert np.allclose(np.diff(s), MIN_SPACING_M)
 
 
 def test_a_truncated_geotiff_is_refused_in_one_line(tmp_path):

@@ -190,6 +190,26 @@ def test_every_leg_stays_inside_the_fence_even_where_the_straight_way_leaves_it(
     assert not shapely.Polygon(fence).contains(shapely.LineString([mission.home, mission.passes[0].entry]))
 
 
+def test_a_fence_cutting_the_fields_plans_their_parts_inside_and_flies_on_its_edge():
+    """The shipped airspace survey under a fence through its fields (x from -300 to 400): the plan is made (it
+    was always refused, the simulated flight "leaving" the fence where a cut sweep ends on it), each field's part
+    inside is covered, and no simulated position lies more than the check's centimetre outside the fence."""
+    import yaml
+
+    from mission.inputs.scenario_file import parse_scenario
+    from mission.stages.flight_checks import FENCE_TOLERANCE_M
+
+    document = yaml.safe_load(AIRSPACE.read_text())
+    fence = [[-300, -1000], [400, -1000], [400, 1000], [-300, 1000]]
+    document["airspace"] = {**document.get("airspace", {}), "fence": fence}
+    result = plan_mission(parse_scenario(document, str(AIRSPACE)))
+    assert min(result.simulation.coverage.values()) >= 0.99
+    outside = shapely.Polygon(fence).buffer(FENCE_TOLERANCE_M)
+    for flight in result.simulation.flights:
+        t = flight.track
+        assert shapely.contains_xy(outside, t.x[t.z > 1.0], t.y[t.z > 1.0]).all(), flight.uav
+
+
 def test_a_uav_held_back_keeps_apart_even_taking_off_a_few_seconds_off_its_delay():
     """The SITL airspace flight's two copters at one altitude (``tests/data/fly_airspace.yaml``): the one held back
     keeps the 20 m separation if it takes off up to ``TAKEOFF_SLACK_S`` sooner or later than its delay (vehicles
