@@ -22,7 +22,7 @@ from mission.cli.options import (
     time_limit,
     uninterrupted,
 )
-from mission.errors import OptionError
+from mission.errors import MissionError, OptionError, OutputError, ScenarioError
 from mission.model.choices import COST_MODELS, FIRMWARE, LARGE_SURVEY_FIELDS, LARGE_SURVEY_LIMIT_S, OBJECTIVES
 from mission.model.limits import safe_component
 from planner import DEFAULT_PLANNER, PLANNERS
@@ -128,9 +128,16 @@ def run_plan(args) -> int:
     check_plan_folder(out, scenario)
     cores()  # a bad MISSION_WORKERS is refused before any work
     limit = default_time_limit(scenario, args.planner, args.costs) if args.time_limit is None else asked
-    result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
-                          seed=args.seed if args.seed is not None else 0, time_limit=limit,
-                          params=params or None, sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
+    try:
+        result = plan_mission(scenario, planner=args.planner, costs=args.costs, objective=args.objective,
+                              seed=args.seed if args.seed is not None else 0, time_limit=limit,
+                              params=params or None, sweep_angle=args.sweep_angle, terrain_frame=args.terrain_frame)
+    except MissionError as exc:
+        # a plan refused for what it would fly (the ground, the fence, the zones, another UAV) names its scenario
+        # as every other refusal names its file, option or field
+        if isinstance(exc, (ScenarioError, OutputError, OptionError)) or str(exc).startswith("--"):
+            raise
+        raise MissionError(f"{args.scenario}: {exc}") from None
     simulated = result.simulation
     firmware = args.firmware or DEFAULT_MISSION_FILES.firmware
     if scenario.origin is not None:  # recorded, so that export DIR writes the same files again

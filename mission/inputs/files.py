@@ -108,7 +108,22 @@ def _bounded_yaml_int(loader, node):
     return loader.construct_yaml_int(node)
 
 
+def _unique_keys_mapping(loader, node):
+    """A mapping whose keys are each given once (YAML says they must be; PyYAML keeps the last of two silently, so a
+    key typed twice would pass): merged keys (``<<``) may be given again, as YAML's merge says."""
+    seen = set()
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge" or not isinstance(key_node, yaml.ScalarNode):
+            continue
+        if key_node.value in seen:
+            raise yaml.constructor.ConstructorError(None, None, f"the key {key_node.value[:40]!r} is given twice",
+                                                    key_node.start_mark)
+        seen.add(key_node.value)
+    return loader.construct_yaml_map(node)
+
+
 _BoundedLoader.add_constructor("tag:yaml.org,2002:int", _bounded_yaml_int)
+_BoundedLoader.add_constructor("tag:yaml.org,2002:map", _unique_keys_mapping)
 
 
 def _expanded_size(node, sizes: dict, open_nodes: set) -> int:

@@ -36,6 +36,8 @@ UAV_REQUIRED = ("altitude", "id", "max_speed", "scan_width")
 MAX_BATTERIES = 1000
 #: largest turn radius a fixed wing may turn with at its max_speed, m
 MAX_TURN_RADIUS = 2000.0
+#: the farthest, m, a fixed wing's sweeps may reach past a region's edges (``edge_margin``; 5 km hung the plan)
+MAX_EDGE_MARGIN = 200.0
 #: the fixed-wing model's ``sim:`` values given a range of their own, ``(least, most)``: below the least rates,
 #: bank and pitch, and above the most periods, one climb, speed-up or turn takes days of flight, every step of it
 #: sampled (:mod:`sim.fixed_wing`); the guidance's as ArduPlane bounds them (NAVL1_PERIOD 1-60 s); every other
@@ -48,6 +50,7 @@ WING_SIM_RANGE = {
     **dict.fromkeys(("speed_accel", "takeoff_accel", "landing_decel", "transition_accel", "transition_decel"),
                     (MIN_ACCEL, MAX_SIM_VALUE)),
     "hover_land_alt": (0.0, MAX_ALTITUDE),
+    "edge_margin": (0.0, MAX_EDGE_MARGIN),
     # a scenario gives these as the UAV's own keys (``--sim`` as these): the same ranges
     **dict.fromkeys(("min_speed", "climb_rate", "sink_rate"), (MIN_SPEED, MAX_SPEED)),
     "max_bank": (1.0, 75.0), "turn_radius": (1.0, MAX_TURN_RADIUS),

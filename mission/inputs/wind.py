@@ -14,6 +14,10 @@ WIND_KEYS = {"speed", "from", "layers"}
 LAYER_KEYS = {"up_to", "speed", "from"}
 #: the slowest ground speed, m/s, a fixed wing or VTOL may make into the wind at its top airspeed
 WING_GROUND_SPEED_FLOOR = 5.0
+#: the least ground speed, m/s, a multirotor must make into the wind at its max_speed: slower, a leg against the
+#: wind takes days (a wind 0.1 mm/s under max_speed planned a 58-day survey, and its separation check ran out of
+#: memory)
+MULTIROTOR_GROUND_SPEED_FLOOR = 1.0
 #: the most layers a wind may have
 MAX_LAYERS = 20
 
@@ -63,9 +67,10 @@ def _layer(reader: Reader, item: Mapping, where: str, up_to: float) -> WindLayer
 
 
 def check_wind(reader: Reader, wind: Wind, uavs: Sequence, regions: Sequence = ()) -> None:
-    """Refuse a UAV the wind at its altitude is too strong for: a multirotor that cannot make way against it at
-    its ``max_speed``, a fixed wing or VTOL whose ground speed into it at its top airspeed, or at the airspeed it
-    scans one of ``regions`` at (a line may run into the wind), falls below :data:`WING_GROUND_SPEED_FLOOR`."""
+    """Refuse a UAV the wind at its altitude is too strong for: a multirotor that cannot make
+    :data:`MULTIROTOR_GROUND_SPEED_FLOOR` against it at its ``max_speed``, a fixed wing or VTOL whose ground speed
+    into it at its top airspeed, or at the airspeed it scans one of ``regions`` at (a line may run into the wind),
+    falls below :data:`WING_GROUND_SPEED_FLOOR`."""
     for i, uav in enumerate(uavs):
         layer = wind.layer(uav.altitude)
         if uav.fixed_wing:
@@ -86,6 +91,10 @@ def check_wind(reader: Reader, wind: Wind, uavs: Sequence, regions: Sequence = (
             raise reader.fail("wind", f"{layer.speed:g} m/s at {uav.altitude:g} m is as strong as or stronger than "
                                       f"{uav.id}'s (uavs[{i}]) max_speed {uav.max_speed:g} m/s: it could not fly "
                                       "against it")
+        elif uav.max_speed - layer.speed < MULTIROTOR_GROUND_SPEED_FLOOR:
+            raise reader.fail("wind", f"{layer.speed:g} m/s at {uav.altitude:g} m leaves {uav.id} (uavs[{i}]) at its "
+                                      f"max_speed {uav.max_speed:g} m/s {uav.max_speed - layer.speed:.2g} m/s over "
+                                      f"the ground into it (the floor is {MULTIROTOR_GROUND_SPEED_FLOOR:g} m/s)")
 
 
 def wind_document(wind: Wind) -> dict:

@@ -15,8 +15,9 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
+from mission.errors import ScenarioError
 from mission.model.scenario import UAV, Scenario
-from mission.stages.routes import Obstacles
+from mission.stages.routes import Obstacles, TooManyCorners
 from sim.items import Command, MissionItem
 
 #: how far a route's corners stay outside a zone's margin, m
@@ -77,7 +78,14 @@ def keep_out(scenario: Scenario, uav: UAV) -> Keepout | None:
     outside = airspace.outside_fence()
     if outside is not None:
         polygons.append(outside)
-    return _obstacles(tuple(p.wkb for p in polygons)) if polygons else None
+    if not polygons:
+        return None
+    try:
+        return _obstacles(tuple(p.wkb for p in polygons))
+    except TooManyCorners as exc:
+        raise ScenarioError(scenario.source if scenario.source is not None else scenario.name, "no_fly",
+                            f"at {uav.id}'s altitude {uav.altitude:g} m {exc} (fewer or coarser zones, or "
+                            f"circles merged into polygons)") from None
 
 
 @lru_cache(maxsize=32)

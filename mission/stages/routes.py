@@ -125,6 +125,10 @@ def _minplus(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return out
 
 
+class TooManyCorners(ValueError):
+    """No-fly zones with more route corners than :data:`MAX_NODES` (the visibility graph's size bound)."""
+
+
 @dataclass(frozen=True, eq=False)
 class Obstacles:
     """No-fly polygons (local m, already grown by their margins) and the visibility graph between their corners.
@@ -150,7 +154,8 @@ class Obstacles:
     def of(cls, polygons: Sequence[shapely.Polygon], *, clearance: float = 1.0) -> Obstacles:
         """The obstacles of ``polygons`` (local m) with route corners ``clearance`` m off the zones.
 
-        Raises ValueError for a negative clearance or more than :data:`MAX_NODES` route corners.
+        Raises ValueError for a negative clearance, :class:`TooManyCorners` for more than :data:`MAX_NODES` route
+        corners.
         """
         if not clearance >= 0.0:
             raise ValueError(f"the clearance around no-fly zones must be >= 0 m, not {clearance}")
@@ -180,8 +185,8 @@ class Obstacles:
 
         nodes = np.unique(_corners(union, clearance), axis=0)
         if len(nodes) > MAX_NODES:
-            raise ValueError(f"the no-fly zones have {len(nodes)} route corners, more than {MAX_NODES}: "
-                             "simplify them")
+            raise TooManyCorners(f"the no-fly zones have {len(nodes)} route corners, more than {MAX_NODES}: "
+                                 "simplify them")
         empty = np.zeros((0, 0))
         edges = np.ascontiguousarray(np.hstack([edge_start, edge_end]).T)
         obstacles = cls(union, float(clearance), zone, edges, chain_first, chain_size, chain_box, edge_tree, nodes,

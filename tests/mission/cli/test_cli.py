@@ -471,3 +471,24 @@ def test_the_default_time_limit_starts_at_the_large_survey_size_and_only_for_bes
         limits[count] = default_time_limit(scenario, "best")
         assert default_time_limit(scenario, "appa") is None and default_time_limit(scenario, "best", "paper") is None
     assert limits == {LARGE_SURVEY_FIELDS - 1: None, LARGE_SURVEY_FIELDS: LARGE_SURVEY_LIMIT_S}
+
+
+def test_a_plan_refused_for_what_it_would_fly_names_its_scenario(tmp_path, capsys, monkeypatch):
+    """A refusal the pipeline makes of the plan itself (here the terrain check's, raised by a stand-in) is one line
+    naming the scenario file first, as every other refusal names its file (it named none); one that names its
+    option (``--terrain-frame: ...``) is left as it is."""
+    import mission.pipeline as pipeline
+    from mission.errors import MissionError
+
+    scenario = SCENARIOS / "example1.yaml"
+    for message, shown in (("Wing's landing leg to item 5 passes 7.8 m above the ground: raise its altitude",
+                            f"error: {scenario}: Wing's landing leg"),
+                           ("--terrain-frame: the scenario has no terrain", "error: --terrain-frame: ")):
+        def refuse(*args, message=message, **kwargs):
+            raise MissionError(message)
+
+        monkeypatch.setattr(pipeline, "plan_mission", refuse)
+        assert main(["plan", str(scenario), "--out", str(tmp_path / "o"), "--no-recording", "--no-pictures"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(shown), err
+        assert not (tmp_path / "o").exists()

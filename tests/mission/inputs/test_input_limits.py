@@ -58,6 +58,10 @@ SCENARIO_CASES = [
     ("altitude-5000-digits", "uavs: [{id: A, max_speed: 15, altitude: " + "9" * 5000 + ", scan_width: 20}]\n"
      "regions: [{id: R1, center: [100, 0], area: 10000, drag: {A: 0.8}}]\n", [], 2,
      ["input.yaml", "line 1", "a whole number of 5000 digits"]),
+    ("key-given-twice", "uavs: [{id: A, max_speed: 15, altitude: 50, max_speed: 99, scan_width: 20}]\n"
+     "regions: [{id: R1, center: [100, 0], area: 10000, drag: {A: 0.8}}]\n", [], 2,
+     ["input.yaml", "line 1", "the key 'max_speed' is given twice"]),
+    ("top-key-given-twice", scenario() + "uavs: []\n", [], 2, ["input.yaml", "the key 'uavs' is given twice"]),
     ("max-speed-1e308", scenario(uavs=[{**UAV, "max_speed": 1e308}]), [], 2, ["uavs[0].max_speed", "<= 100"]),
     ("scan-width-1e-300", scenario(uavs=[{**UAV, "scan_width": 1e-300}]), [], 2, ["uavs[0].scan_width", ">= 0.1"]),
     ("coordinates-1e15", scenario(regions=[{**REGION, "center": [1e15, 0]}]), [], 2,

@@ -61,7 +61,7 @@ def _wing_scenario(sim):
     ("takeoff_accel", 1e-9, "must be >= 0.1"), ("transition_decel", 1e-9, "must be >= 0.1"),
     ("takeoff_pitch", 1e-9, "must be >= 1"), ("roll_limit", 1e-3, "must be >= 5"),
     ("l1_period", 1e4, "must be <= 60"), ("roll_tau", 1e4, "must be <= 10"),
-    ("disarm_delay", 1e9, "must be <= 10000"),
+    ("disarm_delay", 1e9, "must be <= 10000"), ("edge_margin", 5000, "must be <= 200"),
 ])
 def test_a_wings_sim_values_that_mean_days_of_flight_are_refused_naming_the_field(key, value, words):
     """A fixed wing's or VTOL's ``sim:`` rate, bank or pitch too small, or period or delay too long, for its step

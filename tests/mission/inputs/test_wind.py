@@ -45,6 +45,8 @@ def test_layers_give_each_uav_the_wind_at_its_altitude():
 
 @pytest.mark.parametrize("wind, uavs, field, message", [
     ({"speed": 12, "from": 90}, (QUAD,), "wind", "as strong as or stronger than Q's (uavs[0]) max_speed 12"),
+    ({"speed": 11.9999, "from": 90}, (QUAD,), "wind",
+     "leaves Q (uavs[0]) at its max_speed 12 m/s 0.0001 m/s over the ground into it (the floor is 1 m/s)"),
     ({"speed": 14, "from": 90}, (WING,), "wind", "W (uavs[0]) at its top airspeed 18.0 m/s would make 4.0 m/s"),
     ({"speed": 10, "from": 90}, (WING,), "wind", "W (uavs[0]) scanning 'F' at 14.0 m/s airspeed would make 4.0 m/s"),
     ({"speed": 5}, (QUAD,), "wind.from", "missing"),
@@ -55,7 +57,8 @@ def test_layers_give_each_uav_the_wind_at_its_altitude():
     ({"speed": 5, "from": 0, "gusts": 3}, (QUAD,), "wind.gusts", "unknown field"),
 ])
 def test_a_wind_a_uav_cannot_fly_in_or_a_malformed_one_is_refused_naming_the_field(wind, uavs, field, message):
-    """A multirotor that cannot make way against the wind, a wing whose ground speed into it would fall under the
+    """A multirotor that cannot make way against the wind, or only under 1 m/s (a wind 0.1 mm/s under max_speed
+    was accepted and planned a 58-day survey), a wing whose ground speed into it would fall under the
     floor at its top airspeed or on a line it scans into the wind, and malformed values are refused in one line
     naming the field."""
     regions = ({**FIELD, "scan_speed": {u["id"]: 14 if u is WING else 6 for u in uavs}},)

@@ -210,6 +210,48 @@ def test_a_fence_cutting_the_fields_plans_their_parts_inside_and_flies_on_its_ed
         assert shapely.contains_xy(outside, t.x[t.z > 1.0], t.y[t.z > 1.0]).all(), flight.uav
 
 
+def _airspace_with(zones):
+    import yaml
+
+    document = yaml.safe_load(AIRSPACE.read_text())
+    document["no_fly"] = document["no_fly"] + zones
+    return document
+
+
+def test_zones_with_more_route_corners_than_the_graph_takes_are_one_line_naming_no_fly(tmp_path, capsys):
+    """190 small circles (64 route corners each, within every zone limit): one line naming the file and no_fly
+    with the count, exit 2, nothing written (it was a ValueError traceback from the visibility graph)."""
+    import yaml
+
+    from mission.cli.main import main
+
+    circles = [{"id": f"c{k}", "circle": {"center": [-1000 + 40 * (k % 40), -600 - 40 * (k // 40)], "radius": 5}}
+               for k in range(190)]
+    path = tmp_path / "many.yaml"
+    path.write_text(yaml.safe_dump(_airspace_with(circles)))
+    assert main(["plan", str(path), "--out", str(tmp_path / "o"), "--no-recording", "--no-pictures"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {path}: no_fly: at A's altitude") and "route corners" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_field_part_a_zone_closes_in_is_refused_naming_it(tmp_path, capsys):
+    """A ring-shaped zone around the middle of F2 leaves a part of it no way round the zones reaches: one line
+    naming the file, no_fly and the part, exit 2 (it was a traceback: the planner's flight table held inf)."""
+    import yaml
+
+    from mission.cli.main import main
+
+    ring = {"id": "ring", "polygon": [[-380, 70], [-220, 70], [-220, 230], [-380, 230]],
+            "holes": [[[-340, 110], [-260, 110], [-260, 190], [-340, 190]]], "margin": 0}
+    path = tmp_path / "ring.yaml"
+    path.write_text(yaml.safe_dump(_airspace_with([ring])))
+    assert main(["plan", str(path), "--out", str(tmp_path / "o"), "--no-recording", "--no-pictures"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {path}: no_fly: no way round the zones") and "'F2" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_uav_held_back_keeps_apart_even_taking_off_a_few_seconds_off_its_delay():
     """The SITL airspace flight's two copters at one altitude (``tests/data/fly_airspace.yaml``): the one held back
     keeps the 20 m separation if it takes off up to ``TAKEOFF_SLACK_S`` sooner or later than its delay (vehicles
