@@ -72,8 +72,10 @@ def planned_terrain_frame(plan: PlanFile | Mapping | None, *, source: str | Path
 
 
 def file_stem(uav_id: str) -> str:
-    """A file name for a UAV id (characters other than letters, digits, ``.``, ``_``, ``-`` become ``_``)."""
-    return re.sub(r"[^A-Za-z0-9._-]", "_", uav_id)
+    """A file name for a UAV id (characters other than letters, digits, ``.``, ``_``, ``-`` become ``_``, and so do
+    leading dots: an id ``.`` or ``../x`` gives a visible file, not ``..waypoints``)."""
+    stem = re.sub(r"[^A-Za-z0-9._-]", "_", uav_id)
+    return re.sub(r"^\.+", lambda dots: "_" * len(dots.group()), stem)
 
 
 def mission_files(scenario: Scenario, missions: Sequence[UAVMission], *, firmware: str = "px4",

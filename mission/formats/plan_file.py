@@ -387,7 +387,8 @@ class PlanFile(DocumentPart):
         The plan's UAVs are the scenario's, once each and in its order; every order holds regions of the
         scenario, each region in exactly one order and only in that of a UAV that can scan it (``V_ij > 0``);
         ``regions`` (when present) lists every region of the scenario once, each with the ``uav`` whose order
-        holds it; the ``sim`` block names only the scenario's UAVs and regions.
+        holds it; the ``sim`` block names only the scenario's UAVs and regions; a UAV's recorded ``airframe`` is
+        its scenario's.
         """
         uav_ids = [u.id for u in scenario.uavs]
         known_uavs = set(uav_ids)
@@ -395,6 +396,10 @@ class PlanFile(DocumentPart):
         _check_ids(self.uavs, "uavs", uav_ids, "UAV", source)
         first: dict[str, str] = {}
         for i, entry in enumerate(self.uavs):
+            airframe = getattr(scenario.uavs[i], "airframe", "multirotor")
+            if entry.airframe is not None and entry.airframe != airframe:
+                raise PlanFileError(source, f"uavs[{i}].airframe", f"{short(entry.airframe)}, where the scenario's "
+                                                                   f"{entry.id} is a {airframe.replace('_', ' ')}")
             for k, rid in enumerate(entry.order):
                 where = f"uavs[{i}].order[{k}]"
                 if rid not in regions:

@@ -102,8 +102,9 @@ def _parse_camera(reader: Reader, item: Mapping, where: str, survey: Mapping | N
                 reader.number(item["altitude"], f"{where}.altitude", positive=True, maximum=MAX_ALTITUDE),
                 reader.number(item["scan_width"], f"{where}.scan_width", minimum=MIN_SCAN_WIDTH,
                               maximum=MAX_SCAN_WIDTH),
-                (reader.number(item["trigger_spacing"], f"{where}.trigger_spacing", positive=True, maximum=MAX_LENGTH)
-                 if "trigger_spacing" in item else None))
+                # a photo at least every 10 cm, as a camera survey's trigger distance (1e-9 m passed to the files)
+                (reader.number(item["trigger_spacing"], f"{where}.trigger_spacing", minimum=MIN_SCAN_WIDTH,
+                               maximum=MAX_LENGTH) if "trigger_spacing" in item else None))
     from mission.inputs.survey import parse_camera, parse_survey
     from mission.model.camera import DEFAULT_OVERLAP, survey_geometry
 

@@ -305,6 +305,17 @@ def test_export_and_simulate_reject_a_region_given_to_a_uav_that_cannot_scan_it(
         assert {p.name: p.read_bytes() for p in out.iterdir()} == before
 
 
+@pytest.mark.parametrize("uav_id, stem", [(".", "_"), ("..", "__"), ("../../x", "___.._x"), (".hidden", "_hidden"),
+                                          ("Quad-A", "Quad-A"), ("a.b", "a.b")])
+def test_a_uav_ids_file_name_is_never_hidden(uav_id, stem):
+    """A UAV id starting with dots (``.``, ``../../x``) names visible files: its leading dots become ``_``, as its
+    separators do (they gave ``..waypoints`` and ``.._.._x.plan``, hidden in the output folder); other ids keep
+    their names."""
+    from mission.export import file_stem
+
+    assert file_stem(uav_id) == stem
+
+
 @pytest.mark.parametrize("ids", [("U 1", "U_1"), ("Quad", "quad")])
 def test_uav_ids_sharing_a_file_name_are_rejected_before_anything_is_written(tmp_path, capsys, ids):
     """Two UAV ids that give the same file name (``U 1`` and ``U_1`` -> ``U_1.waypoints``; ``Quad`` and
@@ -408,6 +419,8 @@ BAD_PLANS = [
     ("region-in-no-order", _drop_a_region_from_its_order, "uavs", "in no UAV's order"),
     ("region-listed-twice", lambda d: d["regions"].append(dict(d["regions"][0])), "regions[3].id", "listed twice"),
     ("region-row-missing", lambda d: d["regions"].pop(), "regions", "is missing"),
+    ("airframe-not-the-scenarios", _set(["uavs", 0, "airframe"], "fixed_wing"), "uavs[0].airframe",
+     "where the scenario's"),
     ("pattern-beyond-the-schema", _set(["regions", 0, "pattern"], 99), "regions[0].pattern", "out of range"),
     ("pattern-beyond-the-regions", _set(["regions", 0, "pattern"], 9), "pattern", "expected 0.."),
 ]

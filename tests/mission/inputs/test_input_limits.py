@@ -63,6 +63,8 @@ SCENARIO_CASES = [
      ["input.yaml", "line 1", "the key 'max_speed' is given twice"]),
     ("top-key-given-twice", scenario() + "uavs: []\n", [], 2, ["input.yaml", "the key 'uavs' is given twice"]),
     ("max-speed-1e308", scenario(uavs=[{**UAV, "max_speed": 1e308}]), [], 2, ["uavs[0].max_speed", "<= 100"]),
+    ("trigger-spacing-1e-9", scenario(uavs=[{**UAV, "trigger_spacing": 1e-9}]), [], 2,
+     ["uavs[0].trigger_spacing", ">= 0.1"]),
     ("scan-width-1e-300", scenario(uavs=[{**UAV, "scan_width": 1e-300}]), [], 2, ["uavs[0].scan_width", ">= 0.1"]),
     ("coordinates-1e15", scenario(regions=[{**REGION, "center": [1e15, 0]}]), [], 2,
      ["regions[0].center[0]", "<= 1e+06"]),
