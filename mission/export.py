@@ -227,7 +227,9 @@ def _first_difference(rows, expected, terrain=None) -> tuple[str, str] | None:
 
     home_alt, plan_home_alt = rows[0].alt, expected[0][7]
     degrees, metres, parameter = (WAYPOINT_TOLERANCE[k] for k in ("degrees", "metres", "parameter"))
-    for k, (row, (_, _, frame, command, params, lat, lon, alt)) in enumerate(zip(rows, expected)):
+    for k, (row, (seq, current, frame, command, params, lat, lon, alt)) in enumerate(zip(rows, expected)):
+        if k == 0 and row.frame != frame:
+            return column(row, 2), f"home in frame {row.frame} where the plan has {frame}"
         if row.command != command:
             return column(row, 3), f"command {row.command} where the plan has {command}"
         for p, (got, want) in enumerate(zip(row.params, params)):
@@ -252,6 +254,10 @@ def _first_difference(rows, expected, terrain=None) -> tuple[str, str] | None:
                 return column(row, 10), f"{height:g} m above home where the plan has {alt:g} m"
         if row.autocontinue != 1:
             return column(row, 11), f"{row.autocontinue} where the plan has 1"
+        if row.seq != seq:  # (after what the row does: a row left out is named by what the next one does)
+            return column(row, 0), f"{row.seq} where the plan has {seq}"
+        if row.current != current:
+            return column(row, 1), f"{row.current} where the plan has {current}"
     if len(rows) > len(expected):
         return f"line {rows[len(expected)].line}", f"an item the plan does not have (it has {len(expected) - 1})"
     if len(rows) < len(expected):

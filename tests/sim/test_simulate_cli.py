@@ -157,6 +157,9 @@ def set_field(line: int, column: int, value: str):
     (set_field(6, 6, "12.000000"), "line 6: column 6 (param2): 12 where the plan has 9"),
     (set_field(7, 11, "75.000000"), "line 7: column 11 (altitude): 75 m above home where the plan has 60 m"),
     (set_field(7, 4, "17"), "line 7: column 4 (command): command 17 where the plan has 16"),
+    (set_field(7, 1, "9"), "line 7: column 1 (seq): 9 where the plan has 5"),
+    (set_field(7, 2, "1"), "line 7: column 2 (current): 1 where the plan has 0"),
+    (set_field(2, 3, "3"), "line 2: column 3 (frame): home in frame 3 where the plan has 0"),
     (lambda lines: lines.pop(8), "line 9: column 9 (latitude)"),
     (lambda lines: lines.pop(), "line 16: the file's last row, where the plan has 1 item(s) more "
                                 "(the next: NAV_RETURN_TO_LAUNCH)"),
@@ -164,9 +167,10 @@ def set_field(line: int, column: int, value: str):
     (set_field(8, 10, "abc"), "line 8: column 10 (longitude): expected a number, got 'abc'"),
 ])
 def test_simulate_refuses_a_waypoints_file_that_is_not_the_plans_mission(farm, tmp_path, capsys, change, words):
-    """A hand-edited DIR/Quad.waypoints (a moved waypoint, another speed, height or command, a row removed or
-    added, a field that is no number): simulate DIR reads it, exits 2 with one line naming the file and its first
-    differing line and column, and writes nothing."""
+    """A hand-edited DIR/Quad.waypoints (a moved waypoint, another speed, height or command, another sequence
+    number or current flag or a home not in frame 0, a row removed or added, a field that is no number): simulate
+    DIR reads it, exits 2 with one line naming the file and its first differing line and column, and writes
+    nothing."""
     folder = tmp_path / "farm"
     shutil.copytree(farm, folder)
     path = edit_waypoints(folder, change)
