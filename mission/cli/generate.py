@@ -184,12 +184,18 @@ def check_dem(path: Path, grid, scenario, origin) -> None:
     import numpy as np
 
     from mission.formats.output import write_checked
-    from mission.inputs.dem import geotiff_bytes, read_dem
+    from mission.inputs.dem import MAX_ELEVATION, MIN_ELEVATION, DemError, geotiff_bytes, read_dem
     from mission.model.geodesy import Origin
     from mission.model.terrain import Terrain
 
     write_checked(path, geotiff_bytes(grid, path))
-    terrain = Terrain(read_dem(path), Origin(*origin))
+    try:
+        dem = read_dem(path)
+    except DemError as exc:  # hills round an origin altitude near the ends of the heights a DEM may have
+        raise MissionError(f"generate: --terrain: the hills round --origin's altitude {origin[2]:g} m would leave "
+                           f"{MIN_ELEVATION:g} to {MAX_ELEVATION:g} m AMSL, the heights an elevation model may have "
+                           f"({exc.path.name}): give an altitude nearer sea level") from None
+    terrain = Terrain(dem, Origin(*origin))
     points = np.array([scenario.base] + [xy for r in scenario.regions for xy in r.polygon.exterior.coords])
     if not np.isfinite(terrain.height(points[:, 0], points[:, 1])).all():
         raise MissionError(f"generate: {path.name}: the elevation model does not cover the scenario (a bug)")

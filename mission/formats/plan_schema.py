@@ -11,7 +11,7 @@ import jsonschema
 
 from mission.errors import PlanFileError
 from mission.formats.plan_wind import SOURCES as WIND_SOURCES
-from mission.inputs.files import NotANumber, json_document, read_text
+from mission.inputs.files import DuplicateKey, NotANumber, json_document, read_text
 from mission.model.choices import COST_MODELS, FIRMWARE, OBJECTIVES
 from mission.model.limits import MAX_COORDINATE, MAX_ID_LENGTH, MAX_SWEEP_ANGLE, short
 from sim.wing import AIRFRAMES
@@ -158,6 +158,8 @@ def read_plan_json(path: Path) -> dict:
     text = read_text(path)
     try:
         document = json_document(text)
+    except DuplicateKey as exc:
+        raise PlanFileError(path, "", f"malformed JSON: {exc}") from None
     except json.JSONDecodeError as exc:
         raise PlanFileError(path, f"line {exc.lineno}", f"malformed JSON: {exc.msg}") from None
     except RecursionError:

@@ -149,14 +149,14 @@ def cut_regions(reader: Reader, airspace: Airspace, regions: Sequence[Region], u
             if taken > 0:
                 rest = rest.intersection(airspace.fence)
                 cuts.append(Cut(region=region.id, zone="fence", area_m2=float(taken)))
+        keep_out = shapely.union_all(near) if near else None
+        if rest.equals(region.polygon):  # no zone takes any of it: the region as it is, however small
+            out.append(replace(region, keep_out=keep_out) if keep_out is not None else region)
+            continue
         pieces = sorted((p for p in _polygons(rest) if p.area >= MIN_PIECE_M2), key=lambda p: -p.area)
         if not pieces:
             raise reader.fail(f"regions[{k}]", f"{short(region.id)} has nothing left to survey outside the no_fly "
                                                "zones and their margins (and inside the fence)")
-        keep_out = shapely.union_all(near) if near else None
-        if rest.equals(region.polygon):
-            out.append(replace(region, keep_out=keep_out) if keep_out is not None else region)
-            continue
         for n, piece in enumerate(pieces, start=1):
             out.append(replace(region, id=region.id if len(pieces) == 1 else f"{region.id}~{n}",
                                polygon=shapely.normalize(piece), square=None, from_center=False, keep_out=keep_out))

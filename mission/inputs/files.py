@@ -24,11 +24,25 @@ class NotANumber(str):
     :data:`MAX_DIGITS` digits): how it is described, so a check refuses it naming the field."""
 
 
+class DuplicateKey(ValueError):
+    """A JSON object that gives one key twice (JSON allows it, ``json.loads`` keeps the last: a typo would pass)."""
+
+
 def json_document(text: str):
-    """``json.loads`` of ``text`` with its numbers checked: those no float holds are :class:`NotANumber`
-    (``json.JSONDecodeError`` and ``RecursionError`` as ``json.loads`` raises them)."""
+    """``json.loads`` of ``text`` with its numbers checked: those no float holds are :class:`NotANumber`; an object
+    giving a key twice raises :class:`DuplicateKey` (``json.JSONDecodeError`` and ``RecursionError`` as
+    ``json.loads`` raises them)."""
     return json.loads(text, parse_constant=lambda name: NotANumber(f"a non-finite number ({name})"),
-                      parse_float=_finite_float, parse_int=_bounded_int)
+                      parse_float=_finite_float, parse_int=_bounded_int, object_pairs_hook=_unique_pairs)
+
+
+def _unique_pairs(pairs: list) -> dict:
+    out = dict(pairs)
+    if len(out) < len(pairs):
+        seen = set()
+        key = next(k for k, _ in pairs if k in seen or seen.add(k))
+        raise DuplicateKey(f"the key {key[:40]!r} is given twice in one object")
+    return out
 
 
 def _finite_float(text: str) -> float | NotANumber:

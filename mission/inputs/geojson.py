@@ -25,7 +25,7 @@ import numpy as np
 import pyproj
 
 from mission.errors import ScenarioError
-from mission.inputs.files import json_document, read_text
+from mission.inputs.files import DuplicateKey, json_document, read_text
 from mission.inputs.reader import Reader, parse_polygon, parse_speeds, with_holes
 from mission.model.geodesy import MAX_RANGE_M, Origin
 from mission.model.limits import MAX_REGIONS, MAX_VERTICES, short
@@ -45,6 +45,8 @@ def read_fields(path: str | Path, origin: Origin, uavs: Mapping[str, UAV],
     text = read_text(path)
     try:
         document = json_document(text)
+    except DuplicateKey as exc:
+        raise ScenarioError(str(path), "", f"malformed JSON: {exc}") from None
     except RecursionError:
         raise ScenarioError(str(path), "", "malformed JSON: nested too deeply") from None
     except json.JSONDecodeError as exc:
@@ -129,6 +131,9 @@ def region_properties(reader: Reader, value, where: str) -> dict:
         elif key in FEATURE_PROPERTIES:
             if key in props:
                 raise reader.fail(f"{where}.{key}", f"give {key} either as a mapping or as {key}.<uav>")
+            if key in ("no_fly", "crosshatch") and item is not None and not isinstance(item, bool):
+                # "true", 1, yes: a zone surveyed as a field, or a field taken for a zone, is no typo to pass
+                raise reader.fail(f"{where}.{key}", f"expected true or false, got {short(item)}")
             props[key] = item
         else:
             ignored.append(str(key))

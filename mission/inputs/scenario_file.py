@@ -25,6 +25,7 @@ from mission.model.geodesy import Origin
 from mission.model.limits import (
     MAX_ALTITUDE,
     MAX_AREA,
+    MAX_HOLES,
     MAX_ORIGIN_ALT,
     MAX_REGIONS,
     MAX_SWEEP_ANGLE,
@@ -162,9 +163,13 @@ def _check_wing_speeds(reader: Reader, regions, uavs: tuple[UAV, ...]) -> None:
 
 
 def _check_sweep_lines(reader: Reader, regions, uavs: Mapping[str, UAV]) -> None:
-    """Refuse a region whose sweeps would need more than :data:`MAX_SWEEP_LINES` lines for a UAV that may
-    scan it, estimated as its bounding box's diagonal / the UAV's scan width (the widest it can be across)."""
+    """Refuse a region with more than :data:`MAX_HOLES` holes, or whose sweeps would need more than
+    :data:`MAX_SWEEP_LINES` lines for a UAV that may scan it, estimated as its bounding box's diagonal / the UAV's
+    scan width (the widest it can be across)."""
     for region in regions:
+        if len(region.polygon.interiors) > MAX_HOLES:
+            raise reader.fail(f"region {short(region.id)}", f"{len(region.polygon.interiors)} holes (its own and the "
+                                                            f"no_fly zones' inside it): at most {MAX_HOLES}")
         xmin, ymin, xmax, ymax = region.polygon.bounds
         extent = math.hypot(xmax - xmin, ymax - ymin)
         for uid in region.scan_speed:

@@ -36,6 +36,8 @@ MAX_SIM_VALUE = 10_000.0      # any other sim: value (s, m/s^2, m/s^3)
 MAX_UAVS = 200
 MAX_REGIONS = 5000
 MAX_VERTICES = 2_000          # per region, outline and holes together
+MAX_HOLES = 50                # per region, its own and those the no-fly zones cut (each adds cells to sweep:
+                              # 29 holes took 3.9 s, 58 10.6 s and 145 over a minute)
 MAX_SWEEP_LINES = 20_000      # per region and UAV, estimated as bounding-box diagonal / scan width
 MAX_ID_LENGTH = 64            # characters of a UAV or region id or a scenario name
 #: longest file or folder name made from a user-given name

@@ -12,7 +12,8 @@ from mission.model.scenario import Scenario
 from mission.stages.detours import clearances
 from sim.run import SimResult
 
-#: how far outside the fence, m, a simulated position still counts as on it
+#: how far outside the fence, or inside a no-fly zone, m, a simulated position still counts as on its edge (the
+#: rounding of a sweep cut to it, of coordinates read from lon/lat)
 FENCE_TOLERANCE_M = 0.01
 
 
@@ -61,7 +62,7 @@ def check_zones(scenario: Scenario, simulated: SimResult) -> None:
             raise MissionError(f"the simulated flight of {flight.uav} leaves airspace.fence at {t.t[k]:.0f} s "
                                f"({t.x[k]:.0f}, {t.y[k]:.0f}): the plan is not written")
     for c in clearances(scenario, simulated.flights):
-        if c.distance_m < 0:
+        if c.distance_m < -FENCE_TOLERANCE_M:  # a line laid on a zone's edge (margin 0) is outside it
             raise MissionError(f"the simulated flight of {c.uav} enters no_fly zone {c.zone} by {-c.distance_m:.1f} m "
                                f"at {c.t_s:.0f} s ({c.at[0]:.0f}, {c.at[1]:.0f}): the plan is not written")
 

@@ -82,6 +82,15 @@ def test_a_zone_above_or_below_the_uavs_cuts_nothing():
     assert inside.regions[0].area < 200 * 200  # 35 m + 10 m of margin holds the UAV at 40 m
 
 
+def test_a_tiny_field_no_zone_touches_is_kept_as_it_is():
+    """A 0.01 m^2 field far from the only zone is a region as without zones (the parts' least area applies to what
+    a zone cuts; it was refused as "nothing left to survey outside the no_fly zones")."""
+    tiny = {"id": "t", "center": [600, 600], "area": 0.01, "scan_speed": {"A": 8}}
+    scenario = parse_scenario({"uavs": [UAV], "regions": [FIELD, tiny], "no_fly": [SCHOOL]})
+    assert [r.id for r in scenario.regions] == ["F", "t"]
+    assert scenario.regions[1].area == pytest.approx(parse_scenario({"uavs": [UAV], "regions": [tiny]}).regions[0].area)
+
+
 def test_a_zone_across_a_field_splits_it_into_parts():
     """A zone across the whole field leaves two parts, ``F~1`` and ``F~2`` (largest first), their areas the
     field's outside the zone and its margin."""

@@ -166,10 +166,13 @@ def test_terrain_adds_only_the_terrain_key_and_the_same_seed_gives_the_same_file
     (["--terrain", "--out", "OUT/h.yaml"], "--terrain: needs --origin LAT,LON[,ALT]"),
     (["--terrain", "--origin", "47,10", "--out", "OUT/h.yaml", "--regions", "40", "--field-size", "1500"],
      "--field-size: no room"),
+    # hills round an origin near the heights a DEM may have (it was a DemError traceback)
+    (["--terrain", "--origin=46.9,7.7,-450", "--out", "OUT/h.yaml"], "--terrain: the hills round --origin's altitude"),
 ])
 def test_terrain_refusals_are_one_line_and_write_nothing(tmp_path, capsys, options, message):
-    """--terrain without --out or without --origin, and options that give no scenario, exit 2 with one line
-    naming the option; no file and no folder is written."""
+    """--terrain without --out or without --origin, an origin whose hills would leave the heights an elevation
+    model may have, and options that give no scenario, exit 2 with one line naming the option; no file and no
+    folder is written."""
     options = [o.replace("OUT", str(tmp_path / "out")) for o in options]
     base = ["--regions", "5", "--uavs", "2", "--shapes"]
     code, out, err = generate(capsys, *base, *options)

@@ -93,6 +93,11 @@ BAD = {
                      "coordinates[1]: hole is not inside"),
     "no-speeds": ([{"type": "Feature", "properties": {"id": "F1"}, "geometry": polygon(SQUARE)}], "scan_speed"),
     "not-a-feature": ([{"type": "Polygon", "coordinates": [lonlat(SQUARE)]}], "Feature"),
+    # a zone marked "true" or 1 was surveyed as a field, without a word
+    "no-fly-a-string": ([{"type": "Feature", "properties": {"id": "Z", "no_fly": "true", "scan_speed.A": 5},
+                          "geometry": polygon(SQUARE)}], "properties.no_fly: expected true or false, got 'true'"),
+    "no-fly-a-number": ([{"type": "Feature", "properties": {"id": "Z", "no_fly": 1, "scan_speed.A": 5},
+                          "geometry": polygon(SQUARE)}], "properties.no_fly: expected true or false, got 1"),
 }
 
 
@@ -106,6 +111,20 @@ def test_bad_geojson_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, 
     assert main(["plan", "--no-pictures", str(scenario), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "fields.geojson" in err and "features[0]" in err and words in err
+    assert not out.exists()
+
+
+def test_a_geojson_key_given_twice_is_refused_in_one_line(tmp_path, capsys):
+    """A feature's properties giving ``no_fly`` twice (JSON keeps the last, so a zone could turn into a field
+    unnoticed): one line naming the file and the key, exit 2, as YAML's key given twice is."""
+    scenario = write(tmp_path, [{"type": "Feature", "properties": {"id": "F1", "scan_speed.A": 5},
+                                 "geometry": polygon(SQUARE)}])
+    path = tmp_path / "fields.geojson"
+    path.write_text(path.read_text().replace('"id": "F1"', '"id": "F1", "no_fly": true, "no_fly": false', 1))
+    out = tmp_path / "out"
+    assert main(["plan", "--no-pictures", str(scenario), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "fields.geojson: malformed JSON: the key 'no_fly' is given twice" in err, err
     assert not out.exists()
 
 

@@ -74,6 +74,11 @@ SCENARIO_CASES = [
      ["R1", "sweep lines", "at most 20000"]),
     ("vertices-2001", scenario(regions=[{"id": "R1", "polygon": polygon(2001), "drag": {"A": 0.8}}]), [], 2,
      ["regions[0].polygon", "2001 vertices", "at most 2000"]),
+    ("holes-51", scenario(regions=[{"id": "R1", "polygon": [[0, 0], [600, 0], [600, 600], [0, 600]],
+                                    "holes": [[[20 + 80 * (k % 7), 20 + 80 * (k // 7)], [30 + 80 * (k % 7),
+                                                20 + 80 * (k // 7)], [30 + 80 * (k % 7), 30 + 80 * (k // 7)]]
+                                              for k in range(51)], "drag": {"A": 0.8}}]), [], 2,
+     ["region 'R1'", "51 holes", "at most 50"]),
     ("uavs-201", scenario(uavs=[{**UAV, "id": f"U{i}"} for i in range(201)]), [], 2, ["uavs", "at most 200"]),
     ("wind-30", scenario(sim={"wind": [30, 0]}), [], 2, ["sim.wind", "max_speed 15"]),
     ("wind-of-one-uav", scenario(sim={"wind": [9, 9]}, uavs=[UAV, {**UAV, "id": "B", "max_speed": 12}],

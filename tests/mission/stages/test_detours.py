@@ -276,3 +276,23 @@ def test_a_uav_held_back_keeps_apart_even_taking_off_a_few_seconds_off_its_delay
         approach = closest_approach(result.simulation.flights, scenario.base, horizontal, vertical,
                                     {held: delay + slack})
         assert not approach.conflict, (slack, approach)
+
+
+def test_a_flight_on_a_zones_edge_is_outside_it_and_a_centimetre_in_is_not(monkeypatch):
+    """``check_zones`` takes a simulated position up to ``FENCE_TOLERANCE_M`` inside a zone for one on its edge
+    (a sweep laid on a margin-0 zone's edge, from coordinates read from lon/lat, was refused as "entering it by
+    0.0 m"); deeper in, the plan is refused naming the zone."""
+    from types import SimpleNamespace
+
+    from mission.errors import MissionError
+    from mission.stages import flight_checks
+
+    scenario = SimpleNamespace(airspace=None)
+    for depth, refused in ((0.005, False), (0.5, True)):
+        crossing = SimpleNamespace(distance_m=-depth, uav="A", zone="z", t_s=10.0, at=(1.0, 2.0))
+        monkeypatch.setattr(flight_checks, "clearances", lambda s, f, crossing=crossing: [crossing])
+        if refused:
+            with pytest.raises(MissionError, match="enters no_fly zone z by 0.5 m"):
+                flight_checks.check_zones(scenario, SimpleNamespace(flights=[]))
+        else:
+            flight_checks.check_zones(scenario, SimpleNamespace(flights=[]))
