@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, instance_specs
 from mission.model.limits import random_seed
 
 
@@ -22,13 +22,14 @@ def run(args) -> int:
     import numpy as np
 
     from planner import solve
-    from planner.instances import InstanceSpec, random_instance
+    from planner.instances import random_instance
 
-    sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
+    specs = instance_specs(args.sizes, uavs=args.uavs, instances=args.instances, area_ratio=args.area_ratio,
+                           drag=args.drag)
     print(f"APPA on {args.instances} instances per size, {args.uavs} UAVs, u={args.area_ratio}, d={args.drag}")
     print(f"{'regions':>7}  {'mean s':>8}  {'max s':>8}  {'makespan min':>12}")
-    for m in sizes:
-        spec = InstanceSpec(regions=m, uavs=args.uavs, area_ratio=args.area_ratio, drag=args.drag)
+    for spec in specs:
+        m = spec.regions
         runtimes, spans = [], []
         for k in range(args.instances):
             problem = random_instance(spec, np.random.default_rng([args.seed, m, k])).problem()

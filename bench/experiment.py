@@ -23,6 +23,31 @@ class Experiment:
     run: Callable
 
 
+def instance_specs(sizes: str, *, uavs: int, instances: int, **options) -> list:
+    """The :class:`planner.instances.InstanceSpec` of each of ``sizes`` (comma-separated region counts) with
+    ``uavs`` and the generator ``options`` (``area_ratio``, ``drag``), refused before any instance is drawn as a
+    one-line :class:`~mission.errors.OptionError` naming the option: not whole numbers, a size or a UAV count of
+    0 or beyond the scenario limits, ``instances`` under 1, a generator value out of its range."""
+    from mission.errors import OptionError
+    from mission.model.limits import MAX_REGIONS, MAX_UAVS
+    from planner.instances import InstanceSpec
+
+    try:
+        counts = [int(s) for s in sizes.split(",") if s.strip()]
+    except ValueError:
+        raise OptionError("--sizes", f"expected comma-separated region counts, got {sizes[:60]!r}") from None
+    if not counts or not all(1 <= m <= MAX_REGIONS for m in counts):
+        raise OptionError("--sizes", f"expected region counts from 1 to {MAX_REGIONS}, got {sizes[:60]!r}")
+    if not 1 <= uavs <= MAX_UAVS:
+        raise OptionError("--uavs", f"expected 1 to {MAX_UAVS} UAVs, got {uavs}")
+    if instances < 1:
+        raise OptionError("--instances", f"expected at least 1, got {instances}")
+    try:
+        return [InstanceSpec(regions=m, uavs=uavs, **options) for m in counts]
+    except ValueError as exc:  # the generator's own range checks, nothing drawn yet
+        raise OptionError("--area-ratio / --drag", str(exc)) from None
+
+
 def markdown(head: list[str], rows: list[list[str]]) -> str:
     """A Markdown table of the column titles ``head`` and the cells of ``rows``."""
     return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),

@@ -14,6 +14,7 @@ generated scenario of 50 fields and 8 UAVs.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import sys
 import time
@@ -227,6 +228,8 @@ def _check(args) -> None:
         raise MissionError(f"--planner: expected one of {', '.join(sorted(PLANNERS))}, got {args.planner!r}")
     if args.count < 0:
         raise MissionError(f"--count: must be >= 0, got {args.count}")
+    if args.csv is not None and (Path(args.csv).exists() or Path(args.csv).is_symlink()):
+        raise MissionError(f"--csv: {args.csv}: exists: give a new file name (nothing is written over a file)")
     if not (math.isfinite(args.time_limit) and args.time_limit > 0):
         raise MissionError(f"--time-limit: must be a finite number > 0, got {args.time_limit:g}")
     for option, (low, high), most in (("--regions", args.regions, MAX_REGIONS), ("--uavs", args.uavs, MAX_UAVS)):
@@ -295,12 +298,16 @@ def _generated(specs, fields):
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
-    """The rows as CSV (:data:`COLUMNS`; cells of cost models not run are empty)."""
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="raise")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    """The rows as CSV (:data:`COLUMNS`; cells of cost models not run are empty) in the new file ``path``
+    (:func:`mission.formats.output.write_new`: never over a file)."""
+    from mission.formats.output import write_new
+
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=COLUMNS, extrasaction="raise")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    write_new(path, text.getvalue().encode("utf-8"))
 
 
 EXPERIMENT = Experiment(summary="flight-time vs paper costs: predicted vs simulated makespans, flight/paper ratio",

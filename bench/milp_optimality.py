@@ -6,7 +6,8 @@ i5-3320M under a 3600 s limit; ours are wall seconds of the whole planner (warm 
 
 from __future__ import annotations
 
-from bench.experiment import Experiment
+from bench.experiment import Experiment, instance_specs
+from mission.errors import OptionError
 from mission.model.limits import random_seed
 
 PAPER_TABLE_1 = {5: 0.18, 10: 12.05, 15: 290.83, 20: 1201.74, 25: 1822.93, 30: 2461.12}
@@ -30,15 +31,18 @@ def run(args) -> int:
     import numpy as np
 
     from planner import solve
-    from planner.instances import InstanceSpec, random_instance
+    from planner.instances import random_instance
 
-    sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
+    specs = instance_specs(args.sizes, uavs=args.uavs, instances=args.instances, area_ratio=args.area_ratio,
+                           drag=args.drag)
+    if not 0 < args.time_limit < float("inf"):
+        raise OptionError("--time-limit", f"expected positive seconds, got {args.time_limit:g}")
     print(f"MILP ({args.solver}, warm start {args.warm_start}) on {args.instances} instances per size, "
           f"{args.uavs} UAVs, u={args.area_ratio}, d={args.drag}, limit {args.time_limit:g} s")
     print(f"{'regions':>7}  {'proved':>6}  {'mean s':>8}  {'max s':>8}  {'mean gap %':>10}  {'vs warm %':>9}  "
           f"{'paper s':>8}")
-    for m in sizes:
-        spec = InstanceSpec(regions=m, uavs=args.uavs, area_ratio=args.area_ratio, drag=args.drag)
+    for spec in specs:
+        m = spec.regions
         runtimes, gaps, gains, proved = [], [], [], 0
         for k in range(args.instances):
             problem = random_instance(spec, np.random.default_rng([args.seed, m, k])).problem()

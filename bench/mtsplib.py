@@ -18,13 +18,14 @@ every run.
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
 
 from bench.experiment import Experiment
 from mission.errors import MissionError, OptionError, ScenarioError, param_option
-from mission.model.limits import MAX_SEED, random_seed
+from mission.model.limits import MAX_SEED, MAX_UAVS, random_seed
 
 DATA = Path(__file__).parent / "data" / "mtsplib"
 """The shipped instances and best-known values."""
@@ -88,14 +89,15 @@ def run(args) -> int:
     folder = Path(args.dir)
     if not folder.is_dir():
         raise MissionError(f"{folder}: not a folder of TSPLIB files")
-    if not args.time_limit > 0:
+    if not 0 < args.time_limit < math.inf:
         raise OptionError("--time-limit", f"expected positive seconds, got {args.time_limit:g}")
     try:
         salesmen = [int(v) for v in args.salesmen.split(",") if v.strip()]
     except ValueError:
         raise OptionError("--salesmen", f"expected comma-separated integers, got {args.salesmen!r}") from None
-    if not salesmen or min(salesmen) < 1:
-        raise OptionError("--salesmen", "expected integers >= 1")
+    if not salesmen or min(salesmen) < 1 or max(salesmen) > MAX_UAVS:
+        # (a million salesmen took 22 GB: the problem's table is salesmen x nodes x nodes)
+        raise OptionError("--salesmen", f"expected integers from 1 to {MAX_UAVS}, a fleet's most")
     if not 1 <= args.seeds <= MAX_SEEDS:
         raise OptionError("--seeds", f"expected 1 to {MAX_SEEDS} seeds, got {args.seeds}")
     seeds = list(range(args.seed, args.seed + args.seeds))

@@ -183,6 +183,8 @@ def parse_sizes(text: str, tables: int | None = 1) -> list[tuple[int, int]]:
         regions, sep, uavs = item.strip().lower().partition("x")
         if not sep or not regions.isdigit() or not uavs.isdigit():
             raise OptionError("--sizes", f"expected REGIONSxUAVS items like 20x4, got {item!r}")
+        if int(regions) < 1 or int(uavs) < 1:
+            raise OptionError("--sizes", f"expected at least one region and one UAV, got {item!r}")
         sizes.append((int(regions), int(uavs)))
     for m, n in sizes if tables is not None else ():
         why = tables_too_big(n, m, tables, "the instances' costs")

@@ -12,13 +12,17 @@ its makespan over the lower bound against the share of the limit used.
 
 from __future__ import annotations
 
+import io
+import math
 import resource
 import time
+from pathlib import Path
 
 import numpy as np
 
 from bench.experiment import Experiment
 from mission.errors import OptionError
+from mission.formats.output import write_new
 from mission.model.limits import random_seed
 
 
@@ -29,6 +33,10 @@ def lower_bound(problem) -> float:
 
     work = problem.scan_time.min(axis=0).sum() / problem.num_uavs
     return float(max(planner_bound(problem), work))
+
+
+#: the pictures ``--plot`` draws (matplotlib's formats by the file's suffix)
+PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def add_arguments(parser) -> None:
@@ -46,8 +54,14 @@ def run(args) -> int:
     from planner.instances import InstanceSpec, random_instance
 
     sizes = parse_sizes(args.sizes)
-    if not args.time_limit > 0:
+    if not 0 < args.time_limit < math.inf:
         raise OptionError("--time-limit", f"expected positive seconds, got {args.time_limit:g}")
+    if args.plot is not None:  # refused before the run, not after it
+        if Path(args.plot).suffix.lower() not in PICTURE_SUFFIXES:
+            raise OptionError("--plot", f"expected a file name ending in {', '.join(PICTURE_SUFFIXES)}, got "
+                                        f"{args.plot!r}")
+        if Path(args.plot).exists() or Path(args.plot).is_symlink():
+            raise OptionError("--plot", f"{args.plot}: exists: give a new file name (nothing is written over a file)")
     print(f"scale: best with --time-limit {args.time_limit:g} s, one instance per size, grid seed {args.seed}")
     print(f"{'size':>8} {'build s':>7} {'best s':>7} {'appa':>9} {'best':>9} {'best/appa':>9} {'best/bound':>10} "
           f"{'@10%':>6} {'@50%':>6} {'iters':>6} {'moves':>6} {'peak MB':>8}")
@@ -94,7 +108,9 @@ def _plot(curves: dict, path: str) -> None:
     ax.set_ylabel("best makespan / lower bound")
     ax.set_title("best: anytime curves")
     ax.legend(title="regions x UAVs")
-    fig.savefig(path)
+    picture = io.BytesIO()
+    fig.savefig(picture, format=Path(path).suffix.lstrip(".").lower())
+    write_new(path, picture.getvalue())
 
 
 EXPERIMENT = Experiment(summary="best from 50 to 1000 regions: runtime, memory, makespan vs APPA and a bound",

@@ -37,6 +37,9 @@ from bench.paper import report
 from mission.errors import MissionError
 from mission.model.limits import random_seed
 
+#: most worker processes ``--jobs`` starts (a grid's instances are seconds each: more only crowd the cores)
+MAX_JOBS = 64
+
 if TYPE_CHECKING:
     from planner.instances import InstanceSpec
 
@@ -183,7 +186,8 @@ def add_arguments(parser, preset: Preset) -> None:
     parser.add_argument("--time-limit", type=float, default=10.0,
                         help="MILP time limit per instance, s (the paper: 3600; default %(default)s)")
     parser.add_argument("--seed", type=random_seed, default=0, help="grid seed: instance k uses rng([seed, m, n, k])")
-    parser.add_argument("--jobs", type=int, default=1, help="parallel worker processes (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, help=f"parallel worker processes (default 1, at most "
+                                                            f"{MAX_JOBS})")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="run on the Dask scheduler at ADDRESS (e.g. tcp://10.0.0.5:8786) instead of locally")
 
@@ -227,8 +231,9 @@ def run_preset(preset: Preset, args) -> int:
 
     values = _parse_values(args.sizes, preset)
     methods = _methods(args.methods, preset)
-    if args.instances < 1 or args.jobs < 1:
-        raise MissionError("--instances and --jobs must be >= 1")
+    if args.instances < 1 or not 1 <= args.jobs <= MAX_JOBS:
+        # (100,000 jobs forked thousands of workers, some left running after a SIGTERM)
+        raise MissionError(f"--instances must be >= 1 and --jobs from 1 to {MAX_JOBS}")
     if args.time_limit <= 0:
         raise MissionError("--time-limit must be > 0")
     if preset.figure:

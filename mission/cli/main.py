@@ -69,8 +69,19 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"warning: {message}", file=sys.stderr)
 
 
+#: the signals received (SIGINT, SIGTERM): one raised where no handler reaches it (a weakref's or a finalizer's
+#: callback, where CPython prints "Exception ignored" and goes on) still ends the run as interrupted
+_received: set[int] = set()
+
+
 def _terminate(signum, frame):
+    _received.add(signum)
     raise Terminated
+
+
+def _interrupt(signum, frame):
+    _received.add(signum)
+    raise KeyboardInterrupt
 
 
 def _error(message: str) -> None:
@@ -108,11 +119,16 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; exit status 0, 1 (a bug: traceback, also for an ``OSError`` on a file the user did
     not name), 2 (bad input: a :class:`MissionError`, or an ``OSError`` on a file the user named), 3 (--strict
     and a region under-covered), 130 (Ctrl-C) or 143 (SIGTERM)."""
-    previous = None
+    previous = {}
+    _received.clear()
     try:
         if threading.current_thread() is threading.main_thread():
-            previous = signal.signal(signal.SIGTERM, _terminate)
-        return _main(argv)
+            previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _terminate),
+                        signal.SIGINT: signal.signal(signal.SIGINT, _interrupt)}
+        status = _main(argv)
+        if signal.SIGTERM in _received or signal.SIGINT in _received:  # raised where it was swallowed
+            raise Terminated if signal.SIGTERM in _received else KeyboardInterrupt
+        return status
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -120,8 +136,8 @@ def main(argv: list[str] | None = None) -> int:
         print("terminated", file=sys.stderr)
         return EXIT_TERMINATED
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def _main(argv: list[str] | None) -> int:

@@ -47,6 +47,35 @@ def no_file(name: str) -> bool:
     return False
 
 
+def write_new(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` as the file ``path``, which must not exist yet (a benchmark's ``--plot`` or ``--csv``: a
+    file of the user's name, never put over one): written whole beside it first (:func:`write_checked`), then
+    linked in place, which fails if a file has come there since. Raises :class:`OutputError` naming ``path``."""
+    path = Path(path)
+    if path.exists() or path.is_symlink():
+        raise OutputError(path, "exists: give a new file name (nothing is written over a file)")
+    if not path.name or path.name in (".", ".."):
+        raise OutputError(path, "is not a file name")
+    try:
+        fd, temporary = tempfile.mkstemp(prefix=_STAGE_PREFIX, suffix=".partial", dir=path.parent or ".")
+    except OSError as exc:
+        raise OutputError(path, f"cannot be written ({exc.strerror or exc})") from None
+    os.close(fd)
+    try:
+        write_checked(temporary, data)
+        os.link(temporary, path)
+    except FileExistsError:
+        raise OutputError(path, "exists: give a new file name (nothing is written over a file)") from None
+    except OutputError as exc:
+        raise OutputError(path, exc.cause) from None
+    except OSError as exc:
+        raise OutputError(path, f"cannot be written ({exc.strerror or exc})") from None
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+    return path
+
+
 def write_checked(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to the new file ``path``, synced, and check the file holds all of it.
 

@@ -187,3 +187,29 @@ def test_an_interrupted_fly_can_be_flown_again_in_the_same_folder(tmp_path, monk
     assert main(fly) == 2
     assert "Quad.tlog: exists and was not written by this tool" in capsys.readouterr().err
     assert (out / "Quad.tlog").read_bytes() == b"the user's own log"
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the swallowed one, as CPython's
+@pytest.mark.parametrize("signum, status, line", [(signal.SIGINT, 130, "interrupted"),
+                                                  (signal.SIGTERM, 143, "terminated")])
+def test_an_interrupt_raised_where_python_swallows_it_still_ends_the_run(monkeypatch, capsys, signum, status, line):
+    """Ctrl-C (or SIGTERM) arriving while Python runs a weakref's or finalizer's callback raises there, where
+    CPython prints "Exception ignored" and goes on: the run then finished with exit 0 and its output replaced
+    (seen with `plan` at 2.85 s). Here the verb swallows the exception as such a callback does: ``main`` still
+    ends as interrupted, with its exit status and one line."""
+    import weakref
+
+    import mission.cli.main as cli
+
+    class Held:
+        pass
+
+    def verb(argv):
+        held = Held()
+        weakref.finalize(held, lambda: signal.raise_signal(signum))
+        del held  # the finalizer runs now: its exception is printed as ignored, and the verb goes on
+        return 0
+
+    monkeypatch.setattr(cli, "_main", verb)
+    assert main(["plan", "x.yaml"]) == status
+    assert capsys.readouterr().err.strip().splitlines()[-1] == line
