@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -55,6 +56,9 @@ from planner.params import build_params
 
 if TYPE_CHECKING:
     from planner import Problem
+
+#: the longest time a peer is given, s (an hour: OR-Tools holds the interpreter while it solves, so Ctrl-C waits)
+MAX_BUDGET_S = 3600.0
 
 TIE = 1e-4
 """Relative makespan difference under which two plans count as a tie."""
@@ -275,11 +279,17 @@ def run(args) -> int:
     from planner.instances import InstanceSpec, random_instance
 
     sizes = parse_sizes(args.sizes, tables=2)  # the instance's table and OR-Tools' integer matrices
-    budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
-    if not budgets or min(budgets) <= 0:
-        raise MissionError("--time-limits: expected positive seconds, e.g. 0.5,1")
-    if args.reference_limit < 0 or args.reference_seeds < 0 or not args.ortools_limit >= 0:
-        raise MissionError("--reference-limit, --reference-seeds, --ortools-limit: expected non-negative numbers")
+    try:
+        budgets = [float(t) for t in args.time_limits.split(",") if t.strip()]
+    except ValueError:
+        budgets = []
+    # (NaN passed the old min(budgets) <= 0; inf overflowed OR-Tools' milliseconds, and a day ignored Ctrl-C)
+    if not budgets or not all(0 < t <= MAX_BUDGET_S for t in budgets):
+        raise MissionError(f"--time-limits: expected seconds in (0, {MAX_BUDGET_S:g}], e.g. 0.5,1")
+    if not (0 <= args.reference_limit <= MAX_BUDGET_S and args.reference_seeds >= 0
+            and 0 <= args.ortools_limit <= MAX_BUDGET_S and 0 < args.milp_factor < math.inf):
+        raise MissionError(f"--reference-limit, --ortools-limit: expected seconds in [0, {MAX_BUDGET_S:g}]; "
+                           "--reference-seeds a count >= 0; --milp-factor a positive number")
     has_ortools = ortools_available()
     has_milp = "milp" in PLANNERS and args.milp_max > 0
     idle = {}
