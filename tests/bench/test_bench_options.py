@@ -25,6 +25,9 @@ def _one_line(capsys, argv, words) -> str:
     (["bench", "milp", "--sizes", "5", "--time-limit", "-5"], "--time-limit: expected positive seconds"),
     (["bench", "peers", "--sizes", "0x0"], "--sizes: expected at least one region and one UAV"),
     (["bench", "scale", "--sizes", "0x0"], "--sizes: expected at least one region and one UAV"),
+    (["bench", "peers", "--sizes", "5x2", "--time-limits", "nan"], "--time-limits: expected seconds in (0, 3600]"),
+    (["bench", "peers", "--sizes", "5x2", "--time-limits", "inf"], "--time-limits: expected seconds in (0, 3600]"),
+    (["bench", "peers", "--sizes", "5x2", "--ortools-limit", "1e9"], "--ortools-limit: expected seconds"),
     (["bench", "mtsplib", "--instances", "eil51", "--salesmen", "1000000"], "--salesmen: expected integers from 1"),
     (["bench", "regions", "--methods", "appa", "--sizes", "5", "--jobs", "100000"], "--jobs from 1 to 64"),
 ])
