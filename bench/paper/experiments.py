@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 from bench.experiment import Experiment
 from bench.paper import report
 from mission.errors import MissionError
+from mission.formats.output import refuse_foreign, staged_directory, write_checked
 from mission.model.limits import random_seed
 
 #: most worker processes ``--jobs`` starts (a grid's instances are seconds each: more only crowd the cores)
@@ -244,18 +245,23 @@ def run_preset(preset: Preset, args) -> int:
     if preset.kind == "runtime" and "appa" in methods:
         fleets = [InstanceSpec(**{**vars(spec), "uavs": n}) for spec in specs for n in FIG3_UAVS if n != spec.uavs]
         tasks += grid(fleets, args.instances, ["appa"], args.seed)
+    names = [preset.figure] if preset.figure else []
+    if preset.kind == "runtime" and "appa" in methods:
+        names.append("fig3_appa_time")
+    # the tables and figures replace only what an earlier run wrote (the folder's manifest): a user's file of their
+    # name is refused now, before hours of runs, and again when they are written
+    reported = [f"{preset.name}.md", *(f"{name}.png" for name in names)]
+    refuse_foreign(out, reported)
     print(f"{preset.name}: {preset.summary}")
     print(f"{len(specs)} points x {args.instances} instances x {len(methods)} methods = {len(tasks)} runs; "
           f"MILP limit {args.time_limit:g} s; results in {out}/results.csv")
     rows = run_grid(tasks, out / "results.csv", jobs=args.jobs, dask=args.dask)
-    text = summarise(preset, rows, methods, args, out)
-    tables = out / f"{preset.name}.md"
-    tables.write_text(text + "\n")
+    with staged_directory(out, replaces=lambda name: name in reported) as staging:
+        text = summarise(preset, rows, methods, args, staging)
+        write_checked(staging / reported[0], (text + "\n").encode("utf-8"))
+    tables = out / reported[0]
     print(text)
-    names = [preset.figure] if preset.figure else []
-    if preset.kind == "runtime" and "appa" in methods:
-        names.append("fig3_appa_time")
-    figures = [str(out / f"{name}.png") for name in names]
+    figures = [str(out / name) for name in reported[1:]]
     print(f"\nwrote {', '.join([str(out / 'results.csv'), str(tables)] + figures)}")
     return 0
 

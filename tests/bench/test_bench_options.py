@@ -61,3 +61,20 @@ def test_bench_scale_plot_is_written_whole_as_a_new_file(tmp_path, capsys):
     assert main(["bench", "scale", "--sizes", "5x2", "--time-limit", "0.2", "--plot", str(picture)]) == 0
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir()] == ["curves.png"]
+
+
+def test_bench_regions_replaces_its_own_tables_and_never_a_users(tmp_path, capsys):
+    """``bench regions --out DIR`` writes its table and figure through the folder's manifest: run again, it
+    replaces them; a user's own ``regions.md`` there is refused before any run, in one line, and left as it was
+    (it was overwritten)."""
+    argv = ["bench", "regions", "--methods", "appa", "--sizes", "5", "--instances", "1"]
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 0
+    assert main([*argv, "--out", str(out)]) == 0
+    assert {"regions.md", "fig4_regions.png", "results.csv"} <= {p.name for p in out.iterdir()}
+    theirs = tmp_path / "theirs"
+    theirs.mkdir()
+    (theirs / "regions.md").write_text("my notes\n")
+    capsys.readouterr()
+    _one_line(capsys, [*argv, "--out", str(theirs)], "regions.md: exists and was not written by this tool")
+    assert (theirs / "regions.md").read_text() == "my notes\n" and [p.name for p in theirs.iterdir()] == ["regions.md"]
