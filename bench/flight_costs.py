@@ -222,14 +222,15 @@ def summary_table(summary: list[dict], costs) -> str:
 
 
 def _check(args) -> None:
+    from mission.formats.output import TAKEN, taken
     from planner import PLANNERS
 
     if args.planner not in PLANNERS:
         raise MissionError(f"--planner: expected one of {', '.join(sorted(PLANNERS))}, got {args.planner!r}")
     if args.count < 0:
         raise MissionError(f"--count: must be >= 0, got {args.count}")
-    if args.csv is not None and (Path(args.csv).exists() or Path(args.csv).is_symlink()):
-        raise MissionError(f"--csv: {args.csv}: exists: give a new file name (nothing is written over a file)")
+    if args.csv is not None and taken(args.csv):
+        raise MissionError(f"--csv: {args.csv}: {TAKEN}")
     if not (math.isfinite(args.time_limit) and args.time_limit > 0):
         raise MissionError(f"--time-limit: must be a finite number > 0, got {args.time_limit:g}")
     for option, (low, high), most in (("--regions", args.regions, MAX_REGIONS), ("--uavs", args.uavs, MAX_UAVS)):

@@ -22,7 +22,7 @@ import numpy as np
 
 from bench.experiment import Experiment
 from mission.errors import OptionError
-from mission.formats.output import write_new
+from mission.formats.output import TAKEN, taken, write_new
 from mission.model.limits import random_seed
 
 
@@ -60,8 +60,8 @@ def run(args) -> int:
         if Path(args.plot).suffix.lower() not in PICTURE_SUFFIXES:
             raise OptionError("--plot", f"expected a file name ending in {', '.join(PICTURE_SUFFIXES)}, got "
                                         f"{args.plot!r}")
-        if Path(args.plot).exists() or Path(args.plot).is_symlink():
-            raise OptionError("--plot", f"{args.plot}: exists: give a new file name (nothing is written over a file)")
+        if taken(args.plot):
+            raise OptionError("--plot", f"{args.plot}: {TAKEN}")
     print(f"scale: best with --time-limit {args.time_limit:g} s, one instance per size, grid seed {args.seed}")
     print(f"{'size':>8} {'build s':>7} {'best s':>7} {'appa':>9} {'best':>9} {'best/appa':>9} {'best/bound':>10} "
           f"{'@10%':>6} {'@50%':>6} {'iters':>6} {'moves':>6} {'peak MB':>8}")

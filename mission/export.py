@@ -277,14 +277,14 @@ def check_file_stems(scenario: Scenario, missions: Sequence[UAVMission] = ()) ->
         stem = file_stem(uav.id)
         other = seen.setdefault(stem.casefold(), uav.id)
         if other != uav.id:
-            where = scenario.source if scenario.source is not None else scenario.name
+            where = scenario.where
             raise ScenarioError(where, "uavs", f"ids {other!r} and {uav.id!r} would both be written as "
                                                f"{stem}.waypoints / {stem}.plan: rename one")
     for m in missions:
         for k in range(1, len(m.sorties) + 1 if m.uav.endurance is not None else 1):
             other = seen.get(f"{file_stem(m.uav.id)}-{k}".casefold())
             if other is not None:
-                where = scenario.source if scenario.source is not None else scenario.name
+                where = scenario.where
                 raise ScenarioError(where, "uavs", f"{m.uav.id!r}'s sortie {k} and {other!r} would both be written "
                                                    f"as {file_stem(other)}.waypoints: rename one")
 

@@ -47,13 +47,23 @@ def no_file(name: str) -> bool:
     return False
 
 
+#: why a file :func:`write_new` is to write is refused
+TAKEN = "exists: give a new file name (nothing is written over a file)"
+
+
+def taken(path: str | Path) -> bool:
+    """Whether ``path`` names a file (or a link, a folder) already: one :func:`write_new` refuses (a caller checks
+    it before its work, and names the option)."""
+    return Path(path).exists() or Path(path).is_symlink()
+
+
 def write_new(path: str | Path, data: bytes) -> Path:
     """Write ``data`` as the file ``path``, which must not exist yet (a benchmark's ``--plot`` or ``--csv``: a
     file of the user's name, never put over one): written whole beside it first (:func:`write_checked`), then
     linked in place, which fails if a file has come there since. Raises :class:`OutputError` naming ``path``."""
     path = Path(path)
-    if path.exists() or path.is_symlink():
-        raise OutputError(path, "exists: give a new file name (nothing is written over a file)")
+    if taken(path):
+        raise OutputError(path, TAKEN)
     if not path.name or path.name in (".", ".."):
         raise OutputError(path, "is not a file name")
     try:
@@ -65,7 +75,7 @@ def write_new(path: str | Path, data: bytes) -> Path:
         write_checked(temporary, data)
         os.link(temporary, path)
     except FileExistsError:
-        raise OutputError(path, "exists: give a new file name (nothing is written over a file)") from None
+        raise OutputError(path, TAKEN) from None
     except OutputError as exc:
         raise OutputError(path, exc.cause) from None
     except OSError as exc:

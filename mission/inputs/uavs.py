@@ -200,10 +200,11 @@ def _parse_uav_sim(reader: Reader, item: Mapping, where: str) -> dict:
 def parse_wing_sim(reader: Reader, values: Mapping, where: str) -> dict[str, float]:
     """Fixed-wing model values ``{field: value}`` of :class:`sim.wing.Wing`, each within :data:`WING_SIM_RANGE`
     (``[0, MAX_SIM_VALUE]`` if it has none); ``where`` prefixes the fields' names (``""``: none, as for ``--sim``)."""
-    return {key: reader.number(raw, f"{where}.{key}" if where else key,
-                               minimum=WING_SIM_RANGE.get(key, (0.0, MAX_SIM_VALUE))[0],
-                               maximum=WING_SIM_RANGE.get(key, (0.0, MAX_SIM_VALUE))[1])
-            for key, raw in values.items()}
+    out = {}
+    for key, raw in values.items():
+        least, most = WING_SIM_RANGE.get(key, (0.0, MAX_SIM_VALUE))
+        out[key] = reader.number(raw, f"{where}.{key}" if where else key, minimum=least, maximum=most)
+    return out
 
 
 def _parse_airframe(reader: Reader, item: Mapping, where: str, max_speed: float, sim: Mapping) -> dict:

@@ -159,6 +159,11 @@ class Scenario:
     ``terrain:`` settings), None over a flat world (every altitude above the base)."""
 
     @property
+    def where(self) -> Path | str:
+        """What a refusal of this scenario names: the file it was read from, else its name."""
+        return self.source if self.source is not None else self.name
+
+    @property
     def files(self) -> tuple[Path, ...]:
         """The files the scenario was read from (its YAML, its regions GeoJSON or KML): no output replaces them."""
         dem = self.terrain.source if self.terrain is not None else None
@@ -209,7 +214,7 @@ class Scenario:
 def require_origin(scenario: Scenario) -> Origin:
     """The scenario's origin; raises :class:`ScenarioError` if it has none or reaches beyond the local frame."""
     origin = scenario.origin
-    where = scenario.source if scenario.source is not None else scenario.name
+    where = scenario.where
     if origin is None:
         raise ScenarioError(where, "origin", "missing (autopilot files need origin: {lat, lon, alt})")
     places = [("base", np.asarray([scenario.base], float))]

@@ -34,10 +34,9 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from mission.errors import ScenarioError
-from mission.model.limits import short
 from mission.model.scenario import Scenario
 from mission.stages import flight_table, multirotor_costs, wing_costs
+from mission.stages.detours import check_reachable
 from mission.stages.direction_search import FULL_SEARCH, DirectionSearch, relative_time
 from mission.stages.missions import angle_for
 from mission.stages.patterns import FAR_FROM, Patterns, Rectangles, near_pairs
@@ -302,7 +301,7 @@ class FlightCosts:
         (:func:`~mission.stages.flight_table.donated`); the workers that build whole matrices write their rows of a
         table in shared memory (as this one makes it), here those of any other."""
         if self.scenario.airspace is not None and donor is None:
-            self._check_reachable()
+            check_reachable(self.scenario, self.vehicles, self.scan_speed)
         scan = np.full((self.n, self.m), np.inf)
         flight = flight_table.donated(donor, (self.n, self.m + 1, self.m + 1))
         if flight is None:
@@ -319,23 +318,6 @@ class FlightCosts:
         flight[:, nodes, nodes] = 0.0
         flight.setflags(write=False)  # handed over as it is (a problem copies a table it could be changed under)
         return self.scenario.problem(scan_time=scan, flight_time=flight, objective=objective)
-
-    def _check_reachable(self) -> None:
-        """Refuse a region no way round the no-fly zones (and inside the fence) leads to from the base, for a UAV
-        that could scan it (a part of a field a zone closes in): its arcs would be infinite."""
-        inside = np.array([r.polygon.representative_point().coords[0] for r in self.scenario.regions])
-        for i, vehicle in enumerate(self.vehicles):
-            if vehicle.obstacles is None:
-                continue
-            can = np.flatnonzero(self.scan_speed[i] > 0)
-            lengths = vehicle.obstacles.pair_lengths(np.broadcast_to(vehicle.home, (len(can), 2)), inside[can])
-            if np.isfinite(lengths).all():
-                continue
-            uav, region = self.scenario.uavs[i], self.scenario.regions[int(can[np.argmax(~np.isfinite(lengths))])]
-            raise ScenarioError(self.scenario.source if self.scenario.source is not None else self.scenario.name,
-                                "no_fly", f"no way round the zones at {uav.id}'s altitude {uav.altitude:g} m "
-                                          f"leads from the base to region {short(region.id)} (or a part of it the "
-                                          f"zones close in): move the zones off it, or leave it out")
 
     def corrected(self, problem: Problem, overrides: Mapping[tuple[int, int, int], float], *,
                   donate: bool = False) -> Problem:

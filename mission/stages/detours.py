@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 
 from mission.errors import ScenarioError
+from mission.model.limits import short
 from mission.model.scenario import UAV, Scenario
 from mission.stages.routes import Obstacles, TooManyCorners
 from sim.items import Command, MissionItem
@@ -83,9 +84,29 @@ def keep_out(scenario: Scenario, uav: UAV) -> Keepout | None:
     try:
         return _obstacles(tuple(p.wkb for p in polygons))
     except TooManyCorners as exc:
-        raise ScenarioError(scenario.source if scenario.source is not None else scenario.name, "no_fly",
+        raise ScenarioError(scenario.where, "no_fly",
                             f"at {uav.id}'s altitude {uav.altitude:g} m {exc} (fewer or coarser zones, or "
                             f"circles merged into polygons)") from None
+
+
+def check_reachable(scenario: Scenario, vehicles: Sequence, scan_speed: np.ndarray) -> None:
+    """Refuse a region no way round the no-fly zones (and inside the fence) leads to from the base, for a UAV
+    that could scan it (``scan_speed [n, m] > 0``; ``vehicles``: each UAV's
+    :class:`~mission.stages.patterns.Vehicle`, its ``obstacles`` from :func:`keep_out`): a part of a field a zone
+    closes in, whose arcs would be infinite."""
+    inside = np.array([r.polygon.representative_point().coords[0] for r in scenario.regions])
+    for i, vehicle in enumerate(vehicles):
+        if vehicle.obstacles is None:
+            continue
+        can = np.flatnonzero(scan_speed[i] > 0)
+        lengths = vehicle.obstacles.pair_lengths(np.broadcast_to(vehicle.home, (len(can), 2)), inside[can])
+        if np.isfinite(lengths).all():
+            continue
+        uav, region = scenario.uavs[i], scenario.regions[int(can[np.argmax(~np.isfinite(lengths))])]
+        raise ScenarioError(scenario.where, "no_fly", f"no way round the zones at {uav.id}'s altitude "
+                                                      f"{uav.altitude:g} m leads from the base to region "
+                                                      f"{short(region.id)} (or a part of it the zones close in): "
+                                                      f"move the zones off it, or leave it out")
 
 
 @lru_cache(maxsize=32)
